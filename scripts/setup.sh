@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs quadsun's build dependencies from Debian 12 packages (idempotent).
+# Usage: scripts/setup.sh        (run as root, or with sudo available)
+set -euo pipefail
+PKGS=(cmake g++ make pkg-config
+      libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+      libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+      libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all dependencies present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "setup: installing ${missing[*]}"
+$SUDO apt-get update -q
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

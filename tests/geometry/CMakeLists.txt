@@ -1,0 +1,6 @@
+quadsun_test(geometry_disc_area_test disc_area_test.cpp)
+target_link_libraries(geometry_disc_area_test PRIVATE quadsun_geometry_reference)
+quadsun_test(geometry_spot_shape_test spot_shape_test.cpp)
+target_link_libraries(geometry_spot_shape_test PRIVATE quadsun_geometry_reference)
+quadsun_test(geometry_cgal_oracle_test cgal_oracle_test.cpp)
+target_link_libraries(geometry_cgal_oracle_test PRIVATE quadsun_cgal_oracle quadsun_geometry_reference)
