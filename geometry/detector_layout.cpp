@@ -26,9 +26,9 @@ double SpotPieces::GapSum() const {
 std::string DetectorLayout::Validate() const {
   std::ostringstream m;
   if (!(std::isfinite(element_size_mm) && element_size_mm > 0))
-    m << "element_size_mm must be finite and > 0 (got " << element_size_mm << ")";
+    m << "sensor.element_size_mm must be finite and > 0 (got " << element_size_mm << ")";
   else if (!(std::isfinite(gap_mm) && gap_mm >= 0))
-    m << "gap_mm must be finite and >= 0 (got " << gap_mm << ")";
+    m << "sensor.gap_mm must be finite and >= 0 (got " << gap_mm << ")";
   return m.str();
 }
 

@@ -1,1 +1,8 @@
-add_library(quadsun_models INTERFACE)
+# Physics stages (optics, irradiance, electronics) and the sensor model that chains them.
+add_library(quadsun_models
+  optics.cpp
+  quadrature.cpp
+  irradiance.cpp
+  electronics.cpp
+  sensor_model.cpp)
+target_link_libraries(quadsun_models PUBLIC quadsun_geometry Eigen3::Eigen)

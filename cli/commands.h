@@ -1,0 +1,12 @@
+#pragma once
+// One function per subcommand: each registers its options on the app and returns the action.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace quadsun::cli {
+
+using Action = std::function<int()>;
+Action AddSimulate(CLI::App& app);
+Action AddGeometry(CLI::App& app);
+
+}  // namespace quadsun::cli

@@ -1,0 +1,40 @@
+// quadsun: simulator of pinhole sun sensors on a quadrant photodiode.
+#include <iostream>
+#include <map>
+
+#include "cli/commands.h"
+#include "sim/errors.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"quadsun: physics-based simulator of quadrant-photodiode pinhole sun sensors"};
+  app.require_subcommand(1);
+  std::map<CLI::App*, quadsun::cli::Action> actions;
+  auto add = [&](auto adder) {
+    const size_t before = app.get_subcommands({}).size();
+    auto action = adder(app);
+    actions[app.get_subcommands({})[before]] = action;
+  };
+  add(quadsun::cli::AddSimulate);
+  add(quadsun::cli::AddGeometry);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "quadsun: error: " << e.what() << "\n";
+    return quadsun::kExitBadInput;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const quadsun::InputError& e) {
+    std::cerr << "quadsun: error: " << e.what() << "\n";
+    return quadsun::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "quadsun: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,62 @@
+// quadsun simulate SCENARIO.toml [--set key=value ...] --out FILE.h5|FILE.csv
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "sim/errors.h"
+#include "sim/output.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun::cli {
+
+namespace {
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+Action AddSimulate(CLI::App& app) {
+  struct Opts {
+    std::string scenario, out;
+    std::vector<std::string> sets;
+    int threads = 0;
+    bool no_areas = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("simulate", "Run the forward model over a scenario's attitude set");
+  sub->add_option("scenario", o->scenario, "Scenario TOML file")->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
+  sub->add_option("--out", o->out, "Output file: .h5 (HDF5) or .csv")->required();
+  sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  sub->add_flag("--no-areas", o->no_areas, "Do not store the per-point piece areas");
+  sub->add_flag("--quiet", o->quiet, "No summary on stderr");
+  return [o]() {
+    const bool h5 = EndsWith(o->out, ".h5") || EndsWith(o->out, ".hdf5");
+    if (!h5 && !EndsWith(o->out, ".csv"))
+      throw InputError("--out '" + o->out + "': extension must be .h5, .hdf5 or .csv");
+    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    const auto t0 = std::chrono::steady_clock::now();
+    const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+    if (set.Size() == 0) throw InputError(o->scenario + ": the attitude set is empty");
+    const SweepResults r = RunSweep(sc.sensor, set, sc.seed, o->threads, !o->no_areas);
+    if (h5)
+      WriteHdf5(o->out, sc, set, r);
+    else
+      WriteCsv(o->out, sc, set, r);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!o->quiet) {
+      size_t fine = 0, sat = 0;
+      for (size_t k = 0; k < r.n; ++k) {
+        fine += (r.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
+        sat += (r.status[k] & kStatusSaturated) != 0;
+      }
+      std::cerr << "quadsun simulate: " << r.n << " points (" << fine << " fine, " << sat
+                << " saturated) in " << sec << " s -> " << o->out << "\n";
+    }
+    return 0;
+  };
+}
+
+}  // namespace quadsun::cli

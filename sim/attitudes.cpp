@@ -1,0 +1,107 @@
+#include "sim/attitudes.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "sim/errors.h"
+#include "sim/recording.h"
+
+namespace quadsun {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180;
+
+std::string CheckRange(const Range& r, const char* name, double lo, double hi) {
+  std::ostringstream m;
+  if (!(r.n >= 1 && r.n <= 100000000)) {
+    m << "attitudes." << name << ".n must be in [1, 1e8] (got " << r.n << ")";
+  } else if (!(r.min >= lo && r.max <= hi && r.min <= r.max)) {
+    m << "attitudes." << name << " must satisfy " << lo << " <= min <= max <= " << hi << " (got ["
+      << r.min << ", " << r.max << "])";
+  }
+  return m.str();
+}
+}  // namespace
+
+std::string AttitudeSpec::Validate() const {
+  std::string m;
+  if (kind == "grid") {
+    m = CheckRange(alpha_x_deg, "alpha_x_deg", -89.9, 89.9);
+    if (m.empty()) m = CheckRange(alpha_y_deg, "alpha_y_deg", -89.9, 89.9);
+  } else if (kind == "cone") {
+    m = CheckRange(theta_deg, "theta_deg", 0, 89.9);
+    if (m.empty()) m = CheckRange(phi_deg, "phi_deg", -360, 360);
+  } else if (kind == "ground_test") {
+    m = CheckRange(rotation_deg, "rotation_deg", -89.9, 89.9);
+    if (m.empty() && !(std::abs(inclination_deg) < 89.9))
+      m = "attitudes.inclination_deg must be in (-89.9, 89.9)";
+  } else if (kind == "spin") {
+    if (!(spin_period_s > 0 && rate_hz > 0 && duration_s > 0))
+      m = "attitudes.spin_period_s, rate_hz and duration_s must be > 0";
+    else if (duration_s * rate_hz > 1e8)
+      m = "attitudes.duration_s * rate_hz must not exceed 1e8 samples";
+    else if (!(max_off_axis_deg > 0 && max_off_axis_deg < 90))
+      m = "attitudes.max_off_axis_deg must be in (0, 90)";
+  } else if (kind == "file") {
+    if (path.empty()) m = "attitudes.path must name a CSV file for kind = \"file\"";
+  } else {
+    m = "attitudes.kind must be one of grid, cone, ground_test, spin, file (got \"" + kind + "\")";
+  }
+  return m;
+}
+
+AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
+  AttitudeSet set;
+  auto push = [&](const Eigen::Vector3d& s, double t) {
+    set.sun.push_back(s);
+    set.t_s.push_back(t);
+  };
+  if (spec.kind == "grid") {
+    set.axis0_name = "alpha_x_deg";
+    set.axis1_name = "alpha_y_deg";
+    for (int i = 0; i < spec.alpha_x_deg.n; ++i) set.axis0.push_back(spec.alpha_x_deg.At(i));
+    for (int j = 0; j < spec.alpha_y_deg.n; ++j) set.axis1.push_back(spec.alpha_y_deg.At(j));
+    // Row-major over (alpha_y, alpha_x): index = j * nx + i.
+    for (double ay : set.axis1)
+      for (double ax : set.axis0)
+        push(Eigen::Vector3d(std::tan(ax * kDeg), std::tan(ay * kDeg), 1.0).normalized(), 0.0);
+  } else if (spec.kind == "cone") {
+    set.axis0_name = "phi_deg";
+    set.axis1_name = "theta_deg";
+    for (int i = 0; i < spec.phi_deg.n; ++i) set.axis0.push_back(spec.phi_deg.At(i));
+    for (int j = 0; j < spec.theta_deg.n; ++j) set.axis1.push_back(spec.theta_deg.At(j));
+    for (double th : set.axis1)
+      for (double ph : set.axis0)
+        push(Eigen::Vector3d(std::sin(th * kDeg) * std::cos(ph * kDeg),
+                             std::sin(th * kDeg) * std::sin(ph * kDeg), std::cos(th * kDeg)),
+             0.0);
+  } else if (spec.kind == "ground_test") {
+    set.axis0_name = "rotation_deg";
+    for (int i = 0; i < spec.rotation_deg.n; ++i) set.axis0.push_back(spec.rotation_deg.At(i));
+    const double b = spec.inclination_deg * kDeg;
+    for (double g : set.axis0)
+      push(Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b), std::cos(g * kDeg) * std::cos(b)),
+           0.0);
+  } else if (spec.kind == "spin") {
+    const double tilt = spec.axis_tilt_deg * kDeg, eta = spec.sun_angle_deg * kDeg;
+    const Eigen::Vector3d axis(std::sin(tilt), 0.0, std::cos(tilt));
+    // Sun at angle eta from the axis, starting in the plane of the axis and the boresight.
+    const Eigen::Vector3d perp = Eigen::Vector3d(std::cos(tilt), 0.0, -std::sin(tilt));
+    const Eigen::Vector3d s0 = std::cos(eta) * axis - std::sin(eta) * perp;
+    const long n = static_cast<long>(std::floor(spec.duration_s * spec.rate_hz));
+    const double cos_max = std::cos(spec.max_off_axis_deg * kDeg);
+    for (long k = 0; k < n; ++k) {
+      const double t = spec.t0_s + k / spec.rate_hz;
+      const double angle = -2 * std::numbers::pi * t / spec.spin_period_s;
+      const Eigen::Vector3d s = Eigen::AngleAxisd(angle, axis) * s0;
+      if (s.z() >= cos_max) push(s.normalized(), t);
+    }
+  } else if (spec.kind == "file") {
+    const Recording rec = ReadRecordingCsv(spec.path, /*require_signals=*/false);
+    for (size_t k = 0; k < rec.sun.size(); ++k) push(rec.sun[k], rec.t_s.empty() ? 0.0 : rec.t_s[k]);
+  }
+  return set;
+}
+
+}  // namespace quadsun

@@ -1,0 +1,57 @@
+#pragma once
+// Attitude sets: the sun directions a sweep visits, in the sensor frame (models/optics.h).
+//   grid:        alpha_x x alpha_y, s = normalise(tan ax, tan ay, 1) (angles at interfaces [deg])
+//   cone:        off-axis angle theta x azimuth phi, s = (sin t cos p, sin t sin p, cos t)
+//   ground_test: the paper's Figure 8-a: sensor inclined about X by beta, rotated about Y by gamma:
+//                s = R_y(gamma) R_x(beta) z = (sin g cos b, -sin b, cos g cos b)
+//   spin:        spinning satellite: spin axis a at `axis_tilt_deg` from the boresight (in the x-z
+//                plane), sun at `sun_angle_deg` from a; s(t) rotates about a at 2 pi / period;
+//                samples more than `max_off_axis_deg` off the boresight are dropped
+//   file:        sun vectors (and t) from a CSV with columns sun_x, sun_y, sun_z [, t]
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace quadsun {
+
+struct Range {
+  double min = 0, max = 0;
+  int n = 1;
+  double At(int i) const { return n == 1 ? min : min + (max - min) * i / (n - 1); }
+};
+
+struct AttitudeSpec {
+  std::string kind = "grid";  // grid | cone | ground_test | spin | file
+  Range alpha_x_deg{-15, 15, 61}, alpha_y_deg{-15, 15, 61};  // grid
+  Range theta_deg{0, 15, 16}, phi_deg{0, 345, 24};            // cone
+  double inclination_deg = 5.0;                               // ground_test
+  Range rotation_deg{-20, 20, 401};                           // ground_test
+  double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 15,
+         sun_angle_deg = 80, max_off_axis_deg = 20, t0_s = 0;  // spin
+  std::string path;  // file (resolved relative to the scenario file)
+
+  std::string Validate() const;  // names the violated constraint as "attitudes.<key> ..."
+};
+
+struct AttitudeSet {
+  std::vector<Eigen::Vector3d> sun;
+  std::vector<double> t_s;               // time stamps (0 when not a time series)
+  std::vector<double> axis0, axis1;      // grid/cone/ground_test axes [deg]; empty otherwise
+  std::string axis0_name, axis1_name;    // e.g. "alpha_x_deg"
+  size_t Size() const { return sun.size(); }
+};
+
+AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);
+
+// alpha_x, alpha_y [deg] of a sun vector: atan(sx/sz), atan(sy/sz).
+inline double AlphaX_deg(const Eigen::Vector3d& s);
+inline double AlphaY_deg(const Eigen::Vector3d& s);
+
+}  // namespace quadsun
+
+#include <cmath>
+#include <numbers>
+namespace quadsun {
+inline double AlphaX_deg(const Eigen::Vector3d& s) { return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi; }
+inline double AlphaY_deg(const Eigen::Vector3d& s) { return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi; }
+}  // namespace quadsun

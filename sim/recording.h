@@ -1,0 +1,24 @@
+#pragma once
+// Recordings: CSV with header t,sun_x,sun_y,sun_z,A,B,C,D (t optional, other columns ignored; the
+// sun vector is the truth in the sensor frame, unit, sz > 0; signals in volts or counts).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "models/electronics.h"
+
+namespace quadsun {
+
+struct Recording {
+  std::string path;
+  std::vector<double> t_s;  // empty when the file has no t column
+  std::vector<Eigen::Vector3d> sun;
+  std::vector<Channels> signals;  // empty when read with require_signals = false
+  std::vector<int> line;          // source line of each sample
+};
+
+// Strict: any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is an error
+// naming file, line and column.
+Recording ReadRecordingCsv(const std::string& path, bool require_signals = true);
+
+}  // namespace quadsun
