@@ -137,9 +137,8 @@ void ReadAttitudes(TomlSection& root, AttitudeSpec& a, const std::string& scenar
   a.t0_s = t.Double("t0_s", a.t0_s);
   a.path = t.String("path", a.path);
   if (!a.path.empty() && std::filesystem::path(a.path).is_relative() && !scenario_path.empty()) {
-    const auto base = std::filesystem::path(scenario_path).parent_path();
-    if (!std::filesystem::exists(a.path) && std::filesystem::exists(base / a.path))
-      a.path = (base / a.path).string();
+    // Relative paths are relative to the scenario file's folder.
+    a.path = (std::filesystem::path(scenario_path).parent_path() / a.path).lexically_normal().string();
   }
 }
 

@@ -11,3 +11,4 @@ add_library(quadsun_test_utils INTERFACE)
 target_link_libraries(quadsun_test_utils INTERFACE quadsun_options)
 
 add_subdirectory(geometry)
+add_subdirectory(models)

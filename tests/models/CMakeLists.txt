@@ -1,0 +1,6 @@
+quadsun_test(models_optics_test optics_test.cpp)
+target_link_libraries(models_optics_test PRIVATE quadsun_models)
+quadsun_test(models_electronics_test electronics_test.cpp)
+target_link_libraries(models_electronics_test PRIVATE quadsun_models)
+quadsun_test(models_sensor_model_test sensor_model_test.cpp)
+target_link_libraries(models_sensor_model_test PRIVATE quadsun_models)

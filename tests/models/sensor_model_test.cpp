@@ -1,0 +1,84 @@
+#include "models/sensor_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "geometry/disc_area.h"
+
+namespace quadsun {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+SensorConfig Ideal() {
+  SensorConfig c;
+  c.irradiance.cosine.enabled = false;
+  return c;
+}
+
+TEST(SensorModel, AllEffectsOffIsThePapersIdealModel) {
+  const SensorConfig c = Ideal();
+  const Eigen::Vector3d s = Eigen::Vector3d(0.03, -0.05, 1).normalized();
+  const Sample smp = Simulate(c, s, 1, 0);
+  const double h = c.optics.pinhole.height_mm;
+  const SpotPieces p = DiscPieces(-h * s.x() / s.z(), -h * s.y() / s.z(), 0.5, c.layout);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(smp.volts[i], c.irradiance.G_V * p.Element(i) / DiscArea(0.5), 1e-15);
+  EXPECT_EQ(smp.status, kStatusOk);
+  EXPECT_EQ(smp.lit_elements, 4);
+}
+
+TEST(SensorModel, CosineFactorAndSunDistance) {
+  SensorConfig c;
+  c.irradiance.sun_distance_au = 0.983;
+  const double th = 17.4 * kDeg;
+  // Spot fully on element B (centre near (0.7, 0.7) mm): sun towards -x,-y.
+  const Eigen::Vector3d s(-std::sin(th) / std::sqrt(2.0), -std::sin(th) / std::sqrt(2.0), std::cos(th));
+  const Sample smp = Simulate(c, s, 1, 0);
+  EXPECT_NEAR(smp.volts[1], 2.0 * std::cos(th) / (0.983 * 0.983), 1e-14);
+}
+
+TEST(SensorModel, DerivedGFromSolarConstant) {
+  IrradianceParams p;
+  p.derive_G = true;
+  const double A = std::numbers::pi * 0.25;  // mm^2
+  EXPECT_NEAR(p.EffectiveG_V(A), 1361 * A * 1e-6 * 0.5 * 1e4, 1e-12);
+}
+
+TEST(SensorModel, StrayLightIsCommonPedestal) {
+  SensorConfig c = Ideal();
+  SensorConfig d = c;
+  d.irradiance.stray_light = {true, 0.03};
+  const Eigen::Vector3d s = Eigen::Vector3d(0.01, 0.02, 1).normalized();
+  const Sample a = Simulate(c, s, 1, 0), b = Simulate(d, s, 1, 0);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.volts[i] - a.volts[i], 0.03, 1e-15);
+}
+
+TEST(SensorModel, StatusFlags) {
+  const SensorConfig c;
+  EXPECT_EQ(Simulate(c, Eigen::Vector3d(0, 0, -1), 1, 0).status, kStatusInvalidSun);
+  EXPECT_EQ(Simulate(c, Eigen::Vector3d(0, 0, 2), 1, 0).status, kStatusInvalidSun);
+  const Eigen::Vector3d far = Eigen::Vector3d(std::tan(40 * kDeg), 0, 1).normalized();
+  EXPECT_TRUE(Simulate(c, far, 1, 0).status & kStatusSpotOff);
+  const Eigen::Vector3d one = Eigen::Vector3d(std::tan(10 * kDeg), std::tan(10 * kDeg), 1).normalized();
+  const Sample s1 = Simulate(c, one, 1, 0);
+  EXPECT_EQ(s1.lit_elements, 1);
+  EXPECT_TRUE(s1.status & kStatusCoarse);
+  SensorConfig sat;
+  sat.electronics.saturation = {true, 1.0, 0.1};
+  EXPECT_TRUE(Simulate(sat, one, 1, 0).status & kStatusSaturated);
+}
+
+TEST(SensorConfigValidate, ChecksEveryStage) {
+  SensorConfig c;
+  c.layout.gap_mm = -0.1;
+  EXPECT_NE(c.Validate().find("sensor.gap_mm"), std::string::npos);
+  c = SensorConfig{};
+  c.irradiance.G_V = 0;
+  EXPECT_NE(c.Validate().find("irradiance.G_V"), std::string::npos);
+  EXPECT_EQ(SensorConfig{}.Validate(), "");
+}
+
+}  // namespace
+}  // namespace quadsun
