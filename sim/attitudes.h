@@ -26,8 +26,8 @@ struct AttitudeSpec {
   Range theta_deg{0, 15, 16}, phi_deg{0, 345, 24};            // cone
   double inclination_deg = 5.0;                               // ground_test
   Range rotation_deg{-20, 20, 401};                           // ground_test
-  double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 15,
-         sun_angle_deg = 80, max_off_axis_deg = 20, t0_s = 0;  // spin
+  double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 80,
+         sun_angle_deg = 85, max_off_axis_deg = 20, t0_s = 0;  // spin
   std::string path;  // file (resolved relative to the scenario file)
 
   std::string Validate() const;  // names the violated constraint as "attitudes.<key> ..."

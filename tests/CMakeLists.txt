@@ -12,3 +12,4 @@ target_link_libraries(quadsun_test_utils INTERFACE quadsun_options)
 
 add_subdirectory(geometry)
 add_subdirectory(models)
+add_subdirectory(sim)
