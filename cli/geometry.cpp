@@ -23,12 +23,14 @@ Action AddGeometry(CLI::App& app) {
   sub->add_option("--element-size", o->s, "Element side [mm]")->default_val(1.45);
   sub->add_option("--gap", o->g, "Gap width [mm]")->default_val(0.1);
   return [o]() {
-    if (!std::isfinite(o->x) || !std::isfinite(o->y)) throw InputError("--spot-x/--spot-y must be finite");
+    if (!std::isfinite(o->x) || !std::isfinite(o->y))
+      throw InputError("--spot-x/--spot-y must be finite");
     if (!(std::isfinite(o->d) && o->d > 0)) throw InputError("--diameter must be finite and > 0");
     const DetectorLayout L{o->s, o->g};
     if (const std::string m = L.Validate(); !m.empty())
-      throw InputError(m.find("element_size") != std::string::npos ? "--element-size must be finite and > 0"
-                                                                    : "--gap must be finite and >= 0");
+      throw InputError(m.find("element_size") != std::string::npos
+                           ? "--element-size must be finite and > 0"
+                           : "--gap must be finite and >= 0");
     const double r = 0.5 * o->d;
     const SpotPieces p = DiscPieces(o->x, o->y, r, L);
     nlohmann::ordered_json j;

@@ -1,6 +1,7 @@
 // quadsun: simulator of pinhole sun sensors on a quadrant photodiode.
 #include <iostream>
 #include <map>
+#include <string>
 
 #include "cli/commands.h"
 #include "sim/errors.h"
@@ -16,6 +17,17 @@ int main(int argc, char** argv) {
   };
   add(quadsun::cli::AddSimulate);
   add(quadsun::cli::AddGeometry);
+  std::string names;
+  bool known = false;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+    known = known || (argc >= 2 && sub->get_name() == argv[1]);
+  }
+  if (argc >= 2 && argv[1][0] != '-' && !known) {
+    std::cerr << "quadsun: error: unknown command '" << argv[1] << "' (commands: " << names
+              << ")\n";
+    return quadsun::kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

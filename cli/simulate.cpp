@@ -13,7 +13,8 @@ namespace quadsun::cli {
 
 namespace {
 bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 }  // namespace
 
@@ -25,7 +26,8 @@ Action AddSimulate(CLI::App& app) {
     bool no_areas = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  CLI::App* sub = app.add_subcommand("simulate", "Run the forward model over a scenario's attitude set");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "Run the forward model over a scenario's attitude set");
   sub->add_option("scenario", o->scenario, "Scenario TOML file")->required();
   sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
   sub->add_option("--out", o->out, "Output file: .h5 (HDF5) or .csv")->required();

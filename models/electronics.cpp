@@ -11,7 +11,8 @@ namespace quadsun {
 std::string ElectronicsParams::Validate() const {
   std::ostringstream m;
   for (int i = 0; i < 4; ++i) {
-    if (gain_mismatch.enabled && !(std::isfinite(gain_mismatch.gains[i]) && gain_mismatch.gains[i] != 0)) {
+    if (gain_mismatch.enabled &&
+        !(std::isfinite(gain_mismatch.gains[i]) && gain_mismatch.gains[i] != 0)) {
       m << "effects.gain_mismatch.gains[" << i << "] must be finite and non-zero";
       return m.str();
     }
@@ -77,7 +78,8 @@ void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
   for (int i = 0; i < 4; ++i) {
     const double v = out.volts[i];
     if (v < 0 || v > p.full_scale_V) out.adc_clipped = true;
-    const double c = std::clamp(std::nearbyint(std::clamp(v, 0.0, p.full_scale_V) / lsb), 0.0, max_count);
+    const double c =
+        std::clamp(std::nearbyint(std::clamp(v, 0.0, p.full_scale_V) / lsb), 0.0, max_count);
     out.counts[i] = static_cast<int32_t>(c);
     out.volts[i] = c * lsb;
   }

@@ -8,7 +8,8 @@
 //      the rest (1 - k) e_i is lost. A channel pushed over U_sat by leaked signal is clipped again.
 //      Compensation (processing) inverts this with eq. (19)-(26).
 //   3. noise: white Gaussian, independent per sample and channel, sigma_i^2 = sigma^2 + q |V_i'|
-//      (q the optional shot-like term [V]); drawn from (seed, sample index, channel), models/random.h.
+//      (q the optional shot-like term [V]); drawn from (seed, sample index, channel),
+//      models/random.h.
 //   4. adc: v = round(clip(V, 0, FS) / lsb) * lsb, lsb = FS / (2^bits - 1); counts = v / lsb.
 #include <array>
 #include <cmath>
@@ -29,13 +30,13 @@ struct DarkOffsetParams {  // switch dark_offset
 };
 struct SaturationParams {  // switch saturation (crosstalk k on top of it)
   bool enabled = false;
-  double U_sat_V = 1.7;       // reverse-bias limit of one element
-  double crosstalk_k = 0.0;   // fraction of the excess leaked, k/2 into each neighbour, in [0, 1)
+  double U_sat_V = 1.7;      // reverse-bias limit of one element
+  double crosstalk_k = 0.0;  // fraction of the excess leaked, k/2 into each neighbour, in [0, 1)
 };
 struct NoiseParams {  // switch noise
   bool enabled = false;
-  double sigma_V = 0.002;     // white, per channel
-  double shot_V = 0.0;        // shot-like term: variance += shot_V * |V|
+  double sigma_V = 0.002;  // white, per channel
+  double shot_V = 0.0;     // shot-like term: variance += shot_V * |V|
 };
 struct AdcParams {  // switch adc
   bool enabled = false;
@@ -54,9 +55,9 @@ struct ElectronicsParams {
 };
 
 struct ElectronicsOutput {
-  Channels volts{};        // recorded signals [V]
+  Channels volts{};                 // recorded signals [V]
   std::array<int32_t, 4> counts{};  // ADC counts (adc on), else 0
-  bool saturated = false;  // some channel reached U_sat
+  bool saturated = false;           // some channel reached U_sat
   bool adc_clipped = false;
 };
 

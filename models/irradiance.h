@@ -24,11 +24,11 @@ struct StrayLightParams {  // switch stray_light
 };
 
 struct IrradianceParams {
-  double G_V = 2.0;              // full-spot signal at normal incidence, 1 AU [V]
-  bool derive_G = false;         // true: G from the photometric chain below
+  double G_V = 2.0;       // full-spot signal at normal incidence, 1 AU [V]
+  bool derive_G = false;  // true: G from the photometric chain below
   double solar_constant_W_m2 = 1361.0;
-  double responsivity_A_W = 0.5;     // Si PIN near the solar-weighted mean
-  double transimpedance_ohm = 1e4;   // front-end gain
+  double responsivity_A_W = 0.5;    // Si PIN near the solar-weighted mean
+  double transimpedance_ohm = 1e4;  // front-end gain
   double sun_distance_au = 1.0;
   CosineParams cosine;
   StrayLightParams stray_light;

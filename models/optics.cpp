@@ -34,7 +34,8 @@ Eigen::Vector2d Land(const OpticsParams& p, double H, const Eigen::Vector3d& s) 
 
 Eigen::Vector2d ToDetector(const OpticsParams& p, const Eigen::Vector2d& q_S) {
   Eigen::Vector2d q = q_S;
-  if (p.detector_offset.enabled) q -= Eigen::Vector2d(p.detector_offset.dx_mm, p.detector_offset.dy_mm);
+  if (p.detector_offset.enabled)
+    q -= Eigen::Vector2d(p.detector_offset.dx_mm, p.detector_offset.dy_mm);
   if (p.detector_rotation.enabled) {
     const double a = -p.detector_rotation.psi_deg * kDeg;
     q = Eigen::Vector2d(std::cos(a) * q.x() - std::sin(a) * q.y(),
@@ -60,7 +61,8 @@ std::string OpticsParams::Validate(const DetectorLayout& layout) const {
   if (!(std::isfinite(d) && d > 0)) {
     m << "sensor.pinhole_diameter_mm must be finite and > 0 (got " << d << ")";
   } else if (d > 2 * layout.HalfSize()) {
-    m << "sensor.pinhole_diameter_mm (" << d << ") must not exceed the detector width 2*element_size_mm + gap_mm ("
+    m << "sensor.pinhole_diameter_mm (" << d
+      << ") must not exceed the detector width 2*element_size_mm + gap_mm ("
       << 2 * layout.HalfSize() << ")";
   } else if (!(std::isfinite(h) && h > 0)) {
     m << "sensor.height_mm must be finite and > 0 (got " << h << ")";
@@ -68,7 +70,8 @@ std::string OpticsParams::Validate(const DetectorLayout& layout) const {
              !(std::isfinite(detector_offset.dx_mm) && std::isfinite(detector_offset.dy_mm))) {
     m << "effects.detector_offset.dx_mm and dy_mm must be finite";
   } else if (detector_rotation.enabled && !(std::abs(detector_rotation.psi_deg) <= 180)) {
-    m << "effects.detector_rotation.psi_deg must be in [-180, 180] (got " << detector_rotation.psi_deg << ")";
+    m << "effects.detector_rotation.psi_deg must be in [-180, 180] (got "
+      << detector_rotation.psi_deg << ")";
   } else if (refraction.enabled && !(refraction.index >= 1 && std::isfinite(refraction.index))) {
     m << "effects.refraction.index must be >= 1 (got " << refraction.index << ")";
   } else if (refraction.enabled &&
@@ -77,20 +80,21 @@ std::string OpticsParams::Validate(const DetectorLayout& layout) const {
       << refraction.window_thickness_mm << ")";
   } else if (mask_thickness.enabled &&
              !(mask_thickness.thickness_mm >= 0 && std::isfinite(mask_thickness.thickness_mm))) {
-    m << "effects.mask_thickness.thickness_mm must be finite and >= 0 (got " << mask_thickness.thickness_mm
-      << ")";
+    m << "effects.mask_thickness.thickness_mm must be finite and >= 0 (got "
+      << mask_thickness.thickness_mm << ")";
   } else if (mask_thickness.enabled && pinhole.shape != PinholeShape::kRound) {
     m << "effects.mask_thickness requires sensor.pinhole_shape = \"round\"";
   } else if (solar_disc.enabled &&
              !(solar_disc.angular_radius_deg > 0 && solar_disc.angular_radius_deg < 5)) {
-    m << "effects.solar_disc.angular_radius_deg must be in (0, 5) (got " << solar_disc.angular_radius_deg
-      << ")";
+    m << "effects.solar_disc.angular_radius_deg must be in (0, 5) (got "
+      << solar_disc.angular_radius_deg << ")";
   } else if (solar_disc.enabled &&
              !(solar_disc.limb_darkening_u >= 0 && solar_disc.limb_darkening_u <= 1)) {
-    m << "effects.solar_disc.limb_darkening_u must be in [0, 1] (got " << solar_disc.limb_darkening_u << ")";
-  } else if (solar_disc.enabled && !(solar_disc.radial_points >= 1 && solar_disc.radial_points <= 64 &&
-                                     solar_disc.azimuth_points >= 1 &&
-                                     solar_disc.azimuth_points <= 256)) {
+    m << "effects.solar_disc.limb_darkening_u must be in [0, 1] (got "
+      << solar_disc.limb_darkening_u << ")";
+  } else if (solar_disc.enabled &&
+             !(solar_disc.radial_points >= 1 && solar_disc.radial_points <= 64 &&
+               solar_disc.azimuth_points >= 1 && solar_disc.azimuth_points <= 256)) {
     m << "effects.solar_disc.radial_points must be in [1, 64] and azimuth_points in [1, 256]";
   }
   return m.str();
@@ -104,7 +108,8 @@ SpotShape ProjectSpot(const OpticsParams& p, const Eigen::Vector3d& s) {
     return SquareSpot{c1.x(), c1.y(), 0.5 * p.pinhole.diameter_mm, angle};
   }
   const double r = 0.5 * p.pinhole.diameter_mm;
-  if (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0) return DiscSpot{c1.x(), c1.y(), r};
+  if (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0)
+    return DiscSpot{c1.x(), c1.y(), r};
   const Eigen::Vector2d c2 = ToDetector(p, Land(p, h + p.mask_thickness.thickness_mm, s));
   return LensSpot{c1.x(), c1.y(), c2.x(), c2.y(), r};
 }
@@ -127,10 +132,11 @@ OpticsResult EvaluateOptics(const OpticsParams& p, const DetectorLayout& layout,
     for (double& a : out.pieces_cos.area_mm2) a *= s.z();
     return out;
   }
-  const SolarDiscRule& rule = GetSolarDiscRule(p.solar_disc.radial_points, p.solar_disc.azimuth_points,
-                                               p.solar_disc.limb_darkening_u);
+  const SolarDiscRule& rule = GetSolarDiscRule(
+      p.solar_disc.radial_points, p.solar_disc.azimuth_points, p.solar_disc.limb_darkening_u);
   // Orthonormal basis (e1, e2) perpendicular to s.
-  const Eigen::Vector3d a = std::abs(s.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d a =
+      std::abs(s.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d e1 = (a - a.dot(s) * s).normalized();
   const Eigen::Vector3d e2 = s.cross(e1);
   const double eps = p.solar_disc.angular_radius_deg * kDeg;

@@ -19,8 +19,8 @@
 // Solar disc (switch `solar_disc`): the sun is a disc of angular radius eps with linear limb
 //   darkening I(mu) = 1 - u (1 - mu), mu = sqrt(1 - rho^2), rho the normalised radius on the disc.
 //   Pieces are the intensity-weighted average over the disc by a product rule: Gauss-Legendre in
-//   phi (rho = sin phi, which makes I rho drho = (1 - u + u cos phi) sin phi cos phi dphi smooth) and
-//   the trapezoid rule in azimuth. Accuracy: see tests/models/optics_test.cpp (SolarDisc*).
+//   phi (rho = sin phi, which makes I rho drho = (1 - u + u cos phi) sin phi cos phi dphi smooth)
+//   and the trapezoid rule in azimuth. Accuracy: see tests/models/optics_test.cpp (SolarDisc*).
 #include <Eigen/Core>
 #include <string>
 

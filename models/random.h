@@ -17,7 +17,8 @@ inline uint64_t SplitMix64(uint64_t z) {
 
 // Uniform in (0, 1) for draw `stream` of point `index` under `seed`.
 inline double CounterUniform(uint64_t seed, uint64_t index, uint64_t stream) {
-  const uint64_t h = SplitMix64(SplitMix64(SplitMix64(seed) ^ index) ^ (stream * 0xD1B54A32D192ED03ull));
+  const uint64_t h =
+      SplitMix64(SplitMix64(SplitMix64(seed) ^ index) ^ (stream * 0xD1B54A32D192ED03ull));
   return (static_cast<double>(h >> 11) + 0.5) * 0x1.0p-53;
 }
 

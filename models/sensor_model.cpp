@@ -35,7 +35,8 @@ Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const double pedestal = cfg.irradiance.stray_light.enabled ? cfg.irradiance.stray_light.pedestal_V : 0.0;
+  const double pedestal =
+      cfg.irradiance.stray_light.enabled ? cfg.irradiance.stray_light.pedestal_V : 0.0;
   const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V, pedestal, seed, index);
   out.volts = e.volts;
   out.counts = e.counts;

@@ -17,11 +17,11 @@ namespace quadsun {
 // Per-point status bits.
 enum StatusBits : uint32_t {
   kStatusOk = 0,
-  kStatusInvalidSun = 1u << 0,     // not a finite unit vector with sz > 0: nothing computed
-  kStatusSpotOff = 1u << 1,        // no element lit
-  kStatusCoarse = 1u << 2,         // fewer than 3 elements lit (outside fine mode)
-  kStatusSaturated = 1u << 3,      // some channel at U_sat
-  kStatusAdcClipped = 1u << 4,     // some channel outside [0, FS] before the ADC
+  kStatusInvalidSun = 1u << 0,  // not a finite unit vector with sz > 0: nothing computed
+  kStatusSpotOff = 1u << 1,     // no element lit
+  kStatusCoarse = 1u << 2,      // fewer than 3 elements lit (outside fine mode)
+  kStatusSaturated = 1u << 3,   // some channel at U_sat
+  kStatusAdcClipped = 1u << 4,  // some channel outside [0, FS] before the ADC
 };
 
 struct SensorConfig {
@@ -33,9 +33,9 @@ struct SensorConfig {
 };
 
 struct Sample {
-  SpotPieces pieces;           // mean spot areas [mm^2] (solar-disc average)
-  Channels ideal_V{};          // U_i before the electronics
-  Channels volts{};            // recorded signals [V]
+  SpotPieces pieces;   // mean spot areas [mm^2] (solar-disc average)
+  Channels ideal_V{};  // U_i before the electronics
+  Channels volts{};    // recorded signals [V]
   std::array<int32_t, 4> counts{};
   Eigen::Vector2d spot_centre_D_mm = Eigen::Vector2d::Zero();
   double cos_theta = 0;
@@ -47,9 +47,11 @@ struct Sample {
 inline constexpr double kUnitNormTol = 1e-6;
 
 // The forward model for one sun direction; `index` seeds the noise with `seed`.
-Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, uint64_t seed, uint64_t index);
+Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, uint64_t seed,
+                uint64_t index);
 
 // Ideal signals only (optics + irradiance), for fitting and processing.
-Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, SpotPieces* pieces = nullptr);
+Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
+                      SpotPieces* pieces = nullptr);
 
 }  // namespace quadsun

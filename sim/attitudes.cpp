@@ -81,7 +81,8 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
     for (int i = 0; i < spec.rotation_deg.n; ++i) set.axis0.push_back(spec.rotation_deg.At(i));
     const double b = spec.inclination_deg * kDeg;
     for (double g : set.axis0)
-      push(Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b), std::cos(g * kDeg) * std::cos(b)),
+      push(Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b),
+                           std::cos(g * kDeg) * std::cos(b)),
            0.0);
   } else if (spec.kind == "spin") {
     const double tilt = spec.axis_tilt_deg * kDeg, eta = spec.sun_angle_deg * kDeg;
@@ -99,7 +100,8 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
     }
   } else if (spec.kind == "file") {
     const Recording rec = ReadRecordingCsv(spec.path, /*require_signals=*/false);
-    for (size_t k = 0; k < rec.sun.size(); ++k) push(rec.sun[k], rec.t_s.empty() ? 0.0 : rec.t_s[k]);
+    for (size_t k = 0; k < rec.sun.size(); ++k)
+      push(rec.sun[k], rec.t_s.empty() ? 0.0 : rec.t_s[k]);
   }
   return set;
 }

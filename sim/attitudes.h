@@ -23,21 +23,21 @@ struct Range {
 struct AttitudeSpec {
   std::string kind = "grid";  // grid | cone | ground_test | spin | file
   Range alpha_x_deg{-15, 15, 61}, alpha_y_deg{-15, 15, 61};  // grid
-  Range theta_deg{0, 15, 16}, phi_deg{0, 345, 24};            // cone
-  double inclination_deg = 5.0;                               // ground_test
-  Range rotation_deg{-20, 20, 401};                           // ground_test
-  double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 80,
-         sun_angle_deg = 85, max_off_axis_deg = 20, t0_s = 0;  // spin
-  std::string path;  // file (resolved relative to the scenario file)
+  Range theta_deg{0, 15, 16}, phi_deg{0, 345, 24};           // cone
+  double inclination_deg = 5.0;                              // ground_test
+  Range rotation_deg{-20, 20, 401};                          // ground_test
+  double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 80, sun_angle_deg = 85,
+         max_off_axis_deg = 20, t0_s = 0;  // spin
+  std::string path;                        // file (resolved relative to the scenario file)
 
   std::string Validate() const;  // names the violated constraint as "attitudes.<key> ..."
 };
 
 struct AttitudeSet {
   std::vector<Eigen::Vector3d> sun;
-  std::vector<double> t_s;               // time stamps (0 when not a time series)
-  std::vector<double> axis0, axis1;      // grid/cone/ground_test axes [deg]; empty otherwise
-  std::string axis0_name, axis1_name;    // e.g. "alpha_x_deg"
+  std::vector<double> t_s;             // time stamps (0 when not a time series)
+  std::vector<double> axis0, axis1;    // grid/cone/ground_test axes [deg]; empty otherwise
+  std::string axis0_name, axis1_name;  // e.g. "alpha_x_deg"
   size_t Size() const { return sun.size(); }
 };
 
@@ -52,6 +52,10 @@ inline double AlphaY_deg(const Eigen::Vector3d& s);
 #include <cmath>
 #include <numbers>
 namespace quadsun {
-inline double AlphaX_deg(const Eigen::Vector3d& s) { return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi; }
-inline double AlphaY_deg(const Eigen::Vector3d& s) { return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi; }
+inline double AlphaX_deg(const Eigen::Vector3d& s) {
+  return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi;
+}
+inline double AlphaY_deg(const Eigen::Vector3d& s) {
+  return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi;
+}
 }  // namespace quadsun

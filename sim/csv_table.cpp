@@ -90,9 +90,11 @@ CsvTable ReadCsv(const std::string& path) {
   std::set<std::string> seen;
   for (auto& h : st.records[0]) {
     const std::string name = Trim(h);
-    if (name.empty()) throw InputError(path + ":" + std::to_string(lines[0]) + ": empty column name in header");
+    if (name.empty())
+      throw InputError(path + ":" + std::to_string(lines[0]) + ": empty column name in header");
     if (!seen.insert(name).second)
-      throw InputError(path + ":" + std::to_string(lines[0]) + ": duplicated column '" + name + "'");
+      throw InputError(path + ":" + std::to_string(lines[0]) + ": duplicated column '" + name +
+                       "'");
     t.header.push_back(name);
   }
   for (size_t r = 1; r < st.records.size(); ++r) {

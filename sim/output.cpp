@@ -21,11 +21,17 @@ void Units(H5::DataSet& ds, const std::string& units) {
 template <class T>
 const H5::PredType& H5TypeOf();
 template <>
-const H5::PredType& H5TypeOf<double>() { return H5::PredType::NATIVE_DOUBLE; }
+const H5::PredType& H5TypeOf<double>() {
+  return H5::PredType::NATIVE_DOUBLE;
+}
 template <>
-const H5::PredType& H5TypeOf<uint32_t>() { return H5::PredType::NATIVE_UINT32; }
+const H5::PredType& H5TypeOf<uint32_t>() {
+  return H5::PredType::NATIVE_UINT32;
+}
 template <>
-const H5::PredType& H5TypeOf<int32_t>() { return H5::PredType::NATIVE_INT32; }
+const H5::PredType& H5TypeOf<int32_t>() {
+  return H5::PredType::NATIVE_INT32;
+}
 
 template <class T>
 void Write(H5::Group& g, const std::string& name, const std::vector<T>& data, size_t rows,
@@ -85,7 +91,8 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
               "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
       Write(root, "ideal", r.ideal_V, n, 4, "V", "A,B,C,D");
       Write(root, "signals", r.signals_V, n, 4, "V", "A,B,C,D");
-      if (sc.sensor.electronics.adc.enabled) Write(root, "counts", r.counts, n, 4, "count", "A,B,C,D");
+      if (sc.sensor.electronics.adc.enabled)
+        Write(root, "counts", r.counts, n, 4, "count", "A,B,C,D");
       Write(root, "spot_centre", r.spot_mm, n, 2, "mm", "x_D,y_D");
       Write(root, "status", r.status, n, 1, "bits");
       Write(root, "lit", r.lit, n, 1, "elements");
@@ -102,7 +109,8 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
         }
       }
       H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-      root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR)).write(st, std::string("0.1.0"));
+      root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
+          .write(st, std::string("0.1.0"));
       f.flush(H5F_SCOPE_GLOBAL);
       const int32_t one = 1;  // written last: the file is complete
       root.createAttribute("complete", H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
@@ -131,8 +139,8 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
     out << std::setprecision(17);
     for (size_t k = 0; k < r.n; ++k) {
       const auto& s = set.sun[k];
-      out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << AlphaX_deg(s) << ","
-          << AlphaY_deg(s);
+      out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << AlphaX_deg(s)
+          << "," << AlphaY_deg(s);
       for (int i = 0; i < 4; ++i) out << "," << r.signals_V[k * 4 + i];
       for (int i = 0; i < 4; ++i) out << "," << r.ideal_V[k * 4 + i];
       if (!r.areas_mm2.empty())

@@ -6,12 +6,11 @@
 //   /sun                    n x 3   sun unit vector, sensor frame [1]
 //   /t                      n       [s]
 //   /alpha_x, /alpha_y      n       [deg]
-//   /areas                  n x 10  A,B,C,D, gap_AB, gap_BC, gap_CD, gap_DA, gap_ABCD, outside [mm^2]
-//   /ideal, /signals        n x 4   A,B,C,D [V]
-//   /counts                 n x 4   ADC counts (only when the adc switch is on)
-//   /spot_centre            n x 2   detector frame [mm]
-//   /status, /lit           n       status bits (models/sensor_model.h), lit elements
-//   /axes/<name>            grid axes [deg]; root attribute grid_shape = [n_axis1, n_axis0]
+//   /areas                  n x 10  A,B,C,D, gap_AB, gap_BC, gap_CD, gap_DA, gap_ABCD, outside
+//   [mm^2] /ideal, /signals        n x 4   A,B,C,D [V] /counts                 n x 4   ADC counts
+//   (only when the adc switch is on) /spot_centre            n x 2   detector frame [mm] /status,
+//   /lit           n       status bits (models/sensor_model.h), lit elements /axes/<name> grid axes
+//   [deg]; root attribute grid_shape = [n_axis1, n_axis0]
 #include <string>
 
 #include "sim/scenario.h"

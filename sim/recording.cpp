@@ -39,7 +39,8 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals) {
     const Eigen::Vector3d s(finite(r, cx), finite(r, cy), finite(r, cz));
     std::ostringstream where;
     where << path << ":" << t.row_line[r] << ": ";
-    if (!(s.z() > 0)) throw InputError(where.str() + "column 'sun_z': sun behind the sensor (sz <= 0)");
+    if (!(s.z() > 0))
+      throw InputError(where.str() + "column 'sun_z': sun behind the sensor (sz <= 0)");
     if (std::abs(s.norm() - 1) > kUnitNormTol)
       throw InputError(where.str() + "columns sun_x,sun_y,sun_z: not a unit vector (norm " +
                        std::to_string(s.norm()) + ")");

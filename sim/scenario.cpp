@@ -19,7 +19,8 @@ Range ReadRange(TomlSection& t, const std::string& key, const Range& fallback) {
   out.min = r.Double("min", fallback.min);
   out.max = r.Double("max", fallback.max);
   const int64_t n = r.Int("n", fallback.n);
-  if (n < 1 || n > 100000000) throw InputError(r.Where("n") + "key '" + r.Key("n") + "': must be in [1, 1e8]");
+  if (n < 1 || n > 100000000)
+    throw InputError(r.Where("n") + "key '" + r.Key("n") + "': must be in [1, 1e8]");
   out.n = static_cast<int>(n);
   return out;
 }
@@ -34,7 +35,9 @@ void ReadSensor(TomlSection& root, SensorConfig& c) {
   else if (shape == "square")
     c.optics.pinhole.shape = PinholeShape::kSquare;
   else
-    throw InputError(s.Where("pinhole_shape") + "key 'sensor.pinhole_shape': expected \"round\" or \"square\", got \"" + shape + "\"");
+    throw InputError(s.Where("pinhole_shape") +
+                     "key 'sensor.pinhole_shape': expected \"round\" or \"square\", got \"" +
+                     shape + "\"");
   c.optics.pinhole.diameter_mm = s.Double("pinhole_diameter_mm", c.optics.pinhole.diameter_mm);
   c.optics.pinhole.height_mm = s.Double("height_mm", c.optics.pinhole.height_mm);
 
@@ -64,7 +67,8 @@ void ReadSensor(TomlSection& root, SensorConfig& c) {
   {
     TomlSection& t = fx.Sub("refraction");
     O.refraction.enabled = t.Bool("enabled", O.refraction.enabled);
-    O.refraction.window_thickness_mm = t.Double("window_thickness_mm", O.refraction.window_thickness_mm);
+    O.refraction.window_thickness_mm =
+        t.Double("window_thickness_mm", O.refraction.window_thickness_mm);
     O.refraction.index = t.Double("index", O.refraction.index);
   }
   {
@@ -75,10 +79,13 @@ void ReadSensor(TomlSection& root, SensorConfig& c) {
   {
     TomlSection& t = fx.Sub("solar_disc");
     O.solar_disc.enabled = t.Bool("enabled", O.solar_disc.enabled);
-    O.solar_disc.angular_radius_deg = t.Double("angular_radius_deg", O.solar_disc.angular_radius_deg);
+    O.solar_disc.angular_radius_deg =
+        t.Double("angular_radius_deg", O.solar_disc.angular_radius_deg);
     O.solar_disc.limb_darkening_u = t.Double("limb_darkening_u", O.solar_disc.limb_darkening_u);
-    O.solar_disc.radial_points = static_cast<int>(t.Int("radial_points", O.solar_disc.radial_points));
-    O.solar_disc.azimuth_points = static_cast<int>(t.Int("azimuth_points", O.solar_disc.azimuth_points));
+    O.solar_disc.radial_points =
+        static_cast<int>(t.Int("radial_points", O.solar_disc.radial_points));
+    O.solar_disc.azimuth_points =
+        static_cast<int>(t.Int("azimuth_points", O.solar_disc.azimuth_points));
   }
   {
     TomlSection& t = fx.Sub("cosine");
@@ -138,7 +145,8 @@ void ReadAttitudes(TomlSection& root, AttitudeSpec& a, const std::string& scenar
   a.path = t.String("path", a.path);
   if (!a.path.empty() && std::filesystem::path(a.path).is_relative() && !scenario_path.empty()) {
     // Relative paths are relative to the scenario file's folder.
-    a.path = (std::filesystem::path(scenario_path).parent_path() / a.path).lexically_normal().string();
+    a.path =
+        (std::filesystem::path(scenario_path).parent_path() / a.path).lexically_normal().string();
   }
 }
 
@@ -198,13 +206,12 @@ std::string ScenarioToToml(const Scenario& s) {
                    {"pinhole_shape", O.pinhole.shape == PinholeShape::kRound ? "round" : "square"},
                    {"pinhole_diameter_mm", O.pinhole.diameter_mm},
                    {"height_mm", O.pinhole.height_mm}}},
-      {"irradiance",
-       toml::table{{"G_V", I.G_V},
-                   {"derive_G", I.derive_G},
-                   {"solar_constant_W_m2", I.solar_constant_W_m2},
-                   {"responsivity_A_W", I.responsivity_A_W},
-                   {"transimpedance_ohm", I.transimpedance_ohm},
-                   {"sun_distance_au", I.sun_distance_au}}},
+      {"irradiance", toml::table{{"G_V", I.G_V},
+                                 {"derive_G", I.derive_G},
+                                 {"solar_constant_W_m2", I.solar_constant_W_m2},
+                                 {"responsivity_A_W", I.responsivity_A_W},
+                                 {"transimpedance_ohm", I.transimpedance_ohm},
+                                 {"sun_distance_au", I.sun_distance_au}}},
       {"effects",
        toml::table{
            {"detector_offset", toml::table{{"enabled", O.detector_offset.enabled},
@@ -240,22 +247,21 @@ std::string ScenarioToToml(const Scenario& s) {
                                {"bits", static_cast<int64_t>(E.adc.bits)},
                                {"full_scale_V", E.adc.full_scale_V}}},
        }},
-      {"attitudes",
-       toml::table{{"kind", A.kind},
-                   {"alpha_x_deg", range(A.alpha_x_deg)},
-                   {"alpha_y_deg", range(A.alpha_y_deg)},
-                   {"theta_deg", range(A.theta_deg)},
-                   {"phi_deg", range(A.phi_deg)},
-                   {"inclination_deg", A.inclination_deg},
-                   {"rotation_deg", range(A.rotation_deg)},
-                   {"spin_period_s", A.spin_period_s},
-                   {"rate_hz", A.rate_hz},
-                   {"duration_s", A.duration_s},
-                   {"axis_tilt_deg", A.axis_tilt_deg},
-                   {"sun_angle_deg", A.sun_angle_deg},
-                   {"max_off_axis_deg", A.max_off_axis_deg},
-                   {"t0_s", A.t0_s},
-                   {"path", A.path}}},
+      {"attitudes", toml::table{{"kind", A.kind},
+                                {"alpha_x_deg", range(A.alpha_x_deg)},
+                                {"alpha_y_deg", range(A.alpha_y_deg)},
+                                {"theta_deg", range(A.theta_deg)},
+                                {"phi_deg", range(A.phi_deg)},
+                                {"inclination_deg", A.inclination_deg},
+                                {"rotation_deg", range(A.rotation_deg)},
+                                {"spin_period_s", A.spin_period_s},
+                                {"rate_hz", A.rate_hz},
+                                {"duration_s", A.duration_s},
+                                {"axis_tilt_deg", A.axis_tilt_deg},
+                                {"sun_angle_deg", A.sun_angle_deg},
+                                {"max_off_axis_deg", A.max_off_axis_deg},
+                                {"t0_s", A.t0_s},
+                                {"path", A.path}}},
   };
   std::ostringstream out;
   out << "# quadsun resolved scenario (every key, defaults written out)\n" << t << "\n";

@@ -1,8 +1,8 @@
 #pragma once
 // A scenario is the whole experiment: sensor (with every effect switch), attitude set, seed.
-// Loaded from TOML (scenarios/*.toml); unknown keys are errors naming file, line and key; any key can
-// be overridden with --set dotted.key=value; the resolved scenario (defaults written out) is stored
-// in every output file so any result can be re-run from the file alone.
+// Loaded from TOML (scenarios/*.toml); unknown keys are errors naming file, line and key; any key
+// can be overridden with --set dotted.key=value; the resolved scenario (defaults written out) is
+// stored in every output file so any result can be re-run from the file alone.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -164,7 +164,8 @@ void ApplyOverride(toml::table& root, const std::string& assignment) {
     rest = rest.substr(dot + 1);
     if (!t->contains(part)) t->insert(part, toml::table{});
     toml::node* n = t->get(part);
-    if (!n->is_table()) throw InputError("--set '" + assignment + "': '" + part + "' is not a table");
+    if (!n->is_table())
+      throw InputError("--set '" + assignment + "': '" + part + "' is not a table");
     t = n->as_table();
   }
   if (rest.empty()) throw InputError("--set '" + assignment + "': empty key");

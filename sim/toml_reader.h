@@ -1,14 +1,14 @@
 #pragma once
 // Strict reading of TOML tables: every key read is recorded; a key never read is an error naming
 // file, line and key (like pbrt-v4's ReportUnused). Type errors name the expected type.
+#include <toml++/toml.h>
+
 #include <array>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <toml++/toml.h>
 
 namespace quadsun {
 

@@ -50,10 +50,10 @@ TEST(Saturation, CompensationEq23To26RecoversUnsaturatedSignals) {
   ApplySaturation(p, V);
   const double u_max = U[0] + U[1] + U[2] + U[3];
   const double u_abcd = V[0] + V[1] + V[2] + V[3];
-  const double b_satur = (u_max - u_abcd) / (1 - k);  // eq. (23)
+  const double b_satur = (u_max - u_abcd) / (1 - k);                      // eq. (23)
   EXPECT_NEAR(V[0] - k * (u_max - u_abcd) / (2 * (1 - k)), U[0], 1e-15);  // eq. (24)
   EXPECT_NEAR(V[2] - k * (u_max - u_abcd) / (2 * (1 - k)), U[2], 1e-15);  // eq. (25)
-  EXPECT_NEAR(V[1] + b_satur, U[1], 1e-15);                                // eq. (26)
+  EXPECT_NEAR(V[1] + b_satur, U[1], 1e-15);                               // eq. (26)
 }
 
 TEST(Saturation, OffSwitchAndBelowLimitChangeNothing) {

@@ -63,7 +63,8 @@ TEST(Optics, RefractionMatchesVectorSnellRayTrace) {
     const Eigen::Vector3d p1 = Eigen::Vector3d(0, 0, h) + d * ((h - w) / -d.z());
     const Eigen::Vector3d nrm(0, 0, 1);
     const double c1 = -nrm.dot(d), eta = 1 / n;
-    const Eigen::Vector3d d2 = eta * d + (eta * c1 - std::sqrt(1 - eta * eta * (1 - c1 * c1))) * nrm;
+    const Eigen::Vector3d d2 =
+        eta * d + (eta * c1 - std::sqrt(1 - eta * eta * (1 - c1 * c1))) * nrm;
     const Eigen::Vector3d p2 = p1 + d2 * (w / -d2.z());
     const Eigen::Vector2d c = SpotCentre_D(p, s);
     EXPECT_NEAR(c.x(), p2.x(), 1e-13);
@@ -87,8 +88,8 @@ TEST(Optics, MaskThicknessGivesLensOfTwoProjectedCircles) {
   EXPECT_NEAR(l->c2x, -(h + t) * s.x() / s.z(), 1e-15);
   // Lens area: 2 r^2 acos(D/2r) - (D/2) sqrt(4 r^2 - D^2).
   const double D = t * s.x() / s.z();
-  EXPECT_NEAR(ShapeArea(shape), 2 * r * r * std::acos(D / (2 * r)) - D / 2 * std::sqrt(4 * r * r - D * D),
-              1e-15);
+  EXPECT_NEAR(ShapeArea(shape),
+              2 * r * r * std::acos(D / (2 * r)) - D / 2 * std::sqrt(4 * r * r - D * D), 1e-15);
   const OpticsResult o = EvaluateOptics(p, DetectorLayout{}, s);
   EXPECT_NEAR(o.pieces.Sum(), ShapeArea(shape), 1e-15);
   // Normal incidence: the full disc.
@@ -112,12 +113,14 @@ TEST(SolarDisc, RuleWeightsSumToOneAndUniformDiscHasAnalyticMoments) {
   }
   EXPECT_NEAR(sum, 1.0, 1e-14);
   EXPECT_NEAR(rho2, 0.5, 1e-12);  // uniform disc: <rho^2> = 1/2
-  // Limb darkening u: <rho^2> = (1/2 - u/2 + u/5... ) computed: int (1-u+u mu) rho^3 / int (1-u+u mu) rho
+  // Limb darkening u: <rho^2> = (1/2 - u/2 + u/5... ) computed: int (1-u+u mu) rho^3 / int (1-u+u
+  // mu) rho
   const double u = 0.6;
   const SolarDiscRule& ru = GetSolarDiscRule(16, 4, u);
   double s2 = 0;
   for (const auto& n : ru.nodes) s2 += n.weight * n.rho * n.rho;
-  // int_0^1 rho dr (1-u) = (1-u)/2; int mu rho = 1/3; int rho^3 (1-u) = (1-u)/4; int mu rho^3 = 2/15
+  // int_0^1 rho dr (1-u) = (1-u)/2; int mu rho = 1/3; int rho^3 (1-u) = (1-u)/4; int mu rho^3 =
+  // 2/15
   const double expect = ((1 - u) / 4 + u * 2.0 / 15) / ((1 - u) / 2 + u / 3);
   EXPECT_NEAR(s2, expect, 1e-12);
 }
@@ -149,7 +152,8 @@ TEST(SolarDisc, DefaultRuleAccuracyStated) {
     }
   const double rel = worst / p.HoleArea_mm2();
   RecordProperty("max_rel_error", std::to_string(rel));
-  std::printf("solar disc default rule (4x8) vs 32x64: max element error %.3g of the hole area\n", rel);
+  std::printf("solar disc default rule (4x8) vs 32x64: max element error %.3g of the hole area\n",
+              rel);
   EXPECT_LT(rel, 1e-5);  // the documented accuracy bound
 }
 
@@ -165,7 +169,8 @@ TEST(OpticsValidate, NamesTheBrokenConstraint) {
   p.pinhole.diameter_mm = -1;
   EXPECT_NE(p.Validate(DetectorLayout{}).find("sensor.pinhole_diameter_mm"), std::string::npos);
   p.pinhole.diameter_mm = 4;
-  EXPECT_NE(p.Validate(DetectorLayout{}).find("must not exceed the detector width"), std::string::npos);
+  EXPECT_NE(p.Validate(DetectorLayout{}).find("must not exceed the detector width"),
+            std::string::npos);
   p = OpticsParams{};
   p.pinhole.height_mm = 0;
   EXPECT_NE(p.Validate(DetectorLayout{}).find("sensor.height_mm"), std::string::npos);

@@ -24,7 +24,8 @@ TEST(SensorModel, AllEffectsOffIsThePapersIdealModel) {
   const Sample smp = Simulate(c, s, 1, 0);
   const double h = c.optics.pinhole.height_mm;
   const SpotPieces p = DiscPieces(-h * s.x() / s.z(), -h * s.y() / s.z(), 0.5, c.layout);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(smp.volts[i], c.irradiance.G_V * p.Element(i) / DiscArea(0.5), 1e-15);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(smp.volts[i], c.irradiance.G_V * p.Element(i) / DiscArea(0.5), 1e-15);
   EXPECT_EQ(smp.status, kStatusOk);
   EXPECT_EQ(smp.lit_elements, 4);
 }
@@ -34,7 +35,8 @@ TEST(SensorModel, CosineFactorAndSunDistance) {
   c.irradiance.sun_distance_au = 0.983;
   const double th = 17.4 * kDeg;
   // Spot fully on element B (centre near (0.7, 0.7) mm): sun towards -x,-y.
-  const Eigen::Vector3d s(-std::sin(th) / std::sqrt(2.0), -std::sin(th) / std::sqrt(2.0), std::cos(th));
+  const Eigen::Vector3d s(-std::sin(th) / std::sqrt(2.0), -std::sin(th) / std::sqrt(2.0),
+                          std::cos(th));
   const Sample smp = Simulate(c, s, 1, 0);
   EXPECT_NEAR(smp.volts[1], 2.0 * std::cos(th) / (0.983 * 0.983), 1e-14);
 }
@@ -61,7 +63,8 @@ TEST(SensorModel, StatusFlags) {
   EXPECT_EQ(Simulate(c, Eigen::Vector3d(0, 0, 2), 1, 0).status, kStatusInvalidSun);
   const Eigen::Vector3d far = Eigen::Vector3d(std::tan(40 * kDeg), 0, 1).normalized();
   EXPECT_TRUE(Simulate(c, far, 1, 0).status & kStatusSpotOff);
-  const Eigen::Vector3d one = Eigen::Vector3d(std::tan(10 * kDeg), std::tan(10 * kDeg), 1).normalized();
+  const Eigen::Vector3d one =
+      Eigen::Vector3d(std::tan(10 * kDeg), std::tan(10 * kDeg), 1).normalized();
   const Sample s1 = Simulate(c, one, 1, 0);
   EXPECT_EQ(s1.lit_elements, 1);
   EXPECT_TRUE(s1.status & kStatusCoarse);

@@ -1,11 +1,10 @@
-#include "sim/recording.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "sim/errors.h"
+#include "sim/recording.h"
 
 namespace quadsun {
 namespace {
@@ -26,7 +25,8 @@ std::string ErrorOf(const std::string& path) {
 }
 
 TEST(RecordingReader, ReadsOptionalTAndIgnoresExtraColumns) {
-  const std::string p = WriteTemp("ok.csv", "# comment\nsun_x,sun_y,sun_z,A,B,C,D,temperature_C\n0,0,1,1,2,3,4,20\n");
+  const std::string p =
+      WriteTemp("ok.csv", "# comment\nsun_x,sun_y,sun_z,A,B,C,D,temperature_C\n0,0,1,1,2,3,4,20\n");
   const Recording r = ReadRecordingCsv(p);
   ASSERT_EQ(r.sun.size(), 1u);
   EXPECT_TRUE(r.t_s.empty());

@@ -1,5 +1,6 @@
-// Recordings made outside quadsun (tests/data/recordings/README.md): simulating their true parameters
-// over their sun vectors must reproduce their noise-free signals, and the readers must read them.
+// Recordings made outside quadsun (tests/data/recordings/README.md): simulating their true
+// parameters over their sun vectors must reproduce their noise-free signals, and the readers must
+// read them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,8 +28,10 @@ TEST_P(RecordingCase, ForwardModelReproducesNoiseFreeSignals) {
   const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 0, false);
   double worst = 0;
   for (size_t k = 0; k < r.n; ++k)
-    for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(r.signals_V[k * 4 + i] - clean.signals[k][i]));
-  std::printf("%s: max |quadsun - noisefree| = %.3g V over %zu samples\n", GetParam().c_str(), worst, r.n);
+    for (int i = 0; i < 4; ++i)
+      worst = std::max(worst, std::abs(r.signals_V[k * 4 + i] - clean.signals[k][i]));
+  std::printf("%s: max |quadsun - noisefree| = %.3g V over %zu samples\n", GetParam().c_str(),
+              worst, r.n);
   EXPECT_LT(worst, kNoiseFreeTol_V);
 }
 

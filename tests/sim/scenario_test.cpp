@@ -56,8 +56,9 @@ TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
   EXPECT_EQ(ErrorOf(p), p + ":3: unknown key 'sensor.hieght_mm'");
   const std::string q = WriteTemp("unknown2.toml", "[effects.noise]\nenabled = true\nsigma = 1\n");
   EXPECT_EQ(ErrorOf(q), q + ":3: unknown key 'effects.noise.sigma'");
-  EXPECT_NE(ErrorOf(kScenarios + "horyu4.toml", {"sensor.colour=1"}).find("unknown key 'sensor.colour'"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(kScenarios + "horyu4.toml", {"sensor.colour=1"}).find("unknown key 'sensor.colour'"),
+      std::string::npos);
 }
 
 TEST(Scenario, WrongTypeNamesExpectedType) {
@@ -69,7 +70,8 @@ TEST(Scenario, OutOfRangeValueNamesLineAndConstraint) {
   const std::string p = WriteTemp("range.toml", "[sensor]\n\npinhole_diameter_mm = -1.0\n");
   EXPECT_EQ(ErrorOf(p), p + ":3: sensor.pinhole_diameter_mm must be finite and > 0 (got -1)");
   const std::string q = WriteTemp("wide.toml", "[sensor]\npinhole_diameter_mm = 3.5\n");
-  EXPECT_NE(ErrorOf(q).find(":2: sensor.pinhole_diameter_mm (3.5) must not exceed"), std::string::npos);
+  EXPECT_NE(ErrorOf(q).find(":2: sensor.pinhole_diameter_mm (3.5) must not exceed"),
+            std::string::npos);
 }
 
 TEST(Scenario, SyntaxErrorNamesLineAndColumn) {
@@ -82,15 +84,19 @@ TEST(Scenario, NanIsRejected) {
   EXPECT_EQ(ErrorOf(p), p + ":2: key 'sensor.height_mm': must be finite");
 }
 
-TEST(Scenario, MissingFile) { EXPECT_EQ(ErrorOf("/nonexistent.toml"), "/nonexistent.toml: cannot open file"); }
+TEST(Scenario, MissingFile) {
+  EXPECT_EQ(ErrorOf("/nonexistent.toml"), "/nonexistent.toml: cannot open file");
+}
 
 TEST(Scenario, ResolvedDumpRoundTrips) {
-  const Scenario a = LoadScenario(kScenarios + "horyu4.toml", {"effects.gain_mismatch.enabled=true",
-                                                               "effects.gain_mismatch.gains=[1.01,0.99,1,1.0000000000000002]"});
+  const Scenario a = LoadScenario(kScenarios + "horyu4.toml",
+                                  {"effects.gain_mismatch.enabled=true",
+                                   "effects.gain_mismatch.gains=[1.01,0.99,1,1.0000000000000002]"});
   const std::string text = ScenarioToToml(a);
   const std::string p = WriteTemp("roundtrip.toml", text);
   const Scenario b = LoadScenario(p);
-  EXPECT_EQ(ScenarioToToml(b).substr(text.find("[attitudes]")), text.substr(text.find("[attitudes]")));
+  EXPECT_EQ(ScenarioToToml(b).substr(text.find("[attitudes]")),
+            text.substr(text.find("[attitudes]")));
   EXPECT_EQ(b.sensor.electronics.gain_mismatch.gains[3], 1.0000000000000002);
   EXPECT_EQ(b.sensor.optics.pinhole.height_mm, 3.16);
 }

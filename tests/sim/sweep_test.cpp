@@ -1,8 +1,7 @@
 #include "sim/sweep.h"
 
-#include <gtest/gtest.h>
-
 #include <H5Cpp.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -65,10 +64,12 @@ TEST(Sweep, BitIdenticalWhateverTheThreadCount) {
 }
 
 TEST(Output, Hdf5IsSelfDescribingAndMarkedComplete) {
-  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml", {"attitudes.alpha_x_deg.n=5", "attitudes.alpha_y_deg.n=4"});
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=5", "attitudes.alpha_y_deg.n=4"});
   const AttitudeSet set = GenerateAttitudes(sc.attitudes);
   const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 2);
-  const std::string path = (std::filesystem::temp_directory_path() / "quadsun_out_test.h5").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "quadsun_out_test.h5").string();
   WriteHdf5(path, sc, set, r);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
   H5::H5File f(path, H5F_ACC_RDONLY);
@@ -96,10 +97,12 @@ TEST(Output, Hdf5IsSelfDescribingAndMarkedComplete) {
 }
 
 TEST(Output, CsvHasHeaderCommentAndRows) {
-  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml", {"attitudes.alpha_x_deg.n=3", "attitudes.alpha_y_deg.n=2"});
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=3", "attitudes.alpha_y_deg.n=2"});
   const AttitudeSet set = GenerateAttitudes(sc.attitudes);
   const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 1);
-  const std::string path = (std::filesystem::temp_directory_path() / "quadsun_out_test.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "quadsun_out_test.csv").string();
   WriteCsv(path, sc, set, r);
   std::ifstream in(path);
   std::string line;

@@ -1,0 +1,4 @@
+quadsun_test(cli_test cli_test.cpp)
+add_dependencies(cli_test quadsun)
+target_compile_definitions(cli_test PRIVATE QUADSUN_BINARY="$<TARGET_FILE:quadsun>"
+  QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,133 @@
+// The command line as a user meets it: bad input gets one line naming the problem, exit status 2
+// and no output file; good input writes the file.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kBin = QUADSUN_BINARY;
+const std::string kSrc = QUADSUN_SOURCE_DIR;
+
+struct RunResult {
+  int status;
+  std::string out, err;
+};
+
+// `tag` keeps the capture files of tests that ctest runs in parallel apart.
+RunResult Quadsun(const std::string& args, const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path();
+  const std::string o = (dir / ("quadsun_cli_stdout_" + tag)).string();
+  const std::string e = (dir / ("quadsun_cli_stderr_" + tag)).string();
+  const int raw = std::system((kBin + " " + args + " >" + o + " 2>" + e).c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
+}
+
+std::string Temp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("quadsun_cli_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+struct BadCase {
+  std::string name, args, expect_in_message;
+};
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, OneLineExitTwoNoOutput) {
+  const BadCase& c = GetParam();
+  const std::string out =
+      (fs::temp_directory_path() / ("quadsun_cli_out_" + c.name + ".h5")).string();
+  fs::remove(out);
+  std::string args = c.args;
+  const auto pos = args.find("OUT");
+  if (pos != std::string::npos) args.replace(pos, 3, out);
+  const RunResult r = Quadsun(args, c.name);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("quadsun: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(c.expect_in_message), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << out;
+  EXPECT_FALSE(fs::exists(out + ".tmp"));
+}
+
+std::vector<BadCase> Cases() {
+  const std::string h4 = kSrc + "/scenarios/horyu4.toml";
+  const std::string hdr = "t,sun_x,sun_y,sun_z\n";
+  return {
+      {"missing_file", "simulate /no/such.toml --out OUT", "/no/such.toml: cannot open file"},
+      {"malformed_toml", "simulate " + Temp("bad.toml", "[sensor\n") + " --out OUT", "bad.toml:1:"},
+      {"negative_diameter", "simulate " + h4 + " --set sensor.pinhole_diameter_mm=-1 --out OUT",
+       "sensor.pinhole_diameter_mm must be finite and > 0"},
+      {"pinhole_wider_than_detector",
+       "simulate " + h4 + " --set sensor.pinhole_diameter_mm=3.2 --out OUT",
+       "must not exceed the detector width"},
+      {"zero_height", "simulate " + h4 + " --set sensor.height_mm=0 --out OUT", "sensor.height_mm"},
+      {"nan_value", "simulate " + h4 + " --set sensor.gap_mm=nan --out OUT", "must be finite"},
+      {"unknown_key", "simulate " + Temp("unk.toml", "[sensor]\nheigth_mm = 3\n") + " --out OUT",
+       "unk.toml:2: unknown key 'sensor.heigth_mm'"},
+      {"set_without_equals", "simulate " + h4 + " --set sensor.height_mm --out OUT",
+       "expected key=value"},
+      {"bad_extension", "simulate " + h4 + " --out OUT.txt", "extension must be"},
+      {"sun_behind",
+       "simulate " + h4 + " --set attitudes.kind=file --set attitudes.path=" +
+           Temp("behind.csv", hdr + "0,0,0.1,-0.99498743710662\n") + " --out OUT",
+       "behind.csv:2: column 'sun_z': sun behind the sensor"},
+      {"attitude_nan",
+       "simulate " + h4 + " --set attitudes.kind=file --set attitudes.path=" +
+           Temp("nanrow.csv", hdr + "0,nan,0,1\n") + " --out OUT",
+       "nanrow.csv:2: column 'sun_x': not finite"},
+      {"bad_kind", "simulate " + h4 + " --set attitudes.kind=spiral --out OUT",
+       "attitudes.kind must be one of"},
+      {"missing_out", "simulate " + h4, "--out"},
+      {"unknown_subcommand", "frobnicate", "frobnicate"},
+      {"geometry_negative_diameter", "geometry --spot-x 0 --spot-y 0 --diameter -1",
+       "--diameter must be"},
+      {"geometry_nan", "geometry --spot-x nan --spot-y 0 --diameter 1", "must be finite"},
+      {"geometry_negative_gap", "geometry --spot-x 0 --spot-y 0 --diameter 1 --gap -0.1",
+       "--gap must be"},
+  };
+}
+
+INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(Cases()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(Cli, SimulateWritesHdf5AndCsv) {
+  for (const char* ext : {".h5", ".csv"}) {
+    const std::string out =
+        (fs::temp_directory_path() / (std::string("quadsun_cli_ok") + ext)).string();
+    fs::remove(out);
+    const RunResult r = Quadsun(
+        "simulate " + kSrc + "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=11 --out " + out,
+        ext + 1);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::exists(out));
+    EXPECT_GT(fs::file_size(out), 1000u);
+  }
+}
+
+TEST(Cli, GeometryPrintsJsonThatSumsToTheSpot) {
+  const RunResult r =
+      Quadsun("geometry --spot-x 0.1 --spot-y -0.2 --diameter 1.0 --element-size 1.45 --gap 0.1",
+              "geometry");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"elements\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"ABCD\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"spot_area\": 0.7853981633974483"), std::string::npos) << r.out;
+}
+
+}  // namespace
