@@ -1,1 +1,6 @@
-
+find_package(benchmark REQUIRED)
+add_executable(geometry_bench geometry_bench.cpp)
+target_link_libraries(geometry_bench PRIVATE quadsun_cgal_oracle benchmark::benchmark)
+add_executable(sweep_bench sweep_bench.cpp)
+target_link_libraries(sweep_bench PRIVATE quadsun_sim benchmark::benchmark)
+target_compile_definitions(sweep_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Install dependencies, build quadsun, and run the default scenario (HORYU-IV sweep) to horyu4.h5.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+build/quadsun simulate scenarios/horyu4.toml --out horyu4.h5
