@@ -15,10 +15,13 @@ class MedianCollector : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+      // The median aggregate when repeated; the single run otherwise (reported first, overwritten).
+      if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") ||
+          r.run_type == Run::RT_Iteration) {
         const auto it = r.counters.find("items_per_second");
         if (it != r.counters.end() && it->second.value > 0)
-          ns_per_item[r.run_name.function_name + (r.run_name.args.empty() ? "" : "/" + r.run_name.args)] =
+          ns_per_item[r.run_name.function_name +
+                      (r.run_name.args.empty() ? "" : "/" + r.run_name.args)] =
               1e9 / it->second.value;
       }
     }
@@ -31,7 +34,8 @@ class MedianCollector : public benchmark::ConsoleReporter {
 inline int RunWithRatios(int argc, char** argv, const std::string& reference, const char* unit) {
   std::vector<char*> args(argv, argv + argc);
   bool has_reps = false;
-  for (int i = 1; i < argc; ++i) has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
+  for (int i = 1; i < argc; ++i)
+    has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
   std::string reps = "--benchmark_repetitions=5", agg = "--benchmark_report_aggregates_only=true";
   if (!has_reps) {
     args.push_back(reps.data());
@@ -42,8 +46,9 @@ inline int RunWithRatios(int argc, char** argv, const std::string& reference, co
   MedianCollector rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   benchmark::Shutdown();
-  std::printf("\nmedians (ns per %s) and ratio = reference time / time, reference '%s' in this run:\n",
-              unit, reference.c_str());
+  std::printf(
+      "\nmedians (ns per %s) and ratio = reference time / time, reference '%s' in this run:\n",
+      unit, reference.c_str());
   const auto ref = rep.ns_per_item.find(reference);
   for (const auto& [name, ns] : rep.ns_per_item) {
     if (ref != rep.ns_per_item.end())

@@ -24,10 +24,18 @@ std::vector<Spot> Spots(int regime, int n) {
   std::vector<Spot> s(n);
   for (auto& p : s) {
     switch (regime) {
-      case 0: p = {test::Uniform(g, -0.85, 0.85), test::Uniform(g, -0.85, 0.85)}; break;
-      case 1: p = {test::Uniform(g, 0.56, 0.99), test::Uniform(g, 0.56, 0.99)}; break;
-      case 2: p = {test::Uniform(g, -0.2, 0.2), test::Uniform(g, -0.2, 0.2)}; break;
-      default: p = {test::Uniform(g, 1.1, 1.9), test::Uniform(g, -0.5, 0.5)}; break;
+      case 0:
+        p = {test::Uniform(g, -0.85, 0.85), test::Uniform(g, -0.85, 0.85)};
+        break;
+      case 1:
+        p = {test::Uniform(g, 0.56, 0.99), test::Uniform(g, 0.56, 0.99)};
+        break;
+      case 2:
+        p = {test::Uniform(g, -0.2, 0.2), test::Uniform(g, -0.2, 0.2)};
+        break;
+      default:
+        p = {test::Uniform(g, 1.1, 1.9), test::Uniform(g, -0.5, 0.5)};
+        break;
     }
   }
   return s;

@@ -19,7 +19,8 @@ void BM_Sweep(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(RunSweep(sc.sensor, set, sc.seed, threads, false));
   st.SetItemsProcessed(st.iterations() * set.Size());
 }
-BENCHMARK(BM_Sweep)->Args({101, 1})->Args({101, 2})->Args({1001, 1})->Args({1001, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Sweep)->Args({101, 1})->Args({101, 2})->Args({1001, 1})->Args({1001, 2})->Unit(
+    benchmark::kMillisecond);
 
 void BM_KernelOnly(benchmark::State& st) {
   const DetectorLayout L{1.45, 0.1};
@@ -35,4 +36,6 @@ BENCHMARK(BM_KernelOnly);
 }  // namespace
 }  // namespace quadsun
 
-int main(int argc, char** argv) { return quadsun::bench::RunWithRatios(argc, argv, "BM_KernelOnly", "point"); }
+int main(int argc, char** argv) {
+  return quadsun::bench::RunWithRatios(argc, argv, "BM_KernelOnly", "point");
+}
