@@ -1,4 +1,5 @@
 quadsun_test(cli_test cli_test.cpp)
 add_dependencies(cli_test quadsun)
+target_link_libraries(cli_test PRIVATE quadsun_geometry_reference nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE QUADSUN_BINARY="$<TARGET_FILE:quadsun>"
   QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

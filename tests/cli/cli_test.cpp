@@ -7,7 +7,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "geometry/disc_area.h"
+#include "geometry/reference.h"
+#include "tests/test_utils/geometry_cases.h"
 
 namespace {
 
@@ -128,6 +134,28 @@ TEST(Cli, GeometryPrintsJsonThatSumsToTheSpot) {
   EXPECT_NE(r.out.find("\"elements\""), std::string::npos);
   EXPECT_NE(r.out.find("\"ABCD\""), std::string::npos);
   EXPECT_NE(r.out.find("\"spot_area\": 0.7853981633974483"), std::string::npos) << r.out;
+}
+
+TEST(Cli, GeometryMatchesHighPrecisionReferenceOnAdversarialCases) {
+  for (const auto& c : quadsun::test::AdversarialDiscCases()) {
+    std::ostringstream args;
+    args << std::setprecision(17) << "geometry --spot-x " << c.cx << " --spot-y " << c.cy
+         << " --diameter " << 2 * c.r << " --element-size " << c.layout.element_size_mm << " --gap "
+         << c.layout.gap_mm;
+    const RunResult r = Quadsun(args.str(), "geometry_adversarial");
+    ASSERT_EQ(r.status, 0) << c.regime << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const quadsun::SpotPieces ref =
+        quadsun::ReferencePieces(quadsun::DiscSpot{c.cx, c.cy, c.r}, c.layout);
+    const double tol = quadsun::test::kAreaRelTol * quadsun::DiscArea(c.r);
+    const char* el[4] = {"A", "B", "C", "D"};
+    const char* gp[5] = {"AB", "BC", "CD", "DA", "ABCD"};
+    for (int i = 0; i < 4; ++i)
+      EXPECT_NEAR(j["elements"][el[i]].get<double>(), ref.area_mm2[i], tol) << c.regime;
+    for (int i = 0; i < 5; ++i)
+      EXPECT_NEAR(j["gaps"][gp[i]].get<double>(), ref.area_mm2[4 + i], tol) << c.regime;
+    EXPECT_NEAR(j["outside"].get<double>(), ref.area_mm2[9], tol) << c.regime;
+  }
 }
 
 }  // namespace
