@@ -8,5 +8,7 @@ namespace quadsun::cli {
 using Action = std::function<int()>;
 Action AddSimulate(CLI::App& app);
 Action AddGeometry(CLI::App& app);
+Action AddCalibrate(CLI::App& app);
+Action AddErrormap(CLI::App& app);
 
 }  // namespace quadsun::cli

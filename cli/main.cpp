@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   };
   add(quadsun::cli::AddSimulate);
   add(quadsun::cli::AddGeometry);
+  add(quadsun::cli::AddCalibrate);
+  add(quadsun::cli::AddErrormap);
   std::string names;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

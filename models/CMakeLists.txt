@@ -1,4 +1,6 @@
 # Physics stages (optics, irradiance, electronics) and the sensor model that chains them.
+add_subdirectory(processing)
+
 add_library(quadsun_models
   optics.cpp
   quadrature.cpp

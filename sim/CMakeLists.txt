@@ -6,7 +6,9 @@ add_library(quadsun_sim
   csv_table.cpp
   recording.cpp
   sweep.cpp
-  output.cpp)
-target_link_libraries(quadsun_sim PUBLIC quadsun_models tomlplusplus::tomlplusplus
+  output.cpp
+  calibration.cpp
+  errormap.cpp)
+target_link_libraries(quadsun_sim PUBLIC quadsun_models quadsun_processing tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX ${HDF5_LIBRARIES} PRIVATE csv)
 target_include_directories(quadsun_sim PUBLIC ${HDF5_INCLUDE_DIRS})

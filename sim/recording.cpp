@@ -9,7 +9,30 @@
 
 namespace quadsun {
 
-Recording ReadRecordingCsv(const std::string& path, bool require_signals) {
+ChannelMap ParseChannelMap(const std::string& spec) {
+  ChannelMap m;
+  bool seen[4] = {false, false, false, false};
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq != 1 || item.size() < 3 || item[0] < 'A' || item[0] > 'D')
+      throw InputError("--channels '" + spec +
+                       "': expected A=<column>,B=<column>,C=<column>,D=<column>");
+    const int i = item[0] - 'A';
+    if (seen[i])
+      throw InputError("--channels '" + spec + "': channel " + item.substr(0, 1) + " given twice");
+    seen[i] = true;
+    m.columns[i] = item.substr(2);
+  }
+  for (int i = 0; i < 4; ++i)
+    if (!seen[i])
+      throw InputError("--channels '" + spec + "': channel " + std::string(1, char('A' + i)) +
+                       " missing");
+  return m;
+}
+
+Recording ReadRecordingCsv(const std::string& path, bool require_signals, const ChannelMap& map) {
   const CsvTable t = ReadCsv(path);
   Recording rec;
   rec.path = path;
@@ -22,8 +45,7 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals) {
   const int ct = t.Column("t");
   int ch[4] = {-1, -1, -1, -1};
   if (require_signals) {
-    const char* names[4] = {"A", "B", "C", "D"};
-    for (int i = 0; i < 4; ++i) ch[i] = need(names[i]);
+    for (int i = 0; i < 4; ++i) ch[i] = need(map.columns[i].c_str());
   }
   if (t.rows.empty()) throw InputError(path + ": no data rows");
   auto finite = [&](size_t r, int c) {
@@ -48,7 +70,10 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals) {
     if (ct >= 0) rec.t_s.push_back(finite(r, ct));
     if (require_signals) {
       Channels c;
-      for (int i = 0; i < 4; ++i) c[i] = finite(r, ch[i]);
+      for (int i = 0; i < 4; ++i) {
+        c[i] = finite(r, ch[i]);
+        if (map.invert) c[i] = map.reference_V - c[i];
+      }
       rec.signals.push_back(c);
     }
     rec.line.push_back(t.row_line[r]);

@@ -2,6 +2,7 @@
 // Recordings: CSV with header t,sun_x,sun_y,sun_z,A,B,C,D (t optional, other columns ignored; the
 // sun vector is the truth in the sensor frame, unit, sz > 0; signals in volts or counts).
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,19 @@ struct Recording {
   std::vector<int> line;          // source line of each sample
 };
 
+// Column names and polarity of a recording's four channels (calibrate/diagnose --channels,
+// --invert): signal_i = invert ? reference_V - raw_i : raw_i.
+struct ChannelMap {
+  std::array<std::string, 4> columns{"A", "B", "C", "D"};
+  bool invert = false;
+  double reference_V = 0;
+};
+// Parses "A=V4,B=V2,C=V3,D=V1" (every channel once); InputError otherwise.
+ChannelMap ParseChannelMap(const std::string& spec);
+
 // Strict: any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is an error
 // naming file, line and column.
-Recording ReadRecordingCsv(const std::string& path, bool require_signals = true);
+Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
+                           const ChannelMap& map = ChannelMap{});
 
 }  // namespace quadsun

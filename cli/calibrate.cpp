@@ -1,0 +1,108 @@
+// quadsun calibrate SCENARIO.toml [--recording REC.csv] [--algorithm poly|poly_gap|poly2d|lut]
+// --out CAL.toml
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "sim/calibration.h"
+#include "sim/errors.h"
+#include "sim/output.h"
+#include "sim/recording.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun::cli {
+
+CalibrationSet SimulatedCalibrationSet(const Scenario& sc, uint64_t seed, int threads) {
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  const SweepResults r = RunSweep(sc.sensor, set, seed, threads, false);
+  CalibrationSet c;
+  c.source = sc.source + " (simulated, seed " + std::to_string(seed) + ")";
+  for (size_t k = 0; k < r.n; ++k) {
+    if (r.status[k] & kStatusInvalidSun) continue;
+    c.sun.push_back(set.sun[k]);
+    c.signals.push_back({r.signals_V[k * 4], r.signals_V[k * 4 + 1], r.signals_V[k * 4 + 2],
+                         r.signals_V[k * 4 + 3]});
+  }
+  return c;
+}
+
+void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm) {
+  sub->add_option("--algorithm", algorithm, "poly | poly_gap | poly2d | lut")->default_val("poly");
+  sub->add_option("--order", o.order, "Odd polynomial order (poly, poly_gap)")->default_val(7);
+  sub->add_option("--order-2d", o.order_2d, "2-D polynomial order (poly2d)")->default_val(5);
+  sub->add_flag("--compensate-saturation", o.compensate,
+                "Fit the saturation compensation (eq. 19-26)");
+  sub->add_option("--saturation-level", o.saturation_level_V,
+                  "Saturation detection level [V] (default: from data)");
+  sub->add_option("--k", o.k, "Crosstalk coefficient k (default: fitted)");
+  sub->add_option("--k-G", o.k_G, "Gap coefficient k_G (default: fitted)");
+}
+
+Action AddCalibrate(CLI::App& app) {
+  struct Opts {
+    std::string scenario, recording, out, channels, algorithm;
+    std::vector<std::string> sets;
+    CalibrationOptions cal;
+    bool invert = false;
+    double reference_V = 0;
+    int threads = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "calibrate", "Fit the flight algorithm's constants; write a calibration file");
+  sub->add_option("scenario", o->scenario,
+                  "Scenario TOML (the sensor design; the calibration set when no recording)")
+      ->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
+  sub->add_option("--recording", o->recording,
+                  "Calibrate from a recording (CSV t,sun_x,sun_y,sun_z,A,B,C,D)");
+  sub->add_option("--channels", o->channels, "Recording columns of A..D, e.g. A=V4,B=V2,C=V3,D=V1");
+  sub->add_flag("--invert", o->invert, "Recorded channels are inverted: signal = reference - raw");
+  sub->add_option("--reference-V", o->reference_V, "Reference voltage for --invert [V]");
+  sub->add_option("--out", o->out, "Calibration file to write (TOML)")->required();
+  sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  AddCalibrationOptions(sub, o->cal, o->algorithm);
+  return [o]() {
+    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    try {
+      o->cal.algorithm = ParseAlgorithm(o->algorithm);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--algorithm: ") + e.what());
+    }
+    CalibrationSet set;
+    if (!o->recording.empty()) {
+      ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
+      map.invert = o->invert;
+      map.reference_V = o->reference_V;
+      const Recording rec = ReadRecordingCsv(o->recording, true, map);
+      set.sun = rec.sun;
+      set.signals = rec.signals;
+      set.source = o->recording;
+    } else {
+      set = SimulatedCalibrationSet(sc, sc.seed, o->threads);
+    }
+    const Calibration cal = Calibrate(set, Design::Of(sc.sensor), o->cal);
+    const std::string text = CalibrationToToml(cal);
+    WriteAtomically(o->out, [&](const std::string& tmp) {
+      std::ofstream f(tmp);
+      f << text;
+      if (!f) throw InputError(o->out + ": cannot write");
+    });
+    size_t used = 0;
+    const double err = MeanAngleError_deg(cal, set, &used);
+    std::cerr << "quadsun calibrate: " << AlgorithmName(cal.algorithm) << " from " << set.sun.size()
+              << " samples (" << cal.fit.samples << " in the fit): residual RMS "
+              << cal.fit.rms_mm * 1e3 << " um, condition number " << cal.fit.condition
+              << ", mean angle error " << err << " deg over " << used << " samples";
+    if (cal.algorithm == Algorithm::kPolyGap) std::cerr << ", k_G " << cal.k_G;
+    if (cal.compensation.enabled)
+      std::cerr << ", U_max " << cal.compensation.U_max_V << " V, U_sat "
+                << cal.compensation.U_sat_V << " V, k " << cal.compensation.k;
+    std::cerr << " -> " << o->out << "\n";
+    return 0;
+  };
+}
+
+}  // namespace quadsun::cli

@@ -1,0 +1,92 @@
+// quadsun errormap SCENARIO.toml [--calibration CAL.toml | --algorithm A] [--out MAP.h5] [--png
+// MAP.png]
+#include "sim/errormap.h"
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "sim/calibration.h"
+#include "sim/errors.h"
+#include "sim/scenario.h"
+
+namespace quadsun::cli {
+
+CalibrationSet SimulatedCalibrationSet(const Scenario& sc, uint64_t seed, int threads);
+void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm);
+
+Action AddErrormap(CLI::App& app) {
+  struct Opts {
+    std::string scenario, calibration, out, png, maps, algorithm;
+    std::vector<std::string> sets;
+    CalibrationOptions cal;
+    double radius = 5.0, threshold = 0.1;
+    int threads = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "errormap", "Angle error of a calibrated algorithm over the attitude grid");
+  sub->add_option("scenario", o->scenario, "Scenario TOML (grid attitude set for PNG maps)")
+      ->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
+  sub->add_option("--calibration", o->calibration,
+                  "Calibration file; without it, calibrate on the scenario with an independent "
+                  "noise seed (seed + 1)");
+  sub->add_option("--radius", o->radius, "Statistics within this off-axis angle [deg]")
+      ->default_val(5.0);
+  sub->add_option("--threshold", o->threshold, "Accuracy threshold for 'FOV at accuracy' [deg]")
+      ->default_val(0.1);
+  sub->add_option("--out", o->out, "HDF5 file (default <scenario name>_errormap.h5)");
+  sub->add_option("--png", o->png,
+                  "PNG heat map (default <scenario name>_errormap.png; 'none' to skip)");
+  sub->add_option("--maps", o->maps, "Extra PNG maps: signals, ratios (comma separated)");
+  sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  AddCalibrationOptions(sub, o->cal, o->algorithm);
+  return [o]() {
+    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    if (!(o->radius > 0) || !(o->threshold > 0))
+      throw InputError("--radius and --threshold must be > 0");
+    Calibration cal;
+    if (!o->calibration.empty()) {
+      cal = ReadCalibration(o->calibration);
+      CheckDesign(cal, Design::Of(sc.sensor), o->calibration);
+    } else {
+      try {
+        o->cal.algorithm = ParseAlgorithm(o->algorithm);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--algorithm: ") + e.what());
+      }
+      cal = Calibrate(SimulatedCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
+                      o->cal);
+    }
+    const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
+    const std::string png = o->png.empty() ? sc.name + "_errormap.png" : o->png;
+    std::vector<std::string> maps;
+    std::stringstream ss(o->maps);
+    for (std::string m; std::getline(ss, m, ',');) {
+      if (m != "signals" && m != "ratios")
+        throw InputError("--maps: expected signals and/or ratios, got '" + m + "'");
+      maps.push_back(m);
+    }
+    if ((png != "none" || !maps.empty()) && sc.attitudes.kind != "grid")
+      throw InputError(o->scenario + ": PNG maps need attitudes.kind = \"grid\" (use --png none)");
+    const ErrorMap m = ComputeErrorMap(sc, cal, o->radius, o->threshold, o->threads);
+    WriteErrorMapHdf5(out, sc, cal, m);
+    if (png != "none")
+      WriteMapPng(png, m, "error",
+                  sc.name + ": angle error, " + AlgorithmName(cal.algorithm) +
+                      " (fine FOV boundary in black)");
+    const std::string stem = png != "none" ? png.substr(0, png.rfind('.')) : sc.name + "_errormap";
+    for (const auto& which : maps) {
+      const std::vector<std::string> fields = which == "signals"
+                                                  ? std::vector<std::string>{"A", "B", "C", "D"}
+                                                  : std::vector<std::string>{"x0", "y0"};
+      for (const auto& f : fields) WriteMapPng(stem + "_" + f + ".png", m, f, sc.name + ": " + f);
+    }
+    std::cout << ErrorMapStatsJson(m, cal) << "\n";
+    return 0;
+  };
+}
+
+}  // namespace quadsun::cli

@@ -1,0 +1,386 @@
+#include "sim/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "sim/errors.h"
+#include "sim/toml_reader.h"
+
+namespace quadsun {
+namespace {
+
+constexpr size_t kMinFineSamples = 10;
+
+// Golden-section minimisation of f on [a, b].
+template <class F>
+double GoldenMin(F f, double a, double b, int iters = 40) {
+  const double g = 0.5 * (std::sqrt(5.0) - 1);
+  double c = b - g * (b - a), d = a + g * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int i = 0; i < iters; ++i) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - g * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + g * (b - a);
+      fd = f(d);
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+int Lit(const Channels& s, double thr) {
+  int n = 0;
+  for (double v : s) n += v > thr;
+  return n;
+}
+
+struct Prepared {
+  std::vector<size_t> fine;       // unsaturated, 3-4 lit
+  std::vector<size_t> saturated;  // one channel at the saturation level, 3-4 lit
+  std::vector<double> xt, yt;     // true spot centres, all samples
+};
+
+void FitMap(Calibration& cal, const CalibrationSet& set, const Prepared& p,
+            const CalibrationOptions& opt, double k_G) {
+  std::vector<double> r, pos, x0s, y0s, xs, ys;
+  const double radius = 0.5 * cal.pinhole_diameter_mm;
+  for (size_t k : p.fine) {
+    Ratios q = ComputeRatios(set.signals[k]);
+    if (cal.algorithm == Algorithm::kPolyGap)
+      q = GapCorrectedRatios(set.signals[k], AreasAt(cal.layout, p.xt[k], p.yt[k], radius), k_G);
+    r.push_back(q.x0);
+    pos.push_back(p.xt[k]);
+    r.push_back(q.y0);
+    pos.push_back(p.yt[k]);
+    x0s.push_back(q.x0);
+    y0s.push_back(q.y0);
+    xs.push_back(p.xt[k]);
+    ys.push_back(p.yt[k]);
+  }
+  try {
+    if (cal.algorithm == Algorithm::kPoly2D) {
+      cal.poly2d = FitPoly2D(x0s, y0s, xs, ys, opt.order_2d, &cal.fit);
+    } else {
+      cal.poly = FitOddPolynomial(r, pos, opt.order, &cal.fit);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw InputError(set.source + ": " + e.what());
+  }
+  cal.k_G = k_G;
+}
+
+void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
+  auto unique = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    std::vector<double> u;
+    for (double x : v)
+      if (u.empty() || x - u.back() > 1e-9) u.push_back(x);
+    return u;
+  };
+  Lut lut;
+  lut.xs = unique(p.xt);
+  lut.ys = unique(p.yt);
+  const size_t nx = lut.xs.size(), ny = lut.ys.size();
+  if (nx * ny != set.sun.size() || nx < 2 || ny < 2)
+    throw InputError(
+        set.source +
+        ": the lut algorithm needs a rectilinear calibration grid (alpha_x x alpha_y); got " +
+        std::to_string(set.sun.size()) + " samples on " + std::to_string(nx) + " x " +
+        std::to_string(ny) + " distinct positions");
+  lut.rx.assign(nx * ny, NAN);
+  lut.ry.assign(nx * ny, NAN);
+  auto index = [](const std::vector<double>& u, double v) {
+    return static_cast<size_t>(std::lower_bound(u.begin(), u.end(), v - 1e-9) - u.begin());
+  };
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    const size_t i = index(lut.xs, p.xt[k]), j = index(lut.ys, p.yt[k]);
+    const Ratios q = ComputeRatios(set.signals[k]);
+    lut.rx[j * nx + i] = q.valid ? q.x0 : (p.xt[k] > 0 ? 1.0 : -1.0);
+    lut.ry[j * nx + i] = q.valid ? q.y0 : (p.yt[k] > 0 ? 1.0 : -1.0);
+  }
+  for (double v : lut.rx)
+    if (std::isnan(v))
+      throw InputError(set.source + ": the lut calibration grid has a missing node");
+  cal.lut = lut;
+  cal.fit = FitReport{0, 0, set.sun.size()};
+}
+
+}  // namespace
+
+double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set, size_t* used) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    const Estimate e = Process(cal, set.signals[k]);
+    if (!e.valid) continue;
+    sum += AngleBetween_deg(e.sun, set.sun[k]);
+    ++n;
+  }
+  if (used) *used = n;
+  return n ? sum / n : INFINITY;
+}
+
+Calibration Calibrate(const CalibrationSet& set, const Design& design,
+                      const CalibrationOptions& opt) {
+  const std::string& src = set.source;
+  if (set.sun.size() != set.signals.size())
+    throw InputError(src + ": sun vectors and signals differ in count");
+  if (set.sun.empty()) throw InputError(src + ": no calibration samples");
+  double max_v = -INFINITY, max_sum = 0;
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    for (double v : set.signals[k]) {
+      if (!std::isfinite(v))
+        throw InputError(src + ": sample " + std::to_string(k) + " has a non-finite signal");
+      max_v = std::max(max_v, v);
+    }
+    const auto& s = set.signals[k];
+    max_sum = std::max(max_sum, s[0] + s[1] + s[2] + s[3]);
+  }
+  if (!(max_sum > 0)) throw InputError(src + ": all samples are dark (no positive signal)");
+
+  Calibration cal;
+  cal.algorithm = opt.algorithm;
+  cal.layout = design.layout;
+  cal.pinhole_diameter_mm = design.pinhole_diameter_mm;
+  cal.height_mm = design.height_mm;
+  cal.source = src;
+  const double sat_level =
+      opt.compensate ? (opt.saturation_level_V > 0 ? opt.saturation_level_V : 0.995 * max_v)
+                     : (opt.saturation_level_V > 0 ? opt.saturation_level_V : INFINITY);
+
+  Prepared p;
+  p.xt.resize(set.sun.size());
+  p.yt.resize(set.sun.size());
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    p.xt[k] = -design.height_mm * set.sun[k].x() / set.sun[k].z();
+    p.yt[k] = -design.height_mm * set.sun[k].y() / set.sun[k].z();
+  }
+  // Two passes: a provisional lit threshold from the largest sum, then 0.5 % of U_max.
+  double thr = 0.005 * max_sum, u_max = max_sum;
+  for (int pass = 0; pass < 2; ++pass) {
+    p.fine.clear();
+    p.saturated.clear();
+    double sum = 0;
+    for (size_t k = 0; k < set.sun.size(); ++k) {
+      const auto& s = set.signals[k];
+      int sat = 0;
+      for (double v : s) sat += v >= sat_level;
+      if (Lit(s, thr) < 3) continue;
+      if (sat == 0) {
+        p.fine.push_back(k);
+        sum += s[0] + s[1] + s[2] + s[3];
+      } else if (sat == 1) {
+        p.saturated.push_back(k);
+      }
+    }
+    if (p.fine.size() < kMinFineSamples)
+      throw InputError(src + ": too few calibration points: " + std::to_string(p.fine.size()) +
+                       " unsaturated samples with 3-4 elements lit, need at least " +
+                       std::to_string(kMinFineSamples));
+    u_max = sum / p.fine.size();
+    thr = 0.005 * u_max;
+  }
+  cal.lit_threshold_V = thr;
+  cal.compensation.lit_threshold_V = thr;
+  cal.compensation.U_max_V = u_max;
+  cal.compensation.U_sat_V = std::isfinite(sat_level) ? sat_level : 0.0;
+
+  if (opt.algorithm == Algorithm::kLut) {
+    BuildLut(cal, set, p);
+  } else if (opt.algorithm == Algorithm::kPolyGap && opt.k_G <= 0) {
+    CalibrationSet fine_set;
+    for (size_t k : p.fine) {
+      fine_set.sun.push_back(set.sun[k]);
+      fine_set.signals.push_back(set.signals[k]);
+    }
+    const double best = GoldenMin(
+        [&](double lk) {
+          Calibration c = cal;
+          FitMap(c, set, p, opt, std::exp(lk));
+          return MeanAngleError_deg(c, fine_set);
+        },
+        std::log(0.25), std::log(8.0), 30);
+    FitMap(cal, set, p, opt, std::exp(best));
+  } else {
+    FitMap(cal, set, p, opt, opt.k_G > 0 ? opt.k_G : 1.0);
+  }
+
+  if (opt.compensate) {
+    cal.compensation.enabled = true;
+    if (opt.k >= 0) {
+      cal.compensation.k = opt.k;
+    } else {
+      if (p.saturated.size() < 3)
+        throw InputError(src +
+                         ": cannot fit the crosstalk k: " + std::to_string(p.saturated.size()) +
+                         " samples with one channel saturated (need 3; or give --k)");
+      CalibrationSet sat_set;
+      for (size_t k : p.saturated) {
+        sat_set.sun.push_back(set.sun[k]);
+        sat_set.signals.push_back(set.signals[k]);
+      }
+      cal.compensation.k = GoldenMin(
+          [&](double kk) {
+            Calibration c = cal;
+            c.compensation.k = kk;
+            return MeanAngleError_deg(c, sat_set);
+          },
+          0.0, 0.6, 40);
+    }
+  }
+  return cal;
+}
+
+std::string CalibrationToToml(const Calibration& c) {
+  auto arr = [](const std::vector<double>& v) {
+    toml::array a;
+    for (double x : v) a.push_back(x);
+    return a;
+  };
+  toml::table t{
+      {"calibration", toml::table{{"algorithm", AlgorithmName(c.algorithm)}, {"source", c.source}}},
+      {"design", toml::table{{"element_size_mm", c.layout.element_size_mm},
+                             {"gap_mm", c.layout.gap_mm},
+                             {"pinhole_diameter_mm", c.pinhole_diameter_mm},
+                             {"height_mm", c.height_mm}}},
+      {"signals", toml::table{{"lit_threshold_V", c.lit_threshold_V}}},
+      {"saturation", toml::table{{"enabled", c.compensation.enabled},
+                                 {"U_max_V", c.compensation.U_max_V},
+                                 {"U_sat_V", c.compensation.U_sat_V},
+                                 {"k", c.compensation.k}}},
+      {"fit", toml::table{{"rms_mm", c.fit.rms_mm},
+                          {"condition", c.fit.condition},
+                          {"samples", static_cast<int64_t>(c.fit.samples)}}},
+  };
+  if (c.algorithm == Algorithm::kPoly || c.algorithm == Algorithm::kPolyGap)
+    t.insert("poly", toml::table{{"order", static_cast<int64_t>(c.poly.Order())},
+                                 {"coefficients", arr(c.poly.coeffs)}});
+  if (c.algorithm == Algorithm::kPolyGap)
+    t.insert("gap", toml::table{{"k_G", c.k_G},
+                                {"max_iterations", static_cast<int64_t>(c.gap_max_iterations)},
+                                {"tol_mm", c.gap_tol_mm}});
+  if (c.algorithm == Algorithm::kPoly2D)
+    t.insert("poly2d", toml::table{{"order", static_cast<int64_t>(c.poly2d.order)},
+                                   {"ax", arr(c.poly2d.ax)},
+                                   {"ay", arr(c.poly2d.ay)}});
+  if (c.algorithm == Algorithm::kLut)
+    t.insert("lut", toml::table{{"xs_mm", arr(c.lut.xs)},
+                                {"ys_mm", arr(c.lut.ys)},
+                                {"x0", arr(c.lut.rx)},
+                                {"y0", arr(c.lut.ry)}});
+  std::ostringstream out;
+  out << "# quadsun calibration file (quadsun calibrate)\n" << t << "\n";
+  return out.str();
+}
+
+Calibration ReadCalibration(const std::string& path) {
+  toml::table root = ParseTomlFile(path);
+  TomlSection top(&root, "", std::make_shared<const std::string>(path));
+  Calibration c;
+  TomlSection& cs = top.Sub("calibration");
+  if (!cs.Has("algorithm"))
+    throw InputError(path + ": not a calibration file (no [calibration] algorithm)");
+  const std::string alg = cs.String("algorithm", "poly");
+  try {
+    c.algorithm = ParseAlgorithm(alg);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(cs.Where("algorithm") + e.what());
+  }
+  c.source = cs.String("source", "");
+  TomlSection& d = top.Sub("design");
+  c.layout.element_size_mm = d.Double("element_size_mm", NAN);
+  c.layout.gap_mm = d.Double("gap_mm", NAN);
+  c.pinhole_diameter_mm = d.Double("pinhole_diameter_mm", NAN);
+  c.height_mm = d.Double("height_mm", NAN);
+  if (!(c.height_mm > 0 && c.pinhole_diameter_mm > 0 && c.layout.element_size_mm > 0 &&
+        c.layout.gap_mm >= 0))
+    throw InputError(
+        path +
+        ": [design] needs element_size_mm, gap_mm, pinhole_diameter_mm, height_mm (all > 0)");
+  c.lit_threshold_V = top.Sub("signals").Double("lit_threshold_V", c.lit_threshold_V);
+  TomlSection& s = top.Sub("saturation");
+  c.compensation.enabled = s.Bool("enabled", false);
+  c.compensation.U_max_V = s.Double("U_max_V", c.compensation.U_max_V);
+  c.compensation.U_sat_V = s.Double("U_sat_V", 0.0);
+  c.compensation.k = s.Double("k", c.compensation.k);
+  c.compensation.lit_threshold_V = c.lit_threshold_V;
+  if (const std::string m = c.compensation.Validate(); !m.empty())
+    throw InputError(path + ": " + m);
+  TomlSection& f = top.Sub("fit");
+  c.fit.rms_mm = f.Double("rms_mm", 0);
+  c.fit.condition = f.Double("condition", 0);
+  c.fit.samples = static_cast<size_t>(f.Int("samples", 0));
+  auto need = [&](TomlSection& t, const std::string& key) {
+    std::vector<double> v = t.Doubles(key);
+    if (v.empty()) throw InputError(t.Where(key) + "key '" + t.Key(key) + "': missing or empty");
+    return v;
+  };
+  if (c.algorithm == Algorithm::kPoly || c.algorithm == Algorithm::kPolyGap) {
+    TomlSection& p = top.Sub("poly");
+    const int64_t order = p.Int("order", 0);
+    c.poly.coeffs = need(p, "coefficients");
+    if (order != c.poly.Order())
+      throw InputError(p.Where("order") + "poly.order (" + std::to_string(order) +
+                       ") does not match " + std::to_string(c.poly.coeffs.size()) +
+                       " coefficients");
+  }
+  if (c.algorithm == Algorithm::kPolyGap) {
+    TomlSection& g = top.Sub("gap");
+    c.k_G = g.Double("k_G", 1.0);
+    c.gap_max_iterations = static_cast<int>(g.Int("max_iterations", c.gap_max_iterations));
+    c.gap_tol_mm = g.Double("tol_mm", c.gap_tol_mm);
+    if (!(c.k_G > 0)) throw InputError(g.Where("k_G") + "gap.k_G must be > 0");
+  }
+  if (c.algorithm == Algorithm::kPoly2D) {
+    TomlSection& p = top.Sub("poly2d");
+    c.poly2d.order = static_cast<int>(p.Int("order", 0));
+    c.poly2d.ax = need(p, "ax");
+    c.poly2d.ay = need(p, "ay");
+    if (static_cast<int>(c.poly2d.ax.size()) != Poly2D::NumTerms(c.poly2d.order) ||
+        c.poly2d.ay.size() != c.poly2d.ax.size())
+      throw InputError(p.Where("order") + "poly2d coefficient count does not match its order");
+  }
+  if (c.algorithm == Algorithm::kLut) {
+    TomlSection& l = top.Sub("lut");
+    c.lut.xs = need(l, "xs_mm");
+    c.lut.ys = need(l, "ys_mm");
+    c.lut.rx = need(l, "x0");
+    c.lut.ry = need(l, "y0");
+    if (const std::string m = c.lut.Validate(); !m.empty()) throw InputError(path + ": " + m);
+  }
+  top.CheckAllUsed();
+  return c;
+}
+
+void CheckDesign(const Calibration& cal, const Design& d, const std::string& cal_path) {
+  auto differs = [](double a, double b) {
+    return std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(b));
+  };
+  std::ostringstream m;
+  m << cal_path << ": calibration made for another sensor design: ";
+  if (differs(cal.layout.element_size_mm, d.layout.element_size_mm))
+    m << "element_size_mm " << cal.layout.element_size_mm << " vs scenario "
+      << d.layout.element_size_mm;
+  else if (differs(cal.layout.gap_mm, d.layout.gap_mm))
+    m << "gap_mm " << cal.layout.gap_mm << " vs scenario " << d.layout.gap_mm;
+  else if (differs(cal.pinhole_diameter_mm, d.pinhole_diameter_mm))
+    m << "pinhole_diameter_mm " << cal.pinhole_diameter_mm << " vs scenario "
+      << d.pinhole_diameter_mm;
+  else if (differs(cal.height_mm, d.height_mm))
+    m << "height_mm " << cal.height_mm << " vs scenario " << d.height_mm;
+  else
+    return;
+  throw InputError(m.str());
+}
+
+}  // namespace quadsun

@@ -1,0 +1,64 @@
+#pragma once
+// Calibration: fit the flight algorithm's constants (polynomial coefficients, k_G, U_max, U_sat, k)
+// from a calibration set with truth, simulated or recorded; calibration files (TOML) in and out.
+//
+// Method, for a set of (sun_S, A..D) samples and the design (layout, d, h):
+//  1. saturation level (when compensating): the largest channel value seen, less a 0.5 % margin, or
+//     given; unsaturated samples have no channel at or above it.
+//  2. U_max: mean sum over unsaturated samples with 3-4 elements lit; lit threshold 0.5 % of U_max.
+//  3. true spot centres c = -h (sx/sz, sy/sz); the map ratio -> position fitted by least squares:
+//     poly pools (x0, c_x) and (y0, c_y); poly_gap the same on gap-corrected ratios at the true
+//     positions, with k_G chosen by golden-section search (log scale, [0.25, 8]) to minimise the
+//     mean angle error of the iterated algorithm on the set; poly2d fits both axes with cross
+//     terms; lut tabulates the ratios on the calibration grid (which must be rectilinear in spot
+//     position).
+//  4. k (compensating): golden-section search on [0, 0.6] minimising the mean angle error of the
+//     compensated saturated samples.
+// Bad calibration sets (too few fine samples, all dark, non-finite, an order the data cannot
+// support, no saturated samples to fit k) throw InputError with a one-line reason.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "models/processing/processor.h"
+#include "models/sensor_model.h"
+
+namespace quadsun {
+
+struct CalibrationSet {
+  std::vector<Eigen::Vector3d> sun;  // truth, sensor frame
+  std::vector<Channels> signals;
+  std::string source;
+};
+
+struct CalibrationOptions {
+  Algorithm algorithm = Algorithm::kPoly;
+  int order = 7;                  // odd polynomial (poly, poly_gap)
+  int order_2d = 5;               // poly2d
+  bool compensate = false;        // fit the saturation compensation
+  double saturation_level_V = 0;  // 0: estimate from the data
+  double k = -1;                  // < 0: fit
+  double k_G = -1;                // < 0: fit (poly_gap)
+};
+
+struct Design {
+  DetectorLayout layout;
+  double pinhole_diameter_mm = 1.0, height_mm = 3.16;
+  static Design Of(const SensorConfig& c) {
+    return {c.layout, c.optics.pinhole.diameter_mm, c.optics.pinhole.height_mm};
+  }
+};
+
+Calibration Calibrate(const CalibrationSet& set, const Design& design,
+                      const CalibrationOptions& opt);
+
+// Mean angle error [deg] of `cal` over the fine-mode samples of `set` (diagnostic for fitting).
+double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set,
+                          size_t* used = nullptr);
+
+std::string CalibrationToToml(const Calibration& cal);
+Calibration ReadCalibration(const std::string& path);
+// InputError when the calibration was made for another design than `design`.
+void CheckDesign(const Calibration& cal, const Design& design, const std::string& cal_path);
+
+}  // namespace quadsun

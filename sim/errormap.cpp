@@ -1,0 +1,246 @@
+#include "sim/errormap.h"
+
+#include <H5Cpp.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "sim/calibration.h"
+#include "sim/errors.h"
+#include "sim/output.h"
+
+namespace quadsun {
+
+ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
+  ErrorStats s;
+  s.failed = failed;
+  s.n = e.size();
+  if (e.empty()) return s;
+  std::sort(e.begin(), e.end());
+  double sum = 0, sq = 0;
+  for (double v : e) {
+    sum += v;
+    sq += v * v;
+  }
+  s.mean = sum / e.size();
+  s.rms = std::sqrt(sq / e.size());
+  s.max = e.back();
+  auto pct = [&](double q) {  // nearest rank
+    const size_t k = static_cast<size_t>(std::ceil(q * e.size()));
+    return e[std::clamp<size_t>(k, 1, e.size()) - 1];
+  };
+  s.p95 = pct(0.95);
+  s.p997 = pct(0.997);
+  return s;
+}
+
+ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
+                         double threshold_deg, int threads) {
+  ErrorMap m;
+  m.radius_deg = radius_deg;
+  m.threshold_deg = threshold_deg;
+  m.set = GenerateAttitudes(sc.attitudes);
+  m.sweep = RunSweep(sc.sensor, m.set, sc.seed, threads, false);
+  const size_t n = m.set.Size();
+  m.error_deg.assign(n, NAN);
+  m.est_flags.assign(n, 0);
+  m.est_alpha_x.assign(n, NAN);
+  m.est_alpha_y.assign(n, NAN);
+  m.fine.assign(n, 0);
+  const int nt = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(nt)
+  for (long long k = 0; k < static_cast<long long>(n); ++k) {
+    m.fine[k] = (m.sweep.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
+    Channels s;
+    for (int i = 0; i < 4; ++i) s[i] = m.sweep.signals_V[k * 4 + i];
+    const Estimate e = Process(cal, s);
+    m.est_flags[k] = e.flags;
+    if (!e.valid) continue;
+    m.error_deg[k] = AngleBetween_deg(e.sun, m.set.sun[k]);
+    m.est_alpha_x[k] = AlphaX_deg(e.sun);
+    m.est_alpha_y[k] = AlphaY_deg(e.sun);
+  }
+  std::vector<double> fine_e, rad_e;
+  size_t fine_fail = 0, rad_fail = 0;
+  double bad_theta = INFINITY, max_theta = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double theta =
+        std::acos(std::clamp(m.set.sun[k].z(), -1.0, 1.0)) * 180 / std::numbers::pi;
+    max_theta = std::max(max_theta, theta);
+    const bool ok = !std::isnan(m.error_deg[k]);
+    if (m.fine[k]) (ok ? fine_e.push_back(m.error_deg[k]) : void(++fine_fail));
+    if (theta <= radius_deg) (ok ? rad_e.push_back(m.error_deg[k]) : void(++rad_fail));
+    if (!ok || m.error_deg[k] >= threshold_deg) bad_theta = std::min(bad_theta, theta);
+  }
+  m.fine_stats = ComputeStats(fine_e, fine_fail);
+  m.radius_stats = ComputeStats(rad_e, rad_fail);
+  m.fov_at_accuracy_deg = std::isfinite(bad_theta) ? bad_theta : max_theta;
+  return m;
+}
+
+namespace {
+nlohmann::ordered_json StatsJson(const ErrorStats& s) {
+  auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
+  return {{"n", s.n},
+          {"failed", s.failed},
+          {"mean_deg", num(s.mean)},
+          {"rms_deg", num(s.rms)},
+          {"max_deg", num(s.max)},
+          {"p95_deg", num(s.p95)},
+          {"p99_7_deg", num(s.p997)}};
+}
+}  // namespace
+
+std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
+  nlohmann::ordered_json j;
+  j["algorithm"] = AlgorithmName(cal.algorithm);
+  j["points"] = m.set.Size();
+  j["fine_fov"] = StatsJson(m.fine_stats);
+  j["within_radius"] = StatsJson(m.radius_stats);
+  j["within_radius"]["radius_deg"] = m.radius_deg;
+  j["fov_at_accuracy"] = {{"threshold_deg", m.threshold_deg},
+                          {"radius_deg", m.fov_at_accuracy_deg}};
+  return j.dump(2);
+}
+
+void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
+                       const ErrorMap& m) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    try {
+      H5::Exception::dontPrint();
+      H5::FileAccPropList fapl;
+      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+      H5::H5File f(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+      H5::Group root = f.openGroup("/");
+      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+      auto str = [&](const std::string& name, const std::string& v) {
+        root.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
+      };
+      str("config_toml", ScenarioToToml(sc));
+      str("calibration_toml", CalibrationToToml(cal));
+      str("stats_json", ErrorMapStatsJson(m, cal));
+      const hsize_t n = m.set.Size();
+      auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
+                     const std::string& units) {
+        H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n));
+        ds.write(v.data(), t);
+        ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
+      };
+      std::vector<double> ax(n), ay(n);
+      for (size_t k = 0; k < n; ++k) {
+        ax[k] = AlphaX_deg(m.set.sun[k]);
+        ay[k] = AlphaY_deg(m.set.sun[k]);
+      }
+      put("alpha_x", ax, H5::PredType::NATIVE_DOUBLE, "deg");
+      put("alpha_y", ay, H5::PredType::NATIVE_DOUBLE, "deg");
+      put("error", m.error_deg, H5::PredType::NATIVE_DOUBLE, "deg");
+      put("estimate_alpha_x", m.est_alpha_x, H5::PredType::NATIVE_DOUBLE, "deg");
+      put("estimate_alpha_y", m.est_alpha_y, H5::PredType::NATIVE_DOUBLE, "deg");
+      put("flags", m.est_flags, H5::PredType::NATIVE_UINT32, "bits");
+      put("status", m.sweep.status, H5::PredType::NATIVE_UINT32, "bits");
+      put("fine", m.fine, H5::PredType::NATIVE_UINT8, "1");
+      if (!m.set.axis1.empty()) {
+        const int32_t shape[2] = {static_cast<int32_t>(m.set.axis1.size()),
+                                  static_cast<int32_t>(m.set.axis0.size())};
+        hsize_t two = 2;
+        root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
+            .write(H5::PredType::NATIVE_INT32, shape);
+      }
+      f.flush(H5F_SCOPE_GLOBAL);
+      const int32_t one = 1;
+      root.createAttribute("complete", H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_INT32, &one);
+      f.close();
+    } catch (const H5::Exception& e) {
+      throw InputError(path + ": HDF5 write failed: " + e.getDetailMsg());
+    }
+  });
+}
+
+void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& field,
+                 const std::string& title) {
+  const auto& s = m.set;
+  if (s.axis0_name != "alpha_x_deg" || s.axis1.empty())
+    throw InputError("PNG maps need a grid attitude set (attitudes.kind = \"grid\")");
+  const size_t nx = s.axis0.size(), ny = s.axis1.size();
+  auto value = [&](size_t k) -> double {
+    if (field == "error") return m.error_deg[k];
+    static const char* ch = "ABCD";
+    for (int i = 0; i < 4; ++i)
+      if (field.size() == 1 && field[0] == ch[i]) return m.sweep.signals_V[k * 4 + i];
+    Channels c;
+    for (int i = 0; i < 4; ++i) c[i] = m.sweep.signals_V[k * 4 + i];
+    const Ratios r = ComputeRatios(c);
+    if (!r.valid) return NAN;
+    return field == "x0" ? r.x0 : r.y0;
+  };
+  const std::string base = path + ".gp";
+  {
+    std::ofstream d(base + ".dat");
+    d.precision(9);
+    for (size_t j = 0; j < ny; ++j) {
+      for (size_t i = 0; i < nx; ++i) {
+        const double v = value(j * nx + i);
+        d << s.axis0[i] << " " << s.axis1[j] << " "
+          << (std::isnan(v) ? std::string("NaN") : std::to_string(v)) << "\n";
+      }
+      d << "\n";
+    }
+    // Fine-FOV boundary: grid edges between fine and non-fine points.
+    std::ofstream b(base + ".fov");
+    const double hx = nx > 1 ? 0.5 * (s.axis0[1] - s.axis0[0]) : 0.5,
+                 hy = ny > 1 ? 0.5 * (s.axis1[1] - s.axis1[0]) : 0.5;
+    for (size_t j = 0; j < ny; ++j)
+      for (size_t i = 0; i < nx; ++i) {
+        const bool f = m.fine[j * nx + i];
+        if (i + 1 < nx && f != static_cast<bool>(m.fine[j * nx + i + 1]))
+          b << s.axis0[i] + hx << " " << s.axis1[j] - hy << "\n"
+            << s.axis0[i] + hx << " " << s.axis1[j] + hy << "\n\n";
+        if (j + 1 < ny && f != static_cast<bool>(m.fine[(j + 1) * nx + i]))
+          b << s.axis0[i] - hx << " " << s.axis1[j] + hy << "\n"
+            << s.axis0[i] + hx << " " << s.axis1[j] + hy << "\n\n";
+      }
+    b << s.axis0[0] << " " << s.axis1[0] << "\n";  // never empty
+  }
+  const std::string unit = field == "error" ? "deg" : (field.size() == 1 ? "V" : "1");
+  std::ofstream g(base);
+  g << "set terminal pngcairo size 900,760 noenhanced\n"
+    << "set output '" << path << ".tmp'\n"
+    << "set title '" << title << "'\n"
+    << "set xlabel 'alpha_x [deg]'\nset ylabel 'alpha_y [deg]'\n"
+    << "set cblabel '" << field << " [" << unit << "]'\n"
+    << "set size ratio -1\nset view map\nset palette rgb 33,13,10\n"
+    << "set xrange [" << s.axis0.front() << ":" << s.axis0.back() << "]\n"
+    << "set yrange [" << s.axis1.front() << ":" << s.axis1.back() << "]\n"
+    << "plot '" << base << ".dat' using 1:2:3 with image notitle, '" << base
+    << ".fov' with lines lw 2 lc rgb 'black' title 'fine FOV boundary (3-4 elements lit)'\n";
+  g.close();
+  const int rc = std::system(("gnuplot '" + base + "' 2>" + base + ".log").c_str());
+  std::filesystem::remove(base + ".dat");
+  std::filesystem::remove(base + ".fov");
+  std::filesystem::remove(base);
+  std::error_code ec;
+  if (rc != 0 || !std::filesystem::exists(path + ".tmp")) {
+    std::filesystem::remove(path + ".tmp", ec);
+    std::string first;
+    std::ifstream log(base + ".log");
+    std::getline(log, first);
+    std::filesystem::remove(base + ".log", ec);
+    throw InputError(path + ": gnuplot failed (" +
+                     (first.empty() ? "is it installed? scripts/setup.sh installs it" : first) +
+                     ")");
+  }
+  std::filesystem::remove(base + ".log", ec);
+  std::filesystem::rename(path + ".tmp", path);
+}
+
+}  // namespace quadsun

@@ -1,0 +1,50 @@
+#pragma once
+// Error maps: the angle error of a calibrated algorithm at every point of an attitude set, and its
+// statistics.
+//   error = angle between the estimated and the true sun vector [deg]
+//   fine FOV = points the forward model puts in fine mode (3-4 elements lit) — the paper's working
+//   region; statistics over it and over the points within a user-given off-axis radius:
+//   mean, RMS, max, 95th and 99.7th percentiles (nearest-rank), and the count of fine points where
+//   the algorithm returned no angle (e.g. compensation assumptions failing).
+//   FOV at accuracy: the largest off-axis radius R such that every point with off-axis angle <= R
+//   has an angle with error below the threshold (the largest centred disc of the sky).
+#include <string>
+#include <vector>
+
+#include "models/processing/processor.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+
+struct ErrorStats {
+  size_t n = 0, failed = 0;
+  double mean = NAN, rms = NAN, max = NAN, p95 = NAN, p997 = NAN;
+};
+ErrorStats ComputeStats(std::vector<double> errors, size_t failed);
+
+struct ErrorMap {
+  AttitudeSet set;
+  SweepResults sweep;
+  std::vector<double> error_deg;  // NaN where no angle
+  std::vector<uint32_t> est_flags;
+  std::vector<double> est_alpha_x, est_alpha_y;  // [deg]
+  std::vector<uint8_t> fine;                     // forward model: 3-4 lit
+  ErrorStats fine_stats, radius_stats;
+  double radius_deg = 5.0, threshold_deg = 0.1, fov_at_accuracy_deg = 0;
+};
+
+ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
+                         double threshold_deg, int threads);
+
+// HDF5 with the map, the estimates, flags and statistics (attributes), written atomically.
+void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
+                       const ErrorMap& m);
+// Statistics as JSON text.
+std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal);
+// PNG heat map with gnuplot (axes and colour bar in degrees, fine-FOV boundary drawn); grid
+// attitude sets only. `field` is "error" or one of "A","B","C","D","x0","y0".
+void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& field,
+                 const std::string& title);
+
+}  // namespace quadsun
