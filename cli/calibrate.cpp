@@ -34,6 +34,9 @@ void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& al
   sub->add_option("--order-2d", o.order_2d, "2-D polynomial order (poly2d)")->default_val(5);
   sub->add_flag("--compensate-saturation", o.compensate,
                 "Fit the saturation compensation (eq. 19-26)");
+  sub->add_flag(
+      "--gap-aware-sum", o.gap_aware_sum,
+      "Compensate with U_max at the estimated position (exact gap losses) instead of a constant");
   sub->add_option("--saturation-level", o.saturation_level_V,
                   "Saturation detection level [V] (default: from data)");
   sub->add_option("--k", o.k, "Crosstalk coefficient k (default: fitted)");

@@ -10,5 +10,6 @@ Action AddSimulate(CLI::App& app);
 Action AddGeometry(CLI::App& app);
 Action AddCalibrate(CLI::App& app);
 Action AddErrormap(CLI::App& app);
+Action AddReproduce(CLI::App& app);
 
 }  // namespace quadsun::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add(quadsun::cli::AddGeometry);
   add(quadsun::cli::AddCalibrate);
   add(quadsun::cli::AddErrormap);
+  add(quadsun::cli::AddReproduce);
   std::string names;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -50,32 +50,68 @@ struct Prepared {
   std::vector<double> xt, yt;     // true spot centres, all samples
 };
 
+// Median absolute deviation based outlier mask: keep |r| <= 6 * 1.4826 * MAD (a glitch or a
+// noise-lit element in a calibration set must not bend the fit).
+std::vector<bool> InlierMask(const std::vector<double>& res) {
+  std::vector<double> a(res.size());
+  for (size_t i = 0; i < res.size(); ++i) a[i] = std::abs(res[i]);
+  std::vector<double> sorted = a;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double mad = sorted[sorted.size() / 2];
+  const double limit = std::max(6 * 1.4826 * mad, 1e-9);
+  std::vector<bool> keep(res.size());
+  for (size_t i = 0; i < res.size(); ++i) keep[i] = a[i] <= limit;
+  return keep;
+}
+
+// Fits the ratio -> position map on the fine samples, then once more without the outliers.
 void FitMap(Calibration& cal, const CalibrationSet& set, const Prepared& p,
             const CalibrationOptions& opt, double k_G) {
-  std::vector<double> r, pos, x0s, y0s, xs, ys;
+  std::vector<double> x0s, y0s, xs, ys;
   const double radius = 0.5 * cal.pinhole_diameter_mm;
   for (size_t k : p.fine) {
     Ratios q = ComputeRatios(set.signals[k]);
     if (cal.algorithm == Algorithm::kPolyGap)
       q = GapCorrectedRatios(set.signals[k], AreasAt(cal.layout, p.xt[k], p.yt[k], radius), k_G);
-    r.push_back(q.x0);
-    pos.push_back(p.xt[k]);
-    r.push_back(q.y0);
-    pos.push_back(p.yt[k]);
     x0s.push_back(q.x0);
     y0s.push_back(q.y0);
     xs.push_back(p.xt[k]);
     ys.push_back(p.yt[k]);
   }
+  std::vector<bool> keep(xs.size(), true);
   try {
-    if (cal.algorithm == Algorithm::kPoly2D) {
-      cal.poly2d = FitPoly2D(x0s, y0s, xs, ys, opt.order_2d, &cal.fit);
-    } else {
-      cal.poly = FitOddPolynomial(r, pos, opt.order, &cal.fit);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<double> a0, b0, a, b;
+      for (size_t i = 0; i < xs.size(); ++i) {
+        if (!keep[i]) continue;
+        a0.push_back(x0s[i]);
+        b0.push_back(y0s[i]);
+        a.push_back(xs[i]);
+        b.push_back(ys[i]);
+      }
+      std::vector<double> res(xs.size());
+      if (cal.algorithm == Algorithm::kPoly2D) {
+        cal.poly2d = FitPoly2D(a0, b0, a, b, opt.order_2d, &cal.fit);
+        for (size_t i = 0; i < xs.size(); ++i) {
+          double x, y;
+          cal.poly2d.Eval(x0s[i], y0s[i], x, y);
+          res[i] = std::hypot(x - xs[i], y - ys[i]);
+        }
+      } else {
+        std::vector<double> r(a0), pos(a);
+        r.insert(r.end(), b0.begin(), b0.end());
+        pos.insert(pos.end(), b.begin(), b.end());
+        cal.poly = FitOddPolynomial(r, pos, opt.order, &cal.fit);
+        for (size_t i = 0; i < xs.size(); ++i)
+          res[i] = std::hypot(cal.poly.Eval(x0s[i]) - xs[i], cal.poly.Eval(y0s[i]) - ys[i]);
+      }
+      if (pass == 0) keep = InlierMask(res);
     }
   } catch (const std::invalid_argument& e) {
     throw InputError(set.source + ": " + e.what());
   }
+  cal.outliers = 0;
+  for (bool k : keep) cal.outliers += !k;
   cal.k_G = k_G;
 }
 
@@ -113,6 +149,28 @@ void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
       throw InputError(set.source + ": the lut calibration grid has a missing node");
   cal.lut = lut;
   cal.fit = FitReport{0, 0, set.sun.size()};
+}
+
+// Detection level of the saturation plateau: the channel values within 3 % of the largest form the
+// plateau; level = median - max(5 sigma, 0.2 % of the median), sigma = 1.4826 MAD of the plateau.
+// (The largest value alone sits 3-4 noise sigma above the plateau and would miss half of it.)
+double SaturationLevel(const CalibrationSet& set) {
+  double max_v = -INFINITY;
+  for (const auto& s : set.signals)
+    for (double v : s) max_v = std::max(max_v, v);
+  std::vector<double> top;
+  for (const auto& s : set.signals)
+    for (double v : s)
+      if (v >= 0.97 * max_v) top.push_back(v);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double m = median(top);
+  std::vector<double> dev;
+  for (double v : top) dev.push_back(std::abs(v - m));
+  const double sigma = 1.4826 * median(dev);
+  return m - std::max(5 * sigma, 0.002 * m);
 }
 
 }  // namespace
@@ -154,9 +212,9 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   cal.pinhole_diameter_mm = design.pinhole_diameter_mm;
   cal.height_mm = design.height_mm;
   cal.source = src;
-  const double sat_level =
-      opt.compensate ? (opt.saturation_level_V > 0 ? opt.saturation_level_V : 0.995 * max_v)
-                     : (opt.saturation_level_V > 0 ? opt.saturation_level_V : INFINITY);
+  const double sat_level = opt.saturation_level_V > 0 ? opt.saturation_level_V
+                           : opt.compensate           ? SaturationLevel(set)
+                                                      : INFINITY;
 
   Prepared p;
   p.xt.resize(set.sun.size());
@@ -165,8 +223,8 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
     p.xt[k] = -design.height_mm * set.sun[k].x() / set.sun[k].z();
     p.yt[k] = -design.height_mm * set.sun[k].y() / set.sun[k].z();
   }
-  // Two passes: a provisional lit threshold from the largest sum, then 0.5 % of U_max.
-  double thr = 0.005 * max_sum, u_max = max_sum;
+  // Two passes: a provisional lit threshold from the largest sum, then lit_fraction of U_max.
+  double thr = opt.lit_fraction * max_sum, u_max = max_sum;
   for (int pass = 0; pass < 2; ++pass) {
     p.fine.clear();
     p.saturated.clear();
@@ -188,10 +246,24 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
                        " unsaturated samples with 3-4 elements lit, need at least " +
                        std::to_string(kMinFineSamples));
     u_max = sum / p.fine.size();
-    thr = 0.005 * u_max;
+    thr = opt.lit_fraction * u_max;
   }
   cal.lit_threshold_V = thr;
   cal.compensation.lit_threshold_V = thr;
+  cal.compensation.gap_aware_sum = opt.gap_aware_sum;
+  {  // U_full: the full-spot level the unsaturated sums imply, element areas at the true positions
+    double acc = 0;
+    for (size_t k : p.fine) {
+      const auto& s = set.signals[k];
+      const double expect_unit = [&] {
+        Calibration unit = cal;
+        unit.compensation.U_full_V = 1.0;
+        return ExpectedSum_V(unit, p.xt[k], p.yt[k], set.sun[k].z());
+      }();
+      acc += (s[0] + s[1] + s[2] + s[3]) / expect_unit;
+    }
+    cal.compensation.U_full_V = acc / p.fine.size();
+  }
   cal.compensation.U_max_V = u_max;
   cal.compensation.U_sat_V = std::isfinite(sat_level) ? sat_level : 0.0;
 
@@ -257,8 +329,11 @@ std::string CalibrationToToml(const Calibration& c) {
       {"saturation", toml::table{{"enabled", c.compensation.enabled},
                                  {"U_max_V", c.compensation.U_max_V},
                                  {"U_sat_V", c.compensation.U_sat_V},
+                                 {"gap_aware_sum", c.compensation.gap_aware_sum},
+                                 {"U_full_V", c.compensation.U_full_V},
                                  {"k", c.compensation.k}}},
       {"fit", toml::table{{"rms_mm", c.fit.rms_mm},
+                          {"outliers", static_cast<int64_t>(c.outliers)},
                           {"condition", c.fit.condition},
                           {"samples", static_cast<int64_t>(c.fit.samples)}}},
   };
@@ -313,6 +388,8 @@ Calibration ReadCalibration(const std::string& path) {
   c.compensation.U_max_V = s.Double("U_max_V", c.compensation.U_max_V);
   c.compensation.U_sat_V = s.Double("U_sat_V", 0.0);
   c.compensation.k = s.Double("k", c.compensation.k);
+  c.compensation.gap_aware_sum = s.Bool("gap_aware_sum", false);
+  c.compensation.U_full_V = s.Double("U_full_V", c.compensation.U_full_V);
   c.compensation.lit_threshold_V = c.lit_threshold_V;
   if (const std::string m = c.compensation.Validate(); !m.empty())
     throw InputError(path + ": " + m);
@@ -320,6 +397,7 @@ Calibration ReadCalibration(const std::string& path) {
   c.fit.rms_mm = f.Double("rms_mm", 0);
   c.fit.condition = f.Double("condition", 0);
   c.fit.samples = static_cast<size_t>(f.Int("samples", 0));
+  c.outliers = static_cast<size_t>(f.Int("outliers", 0));
   auto need = [&](TomlSection& t, const std::string& key) {
     std::vector<double> v = t.Doubles(key);
     if (v.empty()) throw InputError(t.Where(key) + "key '" + t.Key(key) + "': missing or empty");

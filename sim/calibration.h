@@ -3,15 +3,18 @@
 // from a calibration set with truth, simulated or recorded; calibration files (TOML) in and out.
 //
 // Method, for a set of (sun_S, A..D) samples and the design (layout, d, h):
-//  1. saturation level (when compensating): the largest channel value seen, less a 0.5 % margin, or
-//     given; unsaturated samples have no channel at or above it.
-//  2. U_max: mean sum over unsaturated samples with 3-4 elements lit; lit threshold 0.5 % of U_max.
+//  1. saturation level (when compensating): the plateau of the largest channel values less 5 noise
+//     sigma, or given; unsaturated samples have no channel at or above it.
+//  2. U_max: mean sum over unsaturated samples with 3-4 elements lit; an element is lit above
+//     lit_fraction (2 %) of U_max — at 2 V and 2 mV noise that is 15 sigma, so noise never lights
+//     an element in thousands of samples (0.5 %, 4 sigma, did in a 14 641-point grid).
 //  3. true spot centres c = -h (sx/sz, sy/sz); the map ratio -> position fitted by least squares:
 //     poly pools (x0, c_x) and (y0, c_y); poly_gap the same on gap-corrected ratios at the true
 //     positions, with k_G chosen by golden-section search (log scale, [0.25, 8]) to minimise the
 //     mean angle error of the iterated algorithm on the set; poly2d fits both axes with cross
 //     terms; lut tabulates the ratios on the calibration grid (which must be rectilinear in spot
 //     position).
+//     U_full (for the gap-aware sum): mean of sum / (cos(theta) sum(S_i) / (pi r^2)) over the same.
 //  4. k (compensating): golden-section search on [0, 0.6] minimising the mean angle error of the
 //     compensated saturated samples.
 // Bad calibration sets (too few fine samples, all dark, non-finite, an order the data cannot
@@ -36,9 +39,11 @@ struct CalibrationOptions {
   int order = 7;                  // odd polynomial (poly, poly_gap)
   int order_2d = 5;               // poly2d
   bool compensate = false;        // fit the saturation compensation
+  bool gap_aware_sum = false;     // compensate with U_max at the estimated position (processor.h)
   double saturation_level_V = 0;  // 0: estimate from the data
   double k = -1;                  // < 0: fit
   double k_G = -1;                // < 0: fit (poly_gap)
+  double lit_fraction = 0.02;     // lit threshold as a fraction of U_max
 };
 
 struct Design {

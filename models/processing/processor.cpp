@@ -44,31 +44,20 @@ double AngleBetween_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / std::numbers::pi;
 }
 
-Estimate Process(const Calibration& cal, const Channels& input) {
-  Estimate e;
-  Channels s = input;
-  if (cal.compensation.enabled) {
-    const CompensationResult c = CompensateSaturation(cal.compensation, input);
-    if (c.saturated > 0) e.flags |= kEstSaturated;
-    if (c.applied) e.flags |= kEstCompensated;
-    if (c.assumptions_fail) {
-      e.flags |= kEstCompensationFailed;
-      return e;  // never a silently wrong angle
-    }
-    s = c.signals;
-  } else {
-    for (double v : input)
-      if (v >= cal.compensation.U_sat_V && cal.compensation.U_sat_V > 0) e.flags |= kEstSaturated;
-  }
+namespace {
+
+// Steps 3-5 on (compensated) signals: ratios -> position -> sun vector.
+void EstimateFromSignals(const Calibration& cal, const Channels& s, Estimate& e) {
+  e.lit = 0;
   for (double v : s) e.lit += v > cal.lit_threshold_V;
   const Ratios r = ComputeRatios(s);
   if (!r.valid) {
     e.flags |= kEstDark;
-    return e;
+    return;
   }
   if (e.lit < 3) {
     e.flags |= kEstCoarse;
-    return e;
+    return;
   }
   e.x0 = r.x0;
   e.y0 = r.y0;
@@ -110,6 +99,47 @@ Estimate Process(const Calibration& cal, const Channels& input) {
   }
   e.sun = Eigen::Vector3d(-e.x_mm / cal.height_mm, -e.y_mm / cal.height_mm, 1.0).normalized();
   e.valid = std::isfinite(e.x_mm) && std::isfinite(e.y_mm) && !(e.flags & kEstNotConverged);
+}
+
+}  // namespace
+
+double ExpectedSum_V(const Calibration& cal, double x_mm, double y_mm, double cos_theta) {
+  const double r = 0.5 * cal.pinhole_diameter_mm;
+  const GapPieceAreas a = AreasAt(cal.layout, x_mm, y_mm, r);
+  return cal.compensation.U_full_V * cos_theta * (a.el[0] + a.el[1] + a.el[2] + a.el[3]) /
+         DiscArea(r);
+}
+
+Estimate Process(const Calibration& cal, const Channels& input) {
+  Estimate e;
+  if (!cal.compensation.enabled) {
+    for (double v : input)
+      if (v >= cal.compensation.U_sat_V && cal.compensation.U_sat_V > 0) e.flags |= kEstSaturated;
+    EstimateFromSignals(cal, input, e);
+    return e;
+  }
+  SaturationCompensationParams p = cal.compensation;
+  CompensationResult c = CompensateSaturation(p, input);
+  if (c.saturated > 0) e.flags |= kEstSaturated;
+  if (c.applied) e.flags |= kEstCompensated;
+  if (c.assumptions_fail) {
+    e.flags |= kEstCompensationFailed;
+    return e;  // never a silently wrong angle
+  }
+  EstimateFromSignals(cal, c.signals, e);
+  if (c.applied && p.gap_aware_sum && e.valid) {
+    // U_max at the estimated position (gap losses and cosine), re-compensate, re-estimate.
+    for (int it = 0; it < 8; ++it) {
+      p.U_max_V = ExpectedSum_V(cal, e.x_mm, e.y_mm, e.sun.z());
+      c = CompensateSaturation(p, input);
+      Estimate next;
+      next.flags = e.flags;
+      EstimateFromSignals(cal, c.signals, next);
+      const double d = std::max(std::abs(next.x_mm - e.x_mm), std::abs(next.y_mm - e.y_mm));
+      e = next;
+      if (!e.valid || d < 1e-9) break;
+    }
+  }
   return e;
 }
 

@@ -46,8 +46,9 @@ struct Calibration {
   double gap_tol_mm = 1e-9;
   double lit_threshold_V = 0.01;
   SaturationCompensationParams compensation;
-  FitReport fit;       // of the ratio -> position map
-  std::string source;  // what it was calibrated from
+  FitReport fit;        // of the ratio -> position map
+  size_t outliers = 0;  // calibration samples left out of the final fit
+  std::string source;   // what it was calibrated from
 };
 
 enum EstimateFlags : uint32_t {
@@ -70,6 +71,10 @@ struct Estimate {
 };
 
 Estimate Process(const Calibration& cal, const Channels& signals);
+
+// Unsaturated sum expected at spot position (x, y) and incidence cos(theta): U_full cos(theta)
+// (S_A + S_B + S_C + S_D) / (pi r^2) (the gap-aware U_max; quadsun's extension of eq. 21).
+double ExpectedSum_V(const Calibration& cal, double x_mm, double y_mm, double cos_theta);
 
 // The ten gap/element areas of a round spot of radius r at (x, y), in the form eq. (5) needs.
 GapPieceAreas AreasAt(const DetectorLayout& layout, double x_mm, double y_mm, double r_mm);

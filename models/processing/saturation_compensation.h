@@ -22,6 +22,9 @@ struct SaturationCompensationParams {
   double U_sat_V = 1.7;  // a channel at or above this is saturated (calibrated detection level)
   double k = 0.1;        // crosstalk coefficient of eq. (18) (calibrated)
   double lit_threshold_V = 0.01;  // a channel above this is lit
+  bool gap_aware_sum =
+      false;              // U_max from the element areas at the estimated position (processor.h)
+  double U_full_V = 2.0;  // full-spot signal for gap_aware_sum (calibrated)
   std::string Validate() const;
 };
 
