@@ -47,7 +47,7 @@ ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radi
   m.radius_deg = radius_deg;
   m.threshold_deg = threshold_deg;
   m.set = GenerateAttitudes(sc.attitudes);
-  m.sweep = RunSweep(sc.sensor, m.set, sc.seed, threads, false);
+  m.sweep = RunSweep(sc.sensor, m.set, sc.seed, threads, false);  // ideal_V kept for the fine test
   const size_t n = m.set.Size();
   m.error_deg.assign(n, NAN);
   m.est_flags.assign(n, 0);
@@ -57,7 +57,11 @@ ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radi
   const int nt = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (long long k = 0; k < static_cast<long long>(n); ++k) {
-    m.fine[k] = (m.sweep.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
+    // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the calibration's
+    // lit threshold — where the flight algorithm is meant to return an angle.
+    int lit = 0;
+    for (int i = 0; i < 4; ++i) lit += m.sweep.ideal_V[k * 4 + i] > cal.lit_threshold_V;
+    m.fine[k] = !(m.sweep.status[k] & kStatusInvalidSun) && lit >= 3;
     Channels s;
     for (int i = 0; i < 4; ++i) s[i] = m.sweep.signals_V[k * 4 + i];
     const Estimate e = Process(cal, s);

@@ -2,12 +2,13 @@
 // Error maps: the angle error of a calibrated algorithm at every point of an attitude set, and its
 // statistics.
 //   error = angle between the estimated and the true sun vector [deg]
-//   fine FOV = points the forward model puts in fine mode (3-4 elements lit) — the paper's working
-//   region; statistics over it and over the points within a user-given off-axis radius:
-//   mean, RMS, max, 95th and 99.7th percentiles (nearest-rank), and the count of fine points where
-//   the algorithm returned no angle (e.g. compensation assumptions failing).
-//   FOV at accuracy: the largest off-axis radius R such that every point with off-axis angle <= R
-//   has an angle with error below the threshold (the largest centred disc of the sky).
+//   fine FOV = points where 3-4 elements' ideal signals (forward model, before noise and
+//   saturation) exceed the calibration's lit threshold — the paper's working region as the
+//   calibrated algorithm sees it; statistics over it and over the points within a user-given
+//   off-axis radius: mean, RMS, max, 95th and 99.7th percentiles (nearest-rank), and the count of
+//   fine points where the algorithm returned no angle (e.g. compensation assumptions failing). FOV
+//   at accuracy: the largest off-axis radius R such that every point with off-axis angle <= R has
+//   an angle with error below the threshold (the largest centred disc of the sky).
 #include <string>
 #include <vector>
 

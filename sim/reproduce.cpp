@@ -123,7 +123,8 @@ std::string RunReproduction(const ReproductionOptions& o) {
      << ", polynomial calibrated on unsaturated data (as the paper's ground tests)\n\n"
      << "Unsaturated reference: mean " << F(unsat.fine_stats.mean) << " deg, max " << F(accuracy)
      << " deg over the fine FOV; the FOV radius keeping that accuracy is "
-     << F(unsat.fov_at_accuracy_deg, 2) << " deg.\n\n"
+     << F(unsat.fov_at_accuracy_deg, 2) << " deg; " << unsat.fine_stats.failed << " of "
+     << unsat.fine_stats.n + unsat.fine_stats.failed << " fine points have no angle.\n\n"
      << "| U_sat / G | saturated fine points | direct: mean / max [deg] | direct: FOV radius at "
      << F(accuracy)
      << " deg | compensated, constant U_max (paper): mean / max [deg], k | no angle | compensated, "

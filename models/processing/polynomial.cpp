@@ -1,6 +1,7 @@
 #include "models/processing/polynomial.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -62,6 +63,15 @@ OddPolynomial FitOddPolynomial(const std::vector<double>& ratio, const std::vect
                                 std::to_string(order) + ")");
   const int p = (order + 1) / 2;
   const Eigen::Index n = static_cast<Eigen::Index>(ratio.size());
+  // Spread: each coefficient needs two distinct ratio values (binned at 1e-4) to rest on.
+  std::vector<long long> bins;
+  for (double r : ratio) bins.push_back(std::llround(r * 1e4));
+  std::sort(bins.begin(), bins.end());
+  const size_t distinct = static_cast<size_t>(std::unique(bins.begin(), bins.end()) - bins.begin());
+  if (distinct < static_cast<size_t>(2 * p))
+    throw std::invalid_argument("odd polynomial fit: the calibration data cannot support order " +
+                                std::to_string(order) + " (" + std::to_string(distinct) +
+                                " distinct ratio values, need " + std::to_string(2 * p) + ")");
   Eigen::MatrixXd M(n, p);
   Eigen::VectorXd b(n);
   for (Eigen::Index i = 0; i < n; ++i) {

@@ -5,7 +5,8 @@
 //   Poly2D (baseline): x = sum_{i+j<=n} a_ij x0^i y0^j, and y likewise, with cross terms.
 // Fit quality: RMS of the residual [mm] and the 2-norm condition number of the (column-scaled)
 // design matrix. Fitting throws std::invalid_argument when the data cannot support the order
-// (fewer than 2 samples per coefficient, or condition number above 1e12).
+// (fewer than 2 samples or 2 distinct ratio values per coefficient, or condition number above
+// 1e12).
 #include <cstddef>
 #include <vector>
 

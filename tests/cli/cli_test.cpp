@@ -104,6 +104,40 @@ std::vector<BadCase> Cases() {
       {"geometry_negative_diameter", "geometry --spot-x 0 --spot-y 0 --diameter -1",
        "--diameter must be"},
       {"geometry_nan", "geometry --spot-x nan --spot-y 0 --diameter 1", "must be finite"},
+      {"calibrate_missing_out", "calibrate " + h4, "--out"},
+      {"calibrate_bad_algorithm", "calibrate " + h4 + " --algorithm spline --out OUT",
+       "algorithm must be one of"},
+      {"calibrate_missing_column",
+       "calibrate " + h4 + " --recording " + Temp("nocol.csv", hdr + "0,0,0,1\n") + " --out OUT",
+       "nocol.csv:1: missing column 'A'"},
+      {"calibrate_all_dark",
+       "calibrate " + h4 + " --recording " +
+           Temp("dark.csv", "t,sun_x,sun_y,sun_z,A,B,C,D\n0,0,0,1,0,0,0,0\n1,0,0,1,0,0,0,0\n") +
+           " --out OUT",
+       "all samples are dark"},
+      {"calibrate_too_few",
+       "calibrate " + h4 +
+           " --set attitudes.alpha_x_deg.n=2 --set attitudes.alpha_y_deg.n=2 --out OUT",
+       "too few calibration points"},
+      {"calibrate_bad_channels",
+       "calibrate " + h4 + " --recording " + kSrc +
+           "/tests/data/recordings/dev_null/recording.csv --channels A=B --out OUT",
+       "--channels 'A=B'"},
+      {"errormap_other_design",
+       "errormap " + h4 + " --set sensor.height_mm=6.76 --calibration " +
+           Temp("cal.toml",
+                "[calibration]\nalgorithm = \"poly\"\n[design]\nelement_size_mm = 1.45\n"
+                "gap_mm = 0.1\npinhole_diameter_mm = 1.0\nheight_mm = 3.16\n"
+                "[poly]\norder = 1\ncoefficients = [0.4]\n") +
+           " --out OUT --png none",
+       "calibration made for another sensor design: height_mm 3.16 vs scenario 6.76"},
+      {"errormap_not_a_calibration",
+       "errormap " + h4 + " --calibration " + h4 + " --out OUT --png none",
+       "not a calibration file"},
+      {"errormap_png_needs_grid", "errormap " + h4 + " --set attitudes.kind=cone --out OUT",
+       "PNG maps need"},
+      {"errormap_bad_radius", "errormap " + h4 + " --radius -1 --out OUT",
+       "--radius and --threshold must be > 0"},
       {"geometry_negative_gap", "geometry --spot-x 0 --spot-y 0 --diameter 1 --gap -0.1",
        "--gap must be"},
   };
@@ -124,6 +158,43 @@ TEST(Cli, SimulateWritesHdf5AndCsv) {
     EXPECT_TRUE(fs::exists(out));
     EXPECT_GT(fs::file_size(out), 1000u);
   }
+}
+
+TEST(Cli, CalibrateThenErrormapWritesMapsAndStatistics) {
+  const fs::path dir = fs::temp_directory_path();
+  const std::string cal = (dir / "quadsun_cli_cal.toml").string(),
+                    h5 = (dir / "quadsun_cli_map.h5").string(),
+                    png = (dir / "quadsun_cli_map.png").string();
+  for (const auto& f : {cal, h5, png}) fs::remove(f);
+  const std::string h4 = kSrc + "/scenarios/horyu4.toml";
+  RunResult r = Quadsun("calibrate " + h4 + " --algorithm poly_gap --out " + cal, "calibrate_ok");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("condition number"), std::string::npos) << r.err;
+  r = Quadsun("errormap " + h4 + " --calibration " + cal + " --out " + h5 + " --png " + png +
+                  " --maps ratios",
+              "errormap_ok");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["algorithm"], "poly_gap");
+  EXPECT_GT(j["fine_fov"]["n"].get<int>(), 500);
+  EXPECT_LT(j["within_radius"]["mean_deg"].get<double>(), 0.1);
+  std::ifstream in(png, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  EXPECT_TRUE(fs::exists((dir / "quadsun_cli_map_x0.png").string()));
+  EXPECT_TRUE(fs::exists(h5));
+}
+
+TEST(Cli, CalibrateFromARecordingWithTheChannelMap) {
+  const std::string cal = (fs::temp_directory_path() / "quadsun_cli_rec_cal.toml").string();
+  fs::remove(cal);
+  const RunResult r = Quadsun(
+      "calibrate " + kSrc + "/scenarios/horyu4.toml --recording " + kSrc +
+          "/tests/data/recordings/dev_null/recording.csv --channels A=A,B=B,C=C,D=D --out " + cal,
+      "calibrate_rec");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(cal));
 }
 
 TEST(Cli, GeometryPrintsJsonThatSumsToTheSpot) {

@@ -1,0 +1,2 @@
+quadsun_test(processing_test processing_test.cpp)
+target_link_libraries(processing_test PRIVATE quadsun_processing quadsun_models)
