@@ -59,8 +59,9 @@ Action AddCalibrate(CLI::App& app) {
                   "Scenario TOML (the sensor design; the calibration set when no recording)")
       ->required();
   sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
-  sub->add_option("--recording", o->recording,
-                  "Calibrate from a recording (CSV t,sun_x,sun_y,sun_z,A,B,C,D)");
+  sub->add_option(
+      "--recording", o->recording,
+      "Calibrate from a recording (CSV t,sun_x,sun_y,sun_z,A,B,C,D, or HDF5 with those datasets)");
   sub->add_option("--channels", o->channels, "Recording columns of A..D, e.g. A=V4,B=V2,C=V3,D=V1");
   sub->add_flag("--invert", o->invert, "Recorded channels are inverted: signal = reference - raw");
   sub->add_option("--reference-V", o->reference_V, "Reference voltage for --invert [V]");
@@ -79,7 +80,7 @@ Action AddCalibrate(CLI::App& app) {
       ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
       map.invert = o->invert;
       map.reference_V = o->reference_V;
-      const Recording rec = ReadRecordingCsv(o->recording, true, map);
+      const Recording rec = ReadRecording(o->recording, true, map);
       set.sun = rec.sun;
       set.signals = rec.signals;
       set.source = o->recording;

@@ -99,7 +99,7 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
       if (s.z() >= cos_max) push(s.normalized(), t);
     }
   } else if (spec.kind == "file") {
-    const Recording rec = ReadRecordingCsv(spec.path, /*require_signals=*/false);
+    const Recording rec = ReadRecording(spec.path, /*require_signals=*/false);
     for (size_t k = 0; k < rec.sun.size(); ++k)
       push(rec.sun[k], rec.t_s.empty() ? 0.0 : rec.t_s[k]);
   }

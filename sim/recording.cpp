@@ -1,5 +1,7 @@
 #include "sim/recording.h"
 
+#include <H5Cpp.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -79,6 +81,104 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     rec.line.push_back(t.row_line[r]);
   }
   return rec;
+}
+
+namespace {
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Reads a dataset of `cols` columns (1-D when cols == 1) into row-major doubles.
+bool ReadColumns(H5::H5File& f, const std::string& name, size_t cols, std::vector<double>& out,
+                 size_t& rows) {
+  if (!f.nameExists(name)) return false;
+  H5::DataSet ds = f.openDataSet(name);
+  H5::DataSpace sp = ds.getSpace();
+  const int rank = sp.getSimpleExtentNdims();
+  hsize_t dims[2] = {0, 1};
+  sp.getSimpleExtentDims(dims);
+  if (!((cols == 1 && rank == 1) || (rank == 2 && dims[1] == cols)))
+    throw InputError(f.getFileName() + ": dataset '" + name + "' must have " +
+                     std::to_string(cols) + " column(s)");
+  rows = dims[0];
+  out.resize(rows * cols);
+  if (rows > 0) ds.read(out.data(), H5::PredType::NATIVE_DOUBLE);
+  return true;
+}
+
+}  // namespace
+
+Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map) {
+  Recording rec;
+  rec.path = path;
+  try {
+    H5::Exception::dontPrint();
+    if (!H5::H5File::isHdf5(path)) throw InputError(path + ": not an HDF5 file");
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    std::vector<double> sun, sig, t, col;
+    size_t n = 0, m = 0;
+    if (!ReadColumns(f, "sun", 3, sun, n)) {
+      const char* names[3] = {"sun_x", "sun_y", "sun_z"};
+      for (int c = 0; c < 3; ++c) {
+        if (!ReadColumns(f, names[c], 1, col, m))
+          throw InputError(path + ": missing dataset '" + names[c] + "'");
+        if (c == 0) {
+          n = m;
+          sun.assign(n * 3, 0);
+        }
+        if (m != n) throw InputError(path + ": dataset '" + names[c] + "' length differs");
+        for (size_t k = 0; k < n; ++k) sun[k * 3 + c] = col[k];
+      }
+    }
+    if (require_signals && !ReadColumns(f, "signals", 4, sig, m)) {
+      sig.assign(n * 4, 0);
+      for (int c = 0; c < 4; ++c) {
+        if (!ReadColumns(f, map.columns[c], 1, col, m))
+          throw InputError(path + ": missing dataset '" + map.columns[c] + "'");
+        if (m != n) throw InputError(path + ": dataset '" + map.columns[c] + "' length differs");
+        for (size_t k = 0; k < n; ++k) sig[k * 4 + c] = col[k];
+      }
+    } else if (require_signals && m != n) {
+      throw InputError(path + ": dataset 'signals' length differs from 'sun'");
+    }
+    const bool has_t = ReadColumns(f, "t", 1, t, m);
+    if (has_t && m != n) throw InputError(path + ": dataset 't' length differs");
+    if (n == 0) throw InputError(path + ": no samples");
+    const char* cn[3] = {"sun_x", "sun_y", "sun_z"};
+    for (size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d s(sun[k * 3], sun[k * 3 + 1], sun[k * 3 + 2]);
+      const std::string where = path + ": row " + std::to_string(k) + ": ";
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(s[c])) throw InputError(where + "column '" + cn[c] + "': not finite");
+      if (!(s.z() > 0)) throw InputError(where + "column 'sun_z': sun behind the sensor (sz <= 0)");
+      if (std::abs(s.norm() - 1) > kUnitNormTol)
+        throw InputError(where + "sun_x,sun_y,sun_z: not a unit vector");
+      rec.sun.push_back(s);
+      rec.line.push_back(static_cast<int>(k));
+      if (has_t) rec.t_s.push_back(t[k]);
+      if (require_signals) {
+        Channels c;
+        for (int i = 0; i < 4; ++i) {
+          c[i] = sig[k * 4 + i];
+          if (!std::isfinite(c[i]))
+            throw InputError(where + "column '" + map.columns[i] + "': not finite");
+          if (map.invert) c[i] = map.reference_V - c[i];
+        }
+        rec.signals.push_back(c);
+      }
+    }
+  } catch (const H5::Exception& e) {
+    throw InputError(path + ": cannot read HDF5 (" + e.getDetailMsg() + ")");
+  }
+  return rec;
+}
+
+Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map) {
+  if (EndsWith(path, ".h5") || EndsWith(path, ".hdf5"))
+    return ReadRecordingHdf5(path, require_signals, map);
+  return ReadRecordingCsv(path, require_signals, map);
 }
 
 }  // namespace quadsun

@@ -33,4 +33,13 @@ ChannelMap ParseChannelMap(const std::string& spec);
 Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
                            const ChannelMap& map = ChannelMap{});
 
+// HDF5 recordings: 1-D datasets named like the CSV columns (t optional, sun_x, sun_y, sun_z and the
+// channel names), or quadsun simulate's own layout (/sun n x 3, /signals n x 4, /t). The same
+// checks as the CSV reader; rows are numbered from 0 in messages.
+Recording ReadRecordingHdf5(const std::string& path, bool require_signals = true,
+                            const ChannelMap& map = ChannelMap{});
+// By extension: .h5/.hdf5 -> HDF5, otherwise CSV.
+Recording ReadRecording(const std::string& path, bool require_signals = true,
+                        const ChannelMap& map = ChannelMap{});
+
 }  // namespace quadsun

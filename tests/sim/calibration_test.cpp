@@ -10,6 +10,7 @@
 
 #include "sim/errormap.h"
 #include "sim/errors.h"
+#include "sim/output.h"
 #include "sim/recording.h"
 #include "sim/reproduce.h"
 #include "sim/scenario.h"
@@ -208,6 +209,32 @@ TEST(Recording, ChannelMapAndPolarity) {
   const Recording r = ReadRecordingCsv(p, true, m);
   EXPECT_DOUBLE_EQ(r.signals[0][0], 3.3 - 0.4);
   EXPECT_DOUBLE_EQ(r.signals[0][3], 3.3 - 0.1);
+}
+
+TEST(Recording, Hdf5ReaderReadsSimulateOutputAndRejectsTruncatedFiles) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=7", "attitudes.alpha_y_deg.n=5"});
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 1);
+  const std::string p = (fs::temp_directory_path() / "quadsun_rec_sim.h5").string();
+  WriteHdf5(p, sc, set, r);
+  const Recording rec = ReadRecording(p);
+  ASSERT_EQ(rec.sun.size(), 35u);
+  for (size_t k = 0; k < 35; ++k) {
+    EXPECT_EQ(rec.sun[k], set.sun[k]);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(rec.signals[k][i], r.signals_V[k * 4 + i]);
+  }
+  const std::string t = (fs::temp_directory_path() / "quadsun_rec_trunc.h5").string();
+  {
+    std::ifstream in(p, std::ios::binary);
+    std::string head(2000, '\0');
+    in.read(head.data(), 2000);
+    std::ofstream(t, std::ios::binary) << head;
+  }
+  EXPECT_NE(ErrorOf([&] { ReadRecording(t); }).find(t + ": cannot read HDF5"), std::string::npos);
+  const std::string garbage = (fs::temp_directory_path() / "quadsun_rec_garbage.h5").string();
+  std::ofstream(garbage) << "not hdf5 at all";
+  EXPECT_EQ(ErrorOf([&] { ReadRecording(garbage); }), garbage + ": not an HDF5 file");
 }
 
 }  // namespace
