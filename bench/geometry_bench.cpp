@@ -7,6 +7,7 @@
 #include "bench/bench_report.h"
 #include "geometry/cgal_oracle.h"
 #include "geometry/disc_area.h"
+#include "geometry/disc_area_batch.h"
 #include "geometry/spot_shape.h"
 #include "tests/test_utils/tolerances.h"
 
@@ -54,6 +55,23 @@ void BM_DiscPieces(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations());
 }
 BENCHMARK(BM_DiscPieces)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
+
+// The sweep's path: many spots of one radius per call (geometry/disc_area_batch.h).
+void BM_DiscPiecesBatch(benchmark::State& st) {
+  const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
+  std::vector<double> x(4096), y(4096), out(4096 * kNumPieces);
+  for (int i = 0; i < 4096; ++i) {
+    x[i] = spots[i].x;
+    y[i] = spots[i].y;
+  }
+  for (auto _ : st) {
+    DiscPiecesBatch(4096, x.data(), y.data(), kR, kLayout, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * 4096);
+}
+BENCHMARK(BM_DiscPiecesBatch)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
 void BM_DiscPiecesScalar(benchmark::State& st) {
   const auto spots = Spots(static_cast<int>(st.range(0)), 4096);

@@ -2,8 +2,12 @@
 add_library(quadsun_geometry
   detector_layout.cpp
   disc_area.cpp
+  disc_area_batch.cpp
   spot_shape.cpp)
-target_link_libraries(quadsun_geometry PUBLIC quadsun_options)
+# libmvec: glibc's vector math (acos) behind `#pragma omp declare simd`.
+# disc_area_batch.cpp: AVX-512 intrinsics behind a runtime CPU check, libmvec for the vector acos.
+set_source_files_properties(disc_area_batch.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+target_link_libraries(quadsun_geometry PUBLIC quadsun_options mvec m)
 
 # High-precision (__float128) reference: tests and benchmarks only.
 add_library(quadsun_geometry_reference reference.cpp)

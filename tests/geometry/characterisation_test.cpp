@@ -24,42 +24,54 @@ std::vector<Regime> Regimes() {
   const DetectorLayout L{1.45, 0.1};
   const auto lines = L.Lines();
   return {
-      {"inside one element", [=](auto& g) {
+      {"inside one element",
+       [=](auto& g) {
          const double r = Uniform(g, 0.01, 0.6);
-         return test::DiscCase{"", L, Uniform(g, 0.05 + r, 1.5 - r), Uniform(g, 0.05 + r, 1.5 - r), r};
+         return test::DiscCase{"", L, Uniform(g, 0.05 + r, 1.5 - r), Uniform(g, 0.05 + r, 1.5 - r),
+                               r};
        }},
-      {"edge cut", [=](auto& g) {
+      {"edge cut",
+       [=](auto& g) {
          const double r = Uniform(g, 0.2, 0.6);
          return test::DiscCase{"", L, lines[2] + Uniform(g, -0.9, 0.9) * r, 0.8, r};
        }},
-      {"corner cut", [=](auto& g) {
+      {"corner cut",
+       [=](auto& g) {
          const double r = Uniform(g, 0.2, 0.6);
          return test::DiscCase{"", L, Uniform(g, -0.3, 0.3), Uniform(g, -0.3, 0.3), r};
        }},
-      {"near tangent (1e-9 r)", [=](auto& g) {
+      {"near tangent (1e-9 r)",
+       [=](auto& g) {
          const double r = Uniform(g, 0.2, 0.6);
          return test::DiscCase{"", L, lines[2] + r * (1 + Uniform(g, -1e-9, 1e-9)), 0.8, r};
        }},
-      {"near corner tangent", [=](auto& g) {
+      {"near corner tangent",
+       [=](auto& g) {
          const double r = Uniform(g, 0.2, 0.6), a = Uniform(g, 0.1, 1.4);
          const double k = r * (1 + Uniform(g, -1e-9, 1e-9));
          return test::DiscCase{"", L, lines[2] + k * std::cos(a), lines[2] + k * std::sin(a), r};
        }},
-      {"outer edge cut", [=](auto& g) {
+      {"outer edge cut",
+       [=](auto& g) {
          const double r = Uniform(g, 0.2, 0.6);
          return test::DiscCase{"", L, lines[3] + Uniform(g, -r, r), Uniform(g, -1, 1), r};
        }},
-      {"r -> 0 (1e-9..1e-6 mm) on a line", [=](auto& g) {
+      {"r -> 0 (1e-9..1e-6 mm) on a line",
+       [=](auto& g) {
          const double r = std::pow(10.0, Uniform(g, -9, -6));
-         return test::DiscCase{"", L, lines[1] + Uniform(g, -r, r), lines[2] + Uniform(g, -r, r), r};
+         return test::DiscCase{"", L, lines[1] + Uniform(g, -r, r), lines[2] + Uniform(g, -r, r),
+                               r};
        }},
-      {"larger than detector", [=](auto& g) {
+      {"larger than detector",
+       [=](auto& g) {
          const double r = Uniform(g, 2.2, 10);
          return test::DiscCase{"", L, Uniform(g, -1, 1), Uniform(g, -1, 1), r};
        }},
-      {"zero gap", [=](auto& g) {
+      {"zero gap",
+       [=](auto& g) {
          const double r = Uniform(g, 0.1, 0.7);
-         return test::DiscCase{"", DetectorLayout{1.45, 0.0}, Uniform(g, -0.5, 0.5), Uniform(g, -0.5, 0.5), r};
+         return test::DiscCase{"", DetectorLayout{1.45, 0.0}, Uniform(g, -0.5, 0.5),
+                               Uniform(g, -0.5, 0.5), r};
        }},
   };
 }

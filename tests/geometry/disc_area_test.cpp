@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
+#include "geometry/disc_area_batch.h"
 #include "geometry/reference.h"
 #include "tests/test_utils/geometry_cases.h"
 
@@ -102,6 +104,45 @@ TEST(DiscArea, SeededRandomCasesAgreeWithReference) {
     ExpectValidPieces(p, c.r, c.regime);
     ExpectMatchesReference(c, p);
     if (HasFailure()) break;
+  }
+}
+
+// The vectorised sweep kernel under the same contract as DiscPieces: validity, sum, reference.
+TEST(DiscAreaBatch, AdversarialAndSeededCasesAgreeWithReference) {
+  auto cases = test::AdversarialDiscCases();
+  const auto random = test::RandomDiscCases(20261214, 20000);
+  cases.insert(cases.end(), random.begin(), random.end());
+  for (const auto& c : cases) {
+    // A batch of 11 identical spots (a full block and a padded one) of each case.
+    std::vector<double> x(11, c.cx), y(11, c.cy), out(11 * kNumPieces), port(11 * kNumPieces);
+    DiscPiecesBatch(11, x.data(), y.data(), c.r, c.layout, out.data());
+    DiscPiecesBatchPortable(11, x.data(), y.data(), c.r, c.layout, port.data());
+    for (const auto* v : {&out, &port})
+      for (int b : {0, 10}) {
+        SpotPieces p;
+        std::copy(v->begin() + b * kNumPieces, v->begin() + (b + 1) * kNumPieces,
+                  p.area_mm2.begin());
+        ExpectValidPieces(p, c.r, c.regime);
+        ExpectMatchesReference(c, p);
+      }
+    if (HasFailure()) break;
+  }
+}
+
+TEST(DiscAreaBatch, ResultDoesNotDependOnPositionInTheBatch) {
+  const auto cases = test::RandomDiscCases(99, 37);
+  const DetectorLayout L{1.45, 0.1};
+  std::vector<double> x, y;
+  for (const auto& c : cases) {
+    x.push_back(c.cx);
+    y.push_back(c.cy);
+  }
+  std::vector<double> all(37 * kNumPieces);
+  DiscPiecesBatch(37, x.data(), y.data(), 0.5, L, all.data());
+  for (size_t start : {1u, 5u, 13u}) {  // the same spots at other offsets within blocks
+    std::vector<double> part((37 - start) * kNumPieces);
+    DiscPiecesBatch(37 - start, x.data() + start, y.data() + start, 0.5, L, part.data());
+    for (size_t k = 0; k < part.size(); ++k) ASSERT_EQ(part[k], all[start * kNumPieces + k]);
   }
 }
 
