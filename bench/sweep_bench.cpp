@@ -4,6 +4,8 @@
 
 #include "bench/bench_report.h"
 #include "geometry/disc_area.h"
+#include "sim/calibration.h"
+#include "sim/errormap.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
@@ -21,6 +23,48 @@ void BM_Sweep(benchmark::State& st) {
 }
 BENCHMARK(BM_Sweep)->Args({101, 1})->Args({101, 2})->Args({1001, 1})->Args({1001, 2})->Unit(
     benchmark::kMillisecond);
+
+// Whole pipeline of an error map: attitudes, forward model with noise and ADC, the calibrated
+// polynomial algorithm, angle error and statistics (issue 6: 1001 x 1001 in <= 100 ms on 2 cores).
+void BM_ErrorMap(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0)), threads = static_cast<int>(st.range(1));
+  const Scenario cal_sc =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                   {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
+  const AttitudeSet cal_set = GenerateAttitudes(cal_sc.attitudes);
+  const SweepResults cr = RunSweep(cal_sc.sensor, cal_set, 7, 2, false);
+  CalibrationSet cs;
+  cs.source = "bench";
+  for (size_t k = 0; k < cr.n; ++k) {
+    cs.sun.push_back(cal_set.sun[k]);
+    cs.signals.push_back({cr.signals_V[4 * k], cr.signals_V[4 * k + 1], cr.signals_V[4 * k + 2],
+                          cr.signals_V[4 * k + 3]});
+  }
+  const Calibration cal = Calibrate(cs, Design::Of(cal_sc.sensor), CalibrationOptions{});
+  const Scenario sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=" + std::to_string(n),
+                                    "attitudes.alpha_y_deg.n=" + std::to_string(n)});
+  const bool reuse =
+      st.range(2) != 0;  // 1: into the same buffers (steady state); 0: fresh memory per map
+  ErrorMap m;
+  for (auto _ : st) {
+    if (reuse) {
+      ComputeErrorMapInto(sc, cal, 5.0, 0.1, threads, m);
+      benchmark::DoNotOptimize(m.fine_stats.mean);
+    } else {
+      benchmark::DoNotOptimize(ComputeErrorMap(sc, cal, 5.0, 0.1, threads));
+    }
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<long long>(n) * n);
+}
+BENCHMARK(BM_ErrorMap)
+    ->Args({1001, 1, 1})
+    ->Args({1001, 2, 1})
+    ->Args({1001, 2, 0})
+    ->Args({501, 2, 1})
+    ->Args({251, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_KernelOnly(benchmark::State& st) {
   const DetectorLayout L{1.45, 0.1};

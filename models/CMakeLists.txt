@@ -6,5 +6,6 @@ add_library(quadsun_models
   quadrature.cpp
   irradiance.cpp
   electronics.cpp
+  random.cpp
   sensor_model.cpp)
 target_link_libraries(quadsun_models PUBLIC quadsun_geometry Eigen3::Eigen)

@@ -63,12 +63,20 @@ bool ApplySaturation(const SaturationParams& p, Channels& V) {
   return true;
 }
 
-void ApplyNoise(const NoiseParams& p, uint64_t seed, uint64_t index, Channels& V) {
+void ApplyNoise(const NoiseParams& p, const double* n, Channels& V) {
   if (!p.enabled) return;
   for (int i = 0; i < 4; ++i) {
-    const double sigma = std::sqrt(p.sigma_V * p.sigma_V + p.shot_V * std::abs(V[i]));
-    V[i] += sigma * CounterNormal(seed, index, static_cast<uint64_t>(i));
+    const double sigma =
+        p.shot_V > 0 ? std::sqrt(p.sigma_V * p.sigma_V + p.shot_V * std::abs(V[i])) : p.sigma_V;
+    V[i] += sigma * n[i];
   }
+}
+
+void ApplyNoise(const NoiseParams& p, uint64_t seed, uint64_t index, Channels& V) {
+  if (!p.enabled) return;
+  double n[4];
+  CounterNormals(seed, index, 1, n);
+  ApplyNoise(p, n, V);
 }
 
 void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
@@ -86,13 +94,20 @@ void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
 }
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 uint64_t seed, uint64_t index) {
+                                 const double* normals4) {
   ElectronicsOutput out;
   out.volts = ApplyGainOffset(p, U, pedestal_V);
   out.saturated = ApplySaturation(p.saturation, out.volts);
-  ApplyNoise(p.noise, seed, index, out.volts);
+  if (normals4) ApplyNoise(p.noise, normals4, out.volts);
   ApplyAdc(p.adc, out);
   return out;
+}
+
+ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
+                                 uint64_t seed, uint64_t index) {
+  double n[4];
+  if (p.noise.enabled) CounterNormals(seed, index, 1, n);
+  return RunElectronics(p, U, pedestal_V, p.noise.enabled ? n : nullptr);
 }
 
 }  // namespace quadsun

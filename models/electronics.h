@@ -65,12 +65,17 @@ struct ElectronicsOutput {
 Channels ApplyGainOffset(const ElectronicsParams& p, const Channels& U, double pedestal_V);
 // Stage 2, eq. (18). Returns whether any channel saturated.
 bool ApplySaturation(const SaturationParams& p, Channels& V);
-// Stage 3.
+// Stage 3, with the point's four standard normals (models/random.h) ...
+void ApplyNoise(const NoiseParams& p, const double* normals4, Channels& V);
+// ... or drawing them from (seed, index).
 void ApplyNoise(const NoiseParams& p, uint64_t seed, uint64_t index, Channels& V);
 // Stage 4.
 void ApplyAdc(const AdcParams& p, ElectronicsOutput& out);
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
                                  uint64_t seed, uint64_t index);
+// The same with the point's normals already drawn (nullptr when noise is off).
+ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
+                                 const double* normals4);
 
 }  // namespace quadsun

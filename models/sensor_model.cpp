@@ -1,6 +1,10 @@
 #include "models/sensor_model.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "geometry/disc_area_batch.h"
+#include "models/random.h"
 
 namespace quadsun {
 
@@ -22,26 +26,81 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPie
   return U;
 }
 
-Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index) {
-  Sample out;
-  if (!(s.allFinite() && s.z() > 0 && std::abs(s.norm() - 1) < kUnitNormTol)) {
-    out.status = kStatusInvalidSun;
-    for (double& v : out.volts) v = std::nan("");
-    return out;
-  }
-  out.cos_theta = s.z();
-  out.ideal_V = IdealSignals(cfg, s, &out.pieces);
-  out.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
+namespace {
+
+bool ValidSun(const Eigen::Vector3d& s) {
+  return s.allFinite() && s.z() > 0 && std::abs(s.norm() - 1) < kUnitNormTol;
+}
+
+// A thin round pinhole seen by a point sun: the case the batch area kernel serves.
+bool PlainDisc(const OpticsParams& o) {
+  return o.pinhole.shape == PinholeShape::kRound &&
+         !(o.mask_thickness.enabled && o.mask_thickness.thickness_mm > 0) && !o.solar_disc.enabled;
+}
+
+void Finish(const SensorConfig& cfg, const double* normals4, Sample& out) {
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
   const double pedestal =
       cfg.irradiance.stray_light.enabled ? cfg.irradiance.stray_light.pedestal_V : 0.0;
-  const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V, pedestal, seed, index);
+  const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V, pedestal, normals4);
   out.volts = e.volts;
   out.counts = e.counts;
   if (e.saturated) out.status |= kStatusSaturated;
   if (e.adc_clipped) out.status |= kStatusAdcClipped;
+}
+
+}  // namespace
+
+void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
+                  uint64_t index0, Sample* out) {
+  constexpr size_t kChunk = 64;
+  double normals[4 * kChunk], cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
+  const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg.optics);
+  const double hole = cfg.optics.HoleArea_mm2();
+  const double scale = cfg.irradiance.EffectiveG_V(hole) / hole;
+  for (size_t c0 = 0; c0 < n; c0 += kChunk) {
+    const size_t m = std::min(kChunk, n - c0);
+    if (noise) CounterNormals(seed, index0 + c0, m, normals);
+    bool valid[kChunk];
+    for (size_t k = 0; k < m; ++k) valid[k] = ValidSun(sun[c0 + k]);
+    if (plain) {
+      for (size_t k = 0; k < m; ++k) {
+        const Eigen::Vector3d& s = sun[c0 + k];
+        const Eigen::Vector2d c = valid[k] ? SpotCentre_D(cfg.optics, s) : Eigen::Vector2d(0, 0);
+        cx[k] = c.x();
+        cy[k] = c.y();
+      }
+      DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
+    }
+    for (size_t k = 0; k < m; ++k) {
+      Sample& o = out[c0 + k];
+      o = Sample{};
+      const Eigen::Vector3d& s = sun[c0 + k];
+      if (!valid[k]) {
+        o.status = kStatusInvalidSun;
+        for (double& v : o.volts) v = std::nan("");
+        continue;
+      }
+      o.cos_theta = s.z();
+      if (plain) {
+        std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, o.pieces.area_mm2.begin());
+        const double f = scale * (cfg.irradiance.cosine.enabled ? s.z() : 1.0);
+        for (int i = 0; i < 4; ++i) o.ideal_V[i] = f * o.pieces.Element(i);
+        o.spot_centre_D_mm = Eigen::Vector2d(cx[k], cy[k]);
+      } else {
+        o.ideal_V = IdealSignals(cfg, s, &o.pieces);
+        o.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
+      }
+      Finish(cfg, noise ? normals + 4 * k : nullptr, o);
+    }
+  }
+}
+
+Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index) {
+  Sample out;
+  SimulateMany(cfg, &s, 1, seed, index, &out);
   return out;
 }
 

@@ -49,6 +49,11 @@ inline constexpr double kUnitNormTol = 1e-6;
 // The forward model for one sun direction; `index` seeds the noise with `seed`.
 Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, uint64_t seed,
                 uint64_t index);
+// The same for n directions with indices index0.. (the sweep's path): a plain round pinhole goes
+// through the vectorised area kernel (geometry/disc_area_batch.h) and the noise through the block
+// normals (models/random.h). Sample k equals Simulate(cfg, sun[k], seed, index0 + k) bit for bit.
+void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t n, uint64_t seed,
+                  uint64_t index0, Sample* out);
 
 // Ideal signals only (optics + irradiance), for fitting and processing.
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,

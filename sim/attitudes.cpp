@@ -63,9 +63,15 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
     for (int i = 0; i < spec.alpha_x_deg.n; ++i) set.axis0.push_back(spec.alpha_x_deg.At(i));
     for (int j = 0; j < spec.alpha_y_deg.n; ++j) set.axis1.push_back(spec.alpha_y_deg.At(j));
     // Row-major over (alpha_y, alpha_x): index = j * nx + i.
-    for (double ay : set.axis1)
-      for (double ax : set.axis0)
-        push(Eigen::Vector3d(std::tan(ax * kDeg), std::tan(ay * kDeg), 1.0).normalized(), 0.0);
+    std::vector<double> tx, ty;
+    for (double ax : set.axis0) tx.push_back(std::tan(ax * kDeg));
+    for (double ay : set.axis1) ty.push_back(std::tan(ay * kDeg));
+    const size_t n = tx.size() * ty.size();
+    set.sun.resize(n);
+    set.t_s.assign(n, 0.0);
+    for (size_t j = 0; j < ty.size(); ++j)
+      for (size_t i = 0; i < tx.size(); ++i)
+        set.sun[j * tx.size() + i] = Eigen::Vector3d(tx[i], ty[j], 1.0).normalized();
   } else if (spec.kind == "cone") {
     set.axis0_name = "phi_deg";
     set.axis1_name = "theta_deg";

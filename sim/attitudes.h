@@ -12,12 +12,15 @@
 #include <string>
 #include <vector>
 
+#include "sim/big_vector.h"
+
 namespace quadsun {
 
 struct Range {
   double min = 0, max = 0;
   int n = 1;
   double At(int i) const { return n == 1 ? min : min + (max - min) * i / (n - 1); }
+  bool operator==(const Range&) const = default;
 };
 
 struct AttitudeSpec {
@@ -31,11 +34,12 @@ struct AttitudeSpec {
   std::string path;                        // file (resolved relative to the scenario file)
 
   std::string Validate() const;  // names the violated constraint as "attitudes.<key> ..."
+  bool operator==(const AttitudeSpec&) const = default;
 };
 
 struct AttitudeSet {
-  std::vector<Eigen::Vector3d> sun;
-  std::vector<double> t_s;             // time stamps (0 when not a time series)
+  BigVector<Eigen::Vector3d> sun;
+  BigVector<double> t_s;               // time stamps (0 when not a time series)
   std::vector<double> axis0, axis1;    // grid/cone/ground_test axes [deg]; empty otherwise
   std::string axis0_name, axis1_name;  // e.g. "alpha_x_deg"
   size_t Size() const { return sun.size(); }

@@ -23,53 +23,77 @@ ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
   s.failed = failed;
   s.n = e.size();
   if (e.empty()) return s;
-  std::sort(e.begin(), e.end());
-  double sum = 0, sq = 0;
+  double sum = 0, sq = 0, mx = e[0];
   for (double v : e) {
     sum += v;
     sq += v * v;
+    mx = std::max(mx, v);
   }
   s.mean = sum / e.size();
   s.rms = std::sqrt(sq / e.size());
-  s.max = e.back();
-  auto pct = [&](double q) {  // nearest rank
-    const size_t k = static_cast<size_t>(std::ceil(q * e.size()));
-    return e[std::clamp<size_t>(k, 1, e.size()) - 1];
+  s.max = mx;
+  auto pct = [&](double q) {  // nearest rank, by selection (O(n))
+    const size_t k =
+        std::clamp<size_t>(static_cast<size_t>(std::ceil(q * e.size())), 1, e.size()) - 1;
+    std::nth_element(e.begin(), e.begin() + k, e.end());
+    return e[k];
   };
-  s.p95 = pct(0.95);
   s.p997 = pct(0.997);
+  s.p95 = pct(0.95);
   return s;
 }
 
 ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads) {
   ErrorMap m;
+  ComputeErrorMapInto(sc, cal, radius_deg, threshold_deg, threads, m);
+  return m;
+}
+
+void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radius_deg,
+                         double threshold_deg, int threads, ErrorMap& m) {
   m.radius_deg = radius_deg;
   m.threshold_deg = threshold_deg;
-  m.set = GenerateAttitudes(sc.attitudes);
-  m.sweep = RunSweep(sc.sensor, m.set, sc.seed, threads, false);  // ideal_V kept for the fine test
+  if (m.set.Size() == 0 || !(m.source_attitudes == sc.attitudes)) {
+    m.set = GenerateAttitudes(sc.attitudes);
+    m.source_attitudes = sc.attitudes;
+  }
   const size_t n = m.set.Size();
-  m.error_deg.assign(n, NAN);
-  m.est_flags.assign(n, 0);
-  m.est_alpha_x.assign(n, NAN);
-  m.est_alpha_y.assign(n, NAN);
-  m.fine.assign(n, 0);
+  // One fused pass: forward model, flight algorithm, error; only what the outputs need is kept.
+  m.sweep.n = n;
+  m.sweep.signals_V.resize(n * 4);
+  m.sweep.status.resize(n);
+  m.error_deg.resize(n);
+  m.est_flags.resize(n);
+  m.est_alpha_x.resize(n);
+  m.est_alpha_y.resize(n);
+  m.fine.resize(n);
   const int nt = threads > 0 ? threads : omp_get_max_threads();
+  constexpr long long kChunk = 256;
+  const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
-  for (long long k = 0; k < static_cast<long long>(n); ++k) {
-    // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the calibration's
-    // lit threshold — where the flight algorithm is meant to return an angle.
-    int lit = 0;
-    for (int i = 0; i < 4; ++i) lit += m.sweep.ideal_V[k * 4 + i] > cal.lit_threshold_V;
-    m.fine[k] = !(m.sweep.status[k] & kStatusInvalidSun) && lit >= 3;
-    Channels s;
-    for (int i = 0; i < 4; ++i) s[i] = m.sweep.signals_V[k * 4 + i];
-    const Estimate e = Process(cal, s);
-    m.est_flags[k] = e.flags;
-    if (!e.valid) continue;
-    m.error_deg[k] = AngleBetween_deg(e.sun, m.set.sun[k]);
-    m.est_alpha_x[k] = AlphaX_deg(e.sun);
-    m.est_alpha_y[k] = AlphaY_deg(e.sun);
+  for (long long c = 0; c < chunks; ++c) {
+    const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
+    Sample samples[kChunk];
+    SimulateMany(sc.sensor, m.set.sun.data() + k0, cnt, sc.seed, k0, samples);
+    for (size_t j = 0; j < cnt; ++j) {
+      const size_t k = k0 + j;
+      const Sample& smp = samples[j];
+      for (int i = 0; i < 4; ++i) m.sweep.signals_V[k * 4 + i] = smp.volts[i];
+      m.sweep.status[k] = smp.status;
+      // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the
+      // calibration's lit threshold — where the flight algorithm is meant to return an angle.
+      int lit = 0;
+      for (int i = 0; i < 4; ++i) lit += smp.ideal_V[i] > cal.lit_threshold_V;
+      m.fine[k] = !(smp.status & kStatusInvalidSun) && lit >= 3;
+      const Estimate e = Process(cal, smp.volts);
+      m.est_flags[k] = e.flags;
+      m.error_deg[k] = m.est_alpha_x[k] = m.est_alpha_y[k] = NAN;
+      if (!e.valid) continue;
+      m.error_deg[k] = AngleBetween_deg(e.sun, m.set.sun[k]);
+      m.est_alpha_x[k] = AlphaX_deg(e.sun);
+      m.est_alpha_y[k] = AlphaY_deg(e.sun);
+    }
   }
   std::vector<double> fine_e, rad_e;
   size_t fine_fail = 0, rad_fail = 0;
@@ -86,7 +110,6 @@ ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radi
   m.fine_stats = ComputeStats(fine_e, fine_fail);
   m.radius_stats = ComputeStats(rad_e, rad_fail);
   m.fov_at_accuracy_deg = std::isfinite(bad_theta) ? bad_theta : max_theta;
-  return m;
 }
 
 namespace {

@@ -27,16 +27,20 @@ ErrorStats ComputeStats(std::vector<double> errors, size_t failed);
 struct ErrorMap {
   AttitudeSet set;
   SweepResults sweep;
-  std::vector<double> error_deg;  // NaN where no angle
-  std::vector<uint32_t> est_flags;
-  std::vector<double> est_alpha_x, est_alpha_y;  // [deg]
-  std::vector<uint8_t> fine;                     // forward model: 3-4 lit
+  BigVector<double> error_deg;  // NaN where no angle
+  BigVector<uint32_t> est_flags;
+  BigVector<double> est_alpha_x, est_alpha_y;  // [deg]
+  BigVector<uint8_t> fine;                     // forward model: 3-4 lit
   ErrorStats fine_stats, radius_stats;
   double radius_deg = 5.0, threshold_deg = 0.1, fov_at_accuracy_deg = 0;
+  AttitudeSpec source_attitudes;  // what `set` was generated from (reused while unchanged)
 };
 
 ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads);
+// The same into `m`, reusing its storage (repeated maps, trade studies: no fresh memory per call).
+void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radius_deg,
+                         double threshold_deg, int threads, ErrorMap& m);
 
 // HDF5 with the map, the estimates, flags and statistics (attributes), written atomically.
 void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,

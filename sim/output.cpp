@@ -33,8 +33,8 @@ const H5::PredType& H5TypeOf<int32_t>() {
   return H5::PredType::NATIVE_INT32;
 }
 
-template <class T>
-void Write(H5::Group& g, const std::string& name, const std::vector<T>& data, size_t rows,
+template <class T, class A>
+void Write(H5::Group& g, const std::string& name, const std::vector<T, A>& data, size_t rows,
            size_t cols, const std::string& units, const std::string& columns = "") {
   hsize_t dims[2] = {rows, cols};
   H5::DataSpace space(cols == 1 ? 1 : 2, dims);

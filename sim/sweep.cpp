@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include <algorithm>
+
 namespace quadsun {
 
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
@@ -17,20 +19,28 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
   r.status.resize(n);
   r.lit.resize(n);
   const int nt = threads > 0 ? threads : omp_get_max_threads();
+  constexpr long long kChunk = 256;  // points per task; results do not depend on it
+  const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
-  for (long long k = 0; k < static_cast<long long>(n); ++k) {
-    const Sample s = Simulate(cfg, set.sun[k], seed, static_cast<uint64_t>(k));
-    if (store_areas)
-      for (int i = 0; i < kNumPieces; ++i) r.areas_mm2[k * kNumPieces + i] = s.pieces.area_mm2[i];
-    for (int i = 0; i < 4; ++i) {
-      r.ideal_V[k * 4 + i] = s.ideal_V[i];
-      r.signals_V[k * 4 + i] = s.volts[i];
-      r.counts[k * 4 + i] = s.counts[i];
+  for (long long c = 0; c < chunks; ++c) {
+    const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
+    Sample samples[kChunk];
+    SimulateMany(cfg, set.sun.data() + k0, m, seed, k0, samples);
+    for (size_t j = 0; j < m; ++j) {
+      const size_t k = k0 + j;
+      const Sample& s = samples[j];
+      if (store_areas)
+        for (int i = 0; i < kNumPieces; ++i) r.areas_mm2[k * kNumPieces + i] = s.pieces.area_mm2[i];
+      for (int i = 0; i < 4; ++i) {
+        r.ideal_V[k * 4 + i] = s.ideal_V[i];
+        r.signals_V[k * 4 + i] = s.volts[i];
+        r.counts[k * 4 + i] = s.counts[i];
+      }
+      r.spot_mm[k * 2] = s.spot_centre_D_mm.x();
+      r.spot_mm[k * 2 + 1] = s.spot_centre_D_mm.y();
+      r.status[k] = s.status;
+      r.lit[k] = s.lit_elements;
     }
-    r.spot_mm[k * 2] = s.spot_centre_D_mm.x();
-    r.spot_mm[k * 2 + 1] = s.spot_centre_D_mm.y();
-    r.status[k] = s.status;
-    r.lit[k] = s.lit_elements;
   }
   return r;
 }

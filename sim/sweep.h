@@ -6,19 +6,20 @@
 
 #include "models/sensor_model.h"
 #include "sim/attitudes.h"
+#include "sim/big_vector.h"
 
 namespace quadsun {
 
 // Structure of arrays, one entry per point.
 struct SweepResults {
   size_t n = 0;
-  std::vector<double> areas_mm2;  // n x 10, pieces in Piece order
-  std::vector<double> ideal_V;    // n x 4
-  std::vector<double> signals_V;  // n x 4
-  std::vector<int32_t> counts;    // n x 4 (ADC on)
-  std::vector<double> spot_mm;    // n x 2, spot centre in the detector frame
-  std::vector<uint32_t> status;   // n
-  std::vector<int32_t> lit;       // n
+  BigVector<double> areas_mm2;  // n x 10, pieces in Piece order
+  BigVector<double> ideal_V;    // n x 4
+  BigVector<double> signals_V;  // n x 4
+  BigVector<int32_t> counts;    // n x 4 (ADC on)
+  BigVector<double> spot_mm;    // n x 2, spot centre in the detector frame
+  BigVector<uint32_t> status;   // n
+  BigVector<int32_t> lit;       // n
 };
 
 // threads <= 0: OpenMP's default. `store_areas` false skips the per-point areas.

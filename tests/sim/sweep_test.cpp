@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -83,7 +84,7 @@ TEST(Output, Hdf5IsSelfDescribingAndMarkedComplete) {
   EXPECT_EQ(dims[1], 4u);
   std::vector<double> data(80);
   sig.read(data.data(), H5::PredType::NATIVE_DOUBLE);
-  EXPECT_EQ(data, r.signals_V);
+  EXPECT_TRUE(std::equal(data.begin(), data.end(), r.signals_V.begin(), r.signals_V.end()));
   std::string units;
   H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
   sig.openAttribute("units").read(st, units);
