@@ -30,12 +30,12 @@ class MedianCollector : public benchmark::ConsoleReporter {
   std::map<std::string, double> ns_per_item;
 };
 
-// reference: the benchmark name every other is compared with; unit: what an item is.
-inline int RunWithRatios(int argc, char** argv, const std::string& reference, const char* unit) {
+// references: the benchmark names every other is compared with (ratio = reference time / time);
+// unit: what an item is.
+inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& references, const char* unit) {
   std::vector<char*> args(argv, argv + argc);
   bool has_reps = false;
-  for (int i = 1; i < argc; ++i)
-    has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
+  for (int i = 1; i < argc; ++i) has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
   std::string reps = "--benchmark_repetitions=5", agg = "--benchmark_report_aggregates_only=true";
   if (!has_reps) {
     args.push_back(reps.data());
@@ -46,15 +46,14 @@ inline int RunWithRatios(int argc, char** argv, const std::string& reference, co
   MedianCollector rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   benchmark::Shutdown();
-  std::printf(
-      "\nmedians (ns per %s) and ratio = reference time / time, reference '%s' in this run:\n",
-      unit, reference.c_str());
-  const auto ref = rep.ns_per_item.find(reference);
+  std::printf("\nmedians (ns per %s); ratio = reference time / time, references measured in this run:\n", unit);
   for (const auto& [name, ns] : rep.ns_per_item) {
-    if (ref != rep.ns_per_item.end())
-      std::printf("  %-48s %12.1f ns   ratio %10.1fx\n", name.c_str(), ns, ref->second / ns);
-    else
-      std::printf("  %-48s %12.1f ns\n", name.c_str(), ns);
+    std::printf("  %-40s %12.1f ns", name.c_str(), ns);
+    for (const auto& r : references) {
+      const auto ref = rep.ns_per_item.find(r);
+      if (ref != rep.ns_per_item.end()) std::printf("   %9.1fx vs %s", ref->second / ns, r.c_str());
+    }
+    std::printf("\n");
   }
   return 0;
 }

@@ -1,11 +1,15 @@
 // Whole forward-model sweeps of the default scenario (horyu4): time per point, 1 and 2 threads,
 // against the single-spot closed form measured in the same run.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cstdio>
 
 #include "bench/bench_report.h"
 #include "geometry/disc_area.h"
 #include "sim/calibration.h"
 #include "sim/errormap.h"
+#include "sim/errors.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
@@ -66,6 +70,60 @@ BENCHMARK(BM_ErrorMap)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The inner loop of a trade study (issue 4 builds `quadsun trade` on it): for each of 32 x 32 designs
+// (pinhole diameter x height) simulate a 101 x 101 attitude grid twice (calibration and evaluation
+// noise), calibrate the polynomial, compute the error map and its statistics. OpenMP across designs.
+// Target (issue 6): <= 10 s on 2 cores. Item = one design.
+void BM_TradeDesignLoop(benchmark::State& st) {
+  const int nd = static_cast<int>(st.range(0));
+  const Scenario base = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                                     {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
+  const AttitudeSet set = GenerateAttitudes(base.attitudes);
+  for (auto _ : st) {
+    double acc = 0;
+#pragma omp parallel for schedule(dynamic) reduction(+ : acc) num_threads(2)
+    for (int q = 0; q < nd * nd; ++q) {
+      Scenario sc = base;
+      sc.sensor.optics.pinhole.diameter_mm = 0.5 + 1.0 * (q % nd) / (nd - 1);
+      sc.sensor.optics.pinhole.height_mm = 1.5 + 6.0 * (q / nd) / (nd - 1);
+      const SweepResults cr = RunSweep(sc.sensor, set, sc.seed + 1, 1, false);
+      CalibrationSet cs;
+      cs.source = "trade";
+      cs.sun.assign(set.sun.begin(), set.sun.end());
+      for (size_t k = 0; k < cr.n; ++k)
+        cs.signals.push_back({cr.signals_V[4 * k], cr.signals_V[4 * k + 1], cr.signals_V[4 * k + 2], cr.signals_V[4 * k + 3]});
+      try {
+        const Calibration cal = Calibrate(cs, Design::Of(sc.sensor), CalibrationOptions{});
+        ErrorMap m;
+        m.set = set;
+        m.source_attitudes = sc.attitudes;
+        ComputeErrorMapInto(sc, cal, 5.0, 0.1, 1, m);
+        acc += m.fine_stats.mean;
+      } catch (const InputError&) {  // a design the data cannot calibrate: counted, skipped
+      }
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  st.SetItemsProcessed(st.iterations() * nd * nd);
+}
+BENCHMARK(BM_TradeDesignLoop)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// Peak resident memory of a 1001 x 1001 sweep that does not store per-point areas (issue 6:
+// < 200 MB). Run alone for a meaningful figure: build/bench/sweep_bench --benchmark_filter=Memory
+void BM_SweepMemory(benchmark::State& st) {
+  Scenario sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                             {"attitudes.alpha_x_deg.n=1001", "attitudes.alpha_y_deg.n=1001"});
+  for (auto _ : st) {
+    const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+    benchmark::DoNotOptimize(RunSweep(sc.sensor, set, sc.seed, 2, false));
+  }
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  st.counters["peak_rss_MB"] = u.ru_maxrss / 1024.0;
+  std::printf("peak resident memory after a 1001 x 1001 sweep without areas: %.1f MB\n", u.ru_maxrss / 1024.0);
+}
+BENCHMARK(BM_SweepMemory)->Iterations(1)->Unit(benchmark::kMillisecond);
+
 void BM_KernelOnly(benchmark::State& st) {
   const DetectorLayout L{1.45, 0.1};
   double x = -0.8;
@@ -81,5 +139,5 @@ BENCHMARK(BM_KernelOnly);
 }  // namespace quadsun
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, "BM_KernelOnly", "point");
+  return quadsun::bench::RunWithRatios(argc, argv, {"BM_ErrorMap/1001/1/1"}, "point");
 }
