@@ -11,5 +11,7 @@ Action AddGeometry(CLI::App& app);
 Action AddCalibrate(CLI::App& app);
 Action AddErrormap(CLI::App& app);
 Action AddReproduce(CLI::App& app);
+Action AddTrade(CLI::App& app);
+Action AddMerge(CLI::App& app);
 
 }  // namespace quadsun::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   add(quadsun::cli::AddCalibrate);
   add(quadsun::cli::AddErrormap);
   add(quadsun::cli::AddReproduce);
+  add(quadsun::cli::AddTrade);
+  add(quadsun::cli::AddMerge);
   std::string names;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -138,6 +138,13 @@ std::vector<BadCase> Cases() {
        "PNG maps need"},
       {"errormap_bad_radius", "errormap " + h4 + " --radius -1 --out OUT",
        "--radius and --threshold must be > 0"},
+      {"trade_bad_range", "trade " + h4 + " --diameter 1:x:4 --out OUT",
+       "--diameter '1:x:4': 'x' is not a number"},
+      {"trade_bad_shard", "trade " + h4 + " --shard 3/2 --out OUT",
+       "--shard '3/2': expected i/N with 0 <= i < N"},
+      {"trade_needs_grid", "trade " + h4 + " --set attitudes.kind=cone --out OUT",
+       "trade studies need attitudes.kind"},
+      {"merge_missing_shard", "merge OUT /no/such/shard.h5", "/no/such/shard.h5"},
       {"geometry_negative_gap", "geometry --spot-x 0 --spot-y 0 --diameter 1 --gap -0.1",
        "--gap must be"},
   };

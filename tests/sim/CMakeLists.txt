@@ -1,5 +1,7 @@
-foreach(t scenario sweep recordings recording_reader calibration)
+foreach(t scenario sweep recordings recording_reader calibration trade)
   quadsun_test(sim_${t}_test ${t}_test.cpp)
   target_link_libraries(sim_${t}_test PRIVATE quadsun_sim)
   target_compile_definitions(sim_${t}_test PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+add_dependencies(sim_trade_test quadsun)
+target_compile_definitions(sim_trade_test PRIVATE QUADSUN_BINARY="$<TARGET_FILE:quadsun>")

@@ -1,0 +1,155 @@
+// quadsun trade SCENARIO.toml --diameter 0.5:1.5:32 --height 1.5:7.5:32 ... --out trade.h5
+// quadsun merge OUT.h5 SHARD.h5...
+#include "sim/trade.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.h"
+#include "sim/errors.h"
+
+namespace quadsun::cli {
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+Action AddTrade(CLI::App& app) {
+  struct Opts {
+    std::string scenario, out, csv, plots, shard, algorithm = "poly";
+    std::vector<std::string> sets;
+    std::string diameter, height, gap, element, usat, noise;
+    int grid = 101, threads = 0;
+    double target = 0.1;
+    bool resume = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("trade", "Design trade study over a grid of sensor designs");
+  sub->add_option("scenario", o->scenario, "Base scenario TOML (grid attitude set)")->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
+  sub->add_option("--diameter", o->diameter, "Pinhole diameters [mm]: min:max:n or v1,v2,...");
+  sub->add_option("--height", o->height, "Pinhole heights [mm]");
+  sub->add_option("--gap", o->gap, "Gap widths [mm]");
+  sub->add_option("--element-size", o->element, "Element sizes [mm]");
+  sub->add_option("--saturation", o->usat, "Saturation levels U_sat / G (0: off)");
+  sub->add_option("--noise", o->noise, "Noise sigma [V] (0: off)");
+  sub->add_option("--algorithm", o->algorithm, "poly | poly_gap | poly2d | lut")
+      ->default_val("poly");
+  sub->add_option("--grid", o->grid, "Attitude grid points per axis")->default_val(101);
+  sub->add_option("--target-accuracy", o->target, "Accuracy for 'FOV at accuracy' [deg]")
+      ->default_val(0.1);
+  sub->add_option("--out", o->out, "HDF5 output")->required();
+  sub->add_option("--csv", o->csv, "CSV summary");
+  sub->add_option("--plots", o->plots, "Folder for PNG heat maps and the Pareto front");
+  sub->add_option("--shard", o->shard, "i/N: compute designs q with q % N == i");
+  sub->add_flag("--resume", o->resume, "Continue from <out>.partial (designs already finished)");
+  sub->add_option("--threads", o->threads, "OpenMP threads across designs (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No progress on stderr");
+  return [o]() {
+    TradeSpec spec;
+    if (!o->shard.empty()) ParseShard(o->shard, spec.shard, spec.shards);
+    if (o->grid < 3 || o->grid > 2001) throw InputError("--grid must be in [3, 2001]");
+    if (!(o->target > 0)) throw InputError("--target-accuracy must be > 0");
+    try {
+      spec.algorithm = ParseAlgorithm(o->algorithm);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--algorithm: ") + e.what());
+    }
+    std::vector<std::string> sets = o->sets;
+    sets.push_back("attitudes.alpha_x_deg.n=" + std::to_string(o->grid));
+    sets.push_back("attitudes.alpha_y_deg.n=" + std::to_string(o->grid));
+    const Scenario base = LoadScenario(o->scenario, sets);
+    if (base.attitudes.kind != "grid")
+      throw InputError(o->scenario + ": trade studies need attitudes.kind = \"grid\"");
+    auto axis = [&](const char* name, const std::string& spec_text, double fallback,
+                    const char* option) {
+      return spec_text.empty() ? TradeAxis{name, {fallback}}
+                               : ParseTradeAxis(name, spec_text, option);
+    };
+    const auto& S = base.sensor;
+    spec.axes = {
+        axis("diameter_mm", o->diameter, S.optics.pinhole.diameter_mm, "--diameter"),
+        axis("height_mm", o->height, S.optics.pinhole.height_mm, "--height"),
+        axis("gap_mm", o->gap, S.layout.gap_mm, "--gap"),
+        axis("element_size_mm", o->element, S.layout.element_size_mm, "--element-size"),
+        axis("usat_fraction", o->usat,
+             S.electronics.saturation.enabled ? S.electronics.saturation.U_sat_V / S.irradiance.G_V
+                                              : 0.0,
+             "--saturation"),
+        axis("noise_V", o->noise, S.electronics.noise.enabled ? S.electronics.noise.sigma_V : 0.0,
+             "--noise")};
+    spec.grid_n = o->grid;
+    spec.target_accuracy_deg = o->target;
+    if (spec.NumDesigns() > 10000000) throw InputError("the design grid exceeds 1e7 designs");
+    const std::string partial = o->out + ".partial";
+    std::vector<DesignResult> done;
+    if (o->resume)
+      done = ReadCheckpoint(partial);
+    else
+      std::filesystem::remove(partial);
+    FILE* ck = std::fopen(partial.c_str(), "a");
+    if (!ck) throw InputError(partial + ": cannot write the checkpoint");
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    const bool tty = isatty(STDERR_FILENO);
+    const auto t0 = std::chrono::steady_clock::now();
+    size_t last_print = 0;
+    auto progress = [&](size_t d, size_t total) {
+      if (o->quiet) return;
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = (d - done.size()) / std::max(s, 1e-9);
+      if (!tty && d != total && d - last_print < std::max<size_t>(1, total / 20)) return;
+      last_print = d;
+      std::fprintf(stderr, "%strade: %zu/%zu designs, %.1f designs/s, ETA %.0f s%s",
+                   tty ? "\r" : "", d, total, rate, rate > 0 ? (total - d) / rate : 0.0,
+                   tty ? "" : "\n");
+    };
+    auto on_design = [&](const DesignResult& d) {
+      std::fputs(DesignToLine(d).c_str(), ck);
+      std::fflush(ck);
+    };
+    const TradeResult r = RunTrade(base, spec, o->threads, done, progress, on_design, g_stop);
+    std::fclose(ck);
+    if (!o->quiet && tty) std::fprintf(stderr, "\n");
+    if (g_stop.load()) {
+      std::cerr << "quadsun trade: interrupted; " << r.designs.size() << " designs kept in "
+                << partial << " (continue with --resume)\n";
+      return 130;
+    }
+    WriteTradeHdf5(o->out, base, r);
+    if (!o->csv.empty()) WriteTradeCsv(o->csv, r);
+    if (!o->plots.empty()) WriteTradePlots(o->plots, r);
+    std::filesystem::remove(partial);
+    size_t invalid = 0;
+    for (const auto& d : r.designs) invalid += !d.valid;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!o->quiet)
+      std::cerr << "quadsun trade: " << r.designs.size() << " designs (" << invalid
+                << " invalid) in " << s << " s -> " << o->out << "\n";
+    return 0;
+  };
+}
+
+Action AddMerge(CLI::App& app) {
+  struct Opts {
+    std::string out;
+    std::vector<std::string> inputs;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("merge", "Combine trade-study shards into one file");
+  sub->add_option("out", o->out, "Merged HDF5 output")->required();
+  sub->add_option("shards", o->inputs, "Shard files (quadsun trade --shard i/N)")->required();
+  return [o]() {
+    MergeTradeFiles(o->inputs, o->out);
+    return 0;
+  };
+}
+
+}  // namespace quadsun::cli

@@ -1,0 +1,88 @@
+#pragma once
+// Design trade studies: sweep a grid of sensor designs, and for each simulate an attitude grid,
+// calibrate the chosen algorithm and measure the design.
+//
+// Axes (each a list of values; one value = fixed): pinhole diameter, height, gap, element size,
+// saturation level U_sat (as a fraction of G; 0 = saturation off), noise sigma [V].
+// Metrics per design (NaN for invalid designs, with the reason kept):
+//   fine_fov_deg      largest off-axis radius inside which every grid point is in fine mode (3-4
+//   lit) total_fov_deg     largest off-axis radius inside which every grid point lights an element
+//   mean/rms/max/p997_error_deg   angle error over the fine FOV (sim/errormap.h)
+//   fov_at_accuracy_deg           largest radius with every angle under the target accuracy
+//   sat_margin_1au, sat_margin_perihelion   U_sat / (peak element signal) - 1 at 1 AU and 0.983 AU
+//   snr               peak element signal / noise sigma
+// Each design depends only on (scenario, design values, seed), so any slice of the grid (--shard)
+// and any resumed run reproduce the unsharded, uninterrupted result exactly.
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "models/processing/processor.h"
+#include "sim/scenario.h"
+
+namespace quadsun {
+
+struct TradeAxis {
+  std::string name;  // diameter_mm, height_mm, gap_mm, element_size_mm, usat_fraction, noise_V
+  std::vector<double> values;
+};
+// "min:max:n" or "v1,v2,..."; InputError naming the option otherwise.
+TradeAxis ParseTradeAxis(const std::string& name, const std::string& spec,
+                         const std::string& option = "");
+
+inline const std::vector<std::string>& TradeMetricNames() {
+  static const std::vector<std::string> k = {"fine_fov_deg",          "total_fov_deg",
+                                             "mean_error_deg",        "rms_error_deg",
+                                             "max_error_deg",         "p997_error_deg",
+                                             "fov_at_accuracy_deg",   "sat_margin_1au",
+                                             "sat_margin_perihelion", "snr"};
+  return k;
+}
+
+struct TradeSpec {
+  std::vector<TradeAxis> axes;  // in order; design index is row-major (last axis fastest)
+  Algorithm algorithm = Algorithm::kPoly;
+  int grid_n = 101;
+  double target_accuracy_deg = 0.1;
+  int shard = 0, shards = 1;  // this run computes designs q with q % shards == shard
+  size_t NumDesigns() const;
+  std::vector<double> DesignValues(size_t q) const;  // one value per axis
+};
+// "i/N" with 0 <= i < N; InputError otherwise.
+void ParseShard(const std::string& spec, int& shard, int& shards);
+
+struct DesignResult {
+  size_t index = 0;
+  bool valid = false;
+  std::string reason;           // why invalid
+  std::vector<double> metrics;  // TradeMetricNames() order
+};
+
+struct TradeResult {
+  TradeSpec spec;
+  std::vector<DesignResult> designs;  // this shard's, by index
+};
+
+// Runs the designs of spec's shard not already in `done` (resume); calls `progress(done, total)`
+// after each; stops early (returning what is done) when `stop` becomes true. `on_design` is called
+// under a lock for each finished design (checkpointing).
+TradeResult RunTrade(const Scenario& base, const TradeSpec& spec, int threads,
+                     const std::vector<DesignResult>& done,
+                     const std::function<void(size_t, size_t)>& progress,
+                     const std::function<void(const DesignResult&)>& on_design,
+                     const std::atomic<bool>& stop);
+
+// Checkpoint lines: "index,valid,metric...,reason" (%.17g); read back for --resume.
+std::string DesignToLine(const DesignResult& d);
+std::vector<DesignResult> ReadCheckpoint(const std::string& path);
+
+void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeResult& r);
+void WriteTradeCsv(const std::string& path, const TradeResult& r);
+// Heat maps of every metric over the first two axes with more than one value, plus the Pareto
+// front of mean error against fine FOV; files <dir>/<metric>.png and <dir>/pareto.png.
+void WriteTradePlots(const std::string& dir, const TradeResult& r);
+// Merges shard files into one whose data equal an unsharded run's.
+void MergeTradeFiles(const std::vector<std::string>& inputs, const std::string& out);
+
+}  // namespace quadsun
