@@ -13,5 +13,6 @@ Action AddErrormap(CLI::App& app);
 Action AddReproduce(CLI::App& app);
 Action AddTrade(CLI::App& app);
 Action AddMerge(CLI::App& app);
+Action AddTestvectors(CLI::App& app);
 
 }  // namespace quadsun::cli

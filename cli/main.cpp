@@ -1,4 +1,6 @@
 // quadsun: simulator of pinhole sun sensors on a quadrant photodiode.
+#include <malloc.h>
+
 #include <iostream>
 #include <map>
 #include <string>
@@ -7,6 +9,10 @@
 #include "sim/errors.h"
 
 int main(int argc, char** argv) {
+  // Keep freed blocks up to 64 MiB on the heap: repeated calibrations and maps (trade studies)
+  // otherwise mmap and fault fresh pages for every temporary.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"quadsun: physics-based simulator of quadrant-photodiode pinhole sun sensors"};
   app.require_subcommand(1);
   std::map<CLI::App*, quadsun::cli::Action> actions;
@@ -22,6 +28,7 @@ int main(int argc, char** argv) {
   add(quadsun::cli::AddReproduce);
   add(quadsun::cli::AddTrade);
   add(quadsun::cli::AddMerge);
+  add(quadsun::cli::AddTestvectors);
   std::string names;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -28,7 +28,7 @@ Action AddTrade(CLI::App& app) {
     std::string diameter, height, gap, element, usat, noise;
     int grid = 101, threads = 0;
     double target = 0.1;
-    bool resume = false, quiet = false;
+    bool resume = false, quiet = false, gap_gain = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("trade", "Design trade study over a grid of sensor designs");
@@ -49,6 +49,8 @@ Action AddTrade(CLI::App& app) {
   sub->add_option("--csv", o->csv, "CSV summary");
   sub->add_option("--plots", o->plots, "Folder for PNG heat maps and the Pareto front");
   sub->add_option("--shard", o->shard, "i/N: compute designs q with q % N == i");
+  sub->add_flag("--gap-gain", o->gap_gain,
+                "Also report the gap-accounting gain (poly vs poly_gap) per design");
   sub->add_flag("--resume", o->resume, "Continue from <out>.partial (designs already finished)");
   sub->add_option("--threads", o->threads, "OpenMP threads across designs (0: default)");
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
@@ -87,6 +89,7 @@ Action AddTrade(CLI::App& app) {
              "--noise")};
     spec.grid_n = o->grid;
     spec.target_accuracy_deg = o->target;
+    spec.gap_gain = o->gap_gain;
     if (spec.NumDesigns() > 10000000) throw InputError("the design grid exceeds 1e7 designs");
     const std::string partial = o->out + ".partial";
     std::vector<DesignResult> done;

@@ -10,7 +10,8 @@ add_library(quadsun_sim
   calibration.cpp
   errormap.cpp
   reproduce.cpp
-  trade.cpp)
+  trade.cpp
+  testvectors.cpp)
 target_link_libraries(quadsun_sim PUBLIC quadsun_models quadsun_processing tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX ${HDF5_LIBRARIES} PRIVATE csv)
 target_include_directories(quadsun_sim PUBLIC ${HDF5_INCLUDE_DIRS})

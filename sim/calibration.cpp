@@ -270,10 +270,12 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   if (opt.algorithm == Algorithm::kLut) {
     BuildLut(cal, set, p);
   } else if (opt.algorithm == Algorithm::kPolyGap && opt.k_G <= 0) {
+    // The k_G objective on at most ~1000 evenly spread fine samples (the fit itself uses all).
     CalibrationSet fine_set;
-    for (size_t k : p.fine) {
-      fine_set.sun.push_back(set.sun[k]);
-      fine_set.signals.push_back(set.signals[k]);
+    const size_t stride = std::max<size_t>(1, p.fine.size() / 1000);
+    for (size_t i = 0; i < p.fine.size(); i += stride) {
+      fine_set.sun.push_back(set.sun[p.fine[i]]);
+      fine_set.signals.push_back(set.signals[p.fine[i]]);
     }
     const double best = GoldenMin(
         [&](double lk) {
@@ -281,7 +283,7 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
           FitMap(c, set, p, opt, std::exp(lk));
           return MeanAngleError_deg(c, fine_set);
         },
-        std::log(0.25), std::log(8.0), 30);
+        std::log(0.25), std::log(8.0), 24);
     FitMap(cal, set, p, opt, std::exp(best));
   } else {
     FitMap(cal, set, p, opt, opt.k_G > 0 ? opt.k_G : 1.0);

@@ -102,7 +102,27 @@ DesignResult RunDesign(const Scenario& base, const TradeSpec& spec, size_t q, Er
       m.fov_at_accuracy_deg,
       usat / peak_1au - 1,
       usat / (peak_1au / (0.983 * 0.983)) - 1,
-      sc.sensor.electronics.noise.enabled ? peak_1au / sc.sensor.electronics.noise.sigma_V : NAN};
+      sc.sensor.electronics.noise.enabled ? peak_1au / sc.sensor.electronics.noise.sigma_V : NAN,
+      NAN};
+  if (spec.gap_gain) {
+    double mean[2] = {NAN, NAN};
+    const Algorithm algs[2] = {Algorithm::kPoly, Algorithm::kPolyGap};
+    for (int a = 0; a < 2; ++a) {
+      CalibrationOptions ga;
+      ga.algorithm = algs[a];
+      try {
+        const Calibration c =
+            algs[a] == spec.algorithm ? cal : Calibrate(cs, Design::Of(sc.sensor), ga);
+        ErrorMap g;
+        g.set = m.set;
+        g.source_attitudes = m.source_attitudes;
+        ComputeErrorMapInto(sc, c, 5.0, spec.target_accuracy_deg, 1, g);
+        mean[a] = g.fine_stats.mean;
+      } catch (const InputError&) {
+      }
+    }
+    d.metrics.back() = 1 - mean[1] / mean[0];
+  }
   d.valid = true;
   return d;
 }

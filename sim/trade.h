@@ -11,6 +11,9 @@
 //   fov_at_accuracy_deg           largest radius with every angle under the target accuracy
 //   sat_margin_1au, sat_margin_perihelion   U_sat / (peak element signal) - 1 at 1 AU and 0.983 AU
 //   snr               peak element signal / noise sigma
+//   gap_gain          (with gap_gain on) 1 - mean error of poly_gap / mean error of poly: the
+//   paper's
+//                     "accounting for gaps decreases the average error" (its 15 %), per design
 // Each design depends only on (scenario, design values, seed), so any slice of the grid (--shard)
 // and any resumed run reproduce the unsharded, uninterrupted result exactly.
 #include <atomic>
@@ -32,11 +35,17 @@ TradeAxis ParseTradeAxis(const std::string& name, const std::string& spec,
                          const std::string& option = "");
 
 inline const std::vector<std::string>& TradeMetricNames() {
-  static const std::vector<std::string> k = {"fine_fov_deg",          "total_fov_deg",
-                                             "mean_error_deg",        "rms_error_deg",
-                                             "max_error_deg",         "p997_error_deg",
-                                             "fov_at_accuracy_deg",   "sat_margin_1au",
-                                             "sat_margin_perihelion", "snr"};
+  static const std::vector<std::string> k = {"fine_fov_deg",
+                                             "total_fov_deg",
+                                             "mean_error_deg",
+                                             "rms_error_deg",
+                                             "max_error_deg",
+                                             "p997_error_deg",
+                                             "fov_at_accuracy_deg",
+                                             "sat_margin_1au",
+                                             "sat_margin_perihelion",
+                                             "snr",
+                                             "gap_gain"};
   return k;
 }
 
@@ -45,6 +54,7 @@ struct TradeSpec {
   Algorithm algorithm = Algorithm::kPoly;
   int grid_n = 101;
   double target_accuracy_deg = 0.1;
+  bool gap_gain = false;      // also calibrate poly and poly_gap and report their ratio
   int shard = 0, shards = 1;  // this run computes designs q with q % shards == shard
   size_t NumDesigns() const;
   std::vector<double> DesignValues(size_t q) const;  // one value per axis

@@ -27,7 +27,11 @@ Eigen::VectorXd Solve(Eigen::MatrixXd M, const Eigen::VectorXd& b, FitReport* re
     if (!(scale[j] > 0)) scale[j] = 1;
     M.col(j) /= scale[j];
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M);
+  // Condition number from the small triangular factor: M = Q R P^T has M's singular values in R.
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
+  const Eigen::MatrixXd R =
+      qr.matrixR().topLeftCorner(p, p).template triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
   const auto& sv = svd.singularValues();
   const double cond = sv[p - 1] > 0 ? sv[0] / sv[p - 1] : INFINITY;
   if (!(cond < kMaxCondition)) {
@@ -36,7 +40,7 @@ Eigen::VectorXd Solve(Eigen::MatrixXd M, const Eigen::VectorXd& b, FitReport* re
       << ")";
     throw std::invalid_argument(m.str());
   }
-  Eigen::VectorXd c = M.colPivHouseholderQr().solve(b);
+  Eigen::VectorXd c = qr.solve(b);
   const Eigen::VectorXd res = M * c - b;
   for (Eigen::Index j = 0; j < p; ++j) c[j] /= scale[j];
   if (report) {

@@ -204,6 +204,26 @@ TEST(Cli, CalibrateFromARecordingWithTheChannelMap) {
   EXPECT_TRUE(fs::exists(cal));
 }
 
+TEST(Cli, TestVectorsAreByteIdenticalWhenRegenerated) {
+  const fs::path a = fs::temp_directory_path() / "quadsun_tv_a",
+                 b = fs::temp_directory_path() / "quadsun_tv_b";
+  const std::string h4 = kSrc + "/scenarios/horyu4.toml";
+  ASSERT_EQ(Quadsun("testvectors " + h4 + " --out-dir " + a.string(), "tv_a").status, 0);
+  std::system("sleep 1.1");  // a timestamp stored anywhere would now differ
+  ASSERT_EQ(Quadsun("testvectors " + h4 + " --out-dir " + b.string(), "tv_b").status, 0);
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  for (const char* f : {"test_vectors.csv", "test_vectors.h5", "test_vectors.h"}) {
+    const std::string x = slurp(a / f), y = slurp(b / f);
+    EXPECT_GT(x.size(), 1000u) << f;
+    EXPECT_TRUE(x == y) << f << " differs between runs";
+  }
+}
+
 TEST(Cli, GeometryPrintsJsonThatSumsToTheSpot) {
   const RunResult r =
       Quadsun("geometry --spot-x 0.1 --spot-y -0.2 --diameter 1.0 --element-size 1.45 --gap 0.1",
