@@ -110,5 +110,6 @@ BENCHMARK(BM_CgalOracle)->Arg(0)->MinTime(0.5);
 }  // namespace quadsun
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, {"BM_CgalOracle/0", "BM_DiscPiecesScalar/0"}, "spot");
+  return quadsun::bench::RunWithRatios(argc, argv, {"BM_CgalOracle/0", "BM_DiscPiecesScalar/0"},
+                                       "spot");
 }

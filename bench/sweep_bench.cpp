@@ -35,15 +35,7 @@ void BM_ErrorMap(benchmark::State& st) {
   const Scenario cal_sc =
       LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
                    {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
-  const AttitudeSet cal_set = GenerateAttitudes(cal_sc.attitudes);
-  const SweepResults cr = RunSweep(cal_sc.sensor, cal_set, 7, 2, false);
-  CalibrationSet cs;
-  cs.source = "bench";
-  for (size_t k = 0; k < cr.n; ++k) {
-    cs.sun.push_back(cal_set.sun[k]);
-    cs.signals.push_back({cr.signals_V[4 * k], cr.signals_V[4 * k + 1], cr.signals_V[4 * k + 2],
-                          cr.signals_V[4 * k + 3]});
-  }
+  const CalibrationSet cs = SimulateCalibrationSet(cal_sc, 7, 2);
   const Calibration cal = Calibrate(cs, Design::Of(cal_sc.sensor), CalibrationOptions{});
   const Scenario sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
                                    {"attitudes.alpha_x_deg.n=" + std::to_string(n),
@@ -70,14 +62,15 @@ BENCHMARK(BM_ErrorMap)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The inner loop of a trade study (issue 4 builds `quadsun trade` on it): for each of 32 x 32 designs
-// (pinhole diameter x height) simulate a 101 x 101 attitude grid twice (calibration and evaluation
-// noise), calibrate the polynomial, compute the error map and its statistics. OpenMP across designs.
-// Target (issue 6): <= 10 s on 2 cores. Item = one design.
+// The inner loop of a trade study (issue 4 builds `quadsun trade` on it): for each of 32 x 32
+// designs (pinhole diameter x height) simulate a 101 x 101 attitude grid twice (calibration and
+// evaluation noise), calibrate the polynomial, compute the error map and its statistics. OpenMP
+// across designs. Target (issue 6): <= 10 s on 2 cores. Item = one design.
 void BM_TradeDesignLoop(benchmark::State& st) {
   const int nd = static_cast<int>(st.range(0));
-  const Scenario base = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
-                                     {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
+  const Scenario base =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                   {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
   const AttitudeSet set = GenerateAttitudes(base.attitudes);
   for (auto _ : st) {
     double acc = 0;
@@ -91,7 +84,8 @@ void BM_TradeDesignLoop(benchmark::State& st) {
       cs.source = "trade";
       cs.sun.assign(set.sun.begin(), set.sun.end());
       for (size_t k = 0; k < cr.n; ++k)
-        cs.signals.push_back({cr.signals_V[4 * k], cr.signals_V[4 * k + 1], cr.signals_V[4 * k + 2], cr.signals_V[4 * k + 3]});
+        cs.signals.push_back({cr.signals_V[4 * k], cr.signals_V[4 * k + 1], cr.signals_V[4 * k + 2],
+                              cr.signals_V[4 * k + 3]});
       try {
         const Calibration cal = Calibrate(cs, Design::Of(sc.sensor), CalibrationOptions{});
         ErrorMap m;
@@ -120,7 +114,8 @@ void BM_SweepMemory(benchmark::State& st) {
   rusage u;
   getrusage(RUSAGE_SELF, &u);
   st.counters["peak_rss_MB"] = u.ru_maxrss / 1024.0;
-  std::printf("peak resident memory after a 1001 x 1001 sweep without areas: %.1f MB\n", u.ru_maxrss / 1024.0);
+  std::printf("peak resident memory after a 1001 x 1001 sweep without areas: %.1f MB\n",
+              u.ru_maxrss / 1024.0);
 }
 BENCHMARK(BM_SweepMemory)->Iterations(1)->Unit(benchmark::kMillisecond);
 

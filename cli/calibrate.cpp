@@ -14,20 +14,6 @@
 
 namespace quadsun::cli {
 
-CalibrationSet SimulatedCalibrationSet(const Scenario& sc, uint64_t seed, int threads) {
-  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
-  const SweepResults r = RunSweep(sc.sensor, set, seed, threads, false);
-  CalibrationSet c;
-  c.source = sc.source + " (simulated, seed " + std::to_string(seed) + ")";
-  for (size_t k = 0; k < r.n; ++k) {
-    if (r.status[k] & kStatusInvalidSun) continue;
-    c.sun.push_back(set.sun[k]);
-    c.signals.push_back({r.signals_V[k * 4], r.signals_V[k * 4 + 1], r.signals_V[k * 4 + 2],
-                         r.signals_V[k * 4 + 3]});
-  }
-  return c;
-}
-
 void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm) {
   sub->add_option("--algorithm", algorithm, "poly | poly_gap | poly2d | lut")->default_val("poly");
   sub->add_option("--order", o.order, "Odd polynomial order (poly, poly_gap)")->default_val(7);
@@ -85,7 +71,7 @@ Action AddCalibrate(CLI::App& app) {
       set.signals = rec.signals;
       set.source = o->recording;
     } else {
-      set = SimulatedCalibrationSet(sc, sc.seed, o->threads);
+      set = SimulateCalibrationSet(sc, sc.seed, o->threads);
     }
     const Calibration cal = Calibrate(set, Design::Of(sc.sensor), o->cal);
     const std::string text = CalibrationToToml(cal);

@@ -13,7 +13,6 @@
 
 namespace quadsun::cli {
 
-CalibrationSet SimulatedCalibrationSet(const Scenario& sc, uint64_t seed, int threads);
 void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm);
 
 Action AddErrormap(CLI::App& app) {
@@ -57,7 +56,7 @@ Action AddErrormap(CLI::App& app) {
       } catch (const std::invalid_argument& e) {
         throw InputError(std::string("--algorithm: ") + e.what());
       }
-      cal = Calibrate(SimulatedCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
+      cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
                       o->cal);
     }
     const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;

@@ -11,8 +11,6 @@
 
 namespace quadsun::cli {
 
-CalibrationSet SimulatedCalibrationSet(const Scenario& sc, uint64_t seed, int threads);
-
 Action AddTestvectors(CLI::App& app) {
   struct Opts {
     std::string scenario, calibration, out_dir;
@@ -34,7 +32,7 @@ Action AddTestvectors(CLI::App& app) {
       cal = ReadCalibration(o->calibration);
       CheckDesign(cal, Design::Of(sc.sensor), o->calibration);
     } else {
-      cal = Calibrate(SimulatedCalibrationSet(sc, sc.seed + 1, 0), Design::Of(sc.sensor),
+      cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, 0), Design::Of(sc.sensor),
                       CalibrationOptions{});
     }
     std::error_code ec;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sim/errors.h"
+#include "sim/sweep.h"
 #include "sim/toml_reader.h"
 
 namespace quadsun {
@@ -174,6 +175,20 @@ double SaturationLevel(const CalibrationSet& set) {
 }
 
 }  // namespace
+
+CalibrationSet SimulateCalibrationSet(const Scenario& sc, uint64_t seed, int threads) {
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  const SweepResults r = RunSweep(sc.sensor, set, seed, threads, false);
+  CalibrationSet c;
+  c.source = sc.source + " (simulated, seed " + std::to_string(seed) + ")";
+  for (size_t k = 0; k < r.n; ++k) {
+    if (r.status[k] & kStatusInvalidSun) continue;
+    c.sun.push_back(set.sun[k]);
+    c.signals.push_back({r.signals_V[k * 4], r.signals_V[k * 4 + 1], r.signals_V[k * 4 + 2],
+                         r.signals_V[k * 4 + 3]});
+  }
+  return c;
+}
 
 double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set, size_t* used) {
   double sum = 0;

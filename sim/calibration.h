@@ -25,6 +25,7 @@
 
 #include "models/processing/processor.h"
 #include "models/sensor_model.h"
+#include "sim/scenario.h"
 
 namespace quadsun {
 
@@ -56,6 +57,9 @@ struct Design {
 
 Calibration Calibrate(const CalibrationSet& set, const Design& design,
                       const CalibrationOptions& opt);
+
+// The scenario's attitude set simulated with noise seed `seed`, as a calibration set (truth kept).
+CalibrationSet SimulateCalibrationSet(const Scenario& sc, uint64_t seed, int threads);
 
 // Mean angle error [deg] of `cal` over the fine-mode samples of `set` (diagnostic for fitting).
 double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set,

@@ -141,54 +141,40 @@ std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
 
 void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
                        const ErrorMap& m) {
-  WriteAtomically(path, [&](const std::string& tmp) {
-    try {
-      H5::Exception::dontPrint();
-      H5::FileAccPropList fapl;
-      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-      H5::H5File f(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
-      H5::Group root = f.openGroup("/");
-      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-      auto str = [&](const std::string& name, const std::string& v) {
-        root.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
-      };
-      str("config_toml", ScenarioToToml(sc));
-      str("calibration_toml", CalibrationToToml(cal));
-      str("stats_json", ErrorMapStatsJson(m, cal));
-      const hsize_t n = m.set.Size();
-      auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
-                     const std::string& units) {
-        H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n));
-        ds.write(v.data(), t);
-        ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
-      };
-      std::vector<double> ax(n), ay(n);
-      for (size_t k = 0; k < n; ++k) {
-        ax[k] = AlphaX_deg(m.set.sun[k]);
-        ay[k] = AlphaY_deg(m.set.sun[k]);
-      }
-      put("alpha_x", ax, H5::PredType::NATIVE_DOUBLE, "deg");
-      put("alpha_y", ay, H5::PredType::NATIVE_DOUBLE, "deg");
-      put("error", m.error_deg, H5::PredType::NATIVE_DOUBLE, "deg");
-      put("estimate_alpha_x", m.est_alpha_x, H5::PredType::NATIVE_DOUBLE, "deg");
-      put("estimate_alpha_y", m.est_alpha_y, H5::PredType::NATIVE_DOUBLE, "deg");
-      put("flags", m.est_flags, H5::PredType::NATIVE_UINT32, "bits");
-      put("status", m.sweep.status, H5::PredType::NATIVE_UINT32, "bits");
-      put("fine", m.fine, H5::PredType::NATIVE_UINT8, "1");
-      if (!m.set.axis1.empty()) {
-        const int32_t shape[2] = {static_cast<int32_t>(m.set.axis1.size()),
-                                  static_cast<int32_t>(m.set.axis0.size())};
-        hsize_t two = 2;
-        root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
-            .write(H5::PredType::NATIVE_INT32, shape);
-      }
-      f.flush(H5F_SCOPE_GLOBAL);
-      const int32_t one = 1;
-      root.createAttribute("complete", H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
-          .write(H5::PredType::NATIVE_INT32, &one);
-      f.close();
-    } catch (const H5::Exception& e) {
-      throw InputError(path + ": HDF5 write failed: " + e.getDetailMsg());
+  WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    auto str = [&](const std::string& name, const std::string& v) {
+      root.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
+    };
+    str("config_toml", ScenarioToToml(sc));
+    str("calibration_toml", CalibrationToToml(cal));
+    str("stats_json", ErrorMapStatsJson(m, cal));
+    const hsize_t n = m.set.Size();
+    auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
+                   const std::string& units) {
+      H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n));
+      ds.write(v.data(), t);
+      ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
+    };
+    std::vector<double> ax(n), ay(n);
+    for (size_t k = 0; k < n; ++k) {
+      ax[k] = AlphaX_deg(m.set.sun[k]);
+      ay[k] = AlphaY_deg(m.set.sun[k]);
+    }
+    put("alpha_x", ax, H5::PredType::NATIVE_DOUBLE, "deg");
+    put("alpha_y", ay, H5::PredType::NATIVE_DOUBLE, "deg");
+    put("error", m.error_deg, H5::PredType::NATIVE_DOUBLE, "deg");
+    put("estimate_alpha_x", m.est_alpha_x, H5::PredType::NATIVE_DOUBLE, "deg");
+    put("estimate_alpha_y", m.est_alpha_y, H5::PredType::NATIVE_DOUBLE, "deg");
+    put("flags", m.est_flags, H5::PredType::NATIVE_UINT32, "bits");
+    put("status", m.sweep.status, H5::PredType::NATIVE_UINT32, "bits");
+    put("fine", m.fine, H5::PredType::NATIVE_UINT8, "1");
+    if (!m.set.axis1.empty()) {
+      const int32_t shape[2] = {static_cast<int32_t>(m.set.axis1.size()),
+                                static_cast<int32_t>(m.set.axis0.size())};
+      hsize_t two = 2;
+      root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
+          .write(H5::PredType::NATIVE_INT32, shape);
     }
   });
 }

@@ -68,8 +68,8 @@ std::vector<double> Column(const AttitudeSet& set, int which) {
 
 }  // namespace
 
-void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& set,
-               const SweepResults& r) {
+void WriteHdf5File(const std::string& path,
+                   const std::function<void(H5::H5File&, H5::Group&)>& fill) {
   WriteAtomically(path, [&](const std::string& tmp) {
     try {
       H5::Exception::dontPrint();
@@ -77,40 +77,7 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
       fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
       H5::H5File f(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
       H5::Group root = f.openGroup("/");
-      WriteString(root, "config_toml", ScenarioToToml(sc));
-      const size_t n = r.n;
-      std::vector<double> sun(n * 3);
-      for (size_t k = 0; k < n; ++k)
-        for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
-      Write(root, "sun", sun, n, 3, "1", "sun_x,sun_y,sun_z");
-      Write(root, "t", set.t_s, n, 1, "s");
-      Write(root, "alpha_x", Column(set, 0), n, 1, "deg");
-      Write(root, "alpha_y", Column(set, 1), n, 1, "deg");
-      if (!r.areas_mm2.empty())
-        Write(root, "areas", r.areas_mm2, n, kNumPieces, "mm^2",
-              "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
-      Write(root, "ideal", r.ideal_V, n, 4, "V", "A,B,C,D");
-      Write(root, "signals", r.signals_V, n, 4, "V", "A,B,C,D");
-      if (sc.sensor.electronics.adc.enabled)
-        Write(root, "counts", r.counts, n, 4, "count", "A,B,C,D");
-      Write(root, "spot_centre", r.spot_mm, n, 2, "mm", "x_D,y_D");
-      Write(root, "status", r.status, n, 1, "bits");
-      Write(root, "lit", r.lit, n, 1, "elements");
-      if (!set.axis0.empty()) {
-        H5::Group axes = root.createGroup("axes");
-        Write(axes, set.axis0_name, set.axis0, set.axis0.size(), 1, "deg");
-        if (!set.axis1.empty()) {
-          Write(axes, set.axis1_name, set.axis1, set.axis1.size(), 1, "deg");
-          const int32_t shape[2] = {static_cast<int32_t>(set.axis1.size()),
-                                    static_cast<int32_t>(set.axis0.size())};
-          hsize_t two = 2;
-          root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
-              .write(H5::PredType::NATIVE_INT32, shape);
-        }
-      }
-      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-      root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
-          .write(st, std::string("0.1.0"));
+      fill(f, root);
       f.flush(H5F_SCOPE_GLOBAL);
       const int32_t one = 1;  // written last: the file is complete
       root.createAttribute("complete", H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
@@ -119,6 +86,46 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
     } catch (const H5::Exception& e) {
       throw InputError(path + ": HDF5 write failed: " + e.getDetailMsg());
     }
+  });
+}
+
+void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& set,
+               const SweepResults& r) {
+  WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
+    WriteString(root, "config_toml", ScenarioToToml(sc));
+    const size_t n = r.n;
+    std::vector<double> sun(n * 3);
+    for (size_t k = 0; k < n; ++k)
+      for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
+    Write(root, "sun", sun, n, 3, "1", "sun_x,sun_y,sun_z");
+    Write(root, "t", set.t_s, n, 1, "s");
+    Write(root, "alpha_x", Column(set, 0), n, 1, "deg");
+    Write(root, "alpha_y", Column(set, 1), n, 1, "deg");
+    if (!r.areas_mm2.empty())
+      Write(root, "areas", r.areas_mm2, n, kNumPieces, "mm^2",
+            "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
+    Write(root, "ideal", r.ideal_V, n, 4, "V", "A,B,C,D");
+    Write(root, "signals", r.signals_V, n, 4, "V", "A,B,C,D");
+    if (sc.sensor.electronics.adc.enabled)
+      Write(root, "counts", r.counts, n, 4, "count", "A,B,C,D");
+    Write(root, "spot_centre", r.spot_mm, n, 2, "mm", "x_D,y_D");
+    Write(root, "status", r.status, n, 1, "bits");
+    Write(root, "lit", r.lit, n, 1, "elements");
+    if (!set.axis0.empty()) {
+      H5::Group axes = root.createGroup("axes");
+      Write(axes, set.axis0_name, set.axis0, set.axis0.size(), 1, "deg");
+      if (!set.axis1.empty()) {
+        Write(axes, set.axis1_name, set.axis1, set.axis1.size(), 1, "deg");
+        const int32_t shape[2] = {static_cast<int32_t>(set.axis1.size()),
+                                  static_cast<int32_t>(set.axis0.size())};
+        hsize_t two = 2;
+        root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
+            .write(H5::PredType::NATIVE_INT32, shape);
+      }
+    }
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
+        .write(st, std::string("0.1.0"));
   });
 }
 

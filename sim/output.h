@@ -11,10 +11,16 @@
 //   (only when the adc switch is on) /spot_centre            n x 2   detector frame [mm] /status,
 //   /lit           n       status bits (models/sensor_model.h), lit elements /axes/<name> grid axes
 //   [deg]; root attribute grid_shape = [n_axis1, n_axis0]
+#include <functional>
 #include <string>
 
 #include "sim/scenario.h"
 #include "sim/sweep.h"
+
+namespace H5 {
+class H5File;
+class Group;
+}  // namespace H5
 
 namespace quadsun {
 
@@ -22,6 +28,12 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
                const SweepResults& r);
 void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& set,
               const SweepResults& r);
+
+// Writes an HDF5 file atomically (temporary name, then rename): `fill` writes the content into the
+// root group; the file gets the V18 low format bound (attributes over 64 KiB), HDF5 errors become
+// InputError naming `path`, and the root attribute complete = 1 is written last.
+void WriteHdf5File(const std::string& path,
+                   const std::function<void(H5::H5File&, H5::Group&)>& fill);
 
 // Writes via a temporary file and renames; `write` receives the temporary path.
 template <class F>

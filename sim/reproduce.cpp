@@ -16,19 +16,6 @@
 namespace quadsun {
 namespace {
 
-CalibrationSet Simulated(const Scenario& sc, uint64_t seed, int threads) {
-  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
-  const SweepResults r = RunSweep(sc.sensor, set, seed, threads, false);
-  CalibrationSet c;
-  c.source = sc.name + " (simulated)";
-  for (size_t k = 0; k < r.n; ++k) {
-    c.sun.push_back(set.sun[k]);
-    c.signals.push_back({r.signals_V[k * 4], r.signals_V[k * 4 + 1], r.signals_V[k * 4 + 2],
-                         r.signals_V[k * 4 + 3]});
-  }
-  return c;
-}
-
 std::string F(double v, int digits = 3) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
@@ -49,8 +36,8 @@ ErrorMap Map(const Scenario& eval, const Scenario& calib, Algorithm a, const Rep
   co.algorithm = a;
   co.compensate = compensate;
   co.gap_aware_sum = gap_aware;
-  const Calibration cal =
-      Calibrate(Simulated(calib, calib.seed + 1, o.threads), Design::Of(calib.sensor), co);
+  const Calibration cal = Calibrate(SimulateCalibrationSet(calib, calib.seed + 1, o.threads),
+                                    Design::Of(calib.sensor), co);
   if (out_cal) *out_cal = cal;
   return ComputeErrorMap(eval, cal, 5.0, threshold, o.threads);
 }
@@ -111,7 +98,7 @@ std::string RunReproduction(const ReproductionOptions& o) {
      << " %** (paper: 15 %).\n\n";
 
   // 3-4. Saturation, processed directly and compensated, over a range of saturation levels.
-  const Calibration unsat_cal = Calibrate(Simulated(base, base.seed + 1, o.threads),
+  const Calibration unsat_cal = Calibrate(SimulateCalibrationSet(base, base.seed + 1, o.threads),
                                           Design::Of(base.sensor), CalibrationOptions{});
   const ErrorMap unsat0 = ComputeErrorMap(base, unsat_cal, 5.0, 1.0, o.threads);
   const double accuracy =

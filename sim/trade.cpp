@@ -265,66 +265,54 @@ std::vector<DesignResult> ReadCheckpoint(const std::string& path) {
 }
 
 void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeResult& r) {
-  WriteAtomically(path, [&](const std::string& tmp) {
-    try {
-      H5::Exception::dontPrint();
-      H5::FileAccPropList fapl;
-      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-      H5::H5File f(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
-      H5::Group root = f.openGroup("/");
-      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-      auto str = [&](H5::Group& g, const std::string& name, const std::string& v) {
-        g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
-      };
-      auto attr_i = [&](const std::string& name, int v) {
-        root.createAttribute(name, H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
-            .write(H5::PredType::NATIVE_INT32, &v);
-      };
-      str(root, "config_toml", ScenarioToToml(base));
-      std::vector<std::string> names;
-      for (const auto& a : r.spec.axes) names.push_back(a.name);
-      str(root, "axis_names", Join(names, ','));
-      str(root, "algorithm", AlgorithmName(r.spec.algorithm));
-      attr_i("grid_n", r.spec.grid_n);
-      attr_i("shard", r.spec.shard);
-      attr_i("shards", r.spec.shards);
-      const double acc = r.spec.target_accuracy_deg;
-      root.createAttribute("target_accuracy_deg", H5::PredType::NATIVE_DOUBLE,
-                           H5::DataSpace(H5S_SCALAR))
-          .write(H5::PredType::NATIVE_DOUBLE, &acc);
-      H5::Group axes = root.createGroup("axes");
-      for (const auto& a : r.spec.axes) {
-        const hsize_t n = a.values.size();
-        axes.createDataSet(a.name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n))
-            .write(a.values.data(), H5::PredType::NATIVE_DOUBLE);
-      }
-      const hsize_t nd = r.designs.size();
-      std::vector<uint64_t> idx;
-      std::vector<uint8_t> valid;
-      std::vector<std::string> reasons;
-      for (const auto& d : r.designs) {
-        idx.push_back(d.index);
-        valid.push_back(d.valid);
-        reasons.push_back(d.reason);
-      }
-      H5::DataSpace sp(1, &nd);
-      root.createDataSet("design_index", H5::PredType::NATIVE_UINT64, sp)
-          .write(idx.data(), H5::PredType::NATIVE_UINT64);
-      root.createDataSet("valid", H5::PredType::NATIVE_UINT8, sp)
-          .write(valid.data(), H5::PredType::NATIVE_UINT8);
-      str(root, "reasons", Join(reasons, '\n'));
-      H5::Group mg = root.createGroup("metrics");
-      for (size_t k = 0; k < TradeMetricNames().size(); ++k) {
-        std::vector<double> col;
-        for (const auto& d : r.designs) col.push_back(d.metrics[k]);
-        mg.createDataSet(TradeMetricNames()[k], H5::PredType::NATIVE_DOUBLE, sp)
-            .write(col.data(), H5::PredType::NATIVE_DOUBLE);
-      }
-      f.flush(H5F_SCOPE_GLOBAL);
-      attr_i("complete", 1);
-      f.close();
-    } catch (const H5::Exception& e) {
-      throw InputError(path + ": HDF5 write failed: " + e.getDetailMsg());
+  WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    auto str = [&](H5::Group& g, const std::string& name, const std::string& v) {
+      g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
+    };
+    auto attr_i = [&](const std::string& name, int v) {
+      root.createAttribute(name, H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_INT32, &v);
+    };
+    str(root, "config_toml", ScenarioToToml(base));
+    std::vector<std::string> names;
+    for (const auto& a : r.spec.axes) names.push_back(a.name);
+    str(root, "axis_names", Join(names, ','));
+    str(root, "algorithm", AlgorithmName(r.spec.algorithm));
+    attr_i("grid_n", r.spec.grid_n);
+    attr_i("shard", r.spec.shard);
+    attr_i("shards", r.spec.shards);
+    const double acc = r.spec.target_accuracy_deg;
+    root.createAttribute("target_accuracy_deg", H5::PredType::NATIVE_DOUBLE,
+                         H5::DataSpace(H5S_SCALAR))
+        .write(H5::PredType::NATIVE_DOUBLE, &acc);
+    H5::Group axes = root.createGroup("axes");
+    for (const auto& a : r.spec.axes) {
+      const hsize_t n = a.values.size();
+      axes.createDataSet(a.name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n))
+          .write(a.values.data(), H5::PredType::NATIVE_DOUBLE);
+    }
+    const hsize_t nd = r.designs.size();
+    std::vector<uint64_t> idx;
+    std::vector<uint8_t> valid;
+    std::vector<std::string> reasons;
+    for (const auto& d : r.designs) {
+      idx.push_back(d.index);
+      valid.push_back(d.valid);
+      reasons.push_back(d.reason);
+    }
+    H5::DataSpace sp(1, &nd);
+    root.createDataSet("design_index", H5::PredType::NATIVE_UINT64, sp)
+        .write(idx.data(), H5::PredType::NATIVE_UINT64);
+    root.createDataSet("valid", H5::PredType::NATIVE_UINT8, sp)
+        .write(valid.data(), H5::PredType::NATIVE_UINT8);
+    str(root, "reasons", Join(reasons, '\n'));
+    H5::Group mg = root.createGroup("metrics");
+    for (size_t k = 0; k < TradeMetricNames().size(); ++k) {
+      std::vector<double> col;
+      for (const auto& d : r.designs) col.push_back(d.metrics[k]);
+      mg.createDataSet(TradeMetricNames()[k], H5::PredType::NATIVE_DOUBLE, sp)
+          .write(col.data(), H5::PredType::NATIVE_DOUBLE);
     }
   });
 }

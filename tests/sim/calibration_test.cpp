@@ -23,15 +23,8 @@ const std::string kScenarios = QUADSUN_SOURCE_DIR "/scenarios/";
 namespace fs = std::filesystem;
 
 CalibrationSet Simulate(const Scenario& sc, uint64_t seed) {
-  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
-  const SweepResults r = RunSweep(sc.sensor, set, seed, 2, false);
-  CalibrationSet c;
+  CalibrationSet c = SimulateCalibrationSet(sc, seed, 2);
   c.source = "test";
-  for (size_t k = 0; k < r.n; ++k) {
-    c.sun.push_back(set.sun[k]);
-    c.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
-                         r.signals_V[4 * k + 3]});
-  }
   return c;
 }
 
