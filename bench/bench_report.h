@@ -32,10 +32,12 @@ class MedianCollector : public benchmark::ConsoleReporter {
 
 // references: the benchmark names every other is compared with (ratio = reference time / time);
 // unit: what an item is.
-inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& references, const char* unit) {
+inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& references,
+                         const char* unit) {
   std::vector<char*> args(argv, argv + argc);
   bool has_reps = false;
-  for (int i = 1; i < argc; ++i) has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
+  for (int i = 1; i < argc; ++i)
+    has_reps = has_reps || std::string(argv[i]).find("repetitions") != std::string::npos;
   std::string reps = "--benchmark_repetitions=5", agg = "--benchmark_report_aggregates_only=true";
   if (!has_reps) {
     args.push_back(reps.data());
@@ -46,7 +48,9 @@ inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& 
   MedianCollector rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   benchmark::Shutdown();
-  std::printf("\nmedians (ns per %s); ratio = reference time / time, references measured in this run:\n", unit);
+  std::printf(
+      "\nmedians (ns per %s); ratio = reference time / time, references measured in this run:\n",
+      unit);
   for (const auto& [name, ns] : rep.ns_per_item) {
     std::printf("  %-40s %12.1f ns", name.c_str(), ns);
     for (const auto& r : references) {

@@ -30,6 +30,18 @@ Scenario Base() {
                       {"attitudes.alpha_x_deg.n=31", "attitudes.alpha_y_deg.n=31"});
 }
 
+// Every metric of the first n designs equal bit for bit (NaN equal to NaN) in two trade files.
+void ExpectSameMetrics(const std::string& pa, const std::string& pb, size_t n) {
+  H5::H5File a(pa, H5F_ACC_RDONLY), b(pb, H5F_ACC_RDONLY);
+  for (const auto& m : TradeMetricNames()) {
+    std::vector<double> x(n), y(n);
+    a.openDataSet("metrics/" + m).read(x.data(), H5::PredType::NATIVE_DOUBLE);
+    b.openDataSet("metrics/" + m).read(y.data(), H5::PredType::NATIVE_DOUBLE);
+    for (size_t k = 0; k < n; ++k)
+      EXPECT_TRUE(x[k] == y[k] || (std::isnan(x[k]) && std::isnan(y[k]))) << m << " design " << k;
+  }
+}
+
 TEST(Trade, AxesAndShardsParseAndRejectMalformedSpecs) {
   EXPECT_EQ(ParseTradeAxis("d", "1:2:3").values, (std::vector<double>{1, 1.5, 2}));
   EXPECT_EQ(ParseTradeAxis("d", "0.5,1").values, (std::vector<double>{0.5, 1}));
@@ -101,14 +113,7 @@ TEST(Trade, ShardsMergeToTheUnshardedFile) {
                    RunTrade(base, s, 1, {}, nullptr, nullptr, std::atomic<bool>(false)));
   }
   MergeTradeFiles(parts, merged);
-  H5::H5File a(whole, H5F_ACC_RDONLY), b(merged, H5F_ACC_RDONLY);
-  for (const auto& m : TradeMetricNames()) {
-    std::vector<double> x(9), y(9);
-    a.openDataSet("metrics/" + m).read(x.data(), H5::PredType::NATIVE_DOUBLE);
-    b.openDataSet("metrics/" + m).read(y.data(), H5::PredType::NATIVE_DOUBLE);
-    for (int k = 0; k < 9; ++k)
-      EXPECT_TRUE(x[k] == y[k] || (std::isnan(x[k]) && std::isnan(y[k]))) << m << " " << k;
-  }
+  ExpectSameMetrics(whole, merged, 9);
   parts.pop_back();
   EXPECT_THROW(MergeTradeFiles(parts, merged), InputError);  // a missing shard is an error
 }
@@ -132,14 +137,7 @@ TEST(Trade, ResumeAfterAKillGivesTheSameFile) {
   EXPECT_FALSE(fs::exists(out)) << "a killed run left an output file";
   ASSERT_EQ(std::system((std::string(QUADSUN_BINARY) + args + out + " --resume").c_str()), 0);
   EXPECT_FALSE(fs::exists(out + ".partial"));
-  H5::H5File a(ref, H5F_ACC_RDONLY), b(out, H5F_ACC_RDONLY);
-  for (const auto& m : TradeMetricNames()) {
-    std::vector<double> x(64), y(64);
-    a.openDataSet("metrics/" + m).read(x.data(), H5::PredType::NATIVE_DOUBLE);
-    b.openDataSet("metrics/" + m).read(y.data(), H5::PredType::NATIVE_DOUBLE);
-    for (int k = 0; k < 64; ++k)
-      EXPECT_TRUE(x[k] == y[k] || (std::isnan(x[k]) && std::isnan(y[k]))) << m << k;
-  }
+  ExpectSameMetrics(ref, out, 64);
 }
 
 }  // namespace
