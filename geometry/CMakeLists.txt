@@ -16,3 +16,9 @@ target_link_libraries(quadsun_geometry_reference PUBLIC quadsun_geometry quadmat
 # The CGAL oracle: the only translation unit that includes CGAL (slow to compile).
 add_library(quadsun_cgal_oracle cgal_oracle.cpp)
 target_link_libraries(quadsun_cgal_oracle PUBLIC quadsun_geometry PRIVATE CGAL::CGAL)
+if(QUADSUN_SANITIZE)
+  # CGAL's arrangement iterators downcast handles in a way UBSan's vptr check reports (in CGAL's own
+  # headers, not ours); everything else stays checked.
+  # (a source property: it comes after the INTERFACE -fsanitize flags on the command line)
+  set_source_files_properties(cgal_oracle.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
+endif()
