@@ -11,13 +11,6 @@
 
 namespace quadsun::cli {
 
-namespace {
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
-
 Action AddSimulate(CLI::App& app) {
   struct Opts {
     std::string scenario, out;
@@ -35,8 +28,9 @@ Action AddSimulate(CLI::App& app) {
   sub->add_flag("--no-areas", o->no_areas, "Do not store the per-point piece areas");
   sub->add_flag("--quiet", o->quiet, "No summary on stderr");
   return [o]() {
-    const bool h5 = EndsWith(o->out, ".h5") || EndsWith(o->out, ".hdf5");
-    if (!h5 && !EndsWith(o->out, ".csv"))
+    const bool h5 = IsHdf5Path(o->out);
+    const bool csv = o->out.size() >= 4 && o->out.compare(o->out.size() - 4, 4, ".csv") == 0;
+    if (!h5 && !csv)
       throw InputError("--out '" + o->out + "': extension must be .h5, .hdf5 or .csv");
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     const auto t0 = std::chrono::steady_clock::now();

@@ -50,8 +50,6 @@ class ArcPolygon {
   using M = MathOps<Real>;
   std::vector<ArcEdge<Real>> edges;  // counter-clockwise, closed
 
-  bool Empty() const { return edges.empty(); }
-
   static ArcPolygon Disc(Real cx, Real cy, Real R) {
     ArcPolygon p;
     if (!(R > 0)) return p;
@@ -86,17 +84,6 @@ class ArcPolygon {
     ArcPolygon p;
     p.edges.push_back(MakeArc(c1x, c1y, R, a0, 2 * alpha, p1x, p1y));
     p.edges.push_back(MakeArc(c2x, c2y, R, beta + Real(M::kPi) - alpha, 2 * alpha, p2x, p2y));
-    return p;
-  }
-
-  ArcPolygon Translated(Real dx, Real dy) const {
-    ArcPolygon p = *this;
-    for (auto& e : p.edges) {
-      e.px += dx;
-      e.py += dy;
-      e.cx += dx;
-      e.cy += dy;
-    }
     return p;
   }
 

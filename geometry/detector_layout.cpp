@@ -52,9 +52,4 @@ Piece DetectorLayout::CellPiece(int i, int j) {
   return kMap[j][i];
 }
 
-Rect DetectorLayout::ElementRect(int element) const {
-  static const int kCol[4] = {0, 2, 2, 0}, kRow[4] = {2, 2, 0, 0};
-  return Cell(kCol[element], kRow[element]);
-}
-
 }  // namespace quadsun

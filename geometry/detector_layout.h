@@ -58,7 +58,6 @@ struct DetectorLayout {
   Rect Cell(int i, int j) const;
   // The piece occupying cell (i, j).
   static Piece CellPiece(int i, int j);
-  Rect ElementRect(int element) const;  // element 0..3 = A..D
 };
 
 }  // namespace quadsun

@@ -86,49 +86,16 @@ __attribute__((target("avx512f,avx512dq"))) void Block512(const BlockConsts& k, 
   }
 }
 
-// ---- portable path (machines without AVX-512): the same formulas, one lane at a time
-// ----------------
-double CornerScalar(double u, double tu, double v, double tv) {
-  if (u * u + v * v < 1.0) return 0.5 * ((tu + tv) + (2 * u * v - 0.5 * kPi));
-  return (u < 0 ? tv : 0.0) + (v < 0 ? tu : 0.0) - ((u < 0 && v < 0) ? kPi : 0.0);
-}
-
-void BlockScalar(const BlockConsts& k, const double* cx, const double* cy, double* out) {
-  for (int lane = 0; lane < L; ++lane) {
-    double u[4], v[4], tu[4], tv[4];
-    for (int l = 0; l < 4; ++l) {
-      u[l] = std::clamp((k.lines[l] - cx[lane]) * k.inv_r, -1.0, 1.0);
-      v[l] = std::clamp((k.lines[l] - cy[lane]) * k.inv_r, -1.0, 1.0);
-      tu[l] = std::acos(u[l]) - u[l] * std::sqrt((1 - u[l]) * (1 + u[l]));
-      tv[l] = std::acos(v[l]) - v[l] * std::sqrt((1 - v[l]) * (1 + v[l]));
-    }
-    double c[4][4], inner = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) c[i][j] = CornerScalar(u[i], tu[i], v[j], tv[j]);
-    for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) {
-        const double unit = ((c[i][j] - c[i + 1][j]) - c[i][j + 1]) + c[i + 1][j + 1];
-        const double a = std::max(std::min(unit * k.r2, k.hi[j * 3 + i]), 0.0);
-        out[lane * kNumPieces + k.piece[j * 3 + i]] = a;
-        inner += a;
-      }
-    out[lane * kNumPieces + static_cast<int>(Piece::kOutside)] =
-        std::max(std::min(k.disc - inner, k.disc), 0.0);
-  }
-}
-
-using BlockFn = void (*)(const BlockConsts&, const double*, const double*, double*);
-BlockFn ChooseBlock() {
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") ? Block512
-                                                                                 : BlockScalar;
-}
-const BlockFn kBlock = ChooseBlock();
+const bool kHasAvx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
 
 }  // namespace
 
-namespace {
-void Run(BlockFn block, size_t n, const double* cx, const double* cy, double r,
-         const DetectorLayout& layout, double* out) {
+void DiscPiecesBatch(size_t n, const double* cx, const double* cy, double r,
+                     const DetectorLayout& layout, double* out) {
+  if (!kHasAvx512) {
+    DiscPiecesBatchPortable(n, cx, cy, r, layout, out);
+    return;
+  }
   if (!(r > 0)) {
     std::fill(out, out + n * kNumPieces, 0.0);
     return;
@@ -145,27 +112,24 @@ void Run(BlockFn block, size_t n, const double* cx, const double* cy, double r,
   k.inv_r = 1.0 / r;
   k.r2 = r * r;
   size_t s = 0;
-  for (; s + L <= n; s += L) block(k, cx + s, cy + s, out + s * kNumPieces);
+  for (; s + L <= n; s += L) Block512(k, cx + s, cy + s, out + s * kNumPieces);
   if (s < n) {  // pad the last block: every spot goes through the same full-width code
     double px[L], py[L], po[L * kNumPieces];
     for (int lane = 0; lane < L; ++lane) {
       px[lane] = s + lane < n ? cx[s + lane] : cx[s];
       py[lane] = s + lane < n ? cy[s + lane] : cy[s];
     }
-    block(k, px, py, po);
+    Block512(k, px, py, po);
     std::copy(po, po + (n - s) * kNumPieces, out + s * kNumPieces);
   }
-}
-}  // namespace
-
-void DiscPiecesBatch(size_t n, const double* cx, const double* cy, double r,
-                     const DetectorLayout& layout, double* out) {
-  Run(kBlock, n, cx, cy, r, layout, out);
 }
 
 void DiscPiecesBatchPortable(size_t n, const double* cx, const double* cy, double r,
                              const DetectorLayout& layout, double* out) {
-  Run(BlockScalar, n, cx, cy, r, layout, out);
+  for (size_t k = 0; k < n; ++k) {
+    const SpotPieces p = DiscPieces(cx[k], cy[k], r, layout);
+    std::copy(p.area_mm2.begin(), p.area_mm2.end(), out + k * kNumPieces);
+  }
 }
 
 }  // namespace quadsun

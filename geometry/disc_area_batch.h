@@ -20,8 +20,8 @@ inline constexpr int kBatchLanes = 8;
 // out: n x 10 areas [mm^2] in Piece order (row-major). cx, cy: n spot centres [mm]; r >= 0.
 void DiscPiecesBatch(size_t n, const double* cx, const double* cy, double r,
                      const DetectorLayout& layout, double* out);
-// The portable path DiscPiecesBatch takes on machines without AVX-512 (scalar std::acos, same
-// formulas); exposed so the tests cover it on every machine.
+// The portable path DiscPiecesBatch takes on machines without AVX-512: DiscPieces per spot (the
+// same formulas, scalar std::acos); exposed so the tests cover it on every machine.
 void DiscPiecesBatchPortable(size_t n, const double* cx, const double* cy, double r,
                              const DetectorLayout& layout, double* out);
 

@@ -9,6 +9,8 @@
 //                samples more than `max_off_axis_deg` off the boresight are dropped
 //   file:        sun vectors (and t) from a CSV with columns sun_x, sun_y, sun_z [, t]
 #include <Eigen/Core>
+#include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -48,18 +50,11 @@ struct AttitudeSet {
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);
 
 // alpha_x, alpha_y [deg] of a sun vector: atan(sx/sz), atan(sy/sz).
-inline double AlphaX_deg(const Eigen::Vector3d& s);
-inline double AlphaY_deg(const Eigen::Vector3d& s);
-
-}  // namespace quadsun
-
-#include <cmath>
-#include <numbers>
-namespace quadsun {
 inline double AlphaX_deg(const Eigen::Vector3d& s) {
   return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi;
 }
 inline double AlphaY_deg(const Eigen::Vector3d& s) {
   return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi;
 }
+
 }  // namespace quadsun

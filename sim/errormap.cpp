@@ -18,6 +18,12 @@
 
 namespace quadsun {
 
+namespace {
+double OffAxis_deg(const Eigen::Vector3d& s) {
+  return std::acos(std::clamp(s.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
+}
+}  // namespace
+
 ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
   ErrorStats s;
   s.failed = failed;
@@ -97,19 +103,26 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
   }
   std::vector<double> fine_e, rad_e;
   size_t fine_fail = 0, rad_fail = 0;
-  double bad_theta = INFINITY, max_theta = 0;
   for (size_t k = 0; k < n; ++k) {
-    const double theta =
-        std::acos(std::clamp(m.set.sun[k].z(), -1.0, 1.0)) * 180 / std::numbers::pi;
-    max_theta = std::max(max_theta, theta);
     const bool ok = !std::isnan(m.error_deg[k]);
     if (m.fine[k]) (ok ? fine_e.push_back(m.error_deg[k]) : void(++fine_fail));
-    if (theta <= radius_deg) (ok ? rad_e.push_back(m.error_deg[k]) : void(++rad_fail));
-    if (!ok || m.error_deg[k] >= threshold_deg) bad_theta = std::min(bad_theta, theta);
+    if (OffAxis_deg(m.set.sun[k]) <= radius_deg)
+      (ok ? rad_e.push_back(m.error_deg[k]) : void(++rad_fail));
   }
   m.fine_stats = ComputeStats(fine_e, fine_fail);
   m.radius_stats = ComputeStats(rad_e, rad_fail);
-  m.fov_at_accuracy_deg = std::isfinite(bad_theta) ? bad_theta : max_theta;
+  m.fov_at_accuracy_deg = FovAtAccuracy_deg(m, threshold_deg);
+}
+
+double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg) {
+  double bad_theta = INFINITY, max_theta = 0;
+  for (size_t k = 0; k < m.set.Size(); ++k) {
+    const double theta = OffAxis_deg(m.set.sun[k]);
+    max_theta = std::max(max_theta, theta);
+    if (std::isnan(m.error_deg[k]) || m.error_deg[k] >= threshold_deg)
+      bad_theta = std::min(bad_theta, theta);
+  }
+  return std::isfinite(bad_theta) ? bad_theta : max_theta;
 }
 
 namespace {
@@ -143,12 +156,9 @@ void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibr
                        const ErrorMap& m) {
   WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    auto str = [&](const std::string& name, const std::string& v) {
-      root.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
-    };
-    str("config_toml", ScenarioToToml(sc));
-    str("calibration_toml", CalibrationToToml(cal));
-    str("stats_json", ErrorMapStatsJson(m, cal));
+    WriteString(root, "config_toml", ScenarioToToml(sc));
+    WriteString(root, "calibration_toml", CalibrationToToml(cal));
+    WriteString(root, "stats_json", ErrorMapStatsJson(m, cal));
     const hsize_t n = m.set.Size();
     auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
                    const std::string& units) {

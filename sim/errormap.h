@@ -42,6 +42,10 @@ ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radi
 void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads, ErrorMap& m);
 
+// The largest off-axis radius inside which every point of `m` has an angle with error below
+// `threshold_deg` (the map's own fov_at_accuracy_deg, for another threshold).
+double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg);
+
 // HDF5 with the map, the estimates, flags and statistics (attributes), written atomically.
 void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
                        const ErrorMap& m);

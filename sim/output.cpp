@@ -53,12 +53,6 @@ void Write(H5::Group& g, const std::string& name, const std::vector<T, A>& data,
   }
 }
 
-void WriteString(H5::Group& g, const std::string& name, const std::string& text) {
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::DataSet ds = g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR));
-  ds.write(text, st);
-}
-
 std::vector<double> Column(const AttitudeSet& set, int which) {
   std::vector<double> v(set.Size());
   for (size_t k = 0; k < set.Size(); ++k)
@@ -67,6 +61,18 @@ std::vector<double> Column(const AttitudeSet& set, int which) {
 }
 
 }  // namespace
+
+void WriteString(H5::Group& g, const std::string& name, const std::string& text) {
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(text, st);
+}
+
+bool IsHdf5Path(const std::string& path) {
+  auto ends = [&](const std::string& x) {
+    return path.size() >= x.size() && path.compare(path.size() - x.size(), x.size(), x) == 0;
+  };
+  return ends(".h5") || ends(".hdf5");
+}
 
 void WriteHdf5File(const std::string& path,
                    const std::function<void(H5::H5File&, H5::Group&)>& fill) {

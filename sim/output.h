@@ -35,6 +35,12 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
 void WriteHdf5File(const std::string& path,
                    const std::function<void(H5::H5File&, H5::Group&)>& fill);
 
+// A scalar variable-length string dataset (the stored scenario, calibration, statistics ...).
+void WriteString(H5::Group& g, const std::string& name, const std::string& text);
+
+// True for .h5 / .hdf5 paths (readers and writers choose HDF5 by extension).
+bool IsHdf5Path(const std::string& path);
+
 // Writes via a temporary file and renames; `write` receives the temporary path.
 template <class F>
 void WriteAtomically(const std::string& path, F&& write);

@@ -8,6 +8,7 @@
 #include "models/sensor_model.h"
 #include "sim/csv_table.h"
 #include "sim/errors.h"
+#include "sim/output.h"
 
 namespace quadsun {
 
@@ -84,11 +85,6 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
 }
 
 namespace {
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 // Reads a dataset of `cols` columns (1-D when cols == 1) into row-major doubles.
 bool ReadColumns(H5::H5File& f, const std::string& name, size_t cols, std::vector<double>& out,
@@ -176,8 +172,7 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
 }
 
 Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map) {
-  if (EndsWith(path, ".h5") || EndsWith(path, ".hdf5"))
-    return ReadRecordingHdf5(path, require_signals, map);
+  if (IsHdf5Path(path)) return ReadRecordingHdf5(path, require_signals, map);
   return ReadRecordingCsv(path, require_signals, map);
 }
 

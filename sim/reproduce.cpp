@@ -55,7 +55,8 @@ std::string RunReproduction(const ReproductionOptions& o) {
   // 1. Polynomial method accuracy.
   const Scenario base = Load(o, {});
   const Scenario clean = Load(o, {"effects.noise.enabled=false", "effects.adc.enabled=false"});
-  const ErrorMap m1 = Map(base, base, Algorithm::kPoly, o);
+  Calibration unsat_cal;  // the unsaturated polynomial, reused for results 3-4
+  const ErrorMap m1 = Map(base, base, Algorithm::kPoly, o, 0.1, false, &unsat_cal);
   const ErrorMap m1c = Map(clean, clean, Algorithm::kPoly, o);
   md << "### 1. Polynomial method (eq. 13-14, order 7), HORYU-IV d = 1 mm, h = 3.16 mm\n\n"
      << "| | paper | quadsun (noise 2 mV + 12-bit ADC) | quadsun (noise-free) "
@@ -98,19 +99,16 @@ std::string RunReproduction(const ReproductionOptions& o) {
      << " %** (paper: 15 %).\n\n";
 
   // 3-4. Saturation, processed directly and compensated, over a range of saturation levels.
-  const Calibration unsat_cal = Calibrate(SimulateCalibrationSet(base, base.seed + 1, o.threads),
-                                          Design::Of(base.sensor), CalibrationOptions{});
-  const ErrorMap unsat0 = ComputeErrorMap(base, unsat_cal, 5.0, 1.0, o.threads);
-  const double accuracy =
-      unsat0.fine_stats.max;  // the unsaturated sensor's accuracy over its fine FOV
-  const ErrorMap unsat = ComputeErrorMap(base, unsat_cal, 5.0, accuracy * (1 + 1e-12), o.threads);
+  const ErrorMap& unsat = m1;
+  const double accuracy = unsat.fine_stats.max;  // the unsaturated sensor's accuracy, fine FOV
+  const double unsat_fov = FovAtAccuracy_deg(unsat, accuracy * (1 + 1e-12));
   std::ostringstream kk;
   kk << std::setprecision(17) << o.crosstalk_k;
   md << "### 3-4. Saturation with crosstalk k = " << F(o.crosstalk_k, 2)
      << ", polynomial calibrated on unsaturated data (as the paper's ground tests)\n\n"
      << "Unsaturated reference: mean " << F(unsat.fine_stats.mean) << " deg, max " << F(accuracy)
-     << " deg over the fine FOV; the FOV radius keeping that accuracy is "
-     << F(unsat.fov_at_accuracy_deg, 2) << " deg; " << unsat.fine_stats.failed << " of "
+     << " deg over the fine FOV; the FOV radius keeping that accuracy is " << F(unsat_fov, 2)
+     << " deg; " << unsat.fine_stats.failed << " of "
      << unsat.fine_stats.n + unsat.fine_stats.failed << " fine points have no angle.\n\n"
      << "| U_sat / G | saturated fine points | direct: mean / max [deg] | direct: FOV radius at "
      << F(accuracy)

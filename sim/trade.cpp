@@ -267,18 +267,15 @@ std::vector<DesignResult> ReadCheckpoint(const std::string& path) {
 void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeResult& r) {
   WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    auto str = [&](H5::Group& g, const std::string& name, const std::string& v) {
-      g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(v, st);
-    };
     auto attr_i = [&](const std::string& name, int v) {
       root.createAttribute(name, H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
           .write(H5::PredType::NATIVE_INT32, &v);
     };
-    str(root, "config_toml", ScenarioToToml(base));
+    WriteString(root, "config_toml", ScenarioToToml(base));
     std::vector<std::string> names;
     for (const auto& a : r.spec.axes) names.push_back(a.name);
-    str(root, "axis_names", Join(names, ','));
-    str(root, "algorithm", AlgorithmName(r.spec.algorithm));
+    WriteString(root, "axis_names", Join(names, ','));
+    WriteString(root, "algorithm", AlgorithmName(r.spec.algorithm));
     attr_i("grid_n", r.spec.grid_n);
     attr_i("shard", r.spec.shard);
     attr_i("shards", r.spec.shards);
@@ -306,7 +303,7 @@ void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeRe
         .write(idx.data(), H5::PredType::NATIVE_UINT64);
     root.createDataSet("valid", H5::PredType::NATIVE_UINT8, sp)
         .write(valid.data(), H5::PredType::NATIVE_UINT8);
-    str(root, "reasons", Join(reasons, '\n'));
+    WriteString(root, "reasons", Join(reasons, '\n'));
     H5::Group mg = root.createGroup("metrics");
     for (size_t k = 0; k < TradeMetricNames().size(); ++k) {
       std::vector<double> col;
