@@ -14,5 +14,7 @@ Action AddReproduce(CLI::App& app);
 Action AddTrade(CLI::App& app);
 Action AddMerge(CLI::App& app);
 Action AddTestvectors(CLI::App& app);
+Action AddDiagnose(CLI::App& app);
+Action AddConceal(CLI::App& app);
 
 }  // namespace quadsun::cli

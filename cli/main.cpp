@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   add(quadsun::cli::AddTrade);
   add(quadsun::cli::AddMerge);
   add(quadsun::cli::AddTestvectors);
+  add(quadsun::cli::AddDiagnose);
+  add(quadsun::cli::AddConceal);
   std::string names;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {

@@ -11,7 +11,9 @@ add_library(quadsun_sim
   errormap.cpp
   reproduce.cpp
   trade.cpp
-  testvectors.cpp)
+  testvectors.cpp
+  diagnosis.cpp
+  diagnosis_report.cpp)
 target_link_libraries(quadsun_sim PUBLIC quadsun_models quadsun_processing tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX ${HDF5_LIBRARIES} PRIVATE csv)
 target_include_directories(quadsun_sim PUBLIC ${HDF5_INCLUDE_DIRS})

@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -164,6 +165,30 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
     out.close();
     if (!out) throw InputError(path + ": write failed");
   });
+}
+
+void RunGnuplot(const std::string& script, const std::string& png) {
+  const std::string gp = png + ".gp", log = png + ".log";
+  {
+    std::ofstream g(gp);
+    g << script;
+  }
+  const int rc = std::system(("gnuplot '" + gp + "' 2>'" + log + "'").c_str());
+  std::error_code ec;
+  std::filesystem::remove(gp, ec);
+  std::string first;
+  {
+    std::ifstream l(log);
+    std::getline(l, first);
+  }
+  std::filesystem::remove(log, ec);
+  if (rc != 0 || !std::filesystem::exists(png + ".tmp")) {
+    std::filesystem::remove(png + ".tmp", ec);
+    throw InputError(png + ": gnuplot failed (" +
+                     (first.empty() ? "is it installed? scripts/setup.sh installs it" : first) +
+                     ")");
+  }
+  std::filesystem::rename(png + ".tmp", png);
 }
 
 }  // namespace quadsun

@@ -38,6 +38,10 @@ void WriteHdf5File(const std::string& path,
 // A scalar variable-length string dataset (the stored scenario, calibration, statistics ...).
 void WriteString(H5::Group& g, const std::string& name, const std::string& text);
 
+// Runs a gnuplot script whose terminal writes "<png>.tmp" and renames it to `png`; InputError
+// naming `png` (with gnuplot's first error line) when gnuplot fails or is missing.
+void RunGnuplot(const std::string& script, const std::string& png);
+
 // True for .h5 / .hdf5 paths (readers and writers choose HDF5 by extension).
 bool IsHdf5Path(const std::string& path);
 

@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "models/sensor_model.h"
@@ -35,7 +36,8 @@ ChannelMap ParseChannelMap(const std::string& spec) {
   return m;
 }
 
-Recording ReadRecordingCsv(const std::string& path, bool require_signals, const ChannelMap& map) {
+Recording ReadRecordingCsv(const std::string& path, bool require_signals, const ChannelMap& map,
+                           bool skip_nan_rows) {
   const CsvTable t = ReadCsv(path);
   Recording rec;
   rec.path = path;
@@ -60,7 +62,28 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     }
     return v;
   };
+  // A row with an empty or NaN field among the used columns (skip_nan_rows): its reason, or "".
+  std::vector<int> used = {cx, cy, cz};
+  if (ct >= 0) used.push_back(ct);
+  for (int i = 0; i < 4 && require_signals; ++i) used.push_back(ch[i]);
+  auto nan_field = [&](size_t r) -> std::string {
+    for (int c : used) {
+      const std::string& cell = t.rows[r][c];
+      const bool empty = cell.find_first_not_of(" \t\r") == std::string::npos;
+      if (empty || std::isnan(std::strtod(cell.c_str(), nullptr)))
+        return path + ":" + std::to_string(t.row_line[r]) + ": column '" + t.header[c] +
+               "': " + (empty ? "empty" : "NaN") + " (row skipped)";
+    }
+    return "";
+  };
   for (size_t r = 0; r < t.rows.size(); ++r) {
+    if (skip_nan_rows) {
+      std::string why = nan_field(r);
+      if (!why.empty()) {
+        rec.skipped.push_back(std::move(why));
+        continue;
+      }
+    }
     const Eigen::Vector3d s(finite(r, cx), finite(r, cy), finite(r, cz));
     std::ostringstream where;
     where << path << ":" << t.row_line[r] << ": ";
@@ -106,7 +129,8 @@ bool ReadColumns(H5::H5File& f, const std::string& name, size_t cols, std::vecto
 
 }  // namespace
 
-Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map) {
+Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map,
+                            bool skip_nan_rows) {
   Recording rec;
   rec.path = path;
   try {
@@ -146,6 +170,18 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
     for (size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d s(sun[k * 3], sun[k * 3 + 1], sun[k * 3 + 2]);
       const std::string where = path + ": row " + std::to_string(k) + ": ";
+      if (skip_nan_rows) {
+        std::string why;
+        for (int c = 0; c < 3 && why.empty(); ++c)
+          if (std::isnan(s[c])) why = cn[c];
+        if (has_t && why.empty() && std::isnan(t[k])) why = "t";
+        for (int i = 0; i < 4 && require_signals && why.empty(); ++i)
+          if (std::isnan(sig[k * 4 + i])) why = map.columns[i];
+        if (!why.empty()) {
+          rec.skipped.push_back(where + "column '" + why + "': NaN (row skipped)");
+          continue;
+        }
+      }
       for (int c = 0; c < 3; ++c)
         if (!std::isfinite(s[c])) throw InputError(where + "column '" + cn[c] + "': not finite");
       if (!(s.z() > 0)) throw InputError(where + "column 'sun_z': sun behind the sensor (sz <= 0)");
@@ -171,9 +207,10 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
   return rec;
 }
 
-Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map) {
-  if (IsHdf5Path(path)) return ReadRecordingHdf5(path, require_signals, map);
-  return ReadRecordingCsv(path, require_signals, map);
+Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
+                        bool skip_nan_rows) {
+  if (IsHdf5Path(path)) return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows);
+  return ReadRecordingCsv(path, require_signals, map, skip_nan_rows);
 }
 
 }  // namespace quadsun

@@ -14,8 +14,9 @@ struct Recording {
   std::string path;
   std::vector<double> t_s;  // empty when the file has no t column
   std::vector<Eigen::Vector3d> sun;
-  std::vector<Channels> signals;  // empty when read with require_signals = false
-  std::vector<int> line;          // source line of each sample
+  std::vector<Channels> signals;     // empty when read with require_signals = false
+  std::vector<int> line;             // source line of each sample
+  std::vector<std::string> skipped;  // rows left out (skip_nan_rows), each "file:line: reason"
 };
 
 // Column names and polarity of a recording's four channels (calibrate/diagnose --channels,
@@ -29,17 +30,19 @@ struct ChannelMap {
 ChannelMap ParseChannelMap(const std::string& spec);
 
 // Strict: any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is an error
-// naming file, line and column.
+// naming file, line and column. With skip_nan_rows a row whose used field is empty or NaN is left
+// out and recorded in `skipped` instead (the diagnosis counts them); infinities, text and bad sun
+// vectors stay errors.
 Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
-                           const ChannelMap& map = ChannelMap{});
+                           const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
 
 // HDF5 recordings: 1-D datasets named like the CSV columns (t optional, sun_x, sun_y, sun_z and the
 // channel names), or quadsun simulate's own layout (/sun n x 3, /signals n x 4, /t). The same
 // checks as the CSV reader; rows are numbered from 0 in messages.
 Recording ReadRecordingHdf5(const std::string& path, bool require_signals = true,
-                            const ChannelMap& map = ChannelMap{});
+                            const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
 // By extension: .h5/.hdf5 -> HDF5, otherwise CSV.
 Recording ReadRecording(const std::string& path, bool require_signals = true,
-                        const ChannelMap& map = ChannelMap{});
+                        const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
 
 }  // namespace quadsun

@@ -1,0 +1,137 @@
+// quadsun diagnose MODEL.toml RECORDING --report DIR
+// quadsun conceal NOMINAL.toml --effect NAME [--effect NAME] --out REC.csv|.h5 [--truth T.toml]
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "sim/calibration.h"
+#include "sim/diagnosis.h"
+#include "sim/errors.h"
+#include "sim/output.h"
+#include "sim/recording.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun::cli {
+
+namespace {
+std::vector<std::string> SplitList(const std::vector<std::string>& items) {
+  std::vector<std::string> out;
+  for (const std::string& it : items) {
+    std::stringstream ss(it);
+    std::string x;
+    while (std::getline(ss, x, ','))
+      if (!x.empty()) out.push_back(x);
+  }
+  return out;
+}
+}  // namespace
+
+Action AddDiagnose(CLI::App& app) {
+  struct Opts {
+    std::string scenario, recording, report, channels;
+    std::vector<std::string> sets, effects;
+    DiagnosisOptions d;
+    bool invert = false;
+    double reference_V = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "diagnose",
+      "Compare a recording with a model: locate the mismatch, name and fit the missing physics");
+  sub->add_option("model", o->scenario, "Nominal scenario TOML (what you believe the sensor is)")
+      ->required();
+  sub->add_option("recording", o->recording,
+                  "Recording: CSV t,sun_x,sun_y,sun_z,A,B,C,D (t optional) or HDF5")
+      ->required();
+  sub->add_option("--report", o->report,
+                  "Directory for report.json, report.md, figures, "
+                  "fitted.toml")
+      ->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
+  sub->add_option("--channels", o->channels, "Recording columns of A..D, e.g. A=V4,B=V2,C=V3,D=V1");
+  sub->add_flag("--invert", o->invert, "Recorded channels are inverted: signal = reference - raw");
+  sub->add_option("--reference-V", o->reference_V, "Reference voltage for --invert [V]");
+  sub->add_flag("--truthless", o->d.truthless,
+                "Ignore the sun vectors: fit each sample's direction from its own signals");
+  sub->add_flag("--fit-intensity", o->d.fit_intensity,
+                "Truthless: also fit a signal scale per sample");
+  sub->add_option("--effects", o->effects,
+                  "Candidate effects (comma-separated; default: the whole library)");
+  sub->add_option("--noise", o->d.noise_sigma_V,
+                  "Noise sigma per channel [V] (default: estimated)");
+  sub->add_option("--max-effects", o->d.max_effects, "Most effects to add")->default_val(4);
+  sub->add_option("--significance", o->d.significance_bic, "delta BIC needed to add an effect")
+      ->default_val(10);
+  sub->add_option("--threads", o->d.threads, "OpenMP threads (0: default)");
+  return [o]() {
+    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
+    map.invert = o->invert;
+    map.reference_V = o->reference_V;
+    const Recording rec =
+        ReadRecording(o->recording, /*require_signals=*/true, map, /*skip_nan_rows=*/true);
+    o->d.library = SplitList(o->effects);
+    const Diagnosis d = Diagnose(sc, rec, o->d);
+    WriteDiagnosisReport(o->report, d);
+    std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";
+    return 0;
+  };
+}
+
+Action AddConceal(CLI::App& app) {
+  struct Opts {
+    std::string scenario, out, truth;
+    std::vector<std::string> sets, effects;
+    int threads = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "conceal", "Write a recording with effects hidden from a nominal model (tests diagnose)");
+  sub->add_option("nominal", o->scenario, "Nominal scenario TOML (attitudes, noise, ADC)")
+      ->required();
+  sub->add_option("--effect", o->effects, "Effect to plant (repeatable or comma-separated)")
+      ->required();
+  sub->add_option("--set", o->sets, "Override a nominal key: dotted.key=value (repeatable)");
+  sub->add_option("--out", o->out, "Recording to write (.csv or .h5)")->required();
+  sub->add_option("--truth", o->truth, "Also write the true scenario (TOML)");
+  sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  return [o]() {
+    const Scenario nominal = LoadScenario(o->scenario, o->sets);
+    const Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
+    const AttitudeSet set = GenerateAttitudes(truth.attitudes);
+    const SweepResults r = RunSweep(truth.sensor, set, truth.seed, o->threads, false);
+    // Plausibility: the angles processed with a calibration of the nominal model.
+    Scenario clean = nominal;
+    clean.sensor.electronics.noise.enabled = false;
+    CalibrationSet cal_set = SimulateCalibrationSet(clean, clean.seed, o->threads);
+    CalibrationOptions co;
+    const Calibration cal = Calibrate(cal_set, Design::Of(nominal.sensor), co);
+    CalibrationSet rec{{set.sun.begin(), set.sun.end()}, {}, o->out};
+    for (size_t k = 0; k < set.sun.size(); ++k)
+      rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
+                             r.signals_V[4 * k + 3]});
+    size_t used = 0;
+    const double err_truth = MeanAngleError_deg(cal, rec, &used);
+    if (!o->truth.empty())
+      WriteAtomically(o->truth, [&](const std::string& tmp) {
+        std::ofstream f(tmp);
+        f << "# True model of " << o->out << ": " << o->scenario << " with";
+        for (const std::string& e : SplitList(o->effects)) f << " " << e;
+        f << " planted (quadsun conceal)\n" << ScenarioToToml(truth);
+        if (!f) throw InputError(o->truth + ": cannot write");
+      });
+    if (IsHdf5Path(o->out))
+      WriteHdf5(o->out, truth, set, r);
+    else
+      WriteCsv(o->out, truth, set, r);
+    std::cerr << "quadsun conceal: " << set.sun.size() << " samples -> " << o->out
+              << "; processed with the nominal calibration they give a mean angle error of "
+              << err_truth << " deg over " << used << " fine samples (plausible angles)\n";
+    return 0;
+  };
+}
+
+}  // namespace quadsun::cli

@@ -1,0 +1,146 @@
+#pragma once
+// Diagnosis: compare a recording with a nominal model, locate where they disagree, name the physics
+// the model left out, fit it and show the fit improve (`quadsun diagnose`, docs/diagnosis.md).
+//
+// Model of the recording. For sample k with sun vector s_k (truth) the model predicts the expected
+// recorded value of channel i,
+//   m_ki(theta) = E[ clip(V_ki(theta) + n, 0, FS) ],  n ~ N(0, sigma^2)
+// where V_ki is the forward model of models/sensor_model.h without noise and ADC (its electronics
+// chain up to saturation and crosstalk, eq. 18) and the clip expectation is applied only when the
+// nominal model has the adc switch on (a dark channel's noise is clipped at 0, which would
+// otherwise look like a dark offset). theta = (G, parameters of the effects added so far).
+// Weighted residuals r_ki = (y_ki - m_ki) / sigma; chi^2 = sum r^2 over the M used entries.
+//
+// 1. Baseline: fit G alone (Levenberg-Marquardt, Eigen's MINPACK port, forward-difference
+//    Jacobian in scaled parameters; covariance sigma^2 (J^T J)^-1 scaled by max(1, chi^2/dof)).
+//    Noise sigma from the data: pooled variance of repeated sun vectors where at least 10 sun
+//    vectors repeat, otherwise the second differences d_k = r_{k-1} - 2 r_k + r_{k+1} of the
+//    baseline residuals along the recording's order (time or scan order; triples with uneven or
+//    large steps left out): sigma = 1.4826 MAD(d) / sqrt(6). A smooth model error cancels in d to
+//    first order and the MAD ignores the few triples at kinks (saturation onsets, gap crossings).
+// 2. Locate: per channel (chi^2 excess), against signal level (quantile bins of the measured level,
+//    a bin flagged when its mean residual exceeds 5 standard errors and sigma), over attitude (RMS
+//    residual in sigma on a 15 x 15 map over alpha_x, alpha_y) and over time (20 bins).
+// 3. Name: every candidate of the library (EffectLibrary) is fitted together with what is already
+//    in the model (G and all added effects refitted), and scored by
+//      BIC = chi^2 + p ln M,  delta_BIC = BIC(current) - BIC(with candidate).
+//    The best is added when delta_BIC > significance_bic (10: "very strong" on Kass and Raftery's
+//    scale); candidates whose BIC lies within ambiguity_bic of the best are reported with it as
+//    ambiguous. Repeat until no candidate is significant (or max_effects).
+// 4. Truthless mode (no sun vectors): each sample's direction (tan alpha_x, tan alpha_y) and, with
+//    fit_intensity, a signal scale are nuisance parameters solved per sample by damped Gauss-Newton
+//    at every evaluation (variable projection); only fine-mode samples (3-4 channels lit) are used
+//    and effects that only move the spot (offset, rotation, height, refraction) are not candidates:
+//    a direction absorbs them exactly or to first order.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "sim/recording.h"
+#include "sim/scenario.h"
+
+namespace quadsun {
+
+// Names of the candidate effects, in the order they are tried.
+const std::vector<std::string>& EffectLibrary();
+
+struct DiagnosisOptions {
+  std::vector<std::string> library;  // candidates to try; empty: the whole library
+  double significance_bic = 10;      // delta_BIC needed to add an effect
+  double ambiguity_bic = 10;         // BIC gap under which two candidates are "equally good"
+  int max_effects = 4;
+  double noise_sigma_V = 0;    // > 0: given (quantisation added when the adc is on); 0: estimated
+  bool truthless = false;      // ignore the sun vectors; fit each sample's direction
+  bool fit_intensity = false;  // truthless: also a per-sample signal scale
+  int threads = 0;             // 0: OpenMP default
+};
+
+struct FittedParameter {
+  std::string key;  // name with unit, e.g. "dx_mm"
+  double value = 0, sigma = 0;
+};
+
+struct FitQuality {
+  double rms_V = 0;     // RMS of the unweighted residuals over the used entries
+  double chi2_dof = 0;  // chi^2 / (M - p - nuisance)
+  double bic = 0;
+  int n_params = 0;
+};
+
+struct CandidateScore {
+  std::string name;
+  double delta_bic = 0;
+  FitQuality fit;
+  std::vector<FittedParameter> params;
+};
+
+struct AddedEffect {
+  std::string name;
+  std::vector<FittedParameter> params;
+  double rms_after_V = 0, chi2_dof_after = 0, delta_bic = 0;
+  std::string explanation;
+  std::vector<std::string> ambiguous_with;
+};
+
+struct Region {
+  std::string kind;         // channel | level | attitude | time
+  std::string text;         // in words and numbers
+  double significance = 0;  // how many standard errors (or sigma) the residual is off
+};
+
+// Per-sample RMS residual / sigma binned over the attitude.
+struct ResidualMap {
+  int nx = 0, ny = 0;
+  double ax0 = 0, ax1 = 0, ay0 = 0, ay1 = 0;  // [deg] extent
+  std::vector<double> value;                  // ny x nx, NaN where empty
+};
+
+// Mean angle errors [deg] over the fine-mode samples of the poly algorithm, calibrated on a model's
+// noise-free signals at the recording's sun vectors (truth mode only).
+struct AngleAccuracy {
+  bool computed = false;
+  std::string note;                     // why not, or how (compensation left out ...)
+  double nominal_predicted = NAN;       // nominal calibration on the nominal model's signals
+  double recording_nominal = NAN;       // nominal calibration on the recording (what the user gets)
+  double fitted_predicted = NAN;        // nominal calibration on the fitted model's signals
+  double recording_recalibrated = NAN;  // calibration on the fitted model, on the recording
+  size_t n = 0;
+};
+
+struct Diagnosis {
+  std::string recording, model;
+  bool truthless = false;
+  double noise_sigma_V = 0;
+  std::string noise_method;
+  size_t samples_total = 0, samples_used = 0, samples_skipped = 0;
+  std::vector<std::string> skipped;  // reasons (first 20)
+  FitQuality baseline, final;
+  FittedParameter G_baseline, G_final;
+  std::vector<AddedEffect> effects;
+  std::vector<std::vector<std::string>> ambiguous;
+  std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round
+  std::vector<Region> regions, regions_after;
+  ResidualMap map_before, map_after;
+  AngleAccuracy accuracy;
+  Scenario fitted;
+  std::string verdict;
+};
+
+// Throws InputError for a recording the diagnosis cannot use (dark, saturated throughout, too few
+// samples, no sun vectors where they are needed).
+Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const DiagnosisOptions& opt);
+
+std::string DiagnosisJson(const Diagnosis& d);
+std::string DiagnosisMarkdown(const Diagnosis& d);
+// report.json, report.md, fitted.toml, residuals_before.png, residuals_after.png into `dir`
+// (created), each file written atomically.
+void WriteDiagnosisReport(const std::string& dir, const Diagnosis& d);
+
+// The concealed-effect generator: the nominal scenario with `effects` planted at the library's
+// example magnitudes (values that leave the processed angles plausible, docs/diagnosis.md).
+// InputError for an unknown name.
+Scenario ConcealEffects(const Scenario& nominal, const std::vector<std::string>& effects);
+// The planted parameters of ConcealEffects, as the diagnosis reports them.
+std::vector<FittedParameter> PlantedParameters(const Scenario& truth, const std::string& effect);
+
+}  // namespace quadsun

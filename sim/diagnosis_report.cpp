@@ -1,0 +1,241 @@
+// The diagnosis report: report.json, report.md, fitted.toml and the residual maps.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sim/diagnosis.h"
+#include "sim/errors.h"
+#include "sim/output.h"
+
+namespace quadsun {
+namespace {
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json Quality(const FitQuality& q) {
+  return {{"rms_V", Num(q.rms_V)},
+          {"rms", Num(q.rms_V)},
+          {"chi2_dof", Num(q.chi2_dof)},
+          {"bic", Num(q.bic)},
+          {"n_params", q.n_params}};
+}
+
+nlohmann::json ParamsJson(const std::vector<FittedParameter>& ps, bool sigma) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const FittedParameter& p : ps) j[p.key] = Num(sigma ? p.sigma : p.value);
+  return j;
+}
+
+nlohmann::json Regions(const std::vector<Region>& rs) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Region& r : rs)
+    j.push_back({{"kind", r.kind}, {"text", r.text}, {"significance", Num(r.significance)}});
+  return j;
+}
+
+std::string F(double v, int prec = 4) {
+  std::ostringstream s;
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  WriteAtomically(path, [&](const std::string& tmp) {
+    std::ofstream o(tmp, std::ios::binary);
+    o << text;
+    if (!o.flush()) throw InputError(path + ": cannot write");
+  });
+}
+
+void WriteResidualPng(const std::string& path, const ResidualMap& m, const std::string& title,
+                      double cmax) {
+  const std::string base = path + ".gp";
+  {
+    std::ofstream d(base + ".dat");
+    for (int j = 0; j < m.ny; ++j) {
+      for (int i = 0; i < m.nx; ++i) {
+        const double v = m.value[j * m.nx + i];
+        d << m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / m.nx << " "
+          << m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / m.ny << " "
+          << (std::isnan(v) ? std::string("NaN") : F(v, 6)) << "\n";
+      }
+      d << "\n";
+    }
+  }
+  std::ostringstream g;
+  g << "set terminal pngcairo size 800,700 noenhanced\n"
+    << "set output '" << path << ".tmp'\n"
+    << "set title '" << title << "'\n"
+    << "set xlabel 'alpha_x [deg]'\nset ylabel 'alpha_y [deg]'\n"
+    << "set cblabel 'residual RMS [sigma]'\nset cbrange [0:" << cmax << "]\n"
+    << "set view map\nset palette rgb 33,13,10\n"
+    << "set xrange [" << m.ax0 << ":" << m.ax1 << "]\nset yrange [" << m.ay0 << ":" << m.ay1
+    << "]\n"
+    << "plot '" << base << ".dat' using 1:2:3 with image notitle\n";
+  RunGnuplot(g.str(), path);
+  std::filesystem::remove(base + ".dat");
+}
+
+}  // namespace
+
+std::string DiagnosisJson(const Diagnosis& d) {
+  nlohmann::json j;
+  j["recording"] = d.recording;
+  j["model"] = d.model;
+  j["truthless"] = d.truthless;
+  j["noise_sigma"] = Num(d.noise_sigma_V);
+  j["noise_sigma_V"] = Num(d.noise_sigma_V);
+  j["noise_method"] = d.noise_method;
+  j["samples"] = {{"total", d.samples_total},
+                  {"used", d.samples_used},
+                  {"skipped", d.samples_skipped},
+                  {"skipped_reasons", d.skipped}};
+  j["samples_used"] = d.samples_used;
+  j["samples_skipped"] = d.samples_skipped;
+  j["baseline"] = Quality(d.baseline);
+  j["baseline"]["G_V"] = Num(d.G_baseline.value);
+  j["baseline"]["G_V_sigma"] = Num(d.G_baseline.sigma);
+  nlohmann::json effects = nlohmann::json::array();
+  for (const AddedEffect& e : d.effects)
+    effects.push_back({{"name", e.name},
+                       {"parameters", ParamsJson(e.params, false)},
+                       {"uncertainties", ParamsJson(e.params, true)},
+                       {"rms_after", Num(e.rms_after_V)},
+                       {"chi2_dof_after", Num(e.chi2_dof_after)},
+                       {"delta_bic", Num(e.delta_bic)},
+                       {"explanation", e.explanation},
+                       {"ambiguous_with", e.ambiguous_with}});
+  j["effects"] = effects;
+  j["ambiguous"] = d.ambiguous;
+  j["regions"] = Regions(d.regions);
+  j["regions_after"] = Regions(d.regions_after);
+  j["final"] = Quality(d.final);
+  j["final"]["G_V"] = Num(d.G_final.value);
+  j["final"]["G_V_sigma"] = Num(d.G_final.sigma);
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const auto& r : d.rounds) {
+    nlohmann::json jr = nlohmann::json::array();
+    for (const CandidateScore& c : r)
+      jr.push_back({{"name", c.name},
+                    {"delta_bic", Num(c.delta_bic)},
+                    {"rms_V", Num(c.fit.rms_V)},
+                    {"chi2_dof", Num(c.fit.chi2_dof)},
+                    {"parameters", ParamsJson(c.params, false)}});
+    rounds.push_back(jr);
+  }
+  j["candidates_by_round"] = rounds;
+  j["angle_accuracy"] = {
+      {"computed", d.accuracy.computed},
+      {"note", d.accuracy.note},
+      {"nominal_model_predicts_deg", Num(d.accuracy.nominal_predicted)},
+      {"recording_with_nominal_calibration_deg", Num(d.accuracy.recording_nominal)},
+      {"fitted_model_predicts_deg", Num(d.accuracy.fitted_predicted)},
+      {"recording_recalibrated_on_fitted_model_deg", Num(d.accuracy.recording_recalibrated)},
+      {"fine_samples", d.accuracy.n}};
+  j["verdict"] = d.verdict;
+  return j.dump(2) + "\n";
+}
+
+std::string DiagnosisMarkdown(const Diagnosis& d) {
+  std::ostringstream m;
+  m << "# Diagnosis of " << d.recording << "\n\n"
+    << "Nominal model: " << d.model << (d.truthless ? " (truthless mode: no sun vectors used)" : "")
+    << "\n\n## Verdict\n\n"
+    << d.verdict << "\n\n";
+  m << "## Data and noise\n\n"
+    << d.samples_used << " samples used of " << d.samples_total << "; " << d.samples_skipped
+    << " rows skipped";
+  if (!d.skipped.empty()) m << " (first: " << d.skipped.front() << ")";
+  m << ".\nNoise sigma = " << F(1e3 * d.noise_sigma_V) << " mV per channel, estimated from the "
+    << "data: " << d.noise_method << ".\n\n";
+  m << "## Where the nominal model disagrees\n\n";
+  m << "Baseline (nominal model, only G fitted: G = " << F(d.G_baseline.value, 6) << " ± "
+    << F(d.G_baseline.sigma, 2) << " V): residual RMS " << F(1e3 * d.baseline.rms_V)
+    << " mV, chi2/dof " << F(d.baseline.chi2_dof) << ".\n\n";
+  if (d.regions.empty()) m << "No region has residuals above the noise.\n";
+  for (const Region& r : d.regions) m << "- " << r.text << "\n";
+  m << "\n![residuals before](residuals_before.png)\n\n## What physics is missing\n\n";
+  if (d.effects.empty()) m << "Nothing: no candidate improves the BIC significantly.\n";
+  m << "| step | effect | parameters (± 1 sigma) | residual RMS [mV] | chi2/dof | delta BIC |\n"
+    << "|---|---|---|---|---|---|\n"
+    << "| 0 | baseline (G) | G_V = " << F(d.G_baseline.value, 6) << " | "
+    << F(1e3 * d.baseline.rms_V) << " | " << F(d.baseline.chi2_dof) << " | |\n";
+  for (size_t i = 0; i < d.effects.size(); ++i) {
+    const AddedEffect& e = d.effects[i];
+    m << "| " << i + 1 << " | " << e.name << " | ";
+    for (size_t k = 0; k < e.params.size(); ++k)
+      m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
+        << F(e.params[k].sigma, 2);
+    m << " | " << F(1e3 * e.rms_after_V) << " | " << F(e.chi2_dof_after) << " | "
+      << F(e.delta_bic, 5) << " |\n";
+  }
+  m << "\nParameters in the table are those of the final fit (all effects refitted together).\n\n";
+  for (const AddedEffect& e : d.effects) {
+    m << "- **" << e.name << "**: " << e.explanation << ".";
+    if (!e.ambiguous_with.empty()) {
+      m << " Ambiguous: ";
+      for (size_t k = 0; k < e.ambiguous_with.size(); ++k)
+        m << (k ? ", " : "") << e.ambiguous_with[k];
+      m << " explain(s) the data almost as well (BIC within the ambiguity margin); the data "
+           "cannot tell them apart, so both are named.";
+    }
+    m << "\n";
+  }
+  if (!d.rounds.empty()) {
+    m << "\nCandidates tried in the first round (delta BIC, higher is better):";
+    for (const CandidateScore& c : d.rounds[0])
+      m << " " << c.name << " " << F(c.delta_bic, 4) << ";";
+    m << "\n";
+  }
+  m << "\n## After\n\nFinal residual RMS " << F(1e3 * d.final.rms_V) << " mV, chi2/dof "
+    << F(d.final.chi2_dof) << " (G = " << F(d.G_final.value, 6) << " ± " << F(d.G_final.sigma, 2)
+    << " V).\n";
+  if (d.regions_after.empty()) m << "No region has residuals above the noise any more.\n";
+  for (const Region& r : d.regions_after) m << "- " << r.text << "\n";
+  m << "\n![residuals after](residuals_after.png)\n\n## Angle accuracy\n\n";
+  if (d.accuracy.computed) {
+    m << "Mean angle error of the poly algorithm (odd 7th order, eq. 13-14) over " << d.accuracy.n
+      << " fine samples, calibrated on a model's noise-free signals at the recording's sun "
+         "vectors:\n\n"
+      << "| calibration | applied to | mean error [deg] |\n|---|---|---|\n"
+      << "| nominal model | nominal model (what the design promised) | "
+      << F(d.accuracy.nominal_predicted) << " |\n"
+      << "| nominal model | the recording (what the sensor delivers) | "
+      << F(d.accuracy.recording_nominal) << " |\n"
+      << "| nominal model | fitted model (does the fit explain it?) | "
+      << F(d.accuracy.fitted_predicted) << " |\n"
+      << "| fitted model | the recording (recalibrated) | " << F(d.accuracy.recording_recalibrated)
+      << " |\n\n"
+      << "The polynomial has no constant term, so offsets and rotations that the fit finds are not "
+         "removed by recalibration alone; the flight software has to subtract them.\n";
+    if (!d.accuracy.note.empty()) m << "Note: " << d.accuracy.note << ".\n";
+  } else {
+    m << d.accuracy.note << "\n";
+  }
+  m << "\nThe fitted model is `fitted.toml`; `quadsun simulate fitted.toml` reproduces the "
+       "recording's samples with it.\n";
+  return m.str();
+}
+
+void WriteDiagnosisReport(const std::string& dir, const Diagnosis& d) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create the report directory (" + ec.message() + ")");
+  double cmax = 3;
+  for (double v : d.map_before.value)
+    if (std::isfinite(v)) cmax = std::max(cmax, v);
+  WriteResidualPng(dir + "/residuals_before.png", d.map_before,
+                   "residual RMS / sigma, nominal model", cmax);
+  WriteResidualPng(dir + "/residuals_after.png", d.map_after, "residual RMS / sigma, fitted model",
+                   cmax);
+  Scenario fitted = d.fitted;
+  WriteText(dir + "/fitted.toml",
+            "# Fitted by quadsun diagnose from " + d.recording + "\n" + ScenarioToToml(fitted));
+  WriteText(dir + "/report.md", DiagnosisMarkdown(d));
+  WriteText(dir + "/report.json", DiagnosisJson(d));  // last: its presence means complete
+}
+
+}  // namespace quadsun
