@@ -940,12 +940,22 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
                        " lit rows have a channel at the plateau " + Fmt(ymax, 4) + " V");
   }
   d.y_max = ymax;
+  // Provisional (or, truthless, the) noise sigma before quantisation.
+  double sigma0 = opt.noise_sigma_V > 0 ? opt.noise_sigma_V : 2e-3;
+  if (opt.truthless && !(opt.noise_sigma_V > 0)) {
+    if (!nom.electronics.noise.enabled || !(nom.electronics.noise.sigma_V > 0))
+      throw InputError("truthless mode needs the noise level: give --noise or switch on "
+                       "effects.noise in " + nominal.source);
+    sigma0 = nom.electronics.noise.sigma_V;
+  }
+  // Truthless: a sample's direction needs two lit channels (three with a free intensity).
+  const double lit_V = std::max(10 * sigma0, 0.01 * G0);
   for (size_t k = 0; k < rec.sun.size(); ++k) {
     const Channels& y = rec.signals[k];
     if (opt.truthless) {
       int lit = 0;
-      for (double v : y) lit += v > 0.05 * G0;
-      if (lit < 3) continue;  // the direction is not determined outside fine mode
+      for (double v : y) lit += v > lit_V;
+      if (lit < (opt.fit_intensity ? 3 : 2)) continue;  // direction not determined
     }
     d.y.push_back(y);
     d.sun.push_back(opt.truthless ? SunFromTan(0, 0) : rec.sun[k]);
@@ -957,7 +967,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   const size_t min_samples = opt.truthless ? 20 : 10;
   if (d.y.size() < min_samples)
     throw InputError(rec.path + ": " + std::to_string(d.y.size()) + " usable samples" +
-                     (opt.truthless ? " in fine mode" : "") + "; the diagnosis needs at least " +
+                     (opt.truthless ? " with enough lit channels" : "") + "; the diagnosis needs at least " +
                      std::to_string(min_samples) + " (more than the parameters of any model)");
 
   SensorConfig base = nom;
@@ -967,9 +977,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   base.irradiance.G_V = G0;
 
   // Noise: a provisional sigma for the baseline, then the estimate.
-  d.sigma = opt.noise_sigma_V > 0
-                ? std::sqrt(opt.noise_sigma_V * opt.noise_sigma_V + lsb * lsb / 12)
-                : std::max(2e-3, lsb);
+  d.sigma = std::sqrt(sigma0 * sigma0 + lsb * lsb / 12);
   std::vector<const EffectDef*> active;
   Problem p = MakeProblem(d, base, G0, active, {}, nom);
   if (opt.truthless) {
@@ -979,6 +987,10 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   FitOutcome cur = Fit(p);
   if (opt.noise_sigma_V > 0) {
     out.noise_method = "given (--noise), quantisation lsb^2/12 added";
+  } else if (opt.truthless) {
+    out.noise_method =
+        "the nominal model's noise switch, quantisation lsb^2/12 added (truthless mode: without "
+        "sun vectors the noise cannot be told from model error sample by sample)";
   } else {
     const double dark = 0.05 * G0;
     double s = opt.truthless ? 0.0 : RepeatSigma(d, dark, out.noise_method);
