@@ -4,3 +4,6 @@ target_link_libraries(geometry_bench PRIVATE quadsun_cgal_oracle benchmark::benc
 add_executable(sweep_bench sweep_bench.cpp)
 target_link_libraries(sweep_bench PRIVATE quadsun_sim benchmark::benchmark OpenMP::OpenMP_CXX)
 target_compile_definitions(sweep_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(diagnosis_bench diagnosis_bench.cpp)
+target_link_libraries(diagnosis_bench PRIVATE quadsun_sim benchmark::benchmark OpenMP::OpenMP_CXX)
+target_compile_definitions(diagnosis_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

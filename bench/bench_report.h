@@ -55,7 +55,7 @@ inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& 
     std::printf("  %-40s %12.1f ns", name.c_str(), ns);
     for (const auto& r : references) {
       const auto ref = rep.ns_per_item.find(r);
-      if (ref != rep.ns_per_item.end()) std::printf("   %9.1fx vs %s", ref->second / ns, r.c_str());
+      if (ref != rep.ns_per_item.end()) std::printf("   %9.3gx vs %s", ref->second / ns, r.c_str());
     }
     std::printf("\n");
   }

@@ -84,7 +84,7 @@ Action AddDiagnose(CLI::App& app) {
 Action AddConceal(CLI::App& app) {
   struct Opts {
     std::string scenario, out, truth;
-    std::vector<std::string> sets, effects;
+    std::vector<std::string> sets, effects, truth_sets;
     int threads = 0;
   };
   auto o = std::make_shared<Opts>();
@@ -95,12 +95,29 @@ Action AddConceal(CLI::App& app) {
   sub->add_option("--effect", o->effects, "Effect to plant (repeatable or comma-separated)")
       ->required();
   sub->add_option("--set", o->sets, "Override a nominal key: dotted.key=value (repeatable)");
+  sub->add_option("--truth-set", o->truth_sets,
+                  "Override a key of the true model after planting, e.g. "
+                  "effects.saturation.U_sat_V=1.45 (repeatable)");
   sub->add_option("--out", o->out, "Recording to write (.csv or .h5)")->required();
   sub->add_option("--truth", o->truth, "Also write the true scenario (TOML)");
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   return [o]() {
     const Scenario nominal = LoadScenario(o->scenario, o->sets);
-    const Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
+    Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
+    if (!o->truth_sets.empty()) {  // re-read the planted model with the overrides applied
+      const std::string tmp = o->out + ".truth.tmp.toml";
+      {
+        std::ofstream f(tmp);
+        f << ScenarioToToml(truth);
+      }
+      try {
+        truth = LoadScenario(tmp, o->truth_sets);
+      } catch (...) {
+        std::remove(tmp.c_str());
+        throw;
+      }
+      std::remove(tmp.c_str());
+    }
     const AttitudeSet set = GenerateAttitudes(truth.attitudes);
     const SweepResults r = RunSweep(truth.sensor, set, truth.seed, o->threads, false);
     // Plausibility: the angles processed with a calibration of the nominal model.

@@ -955,7 +955,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     if (opt.truthless) {
       int lit = 0;
       for (double v : y) lit += v > lit_V;
-      if (lit < (opt.fit_intensity ? 3 : 2)) continue;  // direction not determined
+      if (lit < (opt.fit_intensity ? 4 : 3)) continue;  // direction not determined
     }
     d.y.push_back(y);
     d.sun.push_back(opt.truthless ? SunFromTan(0, 0) : rec.sun[k]);

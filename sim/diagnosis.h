@@ -29,8 +29,8 @@
 //    ambiguous. Repeat until no candidate is significant (or max_effects).
 // 4. Truthless mode (no sun vectors): each sample's direction (tan alpha_x, tan alpha_y) and, with
 //    fit_intensity, a signal scale are nuisance parameters solved per sample by damped Gauss-Newton
-//    at every evaluation (variable projection); samples with at least two channels above
-//    max(10 sigma, 1 % G) are used (three with fit_intensity), and effects that only move the spot
+//    at every evaluation (variable projection); samples with at least three channels above
+//    max(10 sigma, 1 % G) are used (four with fit_intensity), and effects that only move the spot
 //    (offset, rotation, height, refraction) are not candidates: a direction absorbs them exactly
 //    or to first order. The noise comes from --noise or the nominal model's noise switch: without
 //    sun vectors it cannot be told from model error sample by sample.

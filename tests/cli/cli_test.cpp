@@ -257,3 +257,37 @@ TEST(Cli, GeometryMatchesHighPrecisionReferenceOnAdversarialCases) {
 }
 
 }  // namespace
+
+TEST(Cli, ConcealThenDiagnoseWritesTheReportAndARunnableFittedModel) {
+  const std::string grid = kSrc + "/scenarios/diagnosis/grid.toml";
+  const fs::path dir = fs::temp_directory_path() / "quadsun_cli_diagnose";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string rec = (dir / "rec.csv").string(), truth = (dir / "truth.toml").string();
+  const std::string small = " --set attitudes.alpha_x_deg.n=21 --set attitudes.alpha_y_deg.n=21";
+  RunResult r = Quadsun("conceal " + grid + small + " --effect detector_offset --out " + rec +
+                            " --truth " + truth,
+                        "conceal");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("plausible"), std::string::npos) << r.err;
+  const std::string report = (dir / "report").string();
+  r = Quadsun("diagnose " + grid + " " + rec + " --report " + report, "diagnose");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"report.json", "report.md", "fitted.toml", "residuals_before.png",
+                        "residuals_after.png"})
+    EXPECT_TRUE(fs::exists(report + "/" + f)) << f;
+  std::ifstream in(report + "/report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"noise_sigma", "baseline", "effects", "ambiguous", "regions", "final",
+                          "samples_used", "samples_skipped"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_EQ(j["effects"].size(), 1u);
+  EXPECT_EQ(j["effects"][0]["name"], "detector_offset");
+  EXPECT_NEAR(j["effects"][0]["parameters"]["dx_mm"].get<double>(), 0.03, 0.003);
+  EXPECT_TRUE(j["baseline"].contains("rms") && j["baseline"].contains("chi2_dof"));
+  // `simulate` accepts the fitted model and runs it over the recording's sun vectors.
+  const std::string sim = (dir / "fitted.h5").string();
+  r = Quadsun("simulate " + report + "/fitted.toml --out " + sim, "fitted");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(sim));
+}

@@ -1,0 +1,309 @@
+// The diagnosis on recordings with concealed effects (ConcealEffects plants them; the nominal
+// model does not know) and on the three recordings made outside quadsun: the planted effect is
+// named first, its parameters come back, the residual falls to the noise, and nothing is reported
+// on noise alone.
+#include "sim/diagnosis.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "sim/errors.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+namespace {
+
+const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
+const std::string kData = QUADSUN_SOURCE_DIR "/tests/data/recordings/";
+
+Recording Record(const Scenario& truth) {
+  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
+  const SweepResults r = RunSweep(truth.sensor, set, truth.seed, 0, false);
+  Recording rec;
+  rec.path = truth.name + " (simulated)";
+  for (size_t k = 0; k < r.n; ++k) {
+    rec.sun.push_back(set.sun[k]);
+    rec.t_s.push_back(set.t_s[k]);
+    rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
+                           r.signals_V[4 * k + 3]});
+    rec.line.push_back(static_cast<int>(k));
+  }
+  return rec;
+}
+
+// |fitted - planted| within 3 reported sigma or 10 % of the planted value.
+void ExpectRecovered(const AddedEffect& e, const Scenario& truth) {
+  const std::vector<FittedParameter> planted = PlantedParameters(truth, e.name);
+  ASSERT_EQ(planted.size(), e.params.size()) << e.name;
+  for (size_t j = 0; j < planted.size(); ++j) {
+    const double err = std::abs(e.params[j].value - planted[j].value);
+    EXPECT_TRUE(err <= 3 * e.params[j].sigma || err <= 0.1 * std::abs(planted[j].value))
+        << e.name << "." << planted[j].key << ": fitted " << e.params[j].value << " +- "
+        << e.params[j].sigma << ", planted " << planted[j].value;
+  }
+}
+
+void ExpectNoiseLevel(const Diagnosis& d) {
+  EXPECT_LT(d.final.chi2_dof, 1.1) << d.verdict;
+  EXPECT_LT(d.final.rms_V, 1.1 * d.noise_sigma_V) << d.verdict;
+}
+
+struct ConcealCase {
+  std::string name;     // test name
+  std::string nominal;  // scenario under scenarios/diagnosis/
+  std::vector<std::string> planted;
+  std::vector<std::string> overrides;  // of the nominal (e.g. a narrower grid)
+  bool truthless = false;
+};
+void PrintTo(const ConcealCase& c, std::ostream* os) { *os << c.name; }
+
+class Concealed : public ::testing::TestWithParam<ConcealCase> {};
+
+TEST_P(Concealed, PlantedEffectNamedFirstParametersRecoveredResidualAtNoise) {
+  const ConcealCase& c = GetParam();
+  const Scenario nominal = LoadScenario(kScen + c.nominal, c.overrides);
+  const Scenario truth = ConcealEffects(nominal, c.planted);
+  DiagnosisOptions opt;
+  opt.truthless = c.truthless;
+  const Diagnosis d = Diagnose(nominal, Record(truth), opt);
+  std::printf("%s: %s\n", c.name.c_str(), d.verdict.c_str());
+  ASSERT_EQ(d.effects.size(), c.planted.size()) << d.verdict;
+  for (size_t i = 0; i < c.planted.size(); ++i) {
+    EXPECT_EQ(d.effects[i].name, c.planted[i]) << d.verdict;
+    if (d.effects[i].name == c.planted[i]) ExpectRecovered(d.effects[i], truth);
+    EXPECT_GT(d.effects[i].delta_bic, 10);
+  }
+  EXPECT_FALSE(d.regions.empty());  // the mismatch was located before it was named
+  ExpectNoiseLevel(d);
+  EXPECT_TRUE(d.regions_after.empty()) << d.regions_after.front().text;
+}
+
+std::vector<ConcealCase> Cases() {
+  std::vector<ConcealCase> v;
+  for (const std::string& e : EffectLibrary()) {
+    if (e == "cosine") {
+      v.push_back({e, "grid_nocosine.toml", {e}});
+    } else if (e == "crosstalk") {
+      // Too few saturated samples on the grid: the paper's in-orbit case below covers it.
+    } else {
+      v.push_back({e, "grid.toml", {e}});
+    }
+  }
+  v.push_back({"offset_and_gain", "grid.toml", {"detector_offset", "gain_mismatch"}});
+  v.push_back({"rotation_and_stray_light", "grid.toml", {"detector_rotation", "stray_light"}});
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Library, Concealed, ::testing::ValuesIn(Cases()),
+                         [](const auto& info) { return info.param.name; });
+
+// The paper's case: saturation at 0.6 G with 8 % crosstalk on an in-orbit-like spin time series
+// (the sun 4 deg off the boresight), where saturated samples keep 3 elements lit.
+Scenario OrbitTruth(const Scenario& nominal) {
+  Scenario t = ConcealEffects(nominal, {"crosstalk"});
+  t.sensor.electronics.saturation.U_sat_V = 1.2;
+  return t;
+}
+
+TEST(Diagnosis, PaperCaseSaturationThenCrosstalkOnAnOrbitTimeSeries) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  const Scenario truth = OrbitTruth(nominal);
+  const Diagnosis d = Diagnose(nominal, Record(truth), {});
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+  ExpectNoiseLevel(d);
+  // Located: a saturated channel's level band and the time bins.
+  bool level = false, time = false;
+  for (const Region& r : d.regions) {
+    level = level || (r.kind == "level" && r.text.find("-1.") != std::string::npos);
+    time = time || r.kind == "time";
+  }
+  EXPECT_TRUE(level && time);
+}
+
+TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  const Scenario truth = OrbitTruth(nominal);
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);  // no attitude knowledge
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  const Diagnosis d = Diagnose(nominal, rec, opt);
+  ASSERT_GE(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectNoiseLevel(d);
+  // Effects that only move the spot are not candidates: a free direction absorbs them.
+  for (const CandidateScore& c : d.rounds[0])
+    EXPECT_TRUE(c.name != "detector_offset" && c.name != "height" && c.name != "refraction" &&
+                c.name != "detector_rotation")
+        << c.name;
+}
+
+TEST(Diagnosis, NothingReportedOnNoiseAlone) {
+  const Scenario nominal = LoadScenario(kScen + "grid.toml");
+  const Diagnosis d = Diagnose(nominal, Record(nominal), {});
+  EXPECT_TRUE(d.effects.empty()) << d.verdict;
+  EXPECT_LT(d.baseline.chi2_dof, 1.1);
+  EXPECT_NE(d.verdict.find("fits the recording to the noise"), std::string::npos);
+  // The noise estimate: 2 mV plus quantisation (lsb 0.806 mV).
+  const double expect = std::sqrt(4e-6 + std::pow(3.3 / 4095, 2) / 12);
+  EXPECT_NEAR(d.noise_sigma_V, expect, 0.1 * expect) << d.noise_method;
+}
+
+TEST(Diagnosis, HeightAndRefractionAreNamedTogetherInANarrowField) {
+  // Within +-3 deg a window of thickness w acts as a height change of w (1 - 1/n) to first order.
+  const Scenario nominal = LoadScenario(
+      kScen + "grid.toml", {"attitudes.alpha_x_deg.min=-3", "attitudes.alpha_x_deg.max=3",
+                            "attitudes.alpha_y_deg.min=-3", "attitudes.alpha_y_deg.max=3"});
+  const Diagnosis d = Diagnose(nominal, Record(ConcealEffects(nominal, {"refraction"})), {});
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  ASSERT_EQ(d.ambiguous.size(), 1u) << d.verdict;
+  const auto& g = d.ambiguous[0];
+  EXPECT_NE(std::find(g.begin(), g.end(), "refraction"), g.end());
+  EXPECT_NE(std::find(g.begin(), g.end(), "height"), g.end());
+}
+
+TEST(Diagnosis, RepeatedSunVectorsGiveThePooledNoise) {
+  Scenario nominal = LoadScenario(kScen + "grid.toml",
+                                  {"attitudes.alpha_x_deg.n=11", "attitudes.alpha_y_deg.n=11"});
+  // Every sun vector recorded 5 times with independent noise.
+  Recording rec;
+  for (int rep = 0; rep < 5; ++rep) {
+    Scenario s = nominal;
+    s.seed = 100 + rep;
+    const Recording one = Record(s);
+    rec.sun.insert(rec.sun.end(), one.sun.begin(), one.sun.end());
+    rec.signals.insert(rec.signals.end(), one.signals.begin(), one.signals.end());
+  }
+  const Diagnosis d = Diagnose(nominal, rec, {});
+  EXPECT_NE(d.noise_method.find("repeated"), std::string::npos) << d.noise_method;
+  const double expect = std::sqrt(4e-6 + std::pow(3.3 / 4095, 2) / 12);
+  EXPECT_NEAR(d.noise_sigma_V, expect, 0.1 * expect);
+  EXPECT_TRUE(d.effects.empty()) << d.verdict;
+}
+
+// The three recordings made outside quadsun (tests/data/recordings/README.md).
+TEST(Diagnosis, OutsideRecordingNullReportsNothing) {
+  const std::string dir = kData + "dev_null/";
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+  EXPECT_TRUE(d.effects.empty()) << d.verdict;
+  EXPECT_NEAR(d.noise_sigma_V, 0.002, 0.0002) << d.noise_method;
+}
+
+TEST(Diagnosis, OutsideRecordingOffsetFindsTheDetectorOffset) {
+  const std::string dir = kData + "dev_offset/";
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "detector_offset");
+  ExpectRecovered(d.effects[0], LoadScenario(dir + "truth.toml"));
+  ExpectNoiseLevel(d);
+  // The nominal calibration's angles are off by the offset; the fitted model predicts that.
+  ASSERT_TRUE(d.accuracy.computed);
+  EXPECT_GT(d.accuracy.recording_nominal, 3 * d.accuracy.nominal_predicted);
+  EXPECT_NEAR(d.accuracy.fitted_predicted, d.accuracy.recording_nominal,
+              0.1 * d.accuracy.recording_nominal);
+}
+
+TEST(Diagnosis, OutsideRecordingSaturationFindsSaturationAndCrosstalk) {
+  const std::string dir = kData + "dev_saturation/";
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  const Scenario truth = LoadScenario(dir + "truth.toml");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+  ExpectNoiseLevel(d);
+}
+
+TEST(Diagnosis, FittedScenarioIsReadBackAndReproducesTheFit) {
+  const std::string dir = kData + "dev_offset/";
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "quadsun_diagnosis_fitted.toml").string();
+  std::ofstream(path) << ScenarioToToml(d.fitted);
+  const Scenario back = LoadScenario(path);
+  EXPECT_TRUE(back.sensor.optics.detector_offset.enabled);
+  EXPECT_DOUBLE_EQ(back.sensor.optics.detector_offset.dx_mm, d.effects[0].params[0].value);
+  EXPECT_EQ(GenerateAttitudes(back.attitudes).Size(), d.samples_used);
+}
+
+TEST(Diagnosis, NaNRowsAreSkippedAndCounted) {
+  const std::string src = kData + "dev_null/recording.csv";
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "quadsun_diagnosis_nan.csv").string();
+  std::ifstream in(src);
+  std::ofstream out(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    if (n == 10 || n == 20) line = line.substr(0, line.rfind(',')) + ",NaN";
+    if (n == 30) line = line.substr(0, line.rfind(',')) + ",";
+    out << line << "\n";
+    ++n;
+  }
+  out.close();
+  const Recording rec = ReadRecording(path, true, {}, /*skip_nan_rows=*/true);
+  EXPECT_EQ(rec.skipped.size(), 3u);
+  const Diagnosis d = Diagnose(LoadScenario(kData + "dev_null/nominal.toml"), rec, {});
+  EXPECT_EQ(d.samples_skipped, 3u);
+  EXPECT_EQ(d.samples_used + 3, d.samples_total);
+  EXPECT_NE(DiagnosisJson(d).find("\"skipped\": 3"), std::string::npos);
+  // Without skipping, the same file is an error naming line and column.
+  try {
+    ReadRecording(path, true, {}, false);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":11: column 'D'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Diagnosis, UnusableRecordingsAreRefusedWithAReason) {
+  const Scenario nominal = LoadScenario(kScen + "grid.toml");
+  Recording rec = Record(nominal);
+  Recording dark = rec;
+  for (auto& s : dark.signals) s = {0, 0, 0, 0};
+  auto message = [&](const Recording& r, DiagnosisOptions o = {}) {
+    try {
+      Diagnose(nominal, r, o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(dark).find("dark"), std::string::npos);
+  Recording sat = rec;
+  for (auto& s : sat.signals) s = {1.7, 0.3, 0.2, 0.1};
+  EXPECT_NE(message(sat).find("saturated throughout"), std::string::npos);
+  Recording few = rec;
+  few.sun.resize(5);
+  few.signals.resize(5);
+  EXPECT_NE(message(few).find("at least"), std::string::npos) << message(few);
+  Scenario quiet = nominal;
+  quiet.sensor.electronics.noise.enabled = false;
+  DiagnosisOptions tl;
+  tl.truthless = true;
+  try {
+    Diagnose(quiet, rec, tl);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--noise"), std::string::npos) << e.what();
+  }
+  DiagnosisOptions unknown;
+  unknown.library = {"warp_drive"};
+  EXPECT_NE(message(rec, unknown).find("warp_drive"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quadsun
