@@ -944,8 +944,10 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   double sigma0 = opt.noise_sigma_V > 0 ? opt.noise_sigma_V : 2e-3;
   if (opt.truthless && !(opt.noise_sigma_V > 0)) {
     if (!nom.electronics.noise.enabled || !(nom.electronics.noise.sigma_V > 0))
-      throw InputError("truthless mode needs the noise level: give --noise or switch on "
-                       "effects.noise in " + nominal.source);
+      throw InputError(
+          "truthless mode needs the noise level: give --noise or switch on "
+          "effects.noise in " +
+          nominal.source);
     sigma0 = nom.electronics.noise.sigma_V;
   }
   // Truthless: a sample's direction needs two lit channels (three with a free intensity).
@@ -967,8 +969,9 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   const size_t min_samples = opt.truthless ? 20 : 10;
   if (d.y.size() < min_samples)
     throw InputError(rec.path + ": " + std::to_string(d.y.size()) + " usable samples" +
-                     (opt.truthless ? " with enough lit channels" : "") + "; the diagnosis needs at least " +
-                     std::to_string(min_samples) + " (more than the parameters of any model)");
+                     (opt.truthless ? " with enough lit channels" : "") +
+                     "; the diagnosis needs at least " + std::to_string(min_samples) +
+                     " (more than the parameters of any model)");
 
   SensorConfig base = nom;
   base.electronics.noise.enabled = false;

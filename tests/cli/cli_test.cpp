@@ -265,16 +265,16 @@ TEST(Cli, ConcealThenDiagnoseWritesTheReportAndARunnableFittedModel) {
   fs::create_directories(dir);
   const std::string rec = (dir / "rec.csv").string(), truth = (dir / "truth.toml").string();
   const std::string small = " --set attitudes.alpha_x_deg.n=21 --set attitudes.alpha_y_deg.n=21";
-  RunResult r = Quadsun("conceal " + grid + small + " --effect detector_offset --out " + rec +
-                            " --truth " + truth,
-                        "conceal");
+  RunResult r = Quadsun(
+      "conceal " + grid + small + " --effect detector_offset --out " + rec + " --truth " + truth,
+      "conceal");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("plausible"), std::string::npos) << r.err;
   const std::string report = (dir / "report").string();
   r = Quadsun("diagnose " + grid + " " + rec + " --report " + report, "diagnose");
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* f : {"report.json", "report.md", "fitted.toml", "residuals_before.png",
-                        "residuals_after.png"})
+  for (const char* f :
+       {"report.json", "report.md", "fitted.toml", "residuals_before.png", "residuals_after.png"})
     EXPECT_TRUE(fs::exists(report + "/" + f)) << f;
   std::ifstream in(report + "/report.json");
   const nlohmann::json j = nlohmann::json::parse(in);

@@ -1,0 +1,56 @@
+#!/bin/bash
+# Regenerates the results table of docs/diagnosis.md: every effect of the library concealed in a
+# recording (quadsun conceal), then diagnosed (quadsun diagnose). Usage: scripts/diagnosis_table.sh
+# [build dir]. Prints a markdown table; the recordings and reports go to a temporary directory.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+Q=${1:-build}/quadsun
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+S=scenarios/diagnosis
+row() {  # name nominal effects [conceal options] -- [diagnose options]
+  local name=$1 nominal=$2 effects=$3
+  shift 3
+  local copt=() dopt=() seen=0
+  for a in "$@"; do
+    if [ "$a" = "--" ]; then seen=1; elif [ $seen = 0 ]; then copt+=("$a"); else dopt+=("$a"); fi
+  done
+  if [ "$effects" = none ]; then
+    "$Q" simulate "$S/$nominal" --out "$T/$name.csv" ${copt[@]+"${copt[@]}"} 2>/dev/null
+    : >"$T/$name.conceal.log"
+  else
+    "$Q" conceal "$S/$nominal" --effect "$effects" --out "$T/$name.csv" \
+      --truth "$T/$name.truth.toml" ${copt[@]+"${copt[@]}"} 2>"$T/$name.conceal.log"
+  fi
+  local t0=$(date +%s.%N)
+  "$Q" diagnose "$S/$nominal" "$T/$name.csv" --report "$T/$name" ${dopt[@]+"${dopt[@]}"} 2>/dev/null
+  local t1=$(date +%s.%N)
+  /usr/bin/python3 - "$T/$name/report.json" "$name" "$effects" "$(echo "$t1 - $t0" | bc)" \
+    "$(sed -n 's/.*mean angle error of \([0-9.e-]*\) deg.*/\1/p' "$T/$name.conceal.log")" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+found = ", ".join(e["name"] for e in d["effects"]) or "nothing"
+pars = "; ".join(", ".join(f"{k} = {v:.5g} ± {e['uncertainties'][k]:.2g}" for k, v in e["parameters"].items()) or "(switch)" for e in d["effects"])
+amb = "; ".join("/".join(g) for g in d["ambiguous"]) or "-"
+err = f"{float(sys.argv[5]):.3f}" if sys.argv[5] else "-"
+print(f"| {sys.argv[2]} | {sys.argv[3]} | {err} | {found} | {pars or '-'} | {amb} | "
+      f"{1e3*d['baseline']['rms_V']:.2f} → {1e3*d['final']['rms_V']:.2f} | "
+      f"{d['baseline']['chi2_dof']:.3g} → {d['final']['chi2_dof']:.3g} | {float(sys.argv[4]):.1f} |")
+PY
+}
+echo "| case | planted | mean angle error with the nominal calibration [deg] | found (in order) | fitted parameters ± 1 sigma | ambiguous | residual RMS [mV] | chi2/dof | time [s] |"
+echo "|---|---|---|---|---|---|---|---|---|"
+row null grid.toml none
+for e in ${ONLY:-detector_offset detector_rotation height gap_width pinhole_diameter refraction \
+  mask_thickness solar_disc gain_mismatch dark_offset stray_light saturation}; do
+  row "$e" grid.toml "$e"
+done
+row cosine grid_nocosine.toml cosine
+row offset+gain grid.toml detector_offset,gain_mismatch
+row rotation+stray grid.toml detector_rotation,stray_light
+N3="--set attitudes.alpha_x_deg.min=-3 --set attitudes.alpha_x_deg.max=3"
+N3="$N3 --set attitudes.alpha_y_deg.min=-3 --set attitudes.alpha_y_deg.max=3"
+row "refraction, +-3 deg" grid.toml refraction $N3 -- $N3
+row "real sun (0.27 deg)" grid.toml solar_disc --truth-set effects.solar_disc.angular_radius_deg=0.2666
+row "orbit, paper case" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2
+row "orbit, truthless" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2 -- --truthless
