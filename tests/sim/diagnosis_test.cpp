@@ -189,6 +189,16 @@ TEST(Diagnosis, RepeatedSunVectorsGiveThePooledNoise) {
   EXPECT_TRUE(d.effects.empty()) << d.verdict;
 }
 
+TEST(Diagnosis, ReportIsIdenticalForOneAndTwoThreads) {
+  const Scenario nominal = LoadScenario(
+      kScen + "grid.toml", {"attitudes.alpha_x_deg.n=21", "attitudes.alpha_y_deg.n=21"});
+  const Recording rec = Record(ConcealEffects(nominal, {"gain_mismatch"}));
+  DiagnosisOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  EXPECT_EQ(DiagnosisJson(Diagnose(nominal, rec, one)), DiagnosisJson(Diagnose(nominal, rec, two)));
+}
+
 // The three recordings made outside quadsun (tests/data/recordings/README.md).
 TEST(Diagnosis, OutsideRecordingNullReportsNothing) {
   const std::string dir = kData + "dev_null/";
