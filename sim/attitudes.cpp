@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -44,7 +45,10 @@ std::string AttitudeSpec::Validate() const {
     else if (!(max_off_axis_deg > 0 && max_off_axis_deg < 90))
       m = "attitudes.max_off_axis_deg must be in (0, 90)";
   } else if (kind == "file") {
-    if (path.empty()) m = "attitudes.path must name a CSV file for kind = \"file\"";
+    if (path.empty())
+      m = "attitudes.path must name a CSV file for kind = \"file\"";
+    else if (!std::ifstream(path))
+      m = "attitudes.path names a file that cannot be opened: " + path;
   } else {
     m = "attitudes.kind must be one of grid, cone, ground_test, spin, file (got \"" + kind + "\")";
   }

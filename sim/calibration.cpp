@@ -381,7 +381,7 @@ Calibration ReadCalibration(const std::string& path) {
   Calibration c;
   TomlSection& cs = top.Sub("calibration");
   if (!cs.Has("algorithm"))
-    throw InputError(path + ": not a calibration file (no [calibration] algorithm)");
+    throw InputError(path + ":1: not a calibration file (no [calibration] algorithm)");
   const std::string alg = cs.String("algorithm", "poly");
   try {
     c.algorithm = ParseAlgorithm(alg);
@@ -405,6 +405,11 @@ Calibration ReadCalibration(const std::string& path) {
   c.compensation.U_max_V = s.Double("U_max_V", c.compensation.U_max_V);
   c.compensation.U_sat_V = s.Double("U_sat_V", 0.0);
   c.compensation.k = s.Double("k", c.compensation.k);
+  if (!(c.compensation.k >= 0 && c.compensation.k < 1))
+    throw InputError(s.Where("k") + "saturation.k must be in [0, 1) (got " +
+                     std::to_string(c.compensation.k) + ")");
+  if (!(c.compensation.U_max_V >= 0) || !(c.compensation.U_sat_V >= 0))
+    throw InputError(s.Where("U_max_V") + "saturation.U_max_V and U_sat_V must be >= 0");
   c.compensation.gap_aware_sum = s.Bool("gap_aware_sum", false);
   c.compensation.U_full_V = s.Double("U_full_V", c.compensation.U_full_V);
   c.compensation.lit_threshold_V = c.lit_threshold_V;
@@ -461,20 +466,29 @@ void CheckDesign(const Calibration& cal, const Design& d, const std::string& cal
   auto differs = [](double a, double b) {
     return std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(b));
   };
-  std::ostringstream m;
-  m << cal_path << ": calibration made for another sensor design: ";
+  std::string key;
+  double a = 0, b = 0;
   if (differs(cal.layout.element_size_mm, d.layout.element_size_mm))
-    m << "element_size_mm " << cal.layout.element_size_mm << " vs scenario "
-      << d.layout.element_size_mm;
+    key = "element_size_mm", a = cal.layout.element_size_mm, b = d.layout.element_size_mm;
   else if (differs(cal.layout.gap_mm, d.layout.gap_mm))
-    m << "gap_mm " << cal.layout.gap_mm << " vs scenario " << d.layout.gap_mm;
+    key = "gap_mm", a = cal.layout.gap_mm, b = d.layout.gap_mm;
   else if (differs(cal.pinhole_diameter_mm, d.pinhole_diameter_mm))
-    m << "pinhole_diameter_mm " << cal.pinhole_diameter_mm << " vs scenario "
-      << d.pinhole_diameter_mm;
+    key = "pinhole_diameter_mm", a = cal.pinhole_diameter_mm, b = d.pinhole_diameter_mm;
   else if (differs(cal.height_mm, d.height_mm))
-    m << "height_mm " << cal.height_mm << " vs scenario " << d.height_mm;
+    key = "height_mm", a = cal.height_mm, b = d.height_mm;
   else
     return;
+  // The line of [design] <key> in the calibration file, when it can be read back.
+  std::string where = cal_path;
+  try {
+    const toml::table root = ParseTomlFile(cal_path);
+    if (const toml::node* n = root.at_path("design." + key).node())
+      where += ":" + std::to_string(n->source().begin.line);
+  } catch (const InputError&) {
+  }
+  std::ostringstream m;
+  m << where << ": calibration made for another sensor design: " << key << " " << a
+    << " vs scenario " << b;
   throw InputError(m.str());
 }
 

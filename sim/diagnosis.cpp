@@ -902,6 +902,11 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     if (!FindEffect(name)) throw InputError("--effects: unknown effect '" + name + "'");
   if (rec.signals.size() != rec.sun.size())
     throw InputError(rec.path + ": the recording has no signals");
+  const std::string skipped_note =
+      rec.skipped.empty() ? std::string()
+                          : " (" + std::to_string(rec.skipped.size()) +
+                                " rows skipped; first: " + rec.skipped.front() + ")";
+  if (rec.sun.empty()) throw InputError(rec.path + ": no usable rows" + skipped_note);
 
   Data d;
   d.truthless = opt.truthless;
@@ -971,7 +976,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     throw InputError(rec.path + ": " + std::to_string(d.y.size()) + " usable samples" +
                      (opt.truthless ? " with enough lit channels" : "") +
                      "; the diagnosis needs at least " + std::to_string(min_samples) +
-                     " (more than the parameters of any model)");
+                     " (more than the parameters of any model)" + skipped_note);
 
   SensorConfig base = nom;
   base.electronics.noise.enabled = false;

@@ -202,7 +202,7 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
       }
     }
   } catch (const H5::Exception& e) {
-    throw InputError(path + ": cannot read HDF5 (" + e.getDetailMsg() + ")");
+    throw InputError(path + ": cannot read HDF5, truncated or corrupt (" + e.getDetailMsg() + ")");
   }
   return rec;
 }

@@ -165,6 +165,8 @@ std::string Locate(const toml::table& root, const std::string& file, const std::
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   toml::table root = ParseTomlFile(path);
+  if (root.empty())  // the defaults would run silently: almost always a wrong or truncated file
+    throw InputError(path + ":1: empty scenario (no keys)");
   for (const auto& o : overrides) ApplyOverride(root, o);
   auto file = std::make_shared<const std::string>(path);
   TomlSection top(&root, "", file);

@@ -1,6 +1,7 @@
 #include "sim/toml_reader.h"
 
 #include <cmath>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -133,7 +134,10 @@ toml::table ParseTomlFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  if (text.find('\0') != std::string::npos) throw InputError(path + ": not a text file (NUL byte)");
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(path + ":" +
+                     std::to_string(1 + std::count(text.begin(), text.begin() + nul, '\n')) +
+                     ": not a text file (NUL byte)");
   try {
     return toml::parse(std::string_view(text), std::string_view(path));
   } catch (const toml::parse_error& e) {
