@@ -902,10 +902,10 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     if (!FindEffect(name)) throw InputError("--effects: unknown effect '" + name + "'");
   if (rec.signals.size() != rec.sun.size())
     throw InputError(rec.path + ": the recording has no signals");
-  const std::string skipped_note =
-      rec.skipped.empty() ? std::string()
-                          : " (" + std::to_string(rec.skipped.size()) +
-                                " rows skipped; first: " + rec.skipped.front() + ")";
+  const std::string skipped_note = rec.skipped.empty()
+                                       ? std::string()
+                                       : " (" + std::to_string(rec.skipped.size()) +
+                                             " rows skipped; first: " + rec.skipped.front() + ")";
   if (rec.sun.empty()) throw InputError(rec.path + ": no usable rows" + skipped_note);
 
   Data d;

@@ -14,6 +14,7 @@
 
 #include "sim/calibration.h"
 #include "sim/errors.h"
+#include "sim/hdf5_util.h"
 #include "sim/output.h"
 
 namespace quadsun {
@@ -162,7 +163,7 @@ void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibr
     const hsize_t n = m.set.Size();
     auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
                    const std::string& units) {
-      H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n));
+      H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n), NoTimesDataset());
       ds.write(v.data(), t);
       ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
     };

@@ -4,11 +4,13 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "sim/errors.h"
+#include "sim/hdf5_util.h"
 
 namespace quadsun {
 namespace {
@@ -39,7 +41,7 @@ void Write(H5::Group& g, const std::string& name, const std::vector<T, A>& data,
            size_t cols, const std::string& units, const std::string& columns = "") {
   hsize_t dims[2] = {rows, cols};
   H5::DataSpace space(cols == 1 ? 1 : 2, dims);
-  H5::DSetCreatPropList plist;
+  H5::DSetCreatPropList plist = NoTimesDataset();
   if (rows * cols > 4096) {
     hsize_t chunk[2] = {std::min<hsize_t>(rows, 16384), cols};
     plist.setChunk(cols == 1 ? 1 : 2, chunk);
@@ -65,8 +67,38 @@ std::vector<double> Column(const AttitudeSet& set, int which) {
 
 void WriteString(H5::Group& g, const std::string& name, const std::string& text) {
   H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR)).write(text, st);
+  g.createDataSet(name, st, H5::DataSpace(H5S_SCALAR), NoTimesDataset()).write(text, st);
 }
+
+H5::DSetCreatPropList NoTimesDataset() {
+  H5::DSetCreatPropList p;
+  H5Pset_obj_track_times(p.getId(), false);
+  return p;
+}
+
+H5::Group CreateGroupNoTimes(H5::Group& parent, const std::string& name) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t id = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw H5::GroupIException("CreateGroupNoTimes", "cannot create group " + name);
+  H5::Group g(id);
+  H5Gclose(id);  // H5::Group(id) took its own reference
+  return g;
+}
+
+namespace {
+// "YYYY-MM-DDTHH:MM:SSZ": now, or SOURCE_DATE_EPOCH when set (reproducible outputs).
+std::string CreatedUtc() {
+  std::time_t t = std::time(nullptr);
+  if (const char* e = std::getenv("SOURCE_DATE_EPOCH")) t = static_cast<std::time_t>(std::atoll(e));
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+}  // namespace
 
 bool IsHdf5Path(const std::string& path) {
   auto ends = [&](const std::string& x) {
@@ -82,8 +114,15 @@ void WriteHdf5File(const std::string& path,
       H5::Exception::dontPrint();
       H5::FileAccPropList fapl;
       fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-      H5::H5File f(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+      H5::FileCreatPropList fcpl;  // the root group without object times
+      H5Pset_obj_track_times(fcpl.getId(), false);
+      H5::H5File f(tmp, H5F_ACC_TRUNC, fcpl, fapl);
       H5::Group root = f.openGroup("/");
+      {
+        const std::string when = CreatedUtc();  // the file's one timestamp (fixed length)
+        H5::StrType st(H5::PredType::C_S1, when.size());
+        root.createAttribute("created_utc", st, H5::DataSpace(H5S_SCALAR)).write(st, when);
+      }
       fill(f, root);
       f.flush(H5F_SCOPE_GLOBAL);
       const int32_t one = 1;  // written last: the file is complete
@@ -119,7 +158,7 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
     Write(root, "status", r.status, n, 1, "bits");
     Write(root, "lit", r.lit, n, 1, "elements");
     if (!set.axis0.empty()) {
-      H5::Group axes = root.createGroup("axes");
+      H5::Group axes = CreateGroupNoTimes(root, "axes");
       Write(axes, set.axis0_name, set.axis0, set.axis0.size(), 1, "deg");
       if (!set.axis1.empty()) {
         Write(axes, set.axis1_name, set.axis1, set.axis1.size(), 1, "deg");

@@ -1,7 +1,7 @@
 #include "sim/toml_reader.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 

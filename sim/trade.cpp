@@ -16,6 +16,7 @@
 #include "sim/calibration.h"
 #include "sim/errormap.h"
 #include "sim/errors.h"
+#include "sim/hdf5_util.h"
 #include "sim/output.h"
 #include "sim/sweep.h"
 
@@ -283,10 +284,11 @@ void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeRe
     root.createAttribute("target_accuracy_deg", H5::PredType::NATIVE_DOUBLE,
                          H5::DataSpace(H5S_SCALAR))
         .write(H5::PredType::NATIVE_DOUBLE, &acc);
-    H5::Group axes = root.createGroup("axes");
+    H5::Group axes = CreateGroupNoTimes(root, "axes");
     for (const auto& a : r.spec.axes) {
       const hsize_t n = a.values.size();
-      axes.createDataSet(a.name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n))
+      axes.createDataSet(a.name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &n),
+                         NoTimesDataset())
           .write(a.values.data(), H5::PredType::NATIVE_DOUBLE);
     }
     const hsize_t nd = r.designs.size();
@@ -299,16 +301,16 @@ void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeRe
       reasons.push_back(d.reason);
     }
     H5::DataSpace sp(1, &nd);
-    root.createDataSet("design_index", H5::PredType::NATIVE_UINT64, sp)
+    root.createDataSet("design_index", H5::PredType::NATIVE_UINT64, sp, NoTimesDataset())
         .write(idx.data(), H5::PredType::NATIVE_UINT64);
-    root.createDataSet("valid", H5::PredType::NATIVE_UINT8, sp)
+    root.createDataSet("valid", H5::PredType::NATIVE_UINT8, sp, NoTimesDataset())
         .write(valid.data(), H5::PredType::NATIVE_UINT8);
     WriteString(root, "reasons", Join(reasons, '\n'));
-    H5::Group mg = root.createGroup("metrics");
+    H5::Group mg = CreateGroupNoTimes(root, "metrics");
     for (size_t k = 0; k < TradeMetricNames().size(); ++k) {
       std::vector<double> col;
       for (const auto& d : r.designs) col.push_back(d.metrics[k]);
-      mg.createDataSet(TradeMetricNames()[k], H5::PredType::NATIVE_DOUBLE, sp)
+      mg.createDataSet(TradeMetricNames()[k], H5::PredType::NATIVE_DOUBLE, sp, NoTimesDataset())
           .write(col.data(), H5::PredType::NATIVE_DOUBLE);
     }
   });

@@ -7,3 +7,7 @@ quadsun_test(cli_bad_inputs_test bad_inputs_test.cpp)
 add_dependencies(cli_bad_inputs_test quadsun)
 target_compile_definitions(cli_bad_inputs_test PRIVATE QUADSUN_BINARY="$<TARGET_FILE:quadsun>"
   QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+quadsun_test(cli_reliability_test reliability_test.cpp)
+add_dependencies(cli_reliability_test quadsun)
+target_compile_definitions(cli_reliability_test PRIVATE QUADSUN_BINARY="$<TARGET_FILE:quadsun>"
+  QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -68,8 +68,13 @@ TEST(Calibration, FileRoundTripsAndRejectsAnotherDesign) {
   EXPECT_EQ(ErrorOf([&] { CheckDesign(back, Design::Of(sc.sensor), path); }), "");
   Design other = Design::Of(sc.sensor);
   other.height_mm = 6.76;
-  EXPECT_EQ(ErrorOf([&] { CheckDesign(back, other, path); }),
-            path + ": calibration made for another sensor design: height_mm 3.16 vs scenario 6.76");
+  EXPECT_EQ(
+      ErrorOf([&] { CheckDesign(back, other, path); }),
+      path +
+          ":9: calibration made for another sensor design: height_mm 3.16 vs scenario 6.76");  // line
+                                                                                               // of
+                                                                                               // [design]
+                                                                                               // height_mm
 }
 
 TEST(Calibration, BadSetsGetOneLineReasons) {

@@ -1,0 +1,205 @@
+// Reliability of the outputs a flight-software engineer relies on: files are identical whatever the
+// thread count (and, apart from the one created_utc attribute, whenever they are made), and a run
+// killed with SIGKILL at any moment leaves either no file at the output name or the complete file;
+// --resume then gives the uninterrupted run's file byte for byte.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kBin = QUADSUN_BINARY;
+const std::string kSrc = QUADSUN_SOURCE_DIR;
+const fs::path kDir = fs::temp_directory_path() / "quadsun_reliability";
+
+std::vector<std::string> Split(const std::string& args) {
+  std::vector<std::string> v;
+  std::stringstream ss(args);
+  std::string a;
+  while (ss >> a) v.push_back(a);
+  return v;
+}
+
+pid_t Spawn(const std::string& args, const std::string& log) {
+  std::vector<std::string> a = Split(args);
+  a.insert(a.begin(), kBin);
+  std::vector<char*> argv;
+  for (auto& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, kBin.c_str(), &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+// Runs to the end; returns the exit status.
+int Quadsun(const std::string& args) {
+  int st = 0;
+  waitpid(Spawn(args, (kDir / "run.log").string()), &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// Starts, sends SIGKILL after `seconds`; true when the kill landed before the run ended.
+bool RunKilledAfter(const std::string& args, double seconds) {
+  const pid_t pid = Spawn(args, (kDir / "killed.log").string());
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  const bool killed = kill(pid, SIGKILL) == 0;
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return killed && WIFSIGNALED(st);
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double Seconds(const std::string& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(Quadsun(args), 0);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class Reliability : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    fs::create_directories(kDir);
+    setenv("SOURCE_DATE_EPOCH", "1700000000", 1);  // the one timestamp, fixed
+  }
+};
+
+TEST_F(Reliability, OneTwoAndFourThreadsGiveByteIdenticalFiles) {
+  const std::string h4 = kSrc + "/scenarios/horyu4.toml";
+  const std::string rec = kSrc + "/tests/data/recordings/dev_saturation/";
+  std::map<std::string, std::string> first;
+  for (int t : {1, 2, 4}) {
+    const fs::path d = kDir / ("threads" + std::to_string(t));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    const std::string T = " --threads " + std::to_string(t);
+    const std::string o = d.string() + "/";
+    ASSERT_EQ(Quadsun("simulate " + h4 + T + " --out " + o + "sim.h5"), 0);
+    ASSERT_EQ(Quadsun("simulate " + h4 + T + " --out " + o + "sim.csv"), 0);
+    ASSERT_EQ(Quadsun("errormap " + h4 + T + " --out " + o + "map.h5 --png " + o + "map.png"), 0);
+    ASSERT_EQ(Quadsun("trade " + h4 + T +
+                      " --grid 41 --diameter 0.8:1.2:3 --height 2:4:3 --quiet --out " + o +
+                      "trade.h5 --csv " + o + "trade.csv"),
+              0);
+    ASSERT_EQ(Quadsun("conceal " + kSrc + "/scenarios/diagnosis/grid.toml" + T +
+                      " --effect gain_mismatch --out " + o + "conceal.csv"),
+              0);
+    ASSERT_EQ(Quadsun("diagnose " + rec + "nominal.toml " + rec + "recording.csv" + T +
+                      " --report " + o + "diag"),
+              0);
+    setenv("OMP_NUM_THREADS", std::to_string(t).c_str(), 1);  // testvectors has no --threads
+    ASSERT_EQ(Quadsun("testvectors " + h4 + " --out-dir " + o + "tv"), 0);
+    unsetenv("OMP_NUM_THREADS");
+    size_t files = 0;
+    for (const auto& f : fs::recursive_directory_iterator(d)) {
+      if (!f.is_regular_file()) continue;
+      ++files;
+      const std::string rel = fs::relative(f.path(), d).string(), bytes = Slurp(f.path());
+      if (t == 1)
+        first[rel] = bytes;
+      else
+        EXPECT_TRUE(first.count(rel) && first[rel] == bytes)
+            << rel << " differs at " << t << " threads";
+    }
+    EXPECT_EQ(files, first.size());
+  }
+  EXPECT_GE(first.size(), 14u);
+}
+
+TEST_F(Reliability, RunsAtDifferentTimesDifferOnlyInTheCreatedUtcAttribute) {
+  // Same SOURCE_DATE_EPOCH a second apart: identical, so the clock reaches the file nowhere else.
+  const std::string h4 = kSrc + "/scenarios/horyu4.toml";
+  const fs::path a = kDir / "when_a.h5", b = kDir / "when_b.h5", c = kDir / "when_c.h5";
+  ASSERT_EQ(Quadsun("simulate " + h4 + " --out " + a.string()), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  ASSERT_EQ(Quadsun("simulate " + h4 + " --out " + b.string()), 0);
+  EXPECT_EQ(Slurp(a), Slurp(b));
+  EXPECT_NE(Slurp(a).find("2023-11-14T22:13:20Z"), std::string::npos);  // 1700000000
+  // Without it, created_utc is the time of the run.
+  unsetenv("SOURCE_DATE_EPOCH");
+  const std::time_t now = std::time(nullptr);
+  ASSERT_EQ(Quadsun("simulate " + h4 + " --out " + c.string()), 0);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char day[16];
+  std::strftime(day, sizeof day, "%Y-%m-%dT", &tm);
+  EXPECT_NE(Slurp(c).find(day), std::string::npos) << day;
+}
+
+TEST_F(Reliability, SimulateKilledAtRandomMomentsLeavesNothingOrTheCompleteFile) {
+  const std::string args = "simulate " + kSrc +
+                           "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=501 --set "
+                           "attitudes.alpha_y_deg.n=501 --out ";
+  const fs::path ref = kDir / "sim_ref.h5", out = kDir / "sim_killed.h5";
+  fs::remove(ref);
+  const double t = Seconds(args + ref.string());
+  const std::string want = Slurp(ref);
+  std::mt19937_64 rng(20261214);
+  int killed = 0, complete = 0;
+  for (int i = 0; i < 10; ++i) {
+    fs::remove(out);
+    const double at = std::uniform_real_distribution<double>(0.0, 1.2 * t)(rng);
+    killed += RunKilledAfter(args + out.string(), at);
+    if (fs::exists(out)) {  // only ever the complete file
+      ++complete;
+      EXPECT_EQ(Slurp(out), want) << "kill at " << at << " s left an incomplete file";
+    }
+  }
+  std::printf("10 kills over [0, %.2f s]: %d landed during the run, %d runs had finished\n",
+              1.2 * t, killed, complete);
+  EXPECT_GE(killed, 5) << "the run is too short for the kills to land";
+  // A rerun over a leftover temporary file succeeds and gives the same file.
+  ASSERT_EQ(Quadsun(args + out.string()), 0);
+  EXPECT_EQ(Slurp(out), want);
+  EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
+}
+
+TEST_F(Reliability, TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile) {
+  const std::string args = "trade " + kSrc +
+                           "/scenarios/horyu4.toml --grid 121 --diameter 0.6:1.4:10 --height "
+                           "2:6:10 --threads 1 --quiet --out ";
+  const fs::path ref = kDir / "trade_ref.h5", out = kDir / "trade_killed.h5";
+  fs::remove(ref);
+  fs::remove(out);
+  fs::remove(out.string() + ".partial");
+  const double t = Seconds(args + ref.string());
+  std::mt19937_64 rng(42);
+  int landed = 0;
+  for (int i = 0; i < 6; ++i) {  // each attempt resumes the previous one's checkpoint
+    const double at = std::uniform_real_distribution<double>(0.05, 0.5 * t)(rng);
+    landed += RunKilledAfter(args + out.string() + " --resume", at);
+    if (fs::exists(out)) EXPECT_EQ(Slurp(out), Slurp(ref)) << "an incomplete file after a kill";
+  }
+  EXPECT_GE(landed, 3);
+  ASSERT_EQ(Quadsun(args + out.string() + " --resume"), 0);
+  EXPECT_EQ(Slurp(out), Slurp(ref)) << "resumed file differs from the uninterrupted one";
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+}  // namespace
