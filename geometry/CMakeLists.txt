@@ -9,6 +9,10 @@ add_library(quadsun_geometry
 set_source_files_properties(disc_area_batch.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 target_link_libraries(quadsun_geometry PUBLIC quadsun_options mvec m)
 
+if(NOT (QUADSUN_BUILD_TESTS OR QUADSUN_BUILD_BENCH))
+  return()  # the reference and the oracle serve tests and benchmarks only
+endif()
+
 # High-precision (__float128) reference: tests and benchmarks only.
 add_library(quadsun_geometry_reference reference.cpp)
 target_link_libraries(quadsun_geometry_reference PUBLIC quadsun_geometry quadmath)

@@ -1,4 +1,4 @@
-foreach(t scenario sweep recordings recording_reader calibration trade diagnosis)
+foreach(t scenario sweep recordings recording_reader calibration trade diagnosis fuzz_regressions)
   quadsun_test(sim_${t}_test ${t}_test.cpp)
   target_link_libraries(sim_${t}_test PRIVATE quadsun_sim)
   target_compile_definitions(sim_${t}_test PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

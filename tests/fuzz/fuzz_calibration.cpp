@@ -1,0 +1,9 @@
+// libFuzzer target: calibration reader (what it checks: tests/fuzz/fuzz_targets.h). scripts/fuzz.sh
+// runs it.
+#include "tests/fuzz/fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = quadsun::fuzz::WriteInput(data, size, ".toml");
+  quadsun::fuzz::CalibrationFile(path, quadsun::fuzz::TempPath(".again.toml"));
+  return 0;
+}
