@@ -16,15 +16,7 @@ const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
 
 Recording Record(const Scenario& truth) {
   const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-  const SweepResults r = RunSweep(truth.sensor, set, truth.seed, 0, false);
-  Recording rec;
-  for (size_t k = 0; k < r.n; ++k) {
-    rec.sun.push_back(set.sun[k]);
-    rec.t_s.push_back(set.t_s[k]);
-    rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
-                           r.signals_V[4 * k + 3]});
-  }
-  return rec;
+  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false), truth.name);
 }
 
 // Case 0: orbit (duration chosen for ~6000 samples); 1: grid 78 x 78 with an offset; 2: null grid.

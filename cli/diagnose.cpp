@@ -126,10 +126,8 @@ Action AddConceal(CLI::App& app) {
     CalibrationSet cal_set = SimulateCalibrationSet(clean, clean.seed, o->threads);
     CalibrationOptions co;
     const Calibration cal = Calibrate(cal_set, Design::Of(nominal.sensor), co);
-    CalibrationSet rec{{set.sun.begin(), set.sun.end()}, {}, o->out};
-    for (size_t k = 0; k < set.sun.size(); ++k)
-      rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
-                             r.signals_V[4 * k + 3]});
+    const Recording recorded = AsRecording(set, r, o->out);
+    const CalibrationSet rec{recorded.sun, recorded.signals, o->out};
     size_t used = 0;
     const double err_truth = MeanAngleError_deg(cal, rec, &used);
     if (!o->truth.empty())

@@ -7,6 +7,7 @@
 #include "models/sensor_model.h"
 #include "sim/attitudes.h"
 #include "sim/big_vector.h"
+#include "sim/recording.h"
 
 namespace quadsun {
 
@@ -25,5 +26,9 @@ struct SweepResults {
 // threads <= 0: OpenMP's default. `store_areas` false skips the per-point areas.
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
                       bool store_areas = true);
+
+// A sweep as a recording (sun vectors, times, recorded signals): what `quadsun conceal` writes and
+// the diagnosis tests read back without a file. `path` names it in messages.
+Recording AsRecording(const AttitudeSet& set, const SweepResults& r, const std::string& path);
 
 }  // namespace quadsun

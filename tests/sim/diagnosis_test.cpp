@@ -21,17 +21,8 @@ const std::string kData = QUADSUN_SOURCE_DIR "/tests/data/recordings/";
 
 Recording Record(const Scenario& truth) {
   const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-  const SweepResults r = RunSweep(truth.sensor, set, truth.seed, 0, false);
-  Recording rec;
-  rec.path = truth.name + " (simulated)";
-  for (size_t k = 0; k < r.n; ++k) {
-    rec.sun.push_back(set.sun[k]);
-    rec.t_s.push_back(set.t_s[k]);
-    rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
-                           r.signals_V[4 * k + 3]});
-    rec.line.push_back(static_cast<int>(k));
-  }
-  return rec;
+  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
+                     truth.name + " (simulated)");
 }
 
 // |fitted - planted| within 3 reported sigma or 10 % of the planted value.
