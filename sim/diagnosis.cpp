@@ -582,12 +582,28 @@ double SecondDifferenceSigma(const Data& d, const std::vector<Channels>& model, 
     }
   }
   if (dd.size() < 20) return 0;
-  for (double& v : dd) v = std::abs(v);
+  // A MAD scale first, then the variance of the d within 4 of those scales (the truncated normal's
+  // variance is (1 - 2 c phi(c) / (2 Phi(c) - 1)) of the full one, c = 4): as robust to the few
+  // triples at kinks, but not biased by the ADC lattice the median of quantised data sits on.
+  std::vector<double> a(dd.size());
+  for (size_t i = 0; i < dd.size(); ++i) a[i] = std::abs(dd[i]);
+  const double s_mad = 1.4826 * Median(a);
+  constexpr double c = 4;
+  double ss = 0;
+  size_t kept = 0;
+  for (double v : dd)
+    if (std::abs(v) <= c * s_mad) {
+      ss += v * v;
+      ++kept;
+    }
+  if (kept < 20 || !(s_mad > 0)) return 0;
+  const double truncation = 1 - 2 * c * phi(c) / (2 * Phi(c) - 1);
   std::ostringstream m;
-  m << "robust (MAD) spread of second differences of the baseline residuals along the recording ("
-    << dd.size() << " triples of neighbouring samples)";
+  m << "second differences of the baseline residuals along the recording (" << dd.size()
+    << " triples of neighbouring samples; variance within 4 MAD scales, " << dd.size() - kept
+    << " outlying triples left out)";
   method = m.str();
-  return 1.4826 * Median(dd) / std::sqrt(6.0);
+  return std::sqrt(ss / kept / truncation / 6.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1013,81 +1029,107 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     p.nuisance = cur.nuisance;
     cur = Fit(p);
   }
-  out.noise_sigma_V = d.sigma;
-  out.baseline = cur.q;
-  out.G_baseline = {"G_V", cur.v[0], cur.sigma[0]};
   auto directions = [&](const Problem& pr) {
     if (!opt.truthless) return d.sun;
     std::vector<Eigen::Vector3d> s(pr.nuisance.size());
     for (size_t k = 0; k < s.size(); ++k) s[k] = SunFromTan(pr.nuisance[k][0], pr.nuisance[k][1]);
     return s;
   };
-  out.regions = Locate(d, directions(p), ModelValues(p, cur.v), cur.v[0], out.map_before);
-
-  // Name: greedy forward selection by BIC.
+  const bool by_differences = out.noise_method.rfind("second differences", 0) == 0;
+  const Problem baseline_problem = p;
+  const FitOutcome baseline_fit = cur;
   std::vector<std::string> lib = opt.library.empty() ? EffectLibrary() : opt.library;
   std::vector<std::string> excluded;
-  for (int round = 0; round < opt.max_effects; ++round) {
-    struct Trial {
-      const EffectDef* e;
-      FitOutcome f;
-      Problem p;
-    };
-    std::vector<Trial> trials;
-    std::vector<CandidateScore> scores;
-    for (const std::string& name : lib) {
-      const EffectDef* e = FindEffect(name);
-      if (std::find(active.begin(), active.end(), e) != active.end()) continue;
-      if (std::find(excluded.begin(), excluded.end(), name) != excluded.end()) continue;
-      if (opt.truthless && e->moves_spot_only) continue;
-      if (name == "cosine" && nom.irradiance.cosine.enabled) continue;
-      if (e->needs) {
-        const bool have = nom.electronics.saturation.enabled ||
-                          std::any_of(active.begin(), active.end(), [&](const EffectDef* a) {
-                            return std::string(a->name) == e->needs;
-                          });
-        if (!have) continue;
+  // Two passes at most: when sigma came from second differences of the *baseline* residuals, a
+  // large model error can leak into it; it is estimated again from the final model's residuals and,
+  // if that differs by more than 3 %, the selection reruns with it (docs/diagnosis.md).
+  for (int pass = 0; pass < 2; ++pass) {
+    out.noise_sigma_V = d.sigma;
+    out.baseline = cur.q;
+    out.G_baseline = {"G_V", cur.v[0], cur.sigma[0]};
+    out.regions = Locate(d, directions(p), ModelValues(p, cur.v), cur.v[0], out.map_before);
+
+    // Name: greedy forward selection by BIC.
+    for (int round = 0; round < opt.max_effects; ++round) {
+      struct Trial {
+        const EffectDef* e;
+        FitOutcome f;
+        Problem p;
+      };
+      std::vector<Trial> trials;
+      std::vector<CandidateScore> scores;
+      for (const std::string& name : lib) {
+        const EffectDef* e = FindEffect(name);
+        if (std::find(active.begin(), active.end(), e) != active.end()) continue;
+        if (std::find(excluded.begin(), excluded.end(), name) != excluded.end()) continue;
+        if (opt.truthless && e->moves_spot_only) continue;
+        if (name == "cosine" && nom.irradiance.cosine.enabled) continue;
+        if (e->needs) {
+          const bool have = nom.electronics.saturation.enabled ||
+                            std::any_of(active.begin(), active.end(), [&](const EffectDef* a) {
+                              return std::string(a->name) == e->needs;
+                            });
+          if (!have) continue;
+        }
+        std::vector<const EffectDef*> act = active;
+        act.push_back(e);
+        Problem q = MakeProblem(d, base, cur.v[0], act, cur.v, nom);
+        q.nuisance = p.nuisance;
+        FitOutcome f = Fit(q);
+        CandidateScore sc{name, cur.q.bic - f.q.bic, f.q, Params(q, f, cur.v.size(), e)};
+        scores.push_back(sc);
+        trials.push_back({e, std::move(f), std::move(q)});
       }
-      std::vector<const EffectDef*> act = active;
-      act.push_back(e);
-      Problem q = MakeProblem(d, base, cur.v[0], act, cur.v, nom);
-      q.nuisance = p.nuisance;
-      FitOutcome f = Fit(q);
-      CandidateScore sc{name, cur.q.bic - f.q.bic, f.q, Params(q, f, cur.v.size(), e)};
-      scores.push_back(sc);
-      trials.push_back({e, std::move(f), std::move(q)});
+      if (trials.empty()) break;
+      std::vector<size_t> order(trials.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return scores[a].delta_bic > scores[b].delta_bic;
+      });
+      std::vector<CandidateScore> sorted;
+      for (size_t i : order) sorted.push_back(scores[i]);
+      out.rounds.push_back(sorted);
+      Trial& best = trials[order[0]];
+      if (!(sorted[0].delta_bic > opt.significance_bic)) break;
+      AddedEffect a;
+      a.name = best.e->name;
+      a.params = Params(best.p, best.f, cur.v.size(), best.e);
+      a.rms_after_V = best.f.q.rms_V;
+      a.chi2_dof_after = best.f.q.chi2_dof;
+      a.delta_bic = sorted[0].delta_bic;
+      a.explanation = best.e->physics;
+      for (size_t i = 1; i < sorted.size(); ++i)
+        if (sorted[i].delta_bic > opt.significance_bic &&
+            sorted[0].delta_bic - sorted[i].delta_bic < opt.ambiguity_bic)
+          a.ambiguous_with.push_back(sorted[i].name);
+      if (!a.ambiguous_with.empty()) {
+        std::vector<std::string> group{a.name};
+        group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
+        out.ambiguous.push_back(group);
+      }
+      for (const std::string& x : best.e->excludes) excluded.push_back(x);
+      active.push_back(best.e);
+      cur = std::move(best.f);
+      p = std::move(best.p);
+      out.effects.push_back(a);
     }
-    if (trials.empty()) break;
-    std::vector<size_t> order(trials.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
-    std::vector<CandidateScore> sorted;
-    for (size_t i : order) sorted.push_back(scores[i]);
-    out.rounds.push_back(sorted);
-    Trial& best = trials[order[0]];
-    if (!(sorted[0].delta_bic > opt.significance_bic)) break;
-    AddedEffect a;
-    a.name = best.e->name;
-    a.params = Params(best.p, best.f, cur.v.size(), best.e);
-    a.rms_after_V = best.f.q.rms_V;
-    a.chi2_dof_after = best.f.q.chi2_dof;
-    a.delta_bic = sorted[0].delta_bic;
-    a.explanation = best.e->physics;
-    for (size_t i = 1; i < sorted.size(); ++i)
-      if (sorted[i].delta_bic > opt.significance_bic &&
-          sorted[0].delta_bic - sorted[i].delta_bic < opt.ambiguity_bic)
-        a.ambiguous_with.push_back(sorted[i].name);
-    if (!a.ambiguous_with.empty()) {
-      std::vector<std::string> group{a.name};
-      group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
-      out.ambiguous.push_back(group);
-    }
-    for (const std::string& x : best.e->excludes) excluded.push_back(x);
-    active.push_back(best.e);
-    cur = std::move(best.f);
-    p = std::move(best.p);
-    out.effects.push_back(a);
+    if (pass == 1 || !by_differences || out.effects.empty()) break;
+    std::string method;
+    const double s1 = SecondDifferenceSigma(d, ModelValues(p, cur.v), 0.05 * G0, method);
+    if (!(s1 > 0) || std::abs(s1 / d.sigma - 1) <= 0.03) break;
+    d.sigma = s1;
+    const auto at = method.find("baseline residuals");
+    if (at != std::string::npos) method.replace(at, 18, "fitted model's residuals");
+    out.noise_method = method + ", re-estimated after the fit (the baseline's gave " +
+                       Fmt(1e3 * out.noise_sigma_V) + " mV)";
+    active.clear();
+    excluded.clear();
+    out.effects.clear();
+    out.ambiguous.clear();
+    out.rounds.clear();
+    p = baseline_problem;
+    p.nuisance = baseline_fit.nuisance;
+    cur = Fit(p);
   }
   // Uncertainties of the final model (each effect's parameters after the last refit).
   {

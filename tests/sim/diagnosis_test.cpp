@@ -79,6 +79,11 @@ std::vector<ConcealCase> Cases() {
       v.push_back({e, "grid_nocosine.toml", {e}});
     } else if (e == "crosstalk") {
       // Too few saturated samples on the grid: the paper's in-orbit case below covers it.
+    } else if (e == "mask_thickness" || e == "solar_disc") {
+      // Lens spots and the solar-disc quadrature cost 10-30x a plain disc (50x more under ASan):
+      // a 25 x 25 grid keeps the sanitized suite short; docs/diagnosis.md's table uses 41 x 41.
+      v.push_back(
+          {e, "grid.toml", {e}, {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25"}});
     } else {
       v.push_back({e, "grid.toml", {e}});
     }
@@ -119,7 +124,9 @@ TEST(Diagnosis, PaperCaseSaturationThenCrosstalkOnAnOrbitTimeSeries) {
 }
 
 TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
-  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  // Half the orbit's duration (465 samples): a per-sample solve at every evaluation is slow under
+  // the sanitizers; docs/diagnosis.md's table runs the whole 1200 s.
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=600"});
   const Scenario truth = OrbitTruth(nominal);
   Recording rec = Record(truth);
   for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);  // no attitude knowledge
