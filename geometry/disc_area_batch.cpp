@@ -9,7 +9,7 @@
 #include "geometry/disc_area.h"
 
 // glibc libmvec's 8-lane AVX-512 acos (<= 4 ulp), GLIBC_2.35+.
-extern "C" __m512d _ZGVeN8v_acos(__m512d);
+extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_acos(__m512d);
 
 namespace quadsun {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-extern "C" __m512d _ZGVeN8v_log(__m512d);
-extern "C" __m512d _ZGVeN8v_cos(__m512d);
+extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_log(__m512d);
+extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_cos(__m512d);
 
 namespace quadsun {
 namespace {
