@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
 shift || true
 TARGETS=${*:-scenario recording_csv recording_hdf5 calibration}
-scripts/setup.sh
+scripts/setup.sh --fuzz
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_CXX_COMPILER=clang++-14 -DQUADSUN_FUZZ=ON -DQUADSUN_BUILD_TESTS=OFF -DQUADSUN_BUILD_BENCH=OFF
 cmake --build build-fuzz -j"$(nproc)" --target $(for t in $TARGETS; do echo -n "fuzz_$t "; done)

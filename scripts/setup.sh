@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs quadsun's build dependencies from Debian 12 packages (idempotent).
-# Usage: scripts/setup.sh        (run as root, or with sudo available)
+# Usage: scripts/setup.sh [--fuzz]   (run as root, or with sudo available)
+#   --fuzz also installs clang-14 with libFuzzer and its OpenMP runtime (scripts/fuzz.sh).
 set -euo pipefail
 PKGS=(cmake g++ make pkg-config
       libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
       libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libcsv-dev
       libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+[ "${1:-}" = "--fuzz" ] && PKGS+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
