@@ -437,13 +437,20 @@ Calibration ReadCalibration(const std::string& path) {
   if (c.algorithm == Algorithm::kPolyGap) {
     TomlSection& g = top.Sub("gap");
     c.k_G = g.Double("k_G", 1.0);
-    c.gap_max_iterations = static_cast<int>(g.Int("max_iterations", c.gap_max_iterations));
+    const int64_t iters = g.Int("max_iterations", c.gap_max_iterations);
+    if (iters < 1 || iters > 100000)
+      throw InputError(g.Where("max_iterations") + "gap.max_iterations must be in [1, 100000]");
+    c.gap_max_iterations = static_cast<int>(iters);
     c.gap_tol_mm = g.Double("tol_mm", c.gap_tol_mm);
     if (!(c.k_G > 0)) throw InputError(g.Where("k_G") + "gap.k_G must be > 0");
   }
   if (c.algorithm == Algorithm::kPoly2D) {
     TomlSection& p = top.Sub("poly2d");
-    c.poly2d.order = static_cast<int>(p.Int("order", 0));
+    const int64_t order = p.Int("order", 0);
+    if (order < 0 || order > 20)  // found by fuzzing: a huge order overflowed the term count
+      throw InputError(p.Where("order") + "poly2d.order must be in [0, 20] (got " +
+                       std::to_string(order) + ")");
+    c.poly2d.order = static_cast<int>(order);
     c.poly2d.ax = need(p, "ax");
     c.poly2d.ay = need(p, "ay");
     if (static_cast<int>(c.poly2d.ax.size()) != Poly2D::NumTerms(c.poly2d.order) ||

@@ -1,10 +1,16 @@
 #include "sim/recording.h"
 
 #include <H5Cpp.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "models/sensor_model.h"
 #include "sim/csv_table.h"
@@ -129,7 +135,10 @@ bool ReadColumns(H5::H5File& f, const std::string& name, size_t cols, std::vecto
 
 }  // namespace
 
-Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map,
+namespace {
+
+// The HDF5 reader proper; runs in a child process (ReadRecordingHdf5).
+Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const ChannelMap& map,
                             bool skip_nan_rows) {
   Recording rec;
   rec.path = path;
@@ -205,6 +214,144 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
     throw InputError(path + ": cannot read HDF5, truncated or corrupt (" + e.getDetailMsg() + ")");
   }
   return rec;
+}
+
+// A byte stream over a pipe: what the child sends back.
+struct Wire {
+  std::string buf;
+  size_t at = 0;
+  template <class T>
+  void Put(const T& v) {
+    buf.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void PutString(const std::string& x) {
+    Put<uint64_t>(x.size());
+    buf += x;
+  }
+  template <class T>
+  T Get() {
+    T v{};
+    if (at + sizeof v > buf.size()) throw std::out_of_range("short");
+    std::memcpy(&v, buf.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  }
+  std::string GetString() {
+    const uint64_t n = Get<uint64_t>();
+    if (at + n > buf.size()) throw std::out_of_range("short");
+    std::string x = buf.substr(at, n);
+    at += n;
+    return x;
+  }
+};
+
+std::string Serialise(const Recording& r) {
+  Wire w;
+  w.Put<uint8_t>(0);
+  w.Put<uint64_t>(r.sun.size());
+  w.Put<uint8_t>(!r.t_s.empty());
+  w.Put<uint8_t>(!r.signals.empty());
+  for (size_t k = 0; k < r.sun.size(); ++k) {
+    for (int c = 0; c < 3; ++c) w.Put(r.sun[k][c]);
+    if (!r.t_s.empty()) w.Put(r.t_s[k]);
+    if (!r.signals.empty())
+      for (double v : r.signals[k]) w.Put(v);
+    w.Put<int32_t>(r.line[k]);
+  }
+  w.Put<uint64_t>(r.skipped.size());
+  for (const auto& x : r.skipped) w.PutString(x);
+  return w.buf;
+}
+
+Recording Deserialise(Wire& w, const std::string& path) {
+  Recording r;
+  r.path = path;
+  const uint64_t n = w.Get<uint64_t>();
+  const bool has_t = w.Get<uint8_t>(), has_sig = w.Get<uint8_t>();
+  for (uint64_t k = 0; k < n; ++k) {
+    Eigen::Vector3d s;
+    for (int c = 0; c < 3; ++c) s[c] = w.Get<double>();
+    r.sun.push_back(s);
+    if (has_t) r.t_s.push_back(w.Get<double>());
+    if (has_sig) {
+      Channels ch;
+      for (double& v : ch) v = w.Get<double>();
+      r.signals.push_back(ch);
+    }
+    r.line.push_back(w.Get<int32_t>());
+  }
+  const uint64_t m = w.Get<uint64_t>();
+  for (uint64_t i = 0; i < m; ++i) r.skipped.push_back(w.GetString());
+  return r;
+}
+
+}  // namespace
+
+Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map,
+                            bool skip_nan_rows) {
+  // libhdf5 1.10 can crash on a corrupt file (fuzzing found a SEGV inside H5Lexists,
+  // tests/fuzz/regressions/recording_hdf5/): the file is read in a child process, so a crash there
+  // becomes a one-line error instead of taking quadsun down.
+  int fd[2];
+  if (pipe(fd) != 0) throw InputError(path + ": cannot read HDF5 (pipe failed)");
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fd[0]);
+    close(fd[1]);
+    throw InputError(path + ": cannot read HDF5 (fork failed)");
+  }
+  if (pid == 0) {  // child: read, send, _exit (no destructors of the parent's state)
+    close(fd[0]);
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) dup2(null, 2);  // the library's own diagnostics stay out of the one-line error
+    std::string out;
+    try {
+      out = Serialise(ReadHdf5InProcess(path, require_signals, map, skip_nan_rows));
+    } catch (const InputError& e) {
+      Wire w;
+      w.Put<uint8_t>(1);
+      w.PutString(e.what());
+      out = w.buf;
+    } catch (const std::exception& e) {
+      Wire w;
+      w.Put<uint8_t>(1);
+      w.PutString(path + ": cannot read HDF5 (" + e.what() + ")");
+      out = w.buf;
+    }
+    for (size_t done = 0; done < out.size();) {
+      const ssize_t k = write(fd[1], out.data() + done, out.size() - done);
+      if (k <= 0) _exit(3);
+      done += static_cast<size_t>(k);
+    }
+    _exit(0);
+  }
+  close(fd[1]);
+  Wire w;
+  char chunk[1 << 16];
+  for (ssize_t k; (k = read(fd[0], chunk, sizeof chunk)) != 0;) {
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    w.buf.append(chunk, static_cast<size_t>(k));
+  }
+  close(fd[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  try {
+    if (clean && w.Get<uint8_t>() == 0) return Deserialise(w, path);
+    if (clean) {
+      w.at = 1;
+      throw InputError(w.GetString());
+    }
+  } catch (const std::out_of_range&) {
+  }
+  throw InputError(path + ": cannot read HDF5, corrupt file (the HDF5 library " +
+                   (WIFSIGNALED(status) ? "crashed with signal " + std::to_string(WTERMSIG(status))
+                                        : std::string("failed")) +
+                   " reading it)");
 }
 
 Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,

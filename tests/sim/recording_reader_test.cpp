@@ -4,7 +4,10 @@
 #include <fstream>
 
 #include "sim/errors.h"
+#include "sim/output.h"
 #include "sim/recording.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
 
 namespace quadsun {
 namespace {
@@ -56,6 +59,25 @@ TEST(RecordingReader, BadInputNamesRowAndColumn) {
   EXPECT_EQ(ErrorOf(p), p + ":1: not a text file (NUL byte)");
   p = WriteTemp("norows.csv", h);
   EXPECT_EQ(ErrorOf(p), p + ": no data rows");
+}
+
+TEST(RecordingReader, Hdf5ReadInAChildProcessEqualsTheSweepAndTheCsv) {
+  // The HDF5 reader forks (libhdf5 can crash on corrupt files); what comes back must be exact.
+  const Scenario sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml");
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 0, false);
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  WriteHdf5(dir + "/quadsun_reader.h5", sc, set, r);
+  const Recording h = ReadRecordingHdf5(dir + "/quadsun_reader.h5");
+  ASSERT_EQ(h.sun.size(), r.n);
+  ASSERT_EQ(h.t_s.size(), r.n);
+  for (size_t k = 0; k < r.n; ++k) {
+    EXPECT_EQ(h.sun[k], set.sun[k]);
+    EXPECT_EQ(h.t_s[k], set.t_s[k]);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(h.signals[k][i], r.signals_V[4 * k + i]);
+    EXPECT_EQ(h.line[k], static_cast<int>(k));
+  }
+  EXPECT_TRUE(h.skipped.empty());
 }
 
 }  // namespace
