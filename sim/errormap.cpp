@@ -236,7 +236,7 @@ void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& 
     b << s.axis0[0] << " " << s.axis1[0] << "\n";  // never empty
   }
   const std::string unit = field == "error" ? "deg" : (field.size() == 1 ? "V" : "1");
-  std::ofstream g(base);
+  std::ostringstream g;
   g << "set terminal pngcairo size 900,760 noenhanced\n"
     << "set output '" << path << ".tmp'\n"
     << "set title '" << title << "'\n"
@@ -247,24 +247,18 @@ void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& 
     << "set yrange [" << s.axis1.front() << ":" << s.axis1.back() << "]\n"
     << "plot '" << base << ".dat' using 1:2:3 with image notitle, '" << base
     << ".fov' with lines lw 2 lc rgb 'black' title 'fine FOV boundary (3-4 elements lit)'\n";
-  g.close();
-  const int rc = std::system(("gnuplot '" + base + "' 2>" + base + ".log").c_str());
-  std::filesystem::remove(base + ".dat");
-  std::filesystem::remove(base + ".fov");
-  std::filesystem::remove(base);
-  std::error_code ec;
-  if (rc != 0 || !std::filesystem::exists(path + ".tmp")) {
-    std::filesystem::remove(path + ".tmp", ec);
-    std::string first;
-    std::ifstream log(base + ".log");
-    std::getline(log, first);
-    std::filesystem::remove(base + ".log", ec);
-    throw InputError(path + ": gnuplot failed (" +
-                     (first.empty() ? "is it installed? scripts/setup.sh installs it" : first) +
-                     ")");
+  auto cleanup = [&] {
+    std::error_code ec;
+    std::filesystem::remove(base + ".dat", ec);
+    std::filesystem::remove(base + ".fov", ec);
+  };
+  try {
+    RunGnuplot(g.str(), path);
+  } catch (...) {
+    cleanup();
+    throw;
   }
-  std::filesystem::remove(base + ".log", ec);
-  std::filesystem::rename(path + ".tmp", path);
+  cleanup();
 }
 
 }  // namespace quadsun

@@ -345,15 +345,6 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
   for (size_t a = 0; a < r.spec.axes.size(); ++a)
     if (r.spec.axes[a].values.size() > 1) multi.push_back(static_cast<int>(a));
   std::filesystem::create_directories(dir);
-  auto gnuplot = [&](const std::string& script, const std::string& png) {
-    const std::string gp = png + ".gp";
-    std::ofstream(gp) << script;
-    const int rc = std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str());
-    std::filesystem::remove(gp);
-    if (rc != 0 || !std::filesystem::exists(png + ".tmp"))
-      throw InputError(png + ": gnuplot failed");
-    std::filesystem::rename(png + ".tmp", png);
-  };
   std::map<size_t, const DesignResult*> by;
   for (const auto& d : r.designs) by[d.index] = &d;
   if (multi.size() >= 2) {
@@ -361,6 +352,7 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
     for (size_t k = 0; k < TradeMetricNames().size(); ++k) {
       const std::string& name = TradeMetricNames()[k];
       const std::string dat = dir + "/" + name + ".dat";
+      size_t finite = 0;
       {
         std::ofstream d(dat);
         d.precision(10);
@@ -373,10 +365,15 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
               first_others = false;
           if (!first_others) continue;
           const double m = by.count(q) ? by[q]->metrics[k] : NAN;
+          finite += std::isfinite(m);
           d << v[ax] << " " << v[ay] << " " << (std::isfinite(m) ? std::to_string(m) : "NaN")
             << "\n";
           if (v[ay] == r.spec.axes[ay].values.back()) d << "\n";
         }
+      }
+      if (finite == 0) {  // a metric not computed (gap_gain without --gap-gain): no map
+        std::filesystem::remove(dat);
+        continue;
       }
       std::ostringstream g;
       g << "set terminal pngcairo size 800,640 noenhanced\nset output '" << dir << "/" << name
@@ -389,7 +386,7 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
            "surface\n"
         << "set palette rgb 33,13,10\nset cblabel '" << name << "'\n"
         << "splot '" << dat << "' using 1:2:3 with lines lc rgb 'black' notitle\n";
-      gnuplot(g.str(), dir + "/" + name + ".png");
+      RunGnuplot(g.str(), dir + "/" + name + ".png");
       std::filesystem::remove(dat);
     }
   }
@@ -418,7 +415,7 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
     << "set xlabel 'fine FOV radius [deg]'\nset ylabel 'mean error over the fine FOV [deg]'\n"
     << "plot '" << dat << "' with points pt 7 ps 0.5 title 'designs', '" << front
     << "' with linespoints lw 2 title 'Pareto front'\n";
-  gnuplot(g.str(), dir + "/pareto.png");
+  RunGnuplot(g.str(), dir + "/pareto.png");
   std::filesystem::remove(dat);
   std::filesystem::remove(front);
 }

@@ -291,3 +291,21 @@ TEST(Cli, ConcealThenDiagnoseWritesTheReportAndARunnableFittedModel) {
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(sim));
 }
+
+TEST(Cli, TradePlotsWriteAHeatMapPerComputedMetricAndTheParetoFront) {
+  // Without --gap-gain the gap_gain metric is NaN everywhere: it gets no map (it used to make
+  // gnuplot fail and the whole command exit 2).
+  const fs::path dir = fs::temp_directory_path() / "quadsun_cli_trade_plots";
+  fs::remove_all(dir);
+  const RunResult r = Quadsun("trade " + kSrc +
+                                  "/scenarios/horyu4.toml --grid 31 --diameter 0.8:1.2:3 --height "
+                                  "2:4:3 --quiet --out " +
+                                  (dir / "t.h5").string() + " --plots " + (dir / "plots").string(),
+                              "trade_plots");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"mean_error_deg.png", "fine_fov_deg.png", "pareto.png"})
+    EXPECT_TRUE(fs::exists(dir / "plots" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "plots" / "gap_gain.png"));
+  for (const auto& f : fs::directory_iterator(dir / "plots"))
+    EXPECT_EQ(f.path().extension(), ".png") << f.path();  // no scripts or data left behind
+}
