@@ -297,6 +297,7 @@ TEST(Cli, TradePlotsWriteAHeatMapPerComputedMetricAndTheParetoFront) {
   // gnuplot fail and the whole command exit 2).
   const fs::path dir = fs::temp_directory_path() / "quadsun_cli_trade_plots";
   fs::remove_all(dir);
+  fs::create_directories(dir);
   const RunResult r = Quadsun("trade " + kSrc +
                                   "/scenarios/horyu4.toml --grid 31 --diameter 0.8:1.2:3 --height "
                                   "2:4:3 --quiet --out " +
