@@ -169,9 +169,9 @@ TEST(Cli, SimulateWritesHdf5AndCsv) {
 
 TEST(Cli, CalibrateThenErrormapWritesMapsAndStatistics) {
   const fs::path dir = fs::temp_directory_path();
-  const std::string cal = (dir / "quadsun_cli_cal.toml").string(),
-                    h5 = (dir / "quadsun_cli_map.h5").string(),
-                    png = (dir / "quadsun_cli_map.png").string();
+  const std::string cal =
+                        (dir / "quadsun_cli_calibrated_ok.toml").string(),  // not Temp("cal.toml")
+      h5 = (dir / "quadsun_cli_map.h5").string(), png = (dir / "quadsun_cli_map.png").string();
   for (const auto& f : {cal, h5, png}) fs::remove(f);
   const std::string h4 = kSrc + "/scenarios/horyu4.toml";
   RunResult r = Quadsun("calibrate " + h4 + " --algorithm poly_gap --out " + cal, "calibrate_ok");
