@@ -22,12 +22,17 @@ std::vector<fs::path> Files(const fs::path& dir) {
   return v;
 }
 
-const std::string kScratch = (fs::temp_directory_path() / "quadsun_fuzz_replay.toml").string();
+// One scratch file per test: ctest runs them as parallel processes.
+std::string Scratch(const char* tag) {
+  return (fs::temp_directory_path() / (std::string("quadsun_fuzz_replay_") + tag + ".toml"))
+      .string();
+}
 
 TEST(FuzzRegressions, ScenarioReader) {
-  for (const auto& f : Files(kRoot / "fuzz/regressions/scenario")) fuzz::Scenario(f, kScratch);
+  for (const auto& f : Files(kRoot / "fuzz/regressions/scenario"))
+    fuzz::Scenario(f, Scratch("scenario"));
   for (const auto& f : Files(kRoot / "bad_inputs"))
-    if (f.extension() == ".toml") fuzz::Scenario(f, kScratch);
+    if (f.extension() == ".toml") fuzz::Scenario(f, Scratch("scenario"));
 }
 
 TEST(FuzzRegressions, CsvRecordingReader) {
@@ -44,9 +49,10 @@ TEST(FuzzRegressions, Hdf5RecordingReader) {
 
 TEST(FuzzRegressions, CalibrationReader) {
   for (const auto& f : Files(kRoot / "fuzz/regressions/calibration"))
-    fuzz::CalibrationFile(f, kScratch);
+    fuzz::CalibrationFile(f, Scratch("calibration"));
   for (const auto& f : Files(kRoot / "fuzz/seeds"))
-    if (f.string().find(".cal.toml") != std::string::npos) fuzz::CalibrationFile(f, kScratch);
+    if (f.string().find(".cal.toml") != std::string::npos)
+      fuzz::CalibrationFile(f, Scratch("calibration"));
 }
 
 }  // namespace
