@@ -4,6 +4,7 @@
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: scenario recording_csv recording_hdf5
 # calibration). A crash leaves crash-<hash> in build-fuzz/artifacts/ and fails the script; copy it to
 # tests/fuzz/regressions/<target>/ (replayed by the sanitized test suite) and fix the reader.
+# -seed=1: a CI run replays the same input sequence, so a finding there can be reproduced.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
@@ -32,7 +33,7 @@ for t in $TARGETS; do
   echo "== fuzz_$t for ${SECONDS_EACH} s"
   ASAN_OPTIONS=detect_leaks=0 build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" -max_total_time="$SECONDS_EACH" \
     -max_len=65536 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/"$t"- \
-    -print_final_stats=1 2>build-fuzz/fuzz_"$t".log || status=1
+    -seed=1 -print_final_stats=1 2>build-fuzz/fuzz_"$t".log || status=1
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb|ERROR|SUMMARY" build-fuzz/fuzz_"$t".log || true
 done
 exit $status
