@@ -69,7 +69,16 @@ bool TomlSection::Bool(const std::string& key, bool fallback) {
 std::string TomlSection::String(const std::string& key, const std::string& fallback) {
   const toml::node* n = Get(key);
   if (!n) return fallback;
-  if (auto s = n->value_exact<std::string>()) return *s;
+  if (auto s = n->value_exact<std::string>()) {
+    // One line of text: names and paths end up in titles, file names and the resolved dump, and
+    // toml++ writes a string that starts with a newline as a literal block whose first newline a
+    // reader drops (found by fuzzing: the dump did not load back to the same scenario).
+    for (const char c : *s)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        throw InputError(Where(key) + "key '" + Key(key) +
+                         "': control character in the string (one line of text expected)");
+    return *s;
+  }
   TypeError(key, "a string");
 }
 
