@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -302,6 +303,9 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
   }
   if (pid == 0) {  // child: read, send, _exit (no destructors of the parent's state)
     close(fd[0]);
+    // Default actions for crash signals: a libhdf5 crash ends the child by the signal, in every
+    // build (ASan's or libFuzzer's handlers would report it as their own and write artifacts).
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
     const int null = open("/dev/null", O_WRONLY);
     if (null >= 0) dup2(null, 2);  // the library's own diagnostics stay out of the one-line error
     std::string out;
