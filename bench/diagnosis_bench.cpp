@@ -6,7 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_report.h"
-#include "sim/diagnosis.h"
+#include "sim/diagnosis/diagnosis.h"
 #include "sim/sweep.h"
 
 namespace {

@@ -7,9 +7,9 @@
 
 #include "bench/bench_report.h"
 #include "geometry/disc_area.h"
-#include "sim/calibration.h"
-#include "sim/errormap.h"
-#include "sim/errors.h"
+#include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap.h"
+#include "sim/io/errors.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "sim/calibration.h"
-#include "sim/errors.h"
-#include "sim/output.h"
-#include "sim/recording.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

@@ -6,13 +6,14 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "sim/calibration.h"
-#include "sim/diagnosis.h"
-#include "sim/errors.h"
-#include "sim/output.h"
-#include "sim/recording.h"
+#include "sim/calibration/calibration.h"
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
+#include "sim/sweep_output.h"
 
 namespace quadsun::cli {
 
@@ -104,20 +105,8 @@ Action AddConceal(CLI::App& app) {
   return [o]() {
     const Scenario nominal = LoadScenario(o->scenario, o->sets);
     Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
-    if (!o->truth_sets.empty()) {  // re-read the planted model with the overrides applied
-      const std::string tmp = o->out + ".truth.tmp.toml";
-      {
-        std::ofstream f(tmp);
-        f << ScenarioToToml(truth);
-      }
-      try {
-        truth = LoadScenario(tmp, o->truth_sets);
-      } catch (...) {
-        std::remove(tmp.c_str());
-        throw;
-      }
-      std::remove(tmp.c_str());
-    }
+    if (!o->truth_sets.empty())  // re-read the planted model with the overrides applied
+      truth = ParseScenario(ScenarioToToml(truth), nominal.source + " (planted)", o->truth_sets);
     const AttitudeSet set = GenerateAttitudes(truth.attitudes);
     const SweepResults r = RunSweep(truth.sensor, set, truth.seed, o->threads, false);
     // Plausibility: the angles processed with a calibration of the nominal model.

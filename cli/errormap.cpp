@@ -1,14 +1,14 @@
 // quadsun errormap SCENARIO.toml [--calibration CAL.toml | --algorithm A] [--out MAP.h5] [--png
 // MAP.png]
-#include "sim/errormap.h"
+#include "sim/calibration/errormap.h"
 
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "cli/commands.h"
-#include "sim/calibration.h"
-#include "sim/errors.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
 #include "sim/scenario.h"
 
 namespace quadsun::cli {

@@ -7,7 +7,7 @@
 
 #include "cli/commands.h"
 #include "geometry/disc_area.h"
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun::cli {
 

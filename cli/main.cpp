@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 int main(int argc, char** argv) {
   // Keep freed blocks up to 64 MiB on the heap: repeated calibrations and maps (trade studies)

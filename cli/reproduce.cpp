@@ -1,5 +1,5 @@
 // quadsun reproduce [--scenario scenarios/horyu4.toml] [--doc docs/reproduction.md]
-#include "sim/reproduce.h"
+#include "sim/studies/reproduce.h"
 
 #include <iostream>
 #include <memory>

@@ -4,8 +4,9 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "sim/errors.h"
-#include "sim/output.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/sweep_output.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

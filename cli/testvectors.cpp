@@ -1,13 +1,13 @@
 // quadsun testvectors SCENARIO.toml [--calibration CAL.toml] --out-dir DIR
-#include "sim/testvectors.h"
+#include "sim/studies/testvectors.h"
 
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
-#include "sim/calibration.h"
-#include "sim/errors.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
 
 namespace quadsun::cli {
 

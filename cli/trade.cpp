@@ -1,6 +1,6 @@
 // quadsun trade SCENARIO.toml --diameter 0.5:1.5:32 --height 1.5:7.5:32 ... --out trade.h5
 // quadsun merge OUT.h5 SHARD.h5...
-#include "sim/trade.h"
+#include "sim/studies/trade.h"
 
 #include <unistd.h>
 
@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun::cli {
 namespace {

@@ -7,5 +7,6 @@ add_library(quadsun_models
   irradiance.cpp
   electronics.cpp
   random.cpp
-  sensor_model.cpp)
+  sensor_model.cpp
+  effects.cpp)
 target_link_libraries(quadsun_models PUBLIC quadsun_geometry Eigen3::Eigen)

@@ -63,6 +63,11 @@ bool ApplySaturation(const SaturationParams& p, Channels& V) {
   return true;
 }
 
+bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V) {
+  V = ApplyGainOffset(p, U, pedestal_V);
+  return ApplySaturation(p.saturation, V);
+}
+
 void ApplyNoise(const NoiseParams& p, const double* n, Channels& V) {
   if (!p.enabled) return;
   for (int i = 0; i < 4; ++i) {
@@ -96,8 +101,7 @@ void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
                                  const double* normals4) {
   ElectronicsOutput out;
-  out.volts = ApplyGainOffset(p, U, pedestal_V);
-  out.saturated = ApplySaturation(p.saturation, out.volts);
+  out.saturated = ApplyNoiseless(p, U, pedestal_V, out.volts);
   if (normals4) ApplyNoise(p.noise, normals4, out.volts);
   ApplyAdc(p.adc, out);
   return out;

@@ -23,26 +23,59 @@ using Channels = std::array<double, 4>;  // A, B, C, D
 struct GainMismatchParams {  // switch gain_mismatch
   bool enabled = false;
   Channels gains{1, 1, 1, 1};  // dimensionless
+  static constexpr const char* kName = "gain_mismatch";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("gains", gains, "");
+  }
 };
 struct DarkOffsetParams {  // switch dark_offset
   bool enabled = false;
   Channels offsets_V{0, 0, 0, 0};
+  static constexpr const char* kName = "dark_offset";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("offsets_V", offsets_V, "V");
+  }
 };
 struct SaturationParams {  // switch saturation (crosstalk k on top of it)
   bool enabled = false;
   double U_sat_V = 1.7;      // reverse-bias limit of one element
   double crosstalk_k = 0.0;  // fraction of the excess leaked, k/2 into each neighbour, in [0, 1)
+  static constexpr const char* kName = "saturation";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("U_sat_V", U_sat_V, "V");
+    v("crosstalk_k", crosstalk_k, "");
+  }
 };
 struct NoiseParams {  // switch noise
   bool enabled = false;
   double sigma_V = 0.002;  // white, per channel
   double shot_V = 0.0;     // shot-like term: variance += shot_V * |V|
+  static constexpr const char* kName = "noise";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("sigma_V", sigma_V, "V");
+    v("shot_V", shot_V, "V");
+  }
 };
 struct AdcParams {  // switch adc
   bool enabled = false;
   int bits = 12;
   double full_scale_V = 3.3;
   double Lsb_V() const { return full_scale_V / (std::ldexp(1.0, bits) - 1); }
+  static constexpr const char* kName = "adc";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("bits", bits, "");
+    v("full_scale_V", full_scale_V, "V");
+  }
 };
 
 struct ElectronicsParams {
@@ -65,6 +98,9 @@ struct ElectronicsOutput {
 Channels ApplyGainOffset(const ElectronicsParams& p, const Channels& U, double pedestal_V);
 // Stage 2, eq. (18). Returns whether any channel saturated.
 bool ApplySaturation(const SaturationParams& p, Channels& V);
+// Stages 1 and 2: the noiseless recorded signals V of ideal signals U (what every path of the forward
+// model runs before the noise). Returns whether any channel saturated.
+bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V);
 // Stage 3, with the point's four standard normals (models/random.h) ...
 void ApplyNoise(const NoiseParams& p, const double* normals4, Channels& V);
 // ... or drawing them from (seed, index).

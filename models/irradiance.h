@@ -15,12 +15,23 @@
 namespace quadsun {
 
 struct CosineParams {  // switch cosine: projected-area factor of the aperture
+  static constexpr const char* kName = "cosine";
   bool enabled = true;
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+  }
 };
 
 struct StrayLightParams {  // switch stray_light
+  static constexpr const char* kName = "stray_light";
   bool enabled = false;
   double pedestal_V = 0.0;  // common to all channels
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("pedestal_V", pedestal_V, "V");
+  }
 };
 
 struct IrradianceParams {

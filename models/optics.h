@@ -38,24 +38,50 @@ struct PinholeParams {
 };
 
 struct DetectorOffsetParams {  // switch detector_offset
+  static constexpr const char* kName = "detector_offset";
   bool enabled = false;
   double dx_mm = 0.0, dy_mm = 0.0;  // detector centre in the sensor frame
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("dx_mm", dx_mm, "mm");
+    v("dy_mm", dy_mm, "mm");
+  }
 };
 
 struct DetectorRotationParams {  // switch detector_rotation (clocking)
+  static constexpr const char* kName = "detector_rotation";
   bool enabled = false;
   double psi_deg = 0.0;  // detector axes rotated by psi about +z
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("psi_deg", psi_deg, "deg");
+  }
 };
 
 struct RefractionParams {  // switch refraction
+  static constexpr const char* kName = "refraction";
   bool enabled = false;
   double window_thickness_mm = 0.3;  // w, 0 <= w <= h
   double index = 1.5;                // n >= 1
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("window_thickness_mm", window_thickness_mm, "mm");
+    v("index", index, "");
+  }
 };
 
 struct MaskThicknessParams {  // switch mask_thickness
+  static constexpr const char* kName = "mask_thickness";
   bool enabled = false;
   double thickness_mm = 0.05;  // t >= 0
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("thickness_mm", thickness_mm, "mm");
+  }
 };
 
 struct SolarDiscParams {  // switch solar_disc
@@ -64,6 +90,15 @@ struct SolarDiscParams {  // switch solar_disc
   double limb_darkening_u = 0.6;       // u in [0, 1]
   int radial_points = 4;               // Gauss-Legendre nodes in phi
   int azimuth_points = 8;              // trapezoid nodes in azimuth
+  static constexpr const char* kName = "solar_disc";
+  template <class V>
+  void Fields(V&& v) {
+    v("enabled", enabled, "");
+    v("angular_radius_deg", angular_radius_deg, "deg");
+    v("limb_darkening_u", limb_darkening_u, "");
+    v("radial_points", radial_points, "");
+    v("azimuth_points", azimuth_points, "");
+  }
 };
 
 struct OpticsParams {

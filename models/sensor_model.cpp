@@ -26,6 +26,14 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPie
   return U;
 }
 
+Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, double scale) {
+  Channels U = IdealSignals(cfg, s);
+  for (double& u : U) u *= scale;
+  Channels V;
+  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance), V);
+  return V;
+}
+
 namespace {
 
 bool ValidSun(const Eigen::Vector3d& s) {
@@ -42,9 +50,8 @@ void Finish(const SensorConfig& cfg, const double* normals4, Sample& out) {
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const double pedestal =
-      cfg.irradiance.stray_light.enabled ? cfg.irradiance.stray_light.pedestal_V : 0.0;
-  const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V, pedestal, normals4);
+  const ElectronicsOutput e =
+      RunElectronics(cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance), normals4);
   out.volts = e.volts;
   out.counts = e.counts;
   if (e.saturated) out.status |= kStatusSaturated;

@@ -58,5 +58,13 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t 
 // Ideal signals only (optics + irradiance), for fitting and processing.
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
                       SpotPieces* pieces = nullptr);
+// The recorded signals without noise and ADC, the ideal signals scaled by `scale` (a per-sample
+// intensity; 1 is the model itself): the chain Simulate runs up to the noise (electronics stages 1
+// and 2, with the stray-light pedestal). The truthless diagnosis fits directions with it.
+Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1);
+// The stray-light pedestal the electronics add [V] (0 with the switch off).
+inline double Pedestal_V(const IrradianceParams& p) {
+  return p.stray_light.enabled ? p.stray_light.pedestal_V : 0.0;
+}
 
 }  // namespace quadsun

@@ -1,19 +1,22 @@
-# Everything that drives the models: scenarios, attitude sets, sweeps, readers and writers.
-add_library(quadsun_sim
-  toml_reader.cpp
+# Everything that drives the models, one library per job; dependencies point one way:
+#   quadsun_sim_io  <-  quadsun_sim_pipeline  <-  quadsun_sim_calibration  <-  quadsun_sim_studies
+#                                                                           <-  quadsun_sim_diagnosis
+# quadsun_sim is all of them, for the command-line tool, the tests and the benchmarks.
+add_subdirectory(io)
+
+# The pipeline: scenario (TOML <-> Scenario, from the effect table), attitude sets, the sweep and its
+# writers.
+add_library(quadsun_sim_pipeline
   scenario.cpp
   attitudes.cpp
-  csv_table.cpp
-  recording.cpp
   sweep.cpp
-  output.cpp
-  calibration.cpp
-  errormap.cpp
-  reproduce.cpp
-  trade.cpp
-  testvectors.cpp
-  diagnosis.cpp
-  diagnosis_report.cpp)
-target_link_libraries(quadsun_sim PUBLIC quadsun_models quadsun_processing tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  OpenMP::OpenMP_CXX ${HDF5_LIBRARIES} PRIVATE csv)
-target_include_directories(quadsun_sim PUBLIC ${HDF5_INCLUDE_DIRS})
+  sweep_output.cpp)
+target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX)
+
+add_subdirectory(calibration)
+add_subdirectory(studies)
+add_subdirectory(diagnosis)
+
+add_library(quadsun_sim INTERFACE)
+target_link_libraries(quadsun_sim INTERFACE quadsun_sim_io quadsun_sim_pipeline
+  quadsun_sim_calibration quadsun_sim_studies quadsun_sim_diagnosis)

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "sim/errors.h"
-#include "sim/recording.h"
+#include "sim/io/errors.h"
+#include "sim/io/recording.h"
 
 namespace quadsun {
 namespace {

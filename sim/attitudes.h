@@ -9,6 +9,7 @@
 //                samples more than `max_off_axis_deg` off the boresight are dropped
 //   file:        sun vectors (and t) from a CSV with columns sun_x, sun_y, sun_z [, t]
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -55,6 +56,10 @@ inline double AlphaX_deg(const Eigen::Vector3d& s) {
 }
 inline double AlphaY_deg(const Eigen::Vector3d& s) {
   return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi;
+}
+// Off-axis angle theta [deg] of a sun vector: acos(sz).
+inline double OffAxis_deg(const Eigen::Vector3d& s) {
+  return std::acos(std::clamp(s.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
 }
 
 }  // namespace quadsun

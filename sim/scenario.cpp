@@ -3,8 +3,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include "sim/errors.h"
-#include "sim/toml_reader.h"
+#include "models/effects.h"
+#include "sim/io/errors.h"
+#include "sim/io/toml_reader.h"
 
 namespace quadsun {
 namespace {
@@ -25,10 +26,15 @@ Range ReadRange(TomlSection& t, const std::string& key, const Range& fallback) {
   return out;
 }
 
+// A field of the effect table (models/effects.h) read from its TOML section, the member's value as
+// the default.
+void ReadField(TomlSection& t, const char* key, bool& m) { m = t.Bool(key, m); }
+void ReadField(TomlSection& t, const char* key, int& m) { m = static_cast<int>(t.Int(key, m)); }
+void ReadField(TomlSection& t, const char* key, double& m) { m = t.Double(key, m); }
+void ReadField(TomlSection& t, const char* key, Channels& m) { m = t.Double4(key, m); }
+
 void ReadSensor(TomlSection& root, SensorConfig& c) {
   TomlSection& s = root.Sub("sensor");
-  c.layout.element_size_mm = s.Double("element_size_mm", c.layout.element_size_mm);
-  c.layout.gap_mm = s.Double("gap_mm", c.layout.gap_mm);
   const std::string shape = s.String("pinhole_shape", "round");
   if (shape == "round")
     c.optics.pinhole.shape = PinholeShape::kRound;
@@ -38,92 +44,14 @@ void ReadSensor(TomlSection& root, SensorConfig& c) {
     throw InputError(s.Where("pinhole_shape") +
                      "key 'sensor.pinhole_shape': expected \"round\" or \"square\", got \"" +
                      shape + "\"");
-  c.optics.pinhole.diameter_mm = s.Double("pinhole_diameter_mm", c.optics.pinhole.diameter_mm);
-  c.optics.pinhole.height_mm = s.Double("height_mm", c.optics.pinhole.height_mm);
-
-  TomlSection& ir = root.Sub("irradiance");
-  auto& I = c.irradiance;
-  I.G_V = ir.Double("G_V", I.G_V);
-  I.derive_G = ir.Bool("derive_G", I.derive_G);
-  I.solar_constant_W_m2 = ir.Double("solar_constant_W_m2", I.solar_constant_W_m2);
-  I.responsivity_A_W = ir.Double("responsivity_A_W", I.responsivity_A_W);
-  I.transimpedance_ohm = ir.Double("transimpedance_ohm", I.transimpedance_ohm);
-  I.sun_distance_au = ir.Double("sun_distance_au", I.sun_distance_au);
-
+  ForEachDesignField(c, [&](const char* section, const char* key, auto& m, const char*) {
+    ReadField(root.Sub(section), key, m);
+  });
   TomlSection& fx = root.Sub("effects");
-  auto& O = c.optics;
-  auto& E = c.electronics;
-  {
-    TomlSection& t = fx.Sub("detector_offset");
-    O.detector_offset.enabled = t.Bool("enabled", O.detector_offset.enabled);
-    O.detector_offset.dx_mm = t.Double("dx_mm", O.detector_offset.dx_mm);
-    O.detector_offset.dy_mm = t.Double("dy_mm", O.detector_offset.dy_mm);
-  }
-  {
-    TomlSection& t = fx.Sub("detector_rotation");
-    O.detector_rotation.enabled = t.Bool("enabled", O.detector_rotation.enabled);
-    O.detector_rotation.psi_deg = t.Double("psi_deg", O.detector_rotation.psi_deg);
-  }
-  {
-    TomlSection& t = fx.Sub("refraction");
-    O.refraction.enabled = t.Bool("enabled", O.refraction.enabled);
-    O.refraction.window_thickness_mm =
-        t.Double("window_thickness_mm", O.refraction.window_thickness_mm);
-    O.refraction.index = t.Double("index", O.refraction.index);
-  }
-  {
-    TomlSection& t = fx.Sub("mask_thickness");
-    O.mask_thickness.enabled = t.Bool("enabled", O.mask_thickness.enabled);
-    O.mask_thickness.thickness_mm = t.Double("thickness_mm", O.mask_thickness.thickness_mm);
-  }
-  {
-    TomlSection& t = fx.Sub("solar_disc");
-    O.solar_disc.enabled = t.Bool("enabled", O.solar_disc.enabled);
-    O.solar_disc.angular_radius_deg =
-        t.Double("angular_radius_deg", O.solar_disc.angular_radius_deg);
-    O.solar_disc.limb_darkening_u = t.Double("limb_darkening_u", O.solar_disc.limb_darkening_u);
-    O.solar_disc.radial_points =
-        static_cast<int>(t.Int("radial_points", O.solar_disc.radial_points));
-    O.solar_disc.azimuth_points =
-        static_cast<int>(t.Int("azimuth_points", O.solar_disc.azimuth_points));
-  }
-  {
-    TomlSection& t = fx.Sub("cosine");
-    I.cosine.enabled = t.Bool("enabled", I.cosine.enabled);
-  }
-  {
-    TomlSection& t = fx.Sub("stray_light");
-    I.stray_light.enabled = t.Bool("enabled", I.stray_light.enabled);
-    I.stray_light.pedestal_V = t.Double("pedestal_V", I.stray_light.pedestal_V);
-  }
-  {
-    TomlSection& t = fx.Sub("gain_mismatch");
-    E.gain_mismatch.enabled = t.Bool("enabled", E.gain_mismatch.enabled);
-    E.gain_mismatch.gains = t.Double4("gains", E.gain_mismatch.gains);
-  }
-  {
-    TomlSection& t = fx.Sub("dark_offset");
-    E.dark_offset.enabled = t.Bool("enabled", E.dark_offset.enabled);
-    E.dark_offset.offsets_V = t.Double4("offsets_V", E.dark_offset.offsets_V);
-  }
-  {
-    TomlSection& t = fx.Sub("saturation");
-    E.saturation.enabled = t.Bool("enabled", E.saturation.enabled);
-    E.saturation.U_sat_V = t.Double("U_sat_V", E.saturation.U_sat_V);
-    E.saturation.crosstalk_k = t.Double("crosstalk_k", E.saturation.crosstalk_k);
-  }
-  {
-    TomlSection& t = fx.Sub("noise");
-    E.noise.enabled = t.Bool("enabled", E.noise.enabled);
-    E.noise.sigma_V = t.Double("sigma_V", E.noise.sigma_V);
-    E.noise.shot_V = t.Double("shot_V", E.noise.shot_V);
-  }
-  {
-    TomlSection& t = fx.Sub("adc");
-    E.adc.enabled = t.Bool("enabled", E.adc.enabled);
-    E.adc.bits = static_cast<int>(t.Int("bits", E.adc.bits));
-    E.adc.full_scale_V = t.Double("full_scale_V", E.adc.full_scale_V);
-  }
+  ForEachEffect(c, [&](auto& p) {
+    TomlSection& t = fx.Sub(std::decay_t<decltype(p)>::kName);
+    p.Fields([&](const char* key, auto& m, const char*) { ReadField(t, key, m); });
+  });
 }
 
 void ReadAttitudes(TomlSection& root, AttitudeSpec& a, const std::string& scenario_path) {
@@ -163,8 +91,12 @@ std::string Locate(const toml::table& root, const std::string& file, const std::
 
 }  // namespace
 
-Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  toml::table root = ParseTomlFile(path);
+namespace {
+
+// `path` names the source in messages; relative attitude file paths are taken relative to the folder
+// of `anchor` ("" : as they are, relative to the working directory).
+Scenario ReadScenario(toml::table root, const std::string& path, const std::string& anchor,
+                      const std::vector<std::string>& overrides) {
   if (root.empty())  // the defaults would run silently: almost always a wrong or truncated file
     throw InputError(path + ":1: empty scenario (no keys)");
   for (const auto& o : overrides) ApplyOverride(root, o);
@@ -177,7 +109,7 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   if (seed < 0) throw InputError(top.Where("seed") + "key 'seed': must be >= 0");
   s.seed = static_cast<uint64_t>(seed);
   ReadSensor(top, s.sensor);
-  ReadAttitudes(top, s.attitudes, path);
+  ReadAttitudes(top, s.attitudes, anchor);
   top.CheckAllUsed();
   std::string m = s.sensor.Validate();
   if (m.empty()) m = s.attitudes.Validate();
@@ -185,70 +117,53 @@ Scenario LoadScenario(const std::string& path, const std::vector<std::string>& o
   return s;
 }
 
+}  // namespace
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  return ReadScenario(ParseTomlFile(path), path, path, overrides);
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& name,
+                       const std::vector<std::string>& overrides) {
+  return ReadScenario(ParseTomlText(text, name), name, "", overrides);
+}
+
+namespace {
+
+void WriteField(toml::table& t, const char* key, bool m) { t.insert(key, m); }
+void WriteField(toml::table& t, const char* key, int m) { t.insert(key, static_cast<int64_t>(m)); }
+void WriteField(toml::table& t, const char* key, double m) { t.insert(key, m); }
+void WriteField(toml::table& t, const char* key, const Channels& m) {
+  toml::array a;
+  for (double v : m) a.push_back(v);
+  t.insert(key, a);
+}
+
+}  // namespace
+
 std::string ScenarioToToml(const Scenario& s) {
-  const auto& L = s.sensor.layout;
-  const auto& O = s.sensor.optics;
-  const auto& I = s.sensor.irradiance;
-  const auto& E = s.sensor.electronics;
+  SensorConfig c = s.sensor;  // the table's visitors take a mutable config
   const auto& A = s.attitudes;
-  auto arr4 = [](const Channels& c) {
-    toml::array a;
-    for (double v : c) a.push_back(v);
-    return a;
-  };
   auto range = [](const Range& r) {
     return toml::table{{"min", r.min}, {"max", r.max}, {"n", static_cast<int64_t>(r.n)}};
   };
+  toml::table sensor{
+      {"pinhole_shape", c.optics.pinhole.shape == PinholeShape::kRound ? "round" : "square"}};
+  toml::table irradiance, effects;
+  ForEachDesignField(c, [&](const char* section, const char* key, auto& m, const char*) {
+    WriteField(std::string(section) == "sensor" ? sensor : irradiance, key, m);
+  });
+  ForEachEffect(c, [&](auto& p) {
+    toml::table t;
+    p.Fields([&](const char* key, auto& m, const char*) { WriteField(t, key, m); });
+    effects.insert(std::decay_t<decltype(p)>::kName, std::move(t));
+  });
   toml::table t{
       {"name", s.name},
       {"seed", static_cast<int64_t>(s.seed)},
-      {"sensor",
-       toml::table{{"element_size_mm", L.element_size_mm},
-                   {"gap_mm", L.gap_mm},
-                   {"pinhole_shape", O.pinhole.shape == PinholeShape::kRound ? "round" : "square"},
-                   {"pinhole_diameter_mm", O.pinhole.diameter_mm},
-                   {"height_mm", O.pinhole.height_mm}}},
-      {"irradiance", toml::table{{"G_V", I.G_V},
-                                 {"derive_G", I.derive_G},
-                                 {"solar_constant_W_m2", I.solar_constant_W_m2},
-                                 {"responsivity_A_W", I.responsivity_A_W},
-                                 {"transimpedance_ohm", I.transimpedance_ohm},
-                                 {"sun_distance_au", I.sun_distance_au}}},
-      {"effects",
-       toml::table{
-           {"detector_offset", toml::table{{"enabled", O.detector_offset.enabled},
-                                           {"dx_mm", O.detector_offset.dx_mm},
-                                           {"dy_mm", O.detector_offset.dy_mm}}},
-           {"detector_rotation", toml::table{{"enabled", O.detector_rotation.enabled},
-                                             {"psi_deg", O.detector_rotation.psi_deg}}},
-           {"refraction", toml::table{{"enabled", O.refraction.enabled},
-                                      {"window_thickness_mm", O.refraction.window_thickness_mm},
-                                      {"index", O.refraction.index}}},
-           {"mask_thickness", toml::table{{"enabled", O.mask_thickness.enabled},
-                                          {"thickness_mm", O.mask_thickness.thickness_mm}}},
-           {"solar_disc",
-            toml::table{{"enabled", O.solar_disc.enabled},
-                        {"angular_radius_deg", O.solar_disc.angular_radius_deg},
-                        {"limb_darkening_u", O.solar_disc.limb_darkening_u},
-                        {"radial_points", static_cast<int64_t>(O.solar_disc.radial_points)},
-                        {"azimuth_points", static_cast<int64_t>(O.solar_disc.azimuth_points)}}},
-           {"cosine", toml::table{{"enabled", I.cosine.enabled}}},
-           {"stray_light", toml::table{{"enabled", I.stray_light.enabled},
-                                       {"pedestal_V", I.stray_light.pedestal_V}}},
-           {"gain_mismatch", toml::table{{"enabled", E.gain_mismatch.enabled},
-                                         {"gains", arr4(E.gain_mismatch.gains)}}},
-           {"dark_offset", toml::table{{"enabled", E.dark_offset.enabled},
-                                       {"offsets_V", arr4(E.dark_offset.offsets_V)}}},
-           {"saturation", toml::table{{"enabled", E.saturation.enabled},
-                                      {"U_sat_V", E.saturation.U_sat_V},
-                                      {"crosstalk_k", E.saturation.crosstalk_k}}},
-           {"noise", toml::table{{"enabled", E.noise.enabled},
-                                 {"sigma_V", E.noise.sigma_V},
-                                 {"shot_V", E.noise.shot_V}}},
-           {"adc", toml::table{{"enabled", E.adc.enabled},
-                               {"bits", static_cast<int64_t>(E.adc.bits)},
-                               {"full_scale_V", E.adc.full_scale_V}}},
-       }},
+      {"sensor", std::move(sensor)},
+      {"irradiance", std::move(irradiance)},
+      {"effects", std::move(effects)},
       {"attitudes", toml::table{{"kind", A.kind},
                                 {"alpha_x_deg", range(A.alpha_x_deg)},
                                 {"alpha_y_deg", range(A.alpha_y_deg)},

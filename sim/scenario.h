@@ -22,6 +22,11 @@ struct Scenario {
 
 // Loads, applies overrides, validates. Throws InputError ("file:line: ...") on any problem.
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same from TOML text in memory (e.g. ScenarioToToml's); `name` stands for the file in
+// messages; a relative attitude file path is taken as it is (relative to the working directory, as
+// the resolved dump writes it).
+Scenario ParseScenario(const std::string& text, const std::string& name,
+                       const std::vector<std::string>& overrides = {});
 // The resolved scenario as TOML text (every key, defaults included); LoadScenario reads it back.
 std::string ScenarioToToml(const Scenario& s);
 

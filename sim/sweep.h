@@ -7,7 +7,7 @@
 #include "models/sensor_model.h"
 #include "sim/attitudes.h"
 #include "sim/big_vector.h"
-#include "sim/recording.h"
+#include "sim/io/recording.h"
 
 namespace quadsun {
 

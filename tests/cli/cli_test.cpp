@@ -283,7 +283,8 @@ TEST(Cli, ConcealThenDiagnoseWritesTheReportAndARunnableFittedModel) {
     EXPECT_TRUE(j.contains(key)) << key;
   ASSERT_EQ(j["effects"].size(), 1u);
   EXPECT_EQ(j["effects"][0]["name"], "detector_offset");
-  EXPECT_NEAR(j["effects"][0]["parameters"]["dx_mm"].get<double>(), 0.03, 0.003);
+  EXPECT_NEAR(j["effects"][0]["parameters"]["effects.detector_offset.dx_mm"].get<double>(), 0.03,
+              0.003);
   EXPECT_TRUE(j["baseline"].contains("rms") && j["baseline"].contains("chi2_dof"));
   // `simulate` accepts the fitted model and runs it over the recording's sun vectors.
   const std::string sim = (dir / "fitted.h5").string();

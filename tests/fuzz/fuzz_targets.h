@@ -9,9 +9,9 @@
 #include <exception>
 #include <string>
 
-#include "sim/calibration.h"
-#include "sim/errors.h"
-#include "sim/recording.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 
 namespace quadsun::fuzz {

@@ -1,4 +1,4 @@
-#include "sim/calibration.h"
+#include "sim/calibration/calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -8,11 +8,11 @@
 #include <numbers>
 #include <sstream>
 
-#include "sim/errormap.h"
-#include "sim/errors.h"
-#include "sim/output.h"
-#include "sim/recording.h"
-#include "sim/reproduce.h"
+#include "sim/calibration/errormap.h"
+#include "sim/io/errors.h"
+#include "sim/sweep_output.h"
+#include "sim/io/recording.h"
+#include "sim/studies/reproduce.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

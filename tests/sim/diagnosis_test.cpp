@@ -2,7 +2,7 @@
 // model does not know) and on the three recordings made outside quadsun: the planted effect is
 // named first, its parameters come back, the residual falls to the noise, and nothing is reported
 // on noise alone.
-#include "sim/diagnosis.h"
+#include "sim/diagnosis/diagnosis.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 #include "sim/sweep.h"
 
 namespace quadsun {

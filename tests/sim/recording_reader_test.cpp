@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/errors.h"
-#include "sim/output.h"
-#include "sim/recording.h"
+#include "sim/io/errors.h"
+#include "sim/sweep_output.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim/recording.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 

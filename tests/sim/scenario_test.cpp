@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun {
 namespace {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/output.h"
+#include "sim/sweep_output.h"
 #include "sim/scenario.h"
 
 namespace quadsun {

@@ -1,4 +1,4 @@
-#include "sim/trade.h"
+#include "sim/studies/trade.h"
 
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/testvectors.h"
+#include "sim/studies/testvectors.h"
 
 #include <H5Cpp.h>
 
@@ -10,9 +10,9 @@
 
 #include "models/random.h"
 #include "models/sensor_model.h"
-#include "sim/calibration.h"
-#include "sim/errors.h"
-#include "sim/output.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
 
 namespace quadsun {
 namespace {

@@ -38,12 +38,12 @@
 #include <string>
 #include <vector>
 
-#include "sim/recording.h"
+#include "sim/io/recording.h"
 #include "sim/scenario.h"
 
 namespace quadsun {
 
-// Names of the candidate effects, in the order they are tried.
+// Names of the candidate effects, in the order they are tried (sim/diagnosis/library.h).
 const std::vector<std::string>& EffectLibrary();
 
 struct DiagnosisOptions {
@@ -58,7 +58,7 @@ struct DiagnosisOptions {
 };
 
 struct FittedParameter {
-  std::string key;  // name with unit, e.g. "dx_mm"
+  std::string key;  // the scenario key, e.g. "effects.detector_offset.dx_mm" (models/effects.h)
   double value = 0, sigma = 0;
 };
 
@@ -109,11 +109,20 @@ struct AngleAccuracy {
   size_t n = 0;
 };
 
+// Where the noise sigma came from.
+enum class NoiseMethod {
+  kGiven,              // --noise (quantisation added)
+  kNominalSwitch,      // truthless: the nominal model's noise switch
+  kRepeats,            // pooled variance of repeated sun vectors
+  kSecondDifferences,  // second differences of residuals along the recording
+};
+
 struct Diagnosis {
   std::string recording, model;
   bool truthless = false;
   double noise_sigma_V = 0;
-  std::string noise_method;
+  NoiseMethod noise_source = NoiseMethod::kGiven;
+  std::string noise_method;  // in words, with the counts
   size_t samples_total = 0, samples_used = 0, samples_skipped = 0;
   std::vector<std::string> skipped;  // reasons (first 20)
   FitQuality baseline, final;

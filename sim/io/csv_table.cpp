@@ -1,4 +1,4 @@
-#include "sim/csv_table.h"
+#include "sim/io/csv_table.h"
 
 #include <csv.h>
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun {
 namespace {

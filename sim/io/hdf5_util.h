@@ -2,7 +2,7 @@
 // HDF5 creation helpers shared by the writers. HDF5 stamps every object with modification times by
 // default; quadsun switches them off so that a file is a pure function of its inputs (1, 2 or 4
 // threads, today or tomorrow: byte-identical). The one timestamp is the root attribute
-// created_utc written by WriteHdf5File (sim/output.h), honouring SOURCE_DATE_EPOCH.
+// created_utc written by WriteHdf5File (sim/io/files.h), honouring SOURCE_DATE_EPOCH.
 #include <H5Cpp.h>
 
 #include <string>

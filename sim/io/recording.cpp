@@ -1,4 +1,4 @@
-#include "sim/recording.h"
+#include "sim/io/recording.h"
 
 #include <H5Cpp.h>
 #include <fcntl.h>
@@ -14,9 +14,9 @@
 #include <stdexcept>
 
 #include "models/sensor_model.h"
-#include "sim/csv_table.h"
-#include "sim/errors.h"
-#include "sim/output.h"
+#include "sim/io/csv_table.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
 
 namespace quadsun {
 

@@ -1,4 +1,4 @@
-#include "sim/trade.h"
+#include "sim/studies/trade.h"
 
 #include <H5Cpp.h>
 #include <omp.h>
@@ -13,19 +13,15 @@
 #include <numbers>
 #include <sstream>
 
-#include "sim/calibration.h"
-#include "sim/errormap.h"
-#include "sim/errors.h"
-#include "sim/hdf5_util.h"
-#include "sim/output.h"
+#include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/hdf5_util.h"
 #include "sim/sweep.h"
 
 namespace quadsun {
 namespace {
-
-double OffAxis_deg(const Eigen::Vector3d& s) {
-  return std::acos(std::clamp(s.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
-}
 
 void Apply(Scenario& sc, const std::string& axis, double v) {
   auto& S = sc.sensor;
@@ -503,10 +499,7 @@ void MergeTradeFiles(const std::vector<std::string>& inputs, const std::string& 
                      std::to_string(total) + " designs");
   for (auto& [q, d] : designs) all.designs.push_back(d);
   // Write with the original scenario text.
-  WriteAtomically(out + ".cfg", [&](const std::string& tmp) { std::ofstream(tmp) << config; });
-  const Scenario loaded = LoadScenario(out + ".cfg");
-  std::filesystem::remove(out + ".cfg");
-  WriteTradeHdf5(out, loaded, all);
+  WriteTradeHdf5(out, ParseScenario(config, out + " (stored scenario)"), all);
 }
 
 }  // namespace quadsun

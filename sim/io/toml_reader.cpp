@@ -1,11 +1,11 @@
-#include "sim/toml_reader.h"
+#include "sim/io/toml_reader.h"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 
 namespace quadsun {
 
@@ -142,16 +142,19 @@ toml::table ParseTomlFile(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = ss.str();
+  return ParseTomlText(ss.str(), path);
+}
+
+toml::table ParseTomlText(const std::string& text, const std::string& name) {
   if (const auto nul = text.find('\0'); nul != std::string::npos)
-    throw InputError(path + ":" +
+    throw InputError(name + ":" +
                      std::to_string(1 + std::count(text.begin(), text.begin() + nul, '\n')) +
                      ": not a text file (NUL byte)");
   try {
-    return toml::parse(std::string_view(text), std::string_view(path));
+    return toml::parse(std::string_view(text), std::string_view(name));
   } catch (const toml::parse_error& e) {
     std::ostringstream m;
-    m << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
+    m << name << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
       << e.description();
     throw InputError(m.str());
   }

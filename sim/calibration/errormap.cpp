@@ -1,4 +1,4 @@
-#include "sim/errormap.h"
+#include "sim/calibration/errormap.h"
 
 #include <H5Cpp.h>
 #include <omp.h>
@@ -12,18 +12,12 @@
 #include <numbers>
 #include <sstream>
 
-#include "sim/calibration.h"
-#include "sim/errors.h"
-#include "sim/hdf5_util.h"
-#include "sim/output.h"
+#include "sim/calibration/calibration.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/hdf5_util.h"
 
 namespace quadsun {
-
-namespace {
-double OffAxis_deg(const Eigen::Vector3d& s) {
-  return std::acos(std::clamp(s.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
-}
-}  // namespace
 
 ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
   ErrorStats s;

@@ -43,6 +43,8 @@ class TomlSection {
 
 // Parse a file; syntax errors become InputError "file:line:col: message".
 toml::table ParseTomlFile(const std::string& path);
+// The same for text in memory; `name` stands for the file in messages.
+toml::table ParseTomlText(const std::string& text, const std::string& name);
 // Apply a --set override "dotted.key=value" (value parsed as TOML, else taken as a string).
 void ApplyOverride(toml::table& root, const std::string& assignment);
 // Line of a dotted key in the root table, 0 when absent.

@@ -1,4 +1,4 @@
-#include "sim/reproduce.h"
+#include "sim/studies/reproduce.h"
 
 #include <cmath>
 #include <fstream>
@@ -6,21 +6,18 @@
 #include <sstream>
 #include <vector>
 
-#include "sim/calibration.h"
-#include "sim/errormap.h"
-#include "sim/errors.h"
-#include "sim/output.h"
+#include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/format.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
 namespace quadsun {
 namespace {
 
-std::string F(double v, int digits = 3) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
+std::string F(double v, int digits = 3) { return FormatFixed(v, digits); }
 
 Scenario Load(const ReproductionOptions& o, std::vector<std::string> sets) {
   sets.push_back("attitudes.kind=grid");

@@ -1,4 +1,4 @@
-#include "sim/calibration.h"
+#include "sim/calibration/calibration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sim/errors.h"
+#include "sim/io/errors.h"
 #include "sim/sweep.h"
-#include "sim/toml_reader.h"
+#include "sim/io/toml_reader.h"
 
 namespace quadsun {
 namespace {

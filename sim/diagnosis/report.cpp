@@ -5,9 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "sim/diagnosis.h"
-#include "sim/errors.h"
-#include "sim/output.h"
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+#include "sim/io/format.h"
 
 namespace quadsun {
 namespace {
@@ -35,12 +36,7 @@ nlohmann::json Regions(const std::vector<Region>& rs) {
   return j;
 }
 
-std::string F(double v, int prec = 4) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
+std::string F(double v, int prec = 4) { return FormatSignificant(v, prec); }
 
 void WriteText(const std::string& path, const std::string& text) {
   WriteAtomically(path, [&](const std::string& tmp) {

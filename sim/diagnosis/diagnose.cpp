@@ -1,0 +1,385 @@
+// Diagnose: the steps of sim/diagnosis/diagnosis.h in order (data, baseline and noise, greedy
+// selection by BIC, final model, accuracy, verdict).
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <sstream>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/library.h"
+#include "sim/diagnosis/locate.h"
+#include "sim/diagnosis/noise.h"
+#include "sim/diagnosis/problem.h"
+#include "sim/diagnosis/solvers.h"
+#include "sim/io/errors.h"
+#include "sim/io/format.h"
+
+namespace quadsun {
+namespace diagnosis {
+namespace {
+
+std::string Fmt(double v, int prec = 3) { return FormatSignificant(v, prec); }
+
+// What the steps share: the nominal model, the data and the model state as it grows.
+struct Run {
+  const Scenario* nominal = nullptr;
+  const DiagnosisOptions* opt = nullptr;
+  SensorConfig base;  // nominal without noise and ADC, G at 1 AU
+  double G0 = 0, lsb = 0;
+  Data d;
+  Problem p;
+  FitOutcome cur;
+  std::vector<const Candidate*> active;
+  std::vector<std::string> excluded;
+};
+
+std::string SkippedNote(const Recording& rec) {
+  return rec.skipped.empty() ? std::string()
+                             : " (" + std::to_string(rec.skipped.size()) +
+                                   " rows skipped; first: " + rec.skipped.front() + ")";
+}
+
+// Refuses recordings that cannot be diagnosed: no signals, dark, saturated throughout.
+double CheckRecording(const Recording& rec, double G0, double lsb) {
+  double ymax = -1e300;
+  size_t lit_samples = 0;
+  for (const Channels& y : rec.signals) {
+    const double m = *std::max_element(y.begin(), y.end());
+    ymax = std::max(ymax, m);
+    lit_samples += m > 0.05 * G0;
+  }
+  if (lit_samples == 0)
+    throw InputError(rec.path + ": recording is dark: no channel exceeds 5 % of G (" +
+                     Fmt(0.05 * G0) + " V) in any row");
+  size_t at_top = 0;
+  for (const Channels& y : rec.signals) {
+    const double m = *std::max_element(y.begin(), y.end());
+    at_top += m > 0.05 * G0 && m >= ymax - 0.002 * std::abs(ymax) - 2 * lsb;
+  }
+  if (at_top > 0.95 * lit_samples && lit_samples > 10)
+    throw InputError(rec.path + ": recording is saturated throughout: " + std::to_string(at_top) +
+                     " of " + std::to_string(lit_samples) +
+                     " lit rows have a channel at the plateau " + Fmt(ymax, 4) + " V");
+  return ymax;
+}
+
+// The provisional (or, truthless, the) noise sigma before quantisation.
+double ProvisionalSigma(const Scenario& nominal, const DiagnosisOptions& opt) {
+  const SensorConfig& nom = nominal.sensor;
+  if (opt.noise_sigma_V > 0) return opt.noise_sigma_V;
+  if (!opt.truthless) return 2e-3;
+  if (!nom.electronics.noise.enabled || !(nom.electronics.noise.sigma_V > 0))
+    throw InputError(
+        "truthless mode needs the noise level: give --noise or switch on "
+        "effects.noise in " +
+        nominal.source);
+  return nom.electronics.noise.sigma_V;
+}
+
+// The samples the fit uses (truthless: those whose direction the lit channels determine).
+void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d) {
+  for (size_t k = 0; k < rec.sun.size(); ++k) {
+    const Channels& y = rec.signals[k];
+    if (opt.truthless) {
+      int lit = 0;
+      for (double v : y) lit += v > lit_V;
+      if (lit < (opt.fit_intensity ? 4 : 3)) continue;  // direction not determined
+    }
+    d.y.push_back(y);
+    d.sun.push_back(opt.truthless ? SunFromTan(0, 0) : rec.sun[k]);
+    if (!rec.t_s.empty()) d.t.push_back(rec.t_s[k]);
+    for (int i = 0; i < 4; ++i) d.use.push_back(1);
+  }
+  d.M = d.use.size();
+}
+
+// Data, base model and the provisional sigma; fills the sample counts of `out`.
+void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptions& opt, Run& run,
+             Diagnosis& out) {
+  const SensorConfig& nom = nominal.sensor;
+  for (const std::string& name : opt.library)
+    if (!FindCandidate(name)) throw InputError("--effects: unknown effect '" + name + "'");
+  if (rec.signals.size() != rec.sun.size())
+    throw InputError(rec.path + ": the recording has no signals");
+  if (rec.sun.empty()) throw InputError(rec.path + ": no usable rows" + SkippedNote(rec));
+  Data& d = run.d;
+  d.truthless = opt.truthless;
+  d.intensity = opt.fit_intensity;
+  d.threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  d.adc = nom.electronics.adc.enabled;
+  d.fs = nom.electronics.adc.full_scale_V;
+  const double au = nom.irradiance.sun_distance_au;
+  run.G0 = nom.irradiance.EffectiveG_V(nom.optics.HoleArea_mm2()) * au * au;  // G at 1 AU
+  run.lsb = d.adc ? nom.electronics.adc.Lsb_V() : 0.0;
+  out.samples_total = rec.sun.size() + rec.skipped.size();
+  out.samples_skipped = rec.skipped.size();
+  for (size_t i = 0; i < rec.skipped.size() && i < 20; ++i) out.skipped.push_back(rec.skipped[i]);
+  d.y_max = CheckRecording(rec, run.G0, run.lsb);
+  const double sigma0 = ProvisionalSigma(nominal, opt);
+  SelectSamples(rec, opt, std::max(10 * sigma0, 0.01 * run.G0), d);
+  out.samples_used = d.y.size();
+  const size_t min_samples = opt.truthless ? 20 : 10;
+  if (d.y.size() < min_samples)
+    throw InputError(rec.path + ": " + std::to_string(d.y.size()) + " usable samples" +
+                     (opt.truthless ? " with enough lit channels" : "") +
+                     "; the diagnosis needs at least " + std::to_string(min_samples) +
+                     " (more than the parameters of any model)" + SkippedNote(rec));
+  run.base = nom;
+  run.base.electronics.noise.enabled = false;
+  run.base.electronics.adc.enabled = false;
+  run.base.irradiance.derive_G = false;
+  run.base.irradiance.G_V = run.G0;
+  d.sigma = std::sqrt(sigma0 * sigma0 + run.lsb * run.lsb / 12);
+}
+
+// The baseline fit (G alone) and the noise estimate, then the baseline refitted with it.
+void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
+  const DiagnosisOptions& opt = *run.opt;
+  const SensorConfig& nom = run.nominal->sensor;
+  run.p = MakeProblem(run.d, run.base, run.G0, {}, {}, nom);
+  if (opt.truthless) {
+    run.p.nuisance.resize(run.d.y.size());
+    for (size_t k = 0; k < run.d.y.size(); ++k) run.p.nuisance[k] = StartDirection(run.d.y[k], nom);
+  }
+  run.cur = Fit(run.p);
+  if (opt.noise_sigma_V > 0) {
+    out.noise_source = NoiseMethod::kGiven;
+    out.noise_method = "given (--noise), quantisation lsb^2/12 added";
+    return;
+  }
+  if (opt.truthless) {
+    out.noise_source = NoiseMethod::kNominalSwitch;
+    out.noise_method =
+        "the nominal model's noise switch, quantisation lsb^2/12 added (truthless mode: without "
+        "sun vectors the noise cannot be told from model error sample by sample)";
+    return;
+  }
+  const double dark = 0.05 * run.G0;
+  out.noise_source = NoiseMethod::kRepeats;
+  double s = RepeatSigma(run.d, dark, out.noise_method);
+  if (s <= 0) {
+    out.noise_source = NoiseMethod::kSecondDifferences;
+    s = SecondDifferenceSigma(run.d, ModelValues(run.p, run.cur.v), dark, out.noise_method);
+  }
+  if (!(s > 0))
+    throw InputError(rec.path +
+                     ": cannot estimate the noise (no repeated sun vectors and too "
+                     "few neighbouring samples); give it with --noise");
+  run.d.sigma = s;
+  run.p.nuisance = run.cur.nuisance;
+  run.cur = Fit(run.p);
+}
+
+// Whether candidate e is tried now.
+bool Eligible(const Run& run, const Candidate* e) {
+  const SensorConfig& nom = run.nominal->sensor;
+  if (std::find(run.active.begin(), run.active.end(), e) != run.active.end()) return false;
+  if (std::find(run.excluded.begin(), run.excluded.end(), e->name) != run.excluded.end())
+    return false;
+  if (run.opt->truthless && e->moves_spot_only) return false;
+  if (e->params.empty() && InNominal(*e, nom)) return false;  // a switch already on: nothing to fit
+  if (e->needs) {
+    const bool have = InNominal(*FindCandidate(e->needs), nom) ||
+                      std::any_of(run.active.begin(), run.active.end(), [&](const Candidate* a) {
+                        return std::string(a->name) == e->needs;
+                      });
+    if (!have) return false;
+  }
+  return true;
+}
+
+// One round of the greedy selection: every eligible candidate fitted with what is in the model.
+// Returns false when none is significant (nothing added).
+bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& out) {
+  const DiagnosisOptions& opt = *run.opt;
+  struct Trial {
+    const Candidate* e;
+    FitOutcome f;
+    Problem p;
+  };
+  std::vector<Trial> trials;
+  std::vector<CandidateScore> scores;
+  for (const std::string& name : lib) {
+    const Candidate* e = FindCandidate(name);
+    if (!Eligible(run, e)) continue;
+    std::vector<const Candidate*> act = run.active;
+    act.push_back(e);
+    Problem q = MakeProblem(run.d, run.base, run.cur.v[0], act, run.cur.v, run.nominal->sensor);
+    q.nuisance = run.p.nuisance;
+    FitOutcome f = Fit(q);
+    scores.push_back({name, run.cur.q.bic - f.q.bic, f.q, Params(q, f, run.cur.v.size(), e)});
+    trials.push_back({e, std::move(f), std::move(q)});
+  }
+  if (trials.empty()) return false;
+  std::vector<size_t> order(trials.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
+  std::vector<CandidateScore> sorted;
+  for (size_t i : order) sorted.push_back(scores[i]);
+  out.rounds.push_back(sorted);
+  Trial& best = trials[order[0]];
+  if (!(sorted[0].delta_bic > opt.significance_bic)) return false;
+  AddedEffect a;
+  a.name = best.e->name;
+  a.params = Params(best.p, best.f, run.cur.v.size(), best.e);
+  a.rms_after_V = best.f.q.rms_V;
+  a.chi2_dof_after = best.f.q.chi2_dof;
+  a.delta_bic = sorted[0].delta_bic;
+  a.explanation = best.e->physics;
+  for (size_t i = 1; i < sorted.size(); ++i)
+    if (sorted[i].delta_bic > opt.significance_bic &&
+        sorted[0].delta_bic - sorted[i].delta_bic < opt.ambiguity_bic)
+      a.ambiguous_with.push_back(sorted[i].name);
+  if (!a.ambiguous_with.empty()) {
+    std::vector<std::string> group{a.name};
+    group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
+    out.ambiguous.push_back(group);
+  }
+  for (const std::string& x : best.e->excludes) run.excluded.push_back(x);
+  run.active.push_back(best.e);
+  run.cur = std::move(best.f);
+  run.p = std::move(best.p);
+  out.effects.push_back(a);
+  return true;
+}
+
+std::vector<Eigen::Vector3d> Directions(const Run& run) {
+  if (!run.d.truthless) return run.d.sun;
+  std::vector<Eigen::Vector3d> s(run.p.nuisance.size());
+  for (size_t k = 0; k < s.size(); ++k)
+    s[k] = SunFromTan(run.p.nuisance[k][0], run.p.nuisance[k][1]);
+  return s;
+}
+
+// Locate and name, in at most two passes: when sigma came from second differences of the
+// *baseline* residuals a large model error can leak into it; it is estimated again from the final
+// model's residuals and, if that differs by more than 3 %, the selection reruns with it.
+void LocateAndName(Run& run, Diagnosis& out) {
+  const DiagnosisOptions& opt = *run.opt;
+  const Problem baseline_problem = run.p;
+  const FitOutcome baseline_fit = run.cur;
+  const std::vector<std::string> lib = opt.library.empty() ? EffectLibrary() : opt.library;
+  for (int pass = 0; pass < 2; ++pass) {
+    out.noise_sigma_V = run.d.sigma;
+    out.baseline = run.cur.q;
+    out.G_baseline = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
+    out.regions =
+        Locate(run.d, Directions(run), ModelValues(run.p, run.cur.v), run.cur.v[0], out.map_before);
+    for (int round = 0; round < opt.max_effects; ++round)
+      if (!SelectionRound(lib, run, out)) break;
+    if (pass == 1 || out.noise_source != NoiseMethod::kSecondDifferences || out.effects.empty())
+      break;
+    std::string method;
+    const double s1 =
+        SecondDifferenceSigma(run.d, ModelValues(run.p, run.cur.v), 0.05 * run.G0, method);
+    if (!(s1 > 0) || std::abs(s1 / run.d.sigma - 1) <= 0.03) break;
+    run.d.sigma = s1;
+    const auto at = method.find("baseline residuals");
+    if (at != std::string::npos) method.replace(at, 18, "fitted model's residuals");
+    out.noise_method = method + ", re-estimated after the fit (the baseline's gave " +
+                       Fmt(1e3 * out.noise_sigma_V) + " mV)";
+    run.active.clear();
+    run.excluded.clear();
+    out.effects.clear();
+    out.ambiguous.clear();
+    out.rounds.clear();
+    run.p = baseline_problem;
+    run.p.nuisance = baseline_fit.nuisance;
+    run.cur = Fit(run.p);
+  }
+}
+
+// The final model: uncertainties after the last refit, regions after, the fitted scenario.
+void Finish(const Recording& rec, Run& run, Diagnosis& out) {
+  size_t o = 1;
+  for (size_t i = 0; i < run.active.size(); ++i) {
+    out.effects[i].params = Params(run.p, run.cur, o, run.active[i]);
+    o += run.active[i]->params.size();
+  }
+  out.final = run.cur.q;
+  out.G_final = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
+  out.regions_after =
+      Locate(run.d, Directions(run), ModelValues(run.p, run.cur.v), run.cur.v[0], out.map_after);
+  // The fitted model as a scenario: the recording's sun vectors as its attitude set.
+  const Scenario& nominal = *run.nominal;
+  const SensorConfig& nom = nominal.sensor;
+  out.fitted = nominal;
+  out.fitted.name = nominal.name + "_fitted";
+  out.fitted.sensor = run.p.Build(run.cur.v);
+  out.fitted.sensor.electronics.noise = nom.electronics.noise;
+  out.fitted.sensor.electronics.noise.enabled = true;
+  out.fitted.sensor.electronics.noise.sigma_V =
+      std::sqrt(std::max(0.0, run.d.sigma * run.d.sigma - run.lsb * run.lsb / 12));
+  out.fitted.sensor.electronics.adc = nom.electronics.adc;
+  out.fitted.sensor.irradiance.G_V = run.cur.v[0];
+  if (!run.opt->truthless) {
+    out.fitted.attitudes = AttitudeSpec{};
+    out.fitted.attitudes.kind = "file";
+    std::error_code ec;
+    const auto abs = std::filesystem::absolute(rec.path, ec);
+    out.fitted.attitudes.path = ec ? rec.path : abs.string();
+  }
+}
+
+std::string Verdict(const Diagnosis& out, const DiagnosisOptions& opt) {
+  std::ostringstream v;
+  if (out.effects.empty()) {
+    v << "The nominal model fits the recording to the noise (chi2/dof " << Fmt(out.final.chi2_dof)
+      << " with sigma " << Fmt(1e3 * out.noise_sigma_V)
+      << " mV); no candidate effect improves the BIC by "
+      << "more than " << Fmt(opt.significance_bic) << ": nothing is reported.";
+  } else {
+    v << "The nominal model misses ";
+    for (size_t i = 0; i < out.effects.size(); ++i)
+      v << (i ? (i + 1 == out.effects.size() ? " and " : ", ") : "") << out.effects[i].name;
+    v << ". With them the residual falls from " << Fmt(1e3 * out.baseline.rms_V) << " mV (chi2/dof "
+      << Fmt(out.baseline.chi2_dof) << ") to " << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof "
+      << Fmt(out.final.chi2_dof) << ").";
+  }
+  return v.str();
+}
+
+}  // namespace
+}  // namespace diagnosis
+
+const std::vector<std::string>& EffectLibrary() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const diagnosis::Candidate& e : diagnosis::Candidates()) n.push_back(e.name);
+    return n;
+  }();
+  return names;
+}
+
+Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const DiagnosisOptions& opt) {
+  using namespace diagnosis;
+  Diagnosis out;
+  out.recording = rec.path;
+  out.model = nominal.source;
+  out.truthless = opt.truthless;
+  Run run;
+  run.nominal = &nominal;
+  run.opt = &opt;
+  Prepare(nominal, rec, opt, run, out);
+  BaselineAndNoise(rec, run, out);
+  LocateAndName(run, out);
+  Finish(rec, run, out);
+  // Angle accuracy: the poly algorithm calibrated on each model's noise-free signals at the
+  // recording's own sun vectors, applied to the recording.
+  if (opt.truthless) {
+    out.accuracy.note = "no truth in truthless mode";
+  } else {
+    SensorConfig nb = run.base;
+    nb.irradiance.G_V = out.G_baseline.value;
+    out.accuracy = ComputeAccuracy(run.d, rec.path, nb, run.p.Build(run.cur.v));
+  }
+  out.verdict = Verdict(out, opt);
+  return out;
+}
+
+}  // namespace quadsun

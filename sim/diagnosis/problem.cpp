@@ -1,0 +1,131 @@
+#include "sim/diagnosis/problem.h"
+
+#include <omp.h>
+
+#include <algorithm>
+
+#include "sim/diagnosis/solvers.h"
+
+namespace quadsun::diagnosis {
+
+double ClipMean(double mu, double s, double fs) {
+  if (mu > 8 * s && mu < fs - 8 * s) return mu;
+  const double a = -mu / s, b = (fs - mu) / s;
+  return fs * (1 - Phi(b)) + mu * (Phi(b) - Phi(a)) + s * (phi(a) - phi(b));
+}
+
+std::vector<double> Problem::Natural(const Eigen::VectorXd& x) const {
+  std::vector<double> v(v0.size());
+  for (size_t j = 0; j < v.size(); ++j) v[j] = std::clamp(v0[j] + scale[j] * x[j], lo[j], hi[j]);
+  return v;
+}
+
+SensorConfig Problem::Build(const std::vector<double>& v) const {
+  SensorConfig c = base;
+  c.irradiance.G_V = v[0];
+  size_t o = 1;
+  for (const Candidate* e : active) {
+    Apply(*e, c, v.data() + o);
+    o += e->params.size();
+  }
+  return c;
+}
+
+void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store) const {
+  const SensorConfig c = Build(Natural(x));
+  const size_t N = d->y.size();
+  r.resize(4 * N);
+  if (d->truthless) {
+    const int np = NuisancePerSample();
+#pragma omp parallel for schedule(dynamic, 64) num_threads(d->threads)
+    for (long k = 0; k < static_cast<long>(N); ++k) {
+      const Channels& y = d->y[k];
+      const uint8_t* use = &d->use[4 * k];
+      // The forward model's own noiseless chain (models/sensor_model.h), as simulate runs it.
+      auto res = [&](const Eigen::Vector3d& q, Eigen::Vector4d& e) {
+        const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]);
+        for (int i = 0; i < 4; ++i) e[i] = use[i] ? (y[i] - Expect(V[i])) / d->sigma : 0.0;
+      };
+      Eigen::Vector4d e;
+      const Eigen::Vector3d q = SolveSampleDirection(res, nuisance[k], np, e);
+      for (int i = 0; i < 4; ++i) r[4 * k + i] = e[i];
+      if (store) nuisance[k] = q;
+    }
+    return;
+  }
+  constexpr size_t kChunk = 256;
+  const long chunks = static_cast<long>((N + kChunk - 1) / kChunk);
+#pragma omp parallel num_threads(d->threads)
+  {
+    std::vector<Sample> buf(kChunk);
+#pragma omp for schedule(static)
+    for (long ch = 0; ch < chunks; ++ch) {
+      const size_t k0 = ch * kChunk, m = std::min(kChunk, N - k0);
+      SimulateMany(c, d->sun.data() + k0, m, 0, 0, buf.data());
+      for (size_t k = 0; k < m; ++k)
+        for (int i = 0; i < 4; ++i) {
+          const size_t e = 4 * (k0 + k) + i;
+          r[e] = d->use[e] ? (d->y[k0 + k][i] - Expect(buf[k].volts[i])) / d->sigma : 0.0;
+        }
+    }
+  }
+}
+
+Problem MakeProblem(const Data& d, const SensorConfig& base, double G,
+                    const std::vector<const Candidate*>& active,
+                    const std::vector<double>& values_or_empty, const SensorConfig& nominal) {
+  Problem p;
+  p.d = &d;
+  p.base = base;
+  p.active = active;
+  p.keys = {"irradiance.G_V"};
+  p.v0 = {G};
+  p.scale = {0.01 * G};
+  p.lo = {1e-6};
+  p.hi = {1e6};
+  for (const Candidate* e : active) {
+    std::vector<double> init(e->params.size());
+    if (!init.empty()) StartValues(*e, nominal, d.y_max, init.data());
+    for (size_t j = 0; j < e->params.size(); ++j) {
+      p.keys.push_back(e->params[j].key);
+      p.v0.push_back(init[j]);
+      p.scale.push_back(e->params[j].scale);
+      p.lo.push_back(e->params[j].lo);
+      p.hi.push_back(e->params[j].hi);
+    }
+  }
+  for (size_t j = 0; j < values_or_empty.size(); ++j) p.v0[j] = values_or_empty[j];
+  return p;
+}
+
+std::vector<Channels> ModelValues(const Problem& p, const std::vector<double>& v) {
+  Eigen::VectorXd x(p.n());
+  for (int j = 0; j < p.n(); ++j) x[j] = (v[j] - p.v0[j]) / p.scale[j];
+  Eigen::VectorXd r;
+  p.Residuals(x, r);
+  std::vector<Channels> m(p.d->y.size());
+  for (size_t k = 0; k < m.size(); ++k)
+    for (int i = 0; i < 4; ++i) m[k][i] = p.d->y[k][i] - r[4 * k + i] * p.d->sigma;
+  return m;
+}
+
+// x0 = f(c/r), f(t) = (2/pi)(t sqrt(1 - t^2) + asin t), inverted by bisection.
+Eigen::Vector3d StartDirection(const Channels& y, const SensorConfig& c) {
+  const double sum = y[0] + y[1] + y[2] + y[3];
+  const double x0 = ((y[1] + y[2]) - (y[0] + y[3])) / sum,
+               y0 = ((y[0] + y[1]) - (y[2] + y[3])) / sum;
+  auto inv = [](double q) {
+    q = std::clamp(q, -0.999, 0.999);
+    double a = -1, b = 1;
+    for (int i = 0; i < 60; ++i) {
+      const double m = 0.5 * (a + b);
+      const double f = (2 / kPi) * (m * std::sqrt(1 - m * m) + std::asin(m));
+      (f < q ? a : b) = m;
+    }
+    return 0.5 * (a + b);
+  };
+  const double r = 0.5 * c.optics.pinhole.diameter_mm, h = c.optics.pinhole.height_mm;
+  return Eigen::Vector3d(-r * inv(x0) / h, -r * inv(y0) / h, 1.0);
+}
+
+}  // namespace quadsun::diagnosis

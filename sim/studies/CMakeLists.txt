@@ -1,0 +1,7 @@
+# Studies built on calibration: design trade studies (shards, merge, resume), flight test vectors,
+# the paper's reproduction.
+add_library(quadsun_sim_studies
+  trade.cpp
+  testvectors.cpp
+  reproduce.cpp)
+target_link_libraries(quadsun_sim_studies PUBLIC quadsun_sim_calibration nlohmann_json::nlohmann_json)

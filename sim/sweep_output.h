@@ -1,0 +1,27 @@
+#pragma once
+// Writers for sweep results. Both write to "<path>.tmp" and rename when complete, so an interrupted
+// run never leaves a file at <path>; HDF5 files also carry the root attribute complete = 1, written
+// last. HDF5 layout (all datasets carry a "units" attribute):
+//   /config_toml            resolved scenario (string)
+//   /sun                    n x 3   sun unit vector, sensor frame [1]
+//   /t                      n       [s]
+//   /alpha_x, /alpha_y      n       [deg]
+//   /areas                  n x 10  A,B,C,D, gap_AB, gap_BC, gap_CD, gap_DA, gap_ABCD, outside [mm^2]
+//   /ideal, /signals        n x 4   A,B,C,D [V]
+//   /counts                 n x 4   ADC counts (only when the adc switch is on)
+//   /spot_centre            n x 2   detector frame [mm]
+//   /status, /lit           n       status bits (models/sensor_model.h), lit elements
+//   /axes/<name>                    grid axes [deg]; root attribute grid_shape = [n_axis1, n_axis0]
+#include <string>
+
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+
+void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& set,
+               const SweepResults& r);
+void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& set,
+              const SweepResults& r);
+
+}  // namespace quadsun
