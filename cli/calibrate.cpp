@@ -56,11 +56,7 @@ Action AddCalibrate(CLI::App& app) {
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
-    try {
-      o->cal.algorithm = ParseAlgorithm(o->algorithm);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("--algorithm: ") + e.what());
-    }
+    o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
     CalibrationSet set;
     if (!o->recording.empty()) {
       ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);

@@ -51,11 +51,7 @@ Action AddErrormap(CLI::App& app) {
       cal = ReadCalibration(o->calibration);
       CheckDesign(cal, Design::Of(sc.sensor), o->calibration);
     } else {
-      try {
-        o->cal.algorithm = ParseAlgorithm(o->algorithm);
-      } catch (const std::invalid_argument& e) {
-        throw InputError(std::string("--algorithm: ") + e.what());
-      }
+      o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
       cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
                       o->cal);
     }

@@ -6,9 +6,9 @@
 #include "cli/commands.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
-#include "sim/sweep_output.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
+#include "sim/sweep_output.h"
 
 namespace quadsun::cli {
 

@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
 
 namespace quadsun::cli {
@@ -59,11 +60,7 @@ Action AddTrade(CLI::App& app) {
     if (!o->shard.empty()) ParseShard(o->shard, spec.shard, spec.shards);
     if (o->grid < 3 || o->grid > 2001) throw InputError("--grid must be in [3, 2001]");
     if (!(o->target > 0)) throw InputError("--target-accuracy must be > 0");
-    try {
-      spec.algorithm = ParseAlgorithm(o->algorithm);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("--algorithm: ") + e.what());
-    }
+    spec.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
     std::vector<std::string> sets = o->sets;
     sets.push_back("attitudes.alpha_x_deg.n=" + std::to_string(o->grid));
     sets.push_back("attitudes.alpha_y_deg.n=" + std::to_string(o->grid));

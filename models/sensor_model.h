@@ -59,8 +59,9 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t 
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
                       SpotPieces* pieces = nullptr);
 // The recorded signals without noise and ADC, the ideal signals scaled by `scale` (a per-sample
-// intensity; 1 is the model itself): the chain Simulate runs up to the noise (electronics stages 1
-// and 2, with the stray-light pedestal). The truthless diagnosis fits directions with it.
+// intensity; 1 is the model itself): Simulate's own path (the same area kernel, electronics stages
+// 1 and 2 with the stray-light pedestal) with the noise and ADC switches off, so scale 1 equals
+// Simulate with those switches off bit for bit. The truthless diagnosis fits directions with it.
 Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1);
 // The stray-light pedestal the electronics add [V] (0 with the switch off).
 inline double Pedestal_V(const IrradianceParams& p) {

@@ -1,15 +1,12 @@
 #pragma once
 // The flight algorithm: four signals -> spot position -> sun vector, with the calibrated constants.
-//   1. (optional) saturation compensation, eq. (19)-(26)
-//   models/processing/saturation_compensation.h
-//   2. fine-mode check: 3 or 4 elements lit (paper sec. 2.1.2); otherwise no angle (flag
-//   kEstCoarse)
-//   3. ratios, eq. (1)-(2)                                           models/processing/ratios.h
+//   1. (optional) saturation compensation, eq. (19)-(26)   models/processing/saturation_compensation.h
+//   2. fine-mode check: 3 or 4 elements lit (paper sec. 2.1.2); otherwise no angle (flag kEstCoarse)
+//   3. ratios, eq. (1)-(2)                                  models/processing/ratios.h
 //   4. ratio -> position by the chosen algorithm:
 //        poly      odd polynomial, eq. (13)-(14)
 //        poly_gap  gap-corrected ratios, eq. (3)-(5), (12), iterated with the polynomial:
-//                  x^(0) = P(x0);  x^(k+1) = P(x0_gc(x^(k)))  until |dx| < tol (iterations
-//                  reported)
+//                  x^(0) = P(x0);  x^(k+1) = P(x0_gc(x^(k)))  until |dx| < tol (iterations reported)
 //        poly2d    2-D polynomial with cross terms (baseline)
 //        lut       look-up table with bilinear interpolation (baseline)
 //   5. sun vector from the spot centre c and h: s = normalise(-c_x / h, -c_y / h, 1)

@@ -1,6 +1,8 @@
 # Calibration of the flight algorithms (from simulations or recordings), calibration files, error maps.
 add_library(quadsun_sim_calibration
   calibration.cpp
-  errormap.cpp)
+  calibration_file.cpp
+  errormap.cpp
+  errormap_output.cpp)
 target_link_libraries(quadsun_sim_calibration PUBLIC quadsun_sim_pipeline quadsun_processing
   nlohmann_json::nlohmann_json)

@@ -65,6 +65,10 @@ CalibrationSet SimulateCalibrationSet(const Scenario& sc, uint64_t seed, int thr
 double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set,
                           size_t* used = nullptr);
 
+// ParseAlgorithm with its error as an InputError prefixed by `where` ("--algorithm: ",
+// "file:line: ").
+Algorithm AlgorithmNamed(const std::string& name, const std::string& where);
+
 std::string CalibrationToToml(const Calibration& cal);
 Calibration ReadCalibration(const std::string& path);
 // InputError when the calibration was made for another design than `design`.

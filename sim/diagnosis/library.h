@@ -40,8 +40,8 @@ struct Candidate {
   // elements, this key the last, = (n + 1) - sum of the others; start values normalised to mean 1.
   const char* dependent_key = nullptr;
   bool start_at_largest_recorded = false;  // start (switch off) at the largest recorded value
-  std::vector<PlantStep> plant;            // the generator's example magnitude
-  std::vector<std::string> excludes;       // candidates it makes redundant
+  std::vector<PlantStep> plant = {};            // the generator's example magnitude
+  std::vector<std::string> excludes = {};       // candidates it makes redundant
   const char* needs = nullptr;             // a candidate only once this one is in the model
 };
 

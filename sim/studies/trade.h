@@ -5,15 +5,17 @@
 // Axes (each a list of values; one value = fixed): pinhole diameter, height, gap, element size,
 // saturation level U_sat (as a fraction of G; 0 = saturation off), noise sigma [V].
 // Metrics per design (NaN for invalid designs, with the reason kept):
-//   fine_fov_deg      largest off-axis radius inside which every grid point is in fine mode (3-4
-//   lit) total_fov_deg     largest off-axis radius inside which every grid point lights an element
-//   mean/rms/max/p997_error_deg   angle error over the fine FOV (sim/errormap.h)
+//   fine_fov_deg                  largest off-axis radius inside which every grid point is in fine
+//                                 mode (3-4 lit)
+//   total_fov_deg                 largest off-axis radius inside which every grid point lights an
+//                                 element
+//   mean/rms/max/p997_error_deg   angle error over the fine FOV (sim/calibration/errormap.h)
 //   fov_at_accuracy_deg           largest radius with every angle under the target accuracy
 //   sat_margin_1au, sat_margin_perihelion   U_sat / (peak element signal) - 1 at 1 AU and 0.983 AU
-//   snr               peak element signal / noise sigma
-//   gap_gain          (with gap_gain on) 1 - mean error of poly_gap / mean error of poly: the
-//   paper's
-//                     "accounting for gaps decreases the average error" (its 15 %), per design
+//   snr                           peak element signal / noise sigma
+//   gap_gain                      (with gap_gain on) 1 - mean error of poly_gap / mean error of
+//                                 poly: the paper's "accounting for gaps decreases the average
+//                                 error" (its 15 %), per design
 // Each design depends only on (scenario, design values, seed), so any slice of the grid (--shard)
 // and any resumed run reproduce the unsharded, uninterrupted result exactly.
 #include <atomic>

@@ -73,6 +73,32 @@ TEST(SensorModel, StatusFlags) {
   EXPECT_TRUE(Simulate(sat, one, 1, 0).status & kStatusSaturated);
 }
 
+// The truthless diagnosis fits with NoiselessSignals: it must be the chain simulate runs, bit for bit,
+// on the vectorised path (round pinhole) and the per-point path (solar disc), saturation and
+// crosstalk included; and the scale multiplies the ideal signals before the electronics.
+TEST(SensorModel, NoiselessSignalsAreSimulateWithoutNoiseAndAdc) {
+  for (bool disc : {false, true}) {
+    SensorConfig c = Ideal();
+    c.optics.solar_disc.enabled = disc;
+    c.electronics.gain_mismatch = {true, {1.05, 0.97, 1.0, 1.02}};
+    c.electronics.dark_offset = {true, {0.01, 0.0, 0.02, 0.005}};
+    c.irradiance.stray_light = {true, 0.03};
+    c.electronics.saturation = {true, 1.2, 0.1};
+    for (int k = 0; k < 50; ++k) {
+      const double ax = -0.1 + 0.004 * k, ay = 0.05 - 0.003 * k;
+      const Eigen::Vector3d s = Eigen::Vector3d(ax, ay, 1).normalized();
+      const Sample ref = Simulate(c, s, 7, k);
+      const Channels v = NoiselessSignals(c, s);
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(v[i], ref.volts[i]) << "disc " << disc << " k " << k;
+      // Scale 0.5: the ideal signals halved, then the same electronics.
+      SensorConfig half = c;
+      half.irradiance.G_V *= 0.5;
+      const Channels h = NoiselessSignals(c, s, 0.5), hr = Simulate(half, s, 7, k).volts;
+      for (int i = 0; i < 4; ++i) EXPECT_NEAR(h[i], hr[i], 1e-15) << "disc " << disc;
+    }
+  }
+}
+
 TEST(SensorConfigValidate, ChecksEveryStage) {
   SensorConfig c;
   c.layout.gap_mm = -0.1;

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/sweep_output.h"
 #include "sim/scenario.h"
+#include "sim/sweep_output.h"
 
 namespace quadsun {
 namespace {

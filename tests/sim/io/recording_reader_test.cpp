@@ -4,10 +4,10 @@
 #include <fstream>
 
 #include "sim/io/errors.h"
-#include "sim/sweep_output.h"
 #include "sim/io/recording.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
+#include "sim/sweep_output.h"
 
 namespace quadsun {
 namespace {

@@ -10,11 +10,11 @@
 
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
-#include "sim/sweep_output.h"
 #include "sim/io/recording.h"
-#include "sim/studies/reproduce.h"
 #include "sim/scenario.h"
+#include "sim/studies/reproduce.h"
 #include "sim/sweep.h"
+#include "sim/sweep_output.h"
 
 namespace quadsun {
 namespace {
@@ -73,8 +73,8 @@ TEST(Calibration, FileRoundTripsAndRejectsAnotherDesign) {
       path +
           ":9: calibration made for another sensor design: height_mm 3.16 vs scenario 6.76");  // line
                                                                                                // of
-                                                                                               // [design]
-                                                                                               // height_mm
+      // [design]
+      // height_mm
 }
 
 TEST(Calibration, BadSetsGetOneLineReasons) {
