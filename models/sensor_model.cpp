@@ -50,10 +50,10 @@ void Finish(const SensorConfig& cfg, const double* normals4, Sample& out) {
   if (e.adc_clipped) out.status |= kStatusAdcClipped;
 }
 
-// The forward model proper; `scale` (nullptr: 1) multiplies each point's ideal signals before the
-// electronics (NoiselessSignals' per-sample intensity).
-void Run(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
-         uint64_t index0, const double* scale_or_null, Sample* out) {
+}  // namespace
+
+void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
+                  uint64_t index0, Sample* out) {
   constexpr size_t kChunk = 64;
   double normals[4 * kChunk], cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
   const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg.optics);
@@ -92,27 +92,17 @@ void Run(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t
         o.ideal_V = IdealSignals(cfg, s, &o.pieces);
         o.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
       }
-      if (scale_or_null)
-        for (double& u : o.ideal_V) u *= scale_or_null[c0 + k];
       Finish(cfg, noise ? normals + 4 * k : nullptr, o);
     }
   }
 }
 
-}  // namespace
-
-void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
-                  uint64_t index0, Sample* out) {
-  Run(cfg, sun, n, seed, index0, nullptr, out);
-}
-
 Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, double scale) {
-  SensorConfig c = cfg;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
-  Sample out;
-  Run(c, &s, 1, 0, 0, &scale, &out);
-  return out.volts;
+  Channels U = IdealSignals(cfg, s);
+  for (double& u : U) u *= scale;
+  Channels V;
+  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance), V);
+  return V;
 }
 
 Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index) {

@@ -59,9 +59,12 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t 
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
                       SpotPieces* pieces = nullptr);
 // The recorded signals without noise and ADC, the ideal signals scaled by `scale` (a per-sample
-// intensity; 1 is the model itself): Simulate's own path (the same area kernel, electronics stages
-// 1 and 2 with the stray-light pedestal) with the noise and ADC switches off, so scale 1 equals
-// Simulate with those switches off bit for bit. The truthless diagnosis fits directions with it.
+// intensity; 1 is the model itself): the forward model's per-point path (IdealSignals, which
+// SimulateMany runs for every optics but the plain round pinhole) and its electronics stages 1-2
+// (ApplyNoiseless, which RunElectronics runs). With scale 1 it equals Simulate with noise and ADC
+// off: bit for bit on the per-point path, to the area kernels' agreement (~1e-15 relative) where
+// Simulate takes the vectorised kernel. The truthless diagnosis fits directions with it one sample at
+// a time, where the scalar kernel is the faster (147 vs 249 ns per call for a single point).
 Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1);
 // The stray-light pedestal the electronics add [V] (0 with the switch off).
 inline double Pedestal_V(const IrradianceParams& p) {

@@ -73,9 +73,10 @@ TEST(SensorModel, StatusFlags) {
   EXPECT_TRUE(Simulate(sat, one, 1, 0).status & kStatusSaturated);
 }
 
-// The truthless diagnosis fits with NoiselessSignals: it must be the chain simulate runs, bit for bit,
-// on the vectorised path (round pinhole) and the per-point path (solar disc), saturation and
-// crosstalk included; and the scale multiplies the ideal signals before the electronics.
+// The truthless diagnosis fits with NoiselessSignals: it must be the chain simulate runs (bit for bit
+// on the per-point path, here the solar disc; to the kernels' agreement beside the vectorised round
+// pinhole), saturation and crosstalk included; and the scale multiplies the ideal signals before
+// the electronics.
 TEST(SensorModel, NoiselessSignalsAreSimulateWithoutNoiseAndAdc) {
   for (bool disc : {false, true}) {
     SensorConfig c = Ideal();
@@ -89,7 +90,12 @@ TEST(SensorModel, NoiselessSignalsAreSimulateWithoutNoiseAndAdc) {
       const Eigen::Vector3d s = Eigen::Vector3d(ax, ay, 1).normalized();
       const Sample ref = Simulate(c, s, 7, k);
       const Channels v = NoiselessSignals(c, s);
-      for (int i = 0; i < 4; ++i) EXPECT_EQ(v[i], ref.volts[i]) << "disc " << disc << " k " << k;
+      for (int i = 0; i < 4; ++i) {
+        if (disc)  // the per-point path Simulate takes too: the same arithmetic
+          EXPECT_EQ(v[i], ref.volts[i]) << "k " << k;
+        else  // the vectorised area kernel beside the scalar closed form
+          EXPECT_NEAR(v[i], ref.volts[i], 1e-14) << "k " << k;
+      }
       // Scale 0.5: the ideal signals halved, then the same electronics.
       SensorConfig half = c;
       half.irradiance.G_V *= 0.5;
