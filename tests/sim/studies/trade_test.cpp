@@ -118,6 +118,31 @@ TEST(Trade, ShardsMergeToTheUnshardedFile) {
   EXPECT_THROW(MergeTradeFiles(parts, merged), InputError);  // a missing shard is an error
 }
 
+// A shard whose stored algorithm is not one quadsun knows: an InputError naming the file (it was
+// std::invalid_argument, which the CLI reported as an internal error with exit status 1).
+TEST(Trade, MergeOfAShardWithAnUnknownAlgorithmIsAnInputError) {
+  const Scenario base = Base();
+  TradeSpec s = SmallSpec();
+  s.axes = {TradeAxis{"diameter_mm", {1.0}}};
+  const std::string path = fs::temp_directory_path().string() + "/quadsun_trade_bad_alg.h5";
+  WriteTradeHdf5(path, base, RunTrade(base, s, 1, {}, nullptr, nullptr, std::atomic<bool>(false)));
+  {
+    H5::H5File f(path, H5F_ACC_RDWR);
+    f.unlink("algorithm");
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    f.createDataSet("algorithm", st, H5::DataSpace(H5S_SCALAR)).write(std::string("bogus"), st);
+  }
+  try {
+    MergeTradeFiles({path}, path + ".merged.h5");
+    ADD_FAILURE() << "merge accepted an unknown algorithm";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": dataset algorithm: algorithm must be one of"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(path + ".merged.h5"));
+}
+
 TEST(Trade, ResumeAfterAKillGivesTheSameFile) {
   const std::string dir = fs::temp_directory_path().string();
   const std::string ref = dir + "/quadsun_trade_ref.h5", out = dir + "/quadsun_trade_killed.h5";
