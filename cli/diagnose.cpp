@@ -45,7 +45,8 @@ Action AddDiagnose(CLI::App& app) {
   sub->add_option("model", o->scenario, "Nominal scenario TOML (what you believe the sensor is)")
       ->required();
   sub->add_option("recording", o->recording,
-                  "Recording: CSV t,sun_x,sun_y,sun_z,A,B,C,D (t optional) or HDF5")
+                  "Recording: CSV t,sun_x,sun_y,sun_z,A,B,C,D (t optional; sun columns optional "
+                  "with --truthless) or HDF5")
       ->required();
   sub->add_option("--report", o->report,
                   "Directory for report.json, report.md, figures, "
@@ -68,12 +69,15 @@ Action AddDiagnose(CLI::App& app) {
       ->default_val(10);
   sub->add_option("--threads", o->d.threads, "OpenMP threads (0: default)");
   return [o]() {
-    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    // Truthless: the nominal scenario's attitude set is not used (nor its attitude file needed).
+    std::vector<std::string> sets = o->sets;
+    if (o->d.truthless) sets.push_back("attitudes.kind=grid");
+    const Scenario sc = LoadScenario(o->scenario, sets);
     ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
     map.invert = o->invert;
     map.reference_V = o->reference_V;
-    const Recording rec =
-        ReadRecording(o->recording, /*require_signals=*/true, map, /*skip_nan_rows=*/true);
+    const Recording rec = ReadRecording(o->recording, /*require_signals=*/true, map,
+                                        /*skip_nan_rows=*/true, /*require_sun=*/!o->d.truthless);
     o->d.library = SplitList(o->effects);
     const Diagnosis d = Diagnose(sc, rec, o->d);
     WriteDiagnosisReport(o->report, d);

@@ -10,6 +10,7 @@ add_library(quadsun_sim_diagnosis
   diagnose.cpp
   accuracy.cpp
   report.cpp
-  conceal.cpp)
+  conceal.cpp
+  verdict.cpp)
 target_link_libraries(quadsun_sim_diagnosis PUBLIC quadsun_sim_calibration
   nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "models/effects.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/internal.h"
 #include "sim/diagnosis/library.h"
@@ -106,6 +107,10 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   if (rec.signals.size() != rec.sun.size())
     throw InputError(rec.path + ": the recording has no signals");
   if (rec.sun.empty()) throw InputError(rec.path + ": no usable rows" + SkippedNote(rec));
+  if (!rec.has_sun && !opt.truthless)
+    throw InputError(rec.path +
+                     ": no sun vectors (columns sun_x, sun_y, sun_z): the diagnosis needs them, "
+                     "or --truthless to fit each sample's direction from its signals");
   Data& d = run.d;
   d.truthless = opt.truthless;
   d.intensity = opt.fit_intensity;
@@ -192,9 +197,53 @@ bool Eligible(const Run& run, const Candidate* e) {
   return true;
 }
 
-// One round of the greedy selection: every eligible candidate fitted with what is in the model.
-// Returns false when none is significant (nothing added).
-bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& out) {
+double Dof(const FitOutcome& f) { return f.q.dof; }
+
+// The chi^2 excess over the noise, and whether it is detectable (above 3 sqrt(2 dof)).
+double Excess(const FitOutcome& f) { return f.chi2 - Dof(f); }
+bool ExcessDetectable(const FitOutcome& f) { return Excess(f) > 3 * std::sqrt(2 * Dof(f)); }
+
+// Why a fitted candidate cannot be named as found: a parameter outside its plausible range or on
+// its search bound (empty when it can).
+std::string Implausible(const Run& run, const Problem& q, const FitOutcome& f, size_t first,
+                        const Candidate* e) {
+  const SensorConfig& nom = run.nominal->sensor;
+  for (size_t j = 0; j < e->params.size(); ++j) {
+    const double v = f.v[first + j], lo = q.lo[first + j], hi = q.hi[first + j];
+    const auto [plo, phi] = PlausibleRange(*e, j, nom, run.G0);
+    const std::string key = e->params[j].key;
+    double nominal_value = 0;
+    const bool has_nominal = GetSensorNumber(nom, key, &nominal_value);
+    const std::string nominal_note =
+        has_nominal && InNominal(*e, nom) ? ", nominal " + Fmt(nominal_value, 4) : "";
+    const std::string needs = "needs " + key + " = " + Fmt(v, 4);
+    if (std::abs(v - lo) <= 1e-6 * std::max(1.0, std::abs(lo)) ||
+        std::abs(v - hi) <= 1e-6 * std::max(1.0, std::abs(hi)))
+      return needs + ", on its search bound [" + Fmt(lo, 4) + ", " + Fmt(hi, 4) + "]";
+    if (v < plo || v > phi)
+      return needs + " (plausible " + Fmt(plo, 4) + " to " + Fmt(phi, 4) + nominal_note + ")";
+  }
+  if (e->dependent_key) {  // the dependent element must be plausible too
+    const double v = DependentValue(*e, f.v.data() + first);
+    const auto [plo, phi] = PlausibleRange(*e, 0, nom, run.G0);
+    if (v < plo || v > phi)
+      return std::string("needs ") + e->dependent_key + " = " + Fmt(v, 4) + " (plausible " +
+             Fmt(plo, 4) + " to " + Fmt(phi, 4) + ")";
+  }
+  return "";
+}
+
+void NoteRejected(Diagnosis& out, const CandidateScore& sc, const std::string& reason,
+                  double removed) {
+  for (const RejectedCandidate& r : out.rejected)
+    if (r.name == sc.name) return;
+  out.rejected.push_back({sc.name, reason, sc.delta_bic, removed, sc.params});
+}
+
+// One round of the greedy selection: every eligible candidate fitted with what is in the model;
+// the best significant one that is plausible and material is added. Returns false when none is.
+bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
+                    double baseline_excess) {
   const DiagnosisOptions& opt = *run.opt;
   struct Trial {
     const Candidate* e;
@@ -222,24 +271,41 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
   std::vector<CandidateScore> sorted;
   for (size_t i : order) sorted.push_back(scores[i]);
   out.rounds.push_back(sorted);
-  Trial& best = trials[order[0]];
-  if (!(sorted[0].delta_bic > opt.significance_bic)) return false;
+  // The candidates that may be named: significant, plausible, material.
+  std::vector<size_t> ok;
+  for (size_t i : order) {
+    if (!(scores[i].delta_bic > opt.significance_bic)) break;
+    const Trial& t = trials[i];
+    const double removed = Excess(run.cur) > 0 ? (run.cur.chi2 - t.f.chi2) / Excess(run.cur) : 0;
+    std::string why = Implausible(run, t.p, t.f, run.cur.v.size(), t.e);
+    if (why.empty() && ExcessDetectable(run.cur) && removed < opt.material_fraction)
+      why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (delta BIC " +
+            Fmt(scores[i].delta_bic, 3) + " on " + std::to_string(run.d.M) + " residuals)";
+    if (why.empty())
+      ok.push_back(i);
+    else
+      NoteRejected(out, scores[i], why,
+                   baseline_excess > 0 ? (run.cur.chi2 - t.f.chi2) / baseline_excess : 0);
+  }
+  if (ok.empty()) return false;
+  Trial& best = trials[ok[0]];
   AddedEffect a;
   a.name = best.e->name;
   a.params = Params(best.p, best.f, run.cur.v.size(), best.e);
   a.rms_after_V = best.f.q.rms_V;
   a.chi2_dof_after = best.f.q.chi2_dof;
-  a.delta_bic = sorted[0].delta_bic;
+  a.delta_bic = scores[ok[0]].delta_bic;
+  a.mismatch_removed = baseline_excess > 0 ? (run.cur.chi2 - best.f.chi2) / baseline_excess : 0;
   a.explanation = best.e->physics;
-  for (size_t i = 1; i < sorted.size(); ++i)
-    if (sorted[i].delta_bic > opt.significance_bic &&
-        sorted[0].delta_bic - sorted[i].delta_bic < opt.ambiguity_bic)
-      a.ambiguous_with.push_back(sorted[i].name);
+  for (size_t k = 1; k < ok.size(); ++k)
+    if (a.delta_bic - scores[ok[k]].delta_bic < opt.ambiguity_bic)
+      a.ambiguous_with.push_back(scores[ok[k]].name);
   if (!a.ambiguous_with.empty()) {
     std::vector<std::string> group{a.name};
     group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
     out.ambiguous.push_back(group);
   }
+  std::erase_if(out.rejected, [&](const RejectedCandidate& r) { return r.name == a.name; });
   for (const std::string& x : best.e->excludes) run.excluded.push_back(x);
   run.active.push_back(best.e);
   run.cur = std::move(best.f);
@@ -270,8 +336,9 @@ void LocateAndName(Run& run, Diagnosis& out) {
     out.G_baseline = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
     out.regions =
         Locate(run.d, Directions(run), ModelValues(run.p, run.cur.v), run.cur.v[0], out.map_before);
+    const double baseline_excess = std::max(0.0, Excess(run.cur));
     for (int round = 0; round < opt.max_effects; ++round)
-      if (!SelectionRound(lib, run, out)) break;
+      if (!SelectionRound(lib, run, out, baseline_excess)) break;
     if (pass == 1 || out.noise_source != NoiseMethod::kSecondDifferences || out.effects.empty())
       break;
     std::string method;
@@ -288,6 +355,7 @@ void LocateAndName(Run& run, Diagnosis& out) {
     out.effects.clear();
     out.ambiguous.clear();
     out.rounds.clear();
+    out.rejected.clear();
     run.p = baseline_problem;
     run.p.nuisance = baseline_fit.nuisance;
     run.cur = Fit(run.p);
@@ -326,24 +394,6 @@ void Finish(const Recording& rec, Run& run, Diagnosis& out) {
   }
 }
 
-std::string Verdict(const Diagnosis& out, const DiagnosisOptions& opt) {
-  std::ostringstream v;
-  if (out.effects.empty()) {
-    v << "The nominal model fits the recording to the noise (chi2/dof " << Fmt(out.final.chi2_dof)
-      << " with sigma " << Fmt(1e3 * out.noise_sigma_V)
-      << " mV); no candidate effect improves the BIC by "
-      << "more than " << Fmt(opt.significance_bic) << ": nothing is reported.";
-  } else {
-    v << "The nominal model misses ";
-    for (size_t i = 0; i < out.effects.size(); ++i)
-      v << (i ? (i + 1 == out.effects.size() ? " and " : ", ") : "") << out.effects[i].name;
-    v << ". With them the residual falls from " << Fmt(1e3 * out.baseline.rms_V) << " mV (chi2/dof "
-      << Fmt(out.baseline.chi2_dof) << ") to " << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof "
-      << Fmt(out.final.chi2_dof) << ").";
-  }
-  return v.str();
-}
-
 }  // namespace
 }  // namespace diagnosis
 
@@ -378,7 +428,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     nb.irradiance.G_V = out.G_baseline.value;
     out.accuracy = ComputeAccuracy(run.d, rec.path, nb, run.p.Build(run.cur.v));
   }
-  out.verdict = Verdict(out, opt);
+  Judge(run.d, ModelValues(run.p, run.cur.v), opt, out);
   return out;
 }
 

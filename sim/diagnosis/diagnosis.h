@@ -51,6 +51,9 @@ struct DiagnosisOptions {
   double significance_bic = 10;      // delta_BIC needed to add an effect
   double ambiguity_bic = 10;         // BIC gap under which two candidates are "equally good"
   int max_effects = 4;
+  // An effect is named only when it removes at least this share of the mismatch (the chi^2 excess
+  // over the noise), whenever that excess is detectable (above 3 sqrt(2 dof)).
+  double material_fraction = 0.1;
   double noise_sigma_V = 0;    // > 0: given (quantisation added when the adc is on); 0: estimated
   bool truthless = false;      // ignore the sun vectors; fit each sample's direction
   bool fit_intensity = false;  // truthless: also a per-sample signal scale
@@ -65,6 +68,7 @@ struct FittedParameter {
 struct FitQuality {
   double rms_V = 0;     // RMS of the unweighted residuals over the used entries
   double chi2_dof = 0;  // chi^2 / (M - p - nuisance)
+  double dof = 0;       // M - p - nuisance (at least 1)
   double bic = 0;
   int n_params = 0;
 };
@@ -80,8 +84,20 @@ struct AddedEffect {
   std::string name;
   std::vector<FittedParameter> params;
   double rms_after_V = 0, chi2_dof_after = 0, delta_bic = 0;
+  // Share of the mismatch it removed: (chi^2 before - chi^2 after) / (chi^2 before - dof), the
+  // excess over the noise when it was added.
+  double mismatch_removed = 0;
   std::string explanation;
   std::vector<std::string> ambiguous_with;
+};
+
+// A candidate the data favour (delta_BIC above the significance) that is not named as found: its
+// best fit needs implausible parameters, ends on a search bound, or removes too little of the
+// mismatch. `reason` says which, with the values.
+struct RejectedCandidate {
+  std::string name, reason;
+  double delta_bic = 0, mismatch_removed = 0;
+  std::vector<FittedParameter> params;
 };
 
 struct Region {
@@ -90,10 +106,14 @@ struct Region {
   double significance = 0;  // how many standard errors (or sigma) the residual is off
 };
 
-// Per-sample RMS residual / sigma binned over the attitude.
+// Per-sample RMS residual / sigma binned over the attitude: a 15 x 15 map over (alpha_x, alpha_y),
+// or, for a line scan (the samples' extent across the line under 2 % of the extent along it, or
+// both under 0.001 deg), bins along the line's axis (dims 1: ny = 1 along alpha_x, nx = 1 along
+// alpha_y), or one cell for a single direction (dims 0).
 struct ResidualMap {
+  int dims = 2;
   int nx = 0, ny = 0;
-  double ax0 = 0, ax1 = 0, ay0 = 0, ay1 = 0;  // [deg] extent
+  double ax0 = 0, ax1 = 0, ay0 = 0, ay1 = 0;  // [deg] extent (widened to 1 deg where it is ~0)
   std::vector<double> value;                  // ny x nx, NaN where empty
 };
 
@@ -127,7 +147,13 @@ struct Diagnosis {
   std::vector<std::string> skipped;  // reasons (first 20)
   FitQuality baseline, final;
   FittedParameter G_baseline, G_final;
-  std::vector<AddedEffect> effects;
+  // explained: the final model fits to the noise (chi^2/dof within 1 + 5 sqrt(2/dof) + 0.05, no
+  // region left) with plausible parameters. Then `effects` are the effects found; otherwise they
+  // are moved to `partial` (what the library explains of it) and `effects` is empty.
+  bool explained = false;
+  std::vector<AddedEffect> effects, partial;
+  std::vector<RejectedCandidate> rejected;  // first reason per candidate
+  std::string pattern;  // what the unexplained residual looks like, in words (explained: empty)
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round
   std::vector<Region> regions, regions_after;
@@ -135,6 +161,9 @@ struct Diagnosis {
   AngleAccuracy accuracy;
   Scenario fitted;
   std::string verdict;
+  // Figures of the report: (file, "" when written, else why it was skipped). Set by
+  // WriteDiagnosisReport.
+  std::vector<std::pair<std::string, std::string>> figures;
 };
 
 // Throws InputError for a recording the diagnosis cannot use (dark, saturated throughout, too few

@@ -1,6 +1,7 @@
 #pragma once
 // Steps of the diagnosis that live in files of their own (sim/diagnosis/accuracy.cpp).
 #include <string>
+#include <vector>
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/problem.h"
@@ -12,5 +13,12 @@ namespace quadsun::diagnosis {
 // recording (d.y) and to each model's signals. Truth mode only.
 AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
                               const SensorConfig& nominal_model, const SensorConfig& fitted_model);
+
+// The honest verdict (sim/diagnosis/verdict.cpp): whether the final model explains the recording
+// (fits to the noise, no region left, plausible effects), what the unexplained residual looks like
+// (`model` the final model's values), and the verdict in words. Moves the effects to `partial`
+// when the recording is not explained.
+void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
+           Diagnosis& out);
 
 }  // namespace quadsun::diagnosis

@@ -34,8 +34,8 @@ const std::vector<Candidate> kRows = {
      "effects.detector_offset.enabled",
      nullptr,
      true,
-     {{"effects.detector_offset.dx_mm", 0.01, -2, 2, 0},
-      {"effects.detector_offset.dy_mm", 0.01, -2, 2, 0}},
+     {{"effects.detector_offset.dx_mm", 0.01, -2, 2, 0, {Plausible::kAbsolute, -0.3, 0.3}},
+      {"effects.detector_offset.dy_mm", 0.01, -2, 2, 0, {Plausible::kAbsolute, -0.3, 0.3}}},
      nullptr,
      false,
      {{"effects.detector_offset.dx_mm", P::kSet, 0.03},
@@ -45,7 +45,7 @@ const std::vector<Candidate> kRows = {
      "effects.detector_rotation.enabled",
      nullptr,
      true,
-     {{"effects.detector_rotation.psi_deg", 0.5, -45, 45, 0}},
+     {{"effects.detector_rotation.psi_deg", 0.5, -45, 45, 0, {Plausible::kAbsolute, -5, 5}}},
      nullptr,
      false,
      {{"effects.detector_rotation.psi_deg", P::kSet, 2.0}}},
@@ -54,7 +54,7 @@ const std::vector<Candidate> kRows = {
      nullptr,
      nullptr,
      true,
-     {{"sensor.height_mm", 0.05, 0.05, 50, kNominal}},
+     {{"sensor.height_mm", 0.05, 0.05, 50, kNominal, {Plausible::kTimesNominal, 0.85, 1.15}}},
      nullptr,
      false,
      {{"sensor.height_mm", P::kTimes, 1.04}}},
@@ -63,7 +63,7 @@ const std::vector<Candidate> kRows = {
      nullptr,
      nullptr,
      false,
-     {{"sensor.gap_mm", 0.005, 0, 1, kNominal}},
+     {{"sensor.gap_mm", 0.005, 0, 1, kNominal, {Plausible::kTimesNominal, 0.5, 2.0}}},
      nullptr,
      false,
      {{"sensor.gap_mm", P::kPlus, 0.03}}},
@@ -72,7 +72,12 @@ const std::vector<Candidate> kRows = {
      nullptr,
      nullptr,
      false,
-     {{"sensor.pinhole_diameter_mm", 0.01, 0.01, 20, kNominal}},
+     {{"sensor.pinhole_diameter_mm",
+       0.01,
+       0.01,
+       20,
+       kNominal,
+       {Plausible::kTimesNominal, 0.85, 1.15}}},
      nullptr,
      false,
      {{"sensor.pinhole_diameter_mm", P::kTimes, 1.06}}},
@@ -81,17 +86,36 @@ const std::vector<Candidate> kRows = {
      "effects.refraction.enabled",
      nullptr,
      true,
-     {{"effects.refraction.window_thickness_mm", 0.05, 0, 50, 0, "sensor.height_mm"}},
+     {{"effects.refraction.window_thickness_mm",
+       0.05,
+       0,
+       50,
+       0,
+       {Plausible::kTimesHeight, 0, 0.5},
+       "sensor.height_mm"}},
      nullptr,
      false,
      {{"effects.refraction.window_thickness_mm", P::kSet, 0.8},
       {"effects.refraction.index", P::kSet, 1.5}}},
+    {"refraction_index",
+     "the window's refractive index differs from the nominal one (fitted with its thickness; a "
+     "wide field separates them)",
+     "effects.refraction.enabled",
+     nullptr,
+     true,
+     {{"effects.refraction.index", 0.02, 1.0, 3.0, kNominal, {Plausible::kAbsolute, 1.3, 2.0}}},
+     nullptr,
+     false,
+     {{"effects.refraction.window_thickness_mm", P::kSet, 0.8},
+      {"effects.refraction.index", P::kSet, 1.8}},
+     {},
+     "refraction"},
     {"mask_thickness",
      "the mask has a thickness: the hole is a short cylinder and vignettes off axis",
      "effects.mask_thickness.enabled",
      nullptr,
      false,
-     {{"effects.mask_thickness.thickness_mm", 0.01, 0, 5, 0}},
+     {{"effects.mask_thickness.thickness_mm", 0.01, 0, 5, 0, {Plausible::kAbsolute, 0, 0.5}}},
      nullptr,
      false,
      {{"effects.mask_thickness.thickness_mm", P::kSet, 0.08}}},
@@ -100,18 +124,23 @@ const std::vector<Candidate> kRows = {
      "effects.solar_disc.enabled",
      nullptr,
      false,
-     {{"effects.solar_disc.angular_radius_deg", 0.05, 0.01, 5, kNominal}},
+     {{"effects.solar_disc.angular_radius_deg",
+       0.05,
+       0.01,
+       5,
+       kNominal,
+       {Plausible::kTimesSunRadius, 0.85, 1.15}}},
      nullptr,
      false,
-     {{"effects.solar_disc.angular_radius_deg", P::kSet, 1.0}}},
+     {{"effects.solar_disc.angular_radius_deg", P::kSet, 0.2666}}},
     {"gain_mismatch",
      "the four channels have different gains (responsivity, transimpedance); mean 1",
      "effects.gain_mismatch.enabled",
      nullptr,
      false,
-     {{"effects.gain_mismatch.gains[0]", 0.005, 0.2, 2, 1},
-      {"effects.gain_mismatch.gains[1]", 0.005, 0.2, 2, 1},
-      {"effects.gain_mismatch.gains[2]", 0.005, 0.2, 2, 1}},
+     {{"effects.gain_mismatch.gains[0]", 0.005, 0.2, 2, 1, {Plausible::kAbsolute, 0.8, 1.25}},
+      {"effects.gain_mismatch.gains[1]", 0.005, 0.2, 2, 1, {Plausible::kAbsolute, 0.8, 1.25}},
+      {"effects.gain_mismatch.gains[2]", 0.005, 0.2, 2, 1, {Plausible::kAbsolute, 0.8, 1.25}}},
      "effects.gain_mismatch.gains[3]",
      false,
      {{"effects.gain_mismatch.gains[0]", P::kSet, 1.03},
@@ -123,10 +152,10 @@ const std::vector<Candidate> kRows = {
      "effects.dark_offset.enabled",
      nullptr,
      false,
-     {{"effects.dark_offset.offsets_V[0]", 0.001, -1, 1, 0},
-      {"effects.dark_offset.offsets_V[1]", 0.001, -1, 1, 0},
-      {"effects.dark_offset.offsets_V[2]", 0.001, -1, 1, 0},
-      {"effects.dark_offset.offsets_V[3]", 0.001, -1, 1, 0}},
+     {{"effects.dark_offset.offsets_V[0]", 0.001, -1, 1, 0, {Plausible::kAbsolute, -0.05, 0.05}},
+      {"effects.dark_offset.offsets_V[1]", 0.001, -1, 1, 0, {Plausible::kAbsolute, -0.05, 0.05}},
+      {"effects.dark_offset.offsets_V[2]", 0.001, -1, 1, 0, {Plausible::kAbsolute, -0.05, 0.05}},
+      {"effects.dark_offset.offsets_V[3]", 0.001, -1, 1, 0, {Plausible::kAbsolute, -0.05, 0.05}}},
      nullptr,
      false,
      {{"effects.dark_offset.offsets_V[0]", P::kSet, 0.006},
@@ -139,7 +168,7 @@ const std::vector<Candidate> kRows = {
      "effects.stray_light.enabled",
      nullptr,
      false,
-     {{"effects.stray_light.pedestal_V", 0.001, -1, 1, 0}},
+     {{"effects.stray_light.pedestal_V", 0.001, -1, 1, 0, {Plausible::kTimesG, 0, 0.1}}},
      nullptr,
      false,
      {{"effects.stray_light.pedestal_V", P::kSet, 0.01}},
@@ -149,7 +178,7 @@ const std::vector<Candidate> kRows = {
      "effects.saturation.enabled",
      nullptr,
      false,
-     {{"effects.saturation.U_sat_V", 0.005, 1e-3, 100, kNominal}},
+     {{"effects.saturation.U_sat_V", 0.005, 1e-3, 100, kNominal, {Plausible::kTimesG, 0.1, 3}}},
      nullptr,
      true,
      {{"effects.saturation.U_sat_V", P::kTimesG, 0.85},
@@ -159,7 +188,7 @@ const std::vector<Candidate> kRows = {
      "effects.saturation.enabled",
      "effects.saturation.crosstalk_k",
      false,
-     {{"effects.saturation.crosstalk_k", 0.02, 0, 0.99, 0.05}},
+     {{"effects.saturation.crosstalk_k", 0.02, 0, 0.99, 0.05, {Plausible::kAbsolute, 0, 0.99}}},
      nullptr,
      false,
      {{"effects.saturation.U_sat_V", P::kTimesG, 0.85},
@@ -258,6 +287,30 @@ void Plant(const Candidate& e, SensorConfig& c) {
         break;
     }
   }
+}
+
+std::pair<double, double> PlausibleRange(const Candidate& e, size_t j, const SensorConfig& n,
+                                         double G_V) {
+  const CandidateParam& p = e.params[j];
+  double f = 1;
+  switch (p.plausible.basis) {
+    case Plausible::kAbsolute:
+      break;
+    case Plausible::kTimesNominal:
+      f = Get(n, p.key);
+      break;
+    case Plausible::kTimesG:
+      f = G_V;
+      break;
+    case Plausible::kTimesSunRadius:
+      f = 0.2666 / n.irradiance.sun_distance_au;
+      break;
+    case Plausible::kTimesHeight:
+      f = n.optics.pinhole.height_mm;
+      break;
+  }
+  return {std::min(f * p.plausible.lo, f * p.plausible.hi),
+          std::max(f * p.plausible.lo, f * p.plausible.hi)};
 }
 
 }  // namespace quadsun::diagnosis

@@ -13,11 +13,22 @@
 
 namespace quadsun::diagnosis {
 
+// The range a parameter can take on a real sensor (docs/diagnosis.md gives the sources): a fit
+// outside it is not named as found. lo, hi are absolute, or factors of the nominal value, of G, of
+// the sun's angular radius at the scenario's distance (0.2666 deg / au), or of the nominal height.
+struct Plausible {
+  enum Basis { kAbsolute, kTimesNominal, kTimesG, kTimesSunRadius, kTimesHeight };
+  Basis basis;
+  double lo, hi;
+};
+
 struct CandidateParam {
   const char* key;        // scenario key, e.g. "effects.detector_offset.dx_mm"
   double scale;           // typical size of a change (the fit's unit)
-  double lo, hi;          // plausible range: the fit's bounds
+  double lo, hi;          // the fit's search bounds (wider than plausible: a fit that ends there
+                          // or outside `plausible` is reported, not named)
   double start_when_off;  // start value when the nominal model lacks the effect; NaN: its value
+  Plausible plausible;    // on a real sensor
   const char* at_most = nullptr;  // a key whose value bounds this one from above when applied
 };
 
@@ -40,8 +51,8 @@ struct Candidate {
   // elements, this key the last, = (n + 1) - sum of the others; start values normalised to mean 1.
   const char* dependent_key = nullptr;
   bool start_at_largest_recorded = false;  // start (switch off) at the largest recorded value
-  std::vector<PlantStep> plant = {};            // the generator's example magnitude
-  std::vector<std::string> excludes = {};       // candidates it makes redundant
+  std::vector<PlantStep> plant = {};       // the generator's example magnitude
+  std::vector<std::string> excludes = {};  // candidates it makes redundant
   const char* needs = nullptr;             // a candidate only once this one is in the model
 };
 
@@ -63,5 +74,8 @@ void Read(const Candidate& e, const SensorConfig& c, double* v);
 double DependentValue(const Candidate& e, const double* v);
 // Plants the generator's example magnitude into `c`.
 void Plant(const Candidate& e, SensorConfig& c);
+// The plausible range [lo, hi] of parameter j for the nominal model (G: its signal level at 1 AU).
+std::pair<double, double> PlausibleRange(const Candidate& e, size_t j, const SensorConfig& nominal,
+                                         double G_V);
 
 }  // namespace quadsun::diagnosis

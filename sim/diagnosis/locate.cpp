@@ -50,9 +50,16 @@ void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
   for (int i = 0; i < 4; ++i) {
     std::vector<size_t> lit;
     for (size_t k = 0; k < N; ++k)
-      if (d.use[4 * k + i] && d.y[k][i] > 0.05 * G) lit.push_back(k);
+      if (d.use[4 * k + i] && model[k][i] > 0.05 * G) lit.push_back(k);
     if (lit.size() < 50) continue;
-    std::sort(lit.begin(), lit.end(), [&](size_t a, size_t b) { return d.y[a][i] < d.y[b][i]; });
+    // Bands of the model's level (noise-free: bands of the measured value would sort the noise,
+    // biasing neighbouring bands by a fraction of sigma where many samples share a level), and
+    // only where the level varies (not for one direction recorded many times).
+    double mlo = 1e300, mhi = -1e300;
+    for (size_t k : lit) mlo = std::min(mlo, model[k][i]), mhi = std::max(mhi, model[k][i]);
+    if (mhi - mlo < 20 * d.sigma) continue;
+    std::stable_sort(lit.begin(), lit.end(),
+                     [&](size_t a, size_t b) { return model[a][i] < model[b][i]; });
     constexpr int kBins = 10;
     struct Bin {
       size_t b0, b1;
@@ -87,8 +94,8 @@ void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
       }
       const double n = double(j1 - j0), mean = s / n, z = mean / (d.sigma / std::sqrt(n));
       std::ostringstream t;
-      t << "channel " << ch[i] << " at " << Fmt(d.y[lit[j0]][i], 3) << "-"
-        << Fmt(d.y[lit[j1 - 1]][i], 3) << " V (" << size_t(n) << " samples): residual "
+      t << "channel " << ch[i] << " where the model gives " << Fmt(model[lit[j0]][i], 3) << "-"
+        << Fmt(model[lit[j1 - 1]][i], 3) << " V (" << size_t(n) << " samples): residual "
         << Pct(mean / (mo / n)) << " of the model (" << Fmt(1e3 * mean, 3) << " mV, "
         << Fmt(std::abs(z), 3) << " standard errors)";
       std::string others;
@@ -136,12 +143,22 @@ void LocateAttitude(const ResidualMap& map, std::vector<Region>& out) {
     if (hot > 0) {
       const double cx = map.ax0 + (wi + 0.5) * (map.ax1 - map.ax0) / map.nx,
                    cy = map.ay0 + (wj + 0.5) * (map.ay1 - map.ay0) / map.ny;
-      out.push_back({"attitude",
-                     "over attitude: residual RMS above 3 sigma in " + std::to_string(hot) +
-                         " of " + std::to_string(occupied) + " occupied cells (" +
-                         Fmt(100.0 * hot / occupied, 3) + " %); the largest, " + Fmt(worst, 3) +
-                         " sigma, at alpha = (" + Fmt(cx, 3) + ", " + Fmt(cy, 3) + ") deg",
-                     worst});
+      std::string where;
+      if (map.dims == 2)
+        where = "over attitude: residual RMS above 3 sigma in " + std::to_string(hot) + " of " +
+                std::to_string(occupied) + " occupied cells (" + Fmt(100.0 * hot / occupied, 3) +
+                " %); the largest, " + Fmt(worst, 3) + " sigma, at alpha = (" + Fmt(cx, 3) + ", " +
+                Fmt(cy, 3) + ") deg";
+      else if (map.dims == 1)
+        where = std::string("along the scan (alpha_") + (map.ny == 1 ? "x" : "y") +
+                "): residual RMS above 3 sigma in " + std::to_string(hot) + " of " +
+                std::to_string(occupied) + " occupied bins; the largest, " + Fmt(worst, 3) +
+                " sigma, at alpha_" + (map.ny == 1 ? "x = " + Fmt(cx, 3) : "y = " + Fmt(cy, 3)) +
+                " deg";
+      else
+        where = "at the one direction of the recording (alpha = (" + Fmt(cx, 3) + ", " +
+                Fmt(cy, 3) + ") deg): residual RMS " + Fmt(worst, 3) + " sigma";
+      out.push_back({"attitude", where, worst});
     }
   }
 }
@@ -153,6 +170,7 @@ void LocateTime(const Data& d, const std::vector<Channels>& model, std::vector<R
   if (!d.t.empty()) {
     constexpr int kBins = 20;
     const auto [lo, hi] = std::minmax_element(d.t.begin(), d.t.end());
+    if (!(*hi > *lo)) return;  // no time axis (a grid without time stamps)
     const double t0 = *lo, t1 = std::max(*hi, *lo + 1e-9);
     std::vector<double> ss(kBins, 0);
     std::vector<size_t> cnt(kBins, 0);
@@ -196,7 +214,6 @@ void LocateTime(const Data& d, const std::vector<Channels>& model, std::vector<R
 ResidualMap MakeMap(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
                     const std::vector<Channels>& model, int n) {
   ResidualMap m;
-  m.nx = m.ny = n;
   m.ax0 = m.ay0 = 1e300;
   m.ax1 = m.ay1 = -1e300;
   for (const auto& s : dirs) {
@@ -205,22 +222,40 @@ ResidualMap MakeMap(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
     m.ay0 = std::min(m.ay0, AlphaY(s));
     m.ay1 = std::max(m.ay1, AlphaY(s));
   }
-  if (m.ax1 <= m.ax0) m.ax1 = m.ax0 + 1;
-  if (m.ay1 <= m.ay0) m.ay1 = m.ay0 + 1;
-  std::vector<double> ss(n * n, 0);
-  std::vector<size_t> cnt(n * n, 0);
+  constexpr double kTiny_deg = 1e-3;
+  const double sx = m.ax1 - m.ax0, sy = m.ay1 - m.ay0;
+  const int line_bins = std::clamp(int(dirs.size() / 10), 5, 40);
+  if (sx < kTiny_deg && sy < kTiny_deg) {
+    m.dims = 0, m.nx = m.ny = 1;
+  } else if (sy < 0.02 * sx) {
+    m.dims = 1, m.nx = line_bins, m.ny = 1;
+  } else if (sx < 0.02 * sy) {
+    m.dims = 1, m.nx = 1, m.ny = line_bins;
+  } else {
+    m.dims = 2, m.nx = m.ny = n;
+  }
+  // A degenerate extent widened to 1 deg about its centre (a plot needs a range).
+  auto widen = [&](double& a0, double& a1) {
+    if (a1 - a0 >= kTiny_deg) return;
+    const double c = 0.5 * (a0 + a1);
+    a0 = c - 0.5, a1 = c + 0.5;
+  };
+  widen(m.ax0, m.ax1);
+  widen(m.ay0, m.ay1);
+  std::vector<double> ss(m.nx * m.ny, 0);
+  std::vector<size_t> cnt(m.nx * m.ny, 0);
   for (size_t k = 0; k < dirs.size(); ++k) {
-    const int i = std::min(n - 1, int((AlphaX(dirs[k]) - m.ax0) / (m.ax1 - m.ax0) * n));
-    const int j = std::min(n - 1, int((AlphaY(dirs[k]) - m.ay0) / (m.ay1 - m.ay0) * n));
+    const int i = std::clamp(int((AlphaX(dirs[k]) - m.ax0) / (m.ax1 - m.ax0) * m.nx), 0, m.nx - 1);
+    const int j = std::clamp(int((AlphaY(dirs[k]) - m.ay0) / (m.ay1 - m.ay0) * m.ny), 0, m.ny - 1);
     for (int c = 0; c < 4; ++c)
       if (d.use[4 * k + c]) {
         const double r = (d.y[k][c] - model[k][c]) / d.sigma;
-        ss[j * n + i] += r * r;
-        ++cnt[j * n + i];
+        ss[j * m.nx + i] += r * r;
+        ++cnt[j * m.nx + i];
       }
   }
-  m.value.assign(n * n, NAN);
-  for (int c = 0; c < n * n; ++c)
+  m.value.assign(m.nx * m.ny, NAN);
+  for (size_t c = 0; c < ss.size(); ++c)
     if (cnt[c]) m.value[c] = std::sqrt(ss[c] / cnt[c]);
   return m;
 }

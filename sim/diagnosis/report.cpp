@@ -46,33 +46,86 @@ void WriteText(const std::string& path, const std::string& text) {
   });
 }
 
+// The residual figure: a map (dims 2), residual against the scan angle (dims 1); nothing for a
+// single direction (dims 0: returns why).
 void WriteResidualPng(const std::string& path, const ResidualMap& m, const std::string& title,
                       double cmax) {
+  if (m.dims == 0) throw InputError("one direction only: no map or profile to draw");
   const std::string base = path + ".gp";
+  const bool along_x = m.ny == 1;
   {
     std::ofstream d(base + ".dat");
     for (int j = 0; j < m.ny; ++j) {
       for (int i = 0; i < m.nx; ++i) {
         const double v = m.value[j * m.nx + i];
-        d << m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / m.nx << " "
-          << m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / m.ny << " "
-          << (std::isnan(v) ? std::string("NaN") : F(v, 6)) << "\n";
+        const double x = m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / m.nx,
+                     y = m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / m.ny;
+        if (m.dims == 2)
+          d << x << " " << y << " " << (std::isnan(v) ? std::string("NaN") : F(v, 6)) << "\n";
+        else if (!std::isnan(v))
+          d << (along_x ? x : y) << " " << F(v, 6) << "\n";
       }
-      d << "\n";
+      if (m.dims == 2) d << "\n";
     }
   }
   std::ostringstream g;
   g << "set terminal pngcairo size 800,700 noenhanced\n"
     << "set output '" << path << ".tmp'\n"
-    << "set title '" << title << "'\n"
-    << "set xlabel 'alpha_x [deg]'\nset ylabel 'alpha_y [deg]'\n"
-    << "set cblabel 'residual RMS [sigma]'\nset cbrange [0:" << cmax << "]\n"
-    << "set view map\nset palette rgb 33,13,10\n"
-    << "set xrange [" << m.ax0 << ":" << m.ax1 << "]\nset yrange [" << m.ay0 << ":" << m.ay1
-    << "]\n"
-    << "plot '" << base << ".dat' using 1:2:3 with image notitle\n";
-  RunGnuplot(g.str(), path);
+    << "set title '" << title << "'\n";
+  if (m.dims == 2) {
+    g << "set xlabel 'alpha_x [deg]'\nset ylabel 'alpha_y [deg]'\n"
+      << "set cblabel 'residual RMS [sigma]'\nset cbrange [0:" << cmax << "]\n"
+      << "set view map\nset palette rgb 33,13,10\n"
+      << "set xrange [" << m.ax0 << ":" << m.ax1 << "]\nset yrange [" << m.ay0 << ":" << m.ay1
+      << "]\n"
+      << "plot '" << base << ".dat' using 1:2:3 with image notitle\n";
+  } else {  // a line scan: residual RMS against the angle along it
+    g << "set xlabel 'alpha_" << (along_x ? "x" : "y") << " [deg]'\n"
+      << "set ylabel 'residual RMS [sigma]'\nset yrange [0:" << 1.1 * cmax << "]\n"
+      << "set xrange [" << (along_x ? m.ax0 : m.ay0) << ":" << (along_x ? m.ax1 : m.ay1) << "]\n"
+      << "set grid\nplot '" << base
+      << ".dat' using 1:2 with linespoints pt 7 notitle, 1 with lines dt 2 title 'noise'\n";
+  }
+  try {
+    RunGnuplot(g.str(), path);
+  } catch (...) {
+    std::filesystem::remove(base + ".dat");
+    throw;
+  }
   std::filesystem::remove(base + ".dat");
+}
+
+// The angle-accuracy section of report.md.
+std::string AccuracySection(const Diagnosis& d) {
+  std::ostringstream m;
+  m << "\n## Angle accuracy\n\n";
+  if (d.accuracy.computed) {
+    m << "Mean angle error of the poly algorithm (odd 7th order, eq. 13-14) over " << d.accuracy.n
+      << " fine samples, calibrated on a model's noise-free signals at the recording's sun "
+         "vectors:\n\n"
+      << "| calibration | applied to | mean error [deg] |\n|---|---|---|\n"
+      << "| nominal model | nominal model (what the design promised) | "
+      << F(d.accuracy.nominal_predicted) << " |\n"
+      << "| nominal model | the recording (what the sensor delivers) | "
+      << F(d.accuracy.recording_nominal) << " |\n"
+      << "| nominal model | fitted model (does the fit explain it?) | "
+      << F(d.accuracy.fitted_predicted) << " |\n"
+      << "| fitted model | the recording (recalibrated) | " << F(d.accuracy.recording_recalibrated)
+      << " |\n\n"
+      << "The polynomial has no constant term, so offsets and rotations that the fit finds are not "
+         "removed by recalibration alone; the flight software has to subtract them.\n";
+    if (!d.accuracy.note.empty()) m << "Note: " << d.accuracy.note << ".\n";
+  } else {
+    m << d.accuracy.note << "\n";
+  }
+  return m.str();
+}
+
+// A figure line of report.md: the image, or why it was skipped.
+std::string Figure(const Diagnosis& d, const std::string& file, const std::string& alt) {
+  for (const auto& [name, why] : d.figures)
+    if (name == file && !why.empty()) return "\nFigure " + file + " skipped: " + why + ".\n";
+  return "\n![" + alt + "](" + file + ")\n";
 }
 
 }  // namespace
@@ -94,17 +147,37 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["baseline"] = Quality(d.baseline);
   j["baseline"]["G_V"] = Num(d.G_baseline.value);
   j["baseline"]["G_V_sigma"] = Num(d.G_baseline.sigma);
-  nlohmann::json effects = nlohmann::json::array();
-  for (const AddedEffect& e : d.effects)
-    effects.push_back({{"name", e.name},
-                       {"parameters", ParamsJson(e.params, false)},
-                       {"uncertainties", ParamsJson(e.params, true)},
-                       {"rms_after", Num(e.rms_after_V)},
-                       {"chi2_dof_after", Num(e.chi2_dof_after)},
-                       {"delta_bic", Num(e.delta_bic)},
-                       {"explanation", e.explanation},
-                       {"ambiguous_with", e.ambiguous_with}});
-  j["effects"] = effects;
+  auto effects_json = [](const std::vector<AddedEffect>& list) {
+    nlohmann::json effects = nlohmann::json::array();
+    for (const AddedEffect& e : list)
+      effects.push_back({{"name", e.name},
+                         {"parameters", ParamsJson(e.params, false)},
+                         {"uncertainties", ParamsJson(e.params, true)},
+                         {"rms_after", Num(e.rms_after_V)},
+                         {"chi2_dof_after", Num(e.chi2_dof_after)},
+                         {"delta_bic", Num(e.delta_bic)},
+                         {"mismatch_removed", Num(e.mismatch_removed)},
+                         {"explanation", e.explanation},
+                         {"ambiguous_with", e.ambiguous_with}});
+    return effects;
+  };
+  j["explained"] = d.explained;
+  j["effects"] = effects_json(d.effects);
+  j["partial"] = effects_json(d.partial);
+  j["unexplained"] = Regions(d.explained ? std::vector<Region>{} : d.regions_after);
+  j["pattern"] = d.pattern;
+  nlohmann::json rejected = nlohmann::json::array();
+  for (const RejectedCandidate& r : d.rejected)
+    rejected.push_back({{"name", r.name},
+                        {"reason", r.reason},
+                        {"delta_bic", Num(r.delta_bic)},
+                        {"mismatch_removed", Num(r.mismatch_removed)},
+                        {"parameters", ParamsJson(r.params, false)}});
+  j["rejected"] = rejected;
+  nlohmann::json figures = nlohmann::json::object();
+  for (const auto& [name, why] : d.figures)
+    figures[name] = why.empty() ? "written" : "skipped: " + why;
+  j["figures"] = figures;
   j["ambiguous"] = d.ambiguous;
   j["regions"] = Regions(d.regions);
   j["regions_after"] = Regions(d.regions_after);
@@ -153,14 +226,23 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     << " mV, chi2/dof " << F(d.baseline.chi2_dof) << ".\n\n";
   if (d.regions.empty()) m << "No region has residuals above the noise.\n";
   for (const Region& r : d.regions) m << "- " << r.text << "\n";
-  m << "\n![residuals before](residuals_before.png)\n\n## What physics is missing\n\n";
-  if (d.effects.empty()) m << "Nothing: no candidate improves the BIC significantly.\n";
+  m << Figure(d, "residuals_before.png", "residuals before");
+  const std::vector<AddedEffect>& named = d.explained ? d.effects : d.partial;
+  if (d.explained) {
+    m << "\n## What physics is missing\n\n";
+    if (named.empty()) m << "Nothing: no candidate improves the BIC significantly.\n";
+  } else {
+    m << "\n## Not explained\n\nNo combination of library effects with plausible parameters fits "
+         "the recording to the noise. What the data look like: "
+      << d.pattern << ".\n\n";
+    if (!named.empty()) m << "Partial explanations (named for what they remove, not as found):\n\n";
+  }
   m << "| step | effect | parameters (± 1 sigma) | residual RMS [mV] | chi2/dof | delta BIC |\n"
     << "|---|---|---|---|---|---|\n"
     << "| 0 | baseline (G) | G_V = " << F(d.G_baseline.value, 6) << " | "
     << F(1e3 * d.baseline.rms_V) << " | " << F(d.baseline.chi2_dof) << " | |\n";
-  for (size_t i = 0; i < d.effects.size(); ++i) {
-    const AddedEffect& e = d.effects[i];
+  for (size_t i = 0; i < named.size(); ++i) {
+    const AddedEffect& e = named[i];
     m << "| " << i + 1 << " | " << e.name << " | ";
     for (size_t k = 0; k < e.params.size(); ++k)
       m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
@@ -169,8 +251,9 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
       << F(e.delta_bic, 5) << " |\n";
   }
   m << "\nParameters in the table are those of the final fit (all effects refitted together).\n\n";
-  for (const AddedEffect& e : d.effects) {
-    m << "- **" << e.name << "**: " << e.explanation << ".";
+  for (const AddedEffect& e : named) {
+    m << "- **" << e.name << "**: " << e.explanation << "; removes "
+      << F(100 * e.mismatch_removed, 3) << " % of the nominal model's mismatch.";
     if (!e.ambiguous_with.empty()) {
       m << " Ambiguous: ";
       for (size_t k = 0; k < e.ambiguous_with.size(); ++k)
@@ -179,6 +262,11 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
            "cannot tell them apart, so both are named.";
     }
     m << "\n";
+  }
+  if (!d.rejected.empty()) {
+    m << "\nBest library fits, rejected (the data favour them, but they cannot be the cause):\n\n";
+    for (const RejectedCandidate& r : d.rejected)
+      m << "- " << r.name << ": " << r.reason << " (delta BIC " << F(r.delta_bic, 4) << ")\n";
   }
   if (!d.rounds.empty()) {
     m << "\nCandidates tried in the first round (delta BIC, higher is better):";
@@ -191,42 +279,32 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     << " V).\n";
   if (d.regions_after.empty()) m << "No region has residuals above the noise any more.\n";
   for (const Region& r : d.regions_after) m << "- " << r.text << "\n";
-  m << "\n![residuals after](residuals_after.png)\n\n## Angle accuracy\n\n";
-  if (d.accuracy.computed) {
-    m << "Mean angle error of the poly algorithm (odd 7th order, eq. 13-14) over " << d.accuracy.n
-      << " fine samples, calibrated on a model's noise-free signals at the recording's sun "
-         "vectors:\n\n"
-      << "| calibration | applied to | mean error [deg] |\n|---|---|---|\n"
-      << "| nominal model | nominal model (what the design promised) | "
-      << F(d.accuracy.nominal_predicted) << " |\n"
-      << "| nominal model | the recording (what the sensor delivers) | "
-      << F(d.accuracy.recording_nominal) << " |\n"
-      << "| nominal model | fitted model (does the fit explain it?) | "
-      << F(d.accuracy.fitted_predicted) << " |\n"
-      << "| fitted model | the recording (recalibrated) | " << F(d.accuracy.recording_recalibrated)
-      << " |\n\n"
-      << "The polynomial has no constant term, so offsets and rotations that the fit finds are not "
-         "removed by recalibration alone; the flight software has to subtract them.\n";
-    if (!d.accuracy.note.empty()) m << "Note: " << d.accuracy.note << ".\n";
-  } else {
-    m << d.accuracy.note << "\n";
-  }
+  m << Figure(d, "residuals_after.png", "residuals after");
+  m << AccuracySection(d);
   m << "\nThe fitted model is `fitted.toml`; `quadsun simulate fitted.toml` reproduces the "
        "recording's samples with it.\n";
   return m.str();
 }
 
-void WriteDiagnosisReport(const std::string& dir, const Diagnosis& d) {
+void WriteDiagnosisReport(const std::string& dir, const Diagnosis& diag) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the report directory (" + ec.message() + ")");
+  Diagnosis d = diag;
   double cmax = 3;
   for (double v : d.map_before.value)
     if (std::isfinite(v)) cmax = std::max(cmax, v);
-  WriteResidualPng(dir + "/residuals_before.png", d.map_before,
-                   "residual RMS / sigma, nominal model", cmax);
-  WriteResidualPng(dir + "/residuals_after.png", d.map_after, "residual RMS / sigma, fitted model",
-                   cmax);
+  // A figure that cannot be drawn never loses the diagnosis: the report says which and why.
+  auto figure = [&](const std::string& name, const ResidualMap& m, const std::string& title) {
+    try {
+      WriteResidualPng(dir + "/" + name, m, title, cmax);
+      d.figures.push_back({name, ""});
+    } catch (const InputError& e) {
+      d.figures.push_back({name, e.what()});
+    }
+  };
+  figure("residuals_before.png", d.map_before, "residual RMS / sigma, nominal model");
+  figure("residuals_after.png", d.map_after, "residual RMS / sigma, fitted model");
   Scenario fitted = d.fitted;
   WriteText(dir + "/fitted.toml",
             "# Fitted by quadsun diagnose from " + d.recording + "\n" + ScenarioToToml(fitted));

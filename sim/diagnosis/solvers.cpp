@@ -57,6 +57,7 @@ FitOutcome Fit(Problem& p) {
   const double dof = std::max(1.0, double(d.M) - p.n() - nuis);
   out.q.n_params = p.n();
   out.q.chi2_dof = out.chi2 / dof;
+  out.q.dof = dof;
   out.q.rms_V = d.sigma * std::sqrt(out.chi2 / double(d.M));
   out.q.bic = out.chi2 + p.n() * std::log(double(d.M));
   // Covariance from the SVD of J (scaled units), inflated when the fit is worse than the noise.

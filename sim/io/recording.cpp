@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -44,7 +45,7 @@ ChannelMap ParseChannelMap(const std::string& spec) {
 }
 
 Recording ReadRecordingCsv(const std::string& path, bool require_signals, const ChannelMap& map,
-                           bool skip_nan_rows) {
+                           bool skip_nan_rows, bool require_sun) {
   const CsvTable t = ReadCsv(path);
   Recording rec;
   rec.path = path;
@@ -53,7 +54,10 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     if (c < 0) throw InputError(path + ":1: missing column '" + std::string(name) + "'");
     return c;
   };
-  const int cx = need("sun_x"), cy = need("sun_y"), cz = need("sun_z");
+  rec.has_sun =
+      require_sun || t.Column("sun_x") >= 0 || t.Column("sun_y") >= 0 || t.Column("sun_z") >= 0;
+  const int cx = rec.has_sun ? need("sun_x") : -1, cy = rec.has_sun ? need("sun_y") : -1,
+            cz = rec.has_sun ? need("sun_z") : -1;
   const int ct = t.Column("t");
   int ch[4] = {-1, -1, -1, -1};
   if (require_signals) {
@@ -70,7 +74,8 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     return v;
   };
   // A row with an empty or NaN field among the used columns (skip_nan_rows): its reason, or "".
-  std::vector<int> used = {cx, cy, cz};
+  std::vector<int> used;
+  if (rec.has_sun) used = {cx, cy, cz};
   if (ct >= 0) used.push_back(ct);
   for (int i = 0; i < 4 && require_signals; ++i) used.push_back(ch[i]);
   auto nan_field = [&](size_t r) -> std::string {
@@ -83,6 +88,7 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     }
     return "";
   };
+  std::vector<size_t> kept;
   for (size_t r = 0; r < t.rows.size(); ++r) {
     if (skip_nan_rows) {
       std::string why = nan_field(r);
@@ -91,7 +97,9 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
         continue;
       }
     }
-    const Eigen::Vector3d s(finite(r, cx), finite(r, cy), finite(r, cz));
+    const Eigen::Vector3d s = rec.has_sun
+                                  ? Eigen::Vector3d(finite(r, cx), finite(r, cy), finite(r, cz))
+                                  : Eigen::Vector3d::UnitZ();
     std::ostringstream where;
     where << path << ":" << t.row_line[r] << ": ";
     if (!(s.z() > 0))
@@ -100,6 +108,7 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
       throw InputError(where.str() + "columns sun_x,sun_y,sun_z: not a unit vector (norm " +
                        std::to_string(s.norm()) + ")");
     rec.sun.push_back(s);
+    kept.push_back(r);
     if (ct >= 0) rec.t_s.push_back(finite(r, ct));
     if (require_signals) {
       Channels c;
@@ -110,6 +119,20 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
       rec.signals.push_back(c);
     }
     rec.line.push_back(t.row_line[r]);
+  }
+  // Auxiliary columns: every other column numeric and finite in all kept rows.
+  for (size_t c = 0; c < t.header.size(); ++c) {
+    if (std::find(used.begin(), used.end(), int(c)) != used.end() || t.header[c].empty()) continue;
+    std::vector<double> v;
+    v.reserve(kept.size());
+    for (size_t r : kept) {
+      const std::string& cell = t.rows[r][c];
+      char* end = nullptr;
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || end[std::strspn(end, " \t\r")] != '\0' || !std::isfinite(x)) break;
+      v.push_back(x);
+    }
+    if (v.size() == kept.size() && !kept.empty()) rec.aux[t.header[c]] = std::move(v);
   }
   return rec;
 }
@@ -138,9 +161,34 @@ bool ReadColumns(H5::H5File& f, const std::string& name, size_t cols, std::vecto
 
 namespace {
 
+// Auxiliary columns of an HDF5 recording: the other 1-D numeric datasets of the root with one value
+// per row (n), at the kept rows (rec.line holds their row numbers).
+void ReadAuxDatasets(H5::H5File& f, size_t n, bool has_t, const ChannelMap& map, Recording& rec) {
+  std::vector<std::string> used = {"sun", "sun_x", "sun_y", "sun_z", "signals", "t"};
+  for (const std::string& c : map.columns) used.push_back(c);
+  for (hsize_t i = 0; i < f.getNumObjs(); ++i) {
+    const std::string name = f.getObjnameByIdx(i);
+    if (std::find(used.begin(), used.end(), name) != used.end()) continue;
+    if (f.childObjType(name) != H5O_TYPE_DATASET) continue;
+    H5::DataSet ds = f.openDataSet(name);
+    if (ds.getTypeClass() != H5T_FLOAT && ds.getTypeClass() != H5T_INTEGER) continue;
+    H5::DataSpace sp = ds.getSpace();
+    hsize_t dims[2] = {0, 0};
+    if (sp.getSimpleExtentNdims() != 1) continue;
+    sp.getSimpleExtentDims(dims);
+    if (dims[0] != n) continue;
+    std::vector<double> all(n), v;
+    if (n > 0) ds.read(all.data(), H5::PredType::NATIVE_DOUBLE);
+    for (int k : rec.line) v.push_back(all[k]);
+    if (std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+      rec.aux[name] = std::move(v);
+  }
+  (void)has_t;
+}
+
 // The HDF5 reader proper; runs in a child process (ReadRecordingHdf5).
 Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const ChannelMap& map,
-                            bool skip_nan_rows) {
+                            bool skip_nan_rows, bool require_sun) {
   Recording rec;
   rec.path = path;
   try {
@@ -149,7 +197,14 @@ Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const
     H5::H5File f(path, H5F_ACC_RDONLY);
     std::vector<double> sun, sig, t, col;
     size_t n = 0, m = 0;
-    if (!ReadColumns(f, "sun", 3, sun, n)) {
+    rec.has_sun = require_sun || f.nameExists("sun") || f.nameExists("sun_x") ||
+                  f.nameExists("sun_y") || f.nameExists("sun_z");
+    if (!rec.has_sun) {  // the length from the signals
+      if (!ReadColumns(f, "signals", 4, col, n) && !ReadColumns(f, map.columns[0], 1, col, n))
+        throw InputError(path + ": missing dataset '" + map.columns[0] + "'");
+      sun.assign(n * 3, 0);
+      for (size_t k = 0; k < n; ++k) sun[k * 3 + 2] = 1;
+    } else if (!ReadColumns(f, "sun", 3, sun, n)) {
       const char* names[3] = {"sun_x", "sun_y", "sun_z"};
       for (int c = 0; c < 3; ++c) {
         if (!ReadColumns(f, names[c], 1, col, m))
@@ -211,6 +266,7 @@ Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const
         rec.signals.push_back(c);
       }
     }
+    ReadAuxDatasets(f, n, has_t, map, rec);
   } catch (const H5::Exception& e) {
     throw InputError(path + ": cannot read HDF5, truncated or corrupt (" + e.getDetailMsg() + ")");
   }
@@ -261,6 +317,12 @@ std::string Serialise(const Recording& r) {
   }
   w.Put<uint64_t>(r.skipped.size());
   for (const auto& x : r.skipped) w.PutString(x);
+  w.Put<uint8_t>(r.has_sun);
+  w.Put<uint64_t>(r.aux.size());
+  for (const auto& [name, v] : r.aux) {
+    w.PutString(name);
+    for (double x : v) w.Put(x);
+  }
   return w.buf;
 }
 
@@ -283,13 +345,20 @@ Recording Deserialise(Wire& w, const std::string& path) {
   }
   const uint64_t m = w.Get<uint64_t>();
   for (uint64_t i = 0; i < m; ++i) r.skipped.push_back(w.GetString());
+  r.has_sun = w.Get<uint8_t>();
+  const uint64_t na = w.Get<uint64_t>();
+  for (uint64_t i = 0; i < na; ++i) {
+    const std::string name = w.GetString();
+    std::vector<double>& v = r.aux[name];
+    for (uint64_t k = 0; k < n; ++k) v.push_back(w.Get<double>());
+  }
   return r;
 }
 
 }  // namespace
 
 Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map,
-                            bool skip_nan_rows) {
+                            bool skip_nan_rows, bool require_sun) {
   // libhdf5 1.10 can crash on a corrupt file (fuzzing found a SEGV inside H5Lexists,
   // tests/fuzz/regressions/recording_hdf5/): the file is read in a child process, so a crash there
   // becomes a one-line error instead of taking quadsun down.
@@ -310,7 +379,7 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
     if (null >= 0) dup2(null, 2);  // the library's own diagnostics stay out of the one-line error
     std::string out;
     try {
-      out = Serialise(ReadHdf5InProcess(path, require_signals, map, skip_nan_rows));
+      out = Serialise(ReadHdf5InProcess(path, require_signals, map, skip_nan_rows, require_sun));
     } catch (const InputError& e) {
       Wire w;
       w.Put<uint8_t>(1);
@@ -359,9 +428,10 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
 }
 
 Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
-                        bool skip_nan_rows) {
-  if (IsHdf5Path(path)) return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows);
-  return ReadRecordingCsv(path, require_signals, map, skip_nan_rows);
+                        bool skip_nan_rows, bool require_sun) {
+  if (IsHdf5Path(path))
+    return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows, require_sun);
+  return ReadRecordingCsv(path, require_signals, map, skip_nan_rows, require_sun);
 }
 
 }  // namespace quadsun

@@ -3,6 +3,7 @@
 // sun vector is the truth in the sensor frame, unit, sz > 0; signals in volts or counts).
 #include <Eigen/Core>
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,10 +14,16 @@ namespace quadsun {
 struct Recording {
   std::string path;
   std::vector<double> t_s;  // empty when the file has no t column
+  // The truth; without sun columns (read with require_sun = false) has_sun is false and every sun
+  // vector is +z, a placeholder (truthless diagnosis of in-orbit telemetry t,A,B,C,D).
+  bool has_sun = true;
   std::vector<Eigen::Vector3d> sun;
   std::vector<Channels> signals;     // empty when read with require_signals = false
   std::vector<int> line;             // source line of each sample
   std::vector<std::string> skipped;  // rows left out (skip_nan_rows), each "file:line: reason"
+  // Other numeric columns (e.g. temp_C), one value per kept sample, by column name. A CSV column
+  // with a non-numeric field, or an HDF5 dataset of another length or rank, is not kept.
+  std::map<std::string, std::vector<double>> aux;
 };
 
 // Column names and polarity of a recording's four channels (calibrate/diagnose --channels,
@@ -29,20 +36,25 @@ struct ChannelMap {
 // Parses "A=V4,B=V2,C=V3,D=V1" (every channel once); InputError otherwise.
 ChannelMap ParseChannelMap(const std::string& spec);
 
+// require_sun = false: sun columns are optional (has_sun false without them; read and checked as
+// usual when present).
 // Strict: any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is an error
 // naming file, line and column. With skip_nan_rows a row whose used field is empty or NaN is left
 // out and recorded in `skipped` instead (the diagnosis counts them); infinities, text and bad sun
 // vectors stay errors.
 Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
-                           const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
+                           const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
+                           bool require_sun = true);
 
 // HDF5 recordings: 1-D datasets named like the CSV columns (t optional, sun_x, sun_y, sun_z and the
 // channel names), or quadsun simulate's own layout (/sun n x 3, /signals n x 4, /t). The same
 // checks as the CSV reader; rows are numbered from 0 in messages.
 Recording ReadRecordingHdf5(const std::string& path, bool require_signals = true,
-                            const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
+                            const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
+                            bool require_sun = true);
 // By extension: .h5/.hdf5 -> HDF5, otherwise CSV.
 Recording ReadRecording(const std::string& path, bool require_signals = true,
-                        const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false);
+                        const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
+                        bool require_sun = true);
 
 }  // namespace quadsun

@@ -48,6 +48,7 @@ struct ConcealCase {
   std::vector<std::string> planted;
   std::vector<std::string> overrides;  // of the nominal (e.g. a narrower grid)
   bool truthless = false;
+  bool located = true;  // the mismatch is large enough to show as a region before it is named
 };
 void PrintTo(const ConcealCase& c, std::ostream* os) { *os << c.name; }
 
@@ -67,7 +68,8 @@ TEST_P(Concealed, PlantedEffectNamedFirstParametersRecoveredResidualAtNoise) {
     if (d.effects[i].name == c.planted[i]) ExpectRecovered(d.effects[i], truth);
     EXPECT_GT(d.effects[i].delta_bic, 10);
   }
-  EXPECT_FALSE(d.regions.empty());  // the mismatch was located before it was named
+  if (c.located) EXPECT_FALSE(d.regions.empty());  // the mismatch was located before it was named
+  EXPECT_TRUE(d.explained) << d.verdict;
   ExpectNoiseLevel(d);
   EXPECT_TRUE(d.regions_after.empty()) << d.regions_after.front().text;
 }
@@ -79,7 +81,19 @@ std::vector<ConcealCase> Cases() {
       v.push_back({e, "grid_nocosine.toml", {e}});
     } else if (e == "crosstalk") {
       // Too few saturated samples on the grid: the paper's in-orbit case below covers it.
-    } else if (e == "mask_thickness" || e == "solar_disc") {
+    } else if (e == "refraction_index") {
+      // A candidate once refraction is in the model: tests/sim/diagnosis/honesty_test.cpp.
+    } else if (e == "solar_disc") {
+      // The real sun (0.2666 deg) is at the detection limit at 2 mV (docs/diagnosis.md): 0.5 mV and
+      // a 16-bit ADC here, on a 25 x 25 grid (the quadrature costs 32 nodes per sample).
+      v.push_back({e,
+                   "grid.toml",
+                   {e},
+                   {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25",
+                    "effects.noise.sigma_V=0.0005", "effects.adc.bits=16"},
+                   false,
+                   /*located=*/false});
+    } else if (e == "mask_thickness") {
       // Lens spots and the solar-disc quadrature cost 10-30x a plain disc (50x more under ASan):
       // a 25 x 25 grid keeps the sanitized suite short; docs/diagnosis.md's table uses 41 x 41.
       v.push_back(

@@ -1,0 +1,146 @@
+// The honest verdict: explained or not, the shape of what is left, the words.
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "sim/diagnosis/internal.h"
+#include "sim/io/format.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+std::string Fmt(double v, int prec = 3) { return FormatSignificant(v, prec); }
+
+// Least-squares slope of the residual against the model level, per channel, over the used entries
+// above 5 % of the largest level: (slope as a fraction of the level, its z).
+std::pair<double, double> LevelSlope(const Data& d, const std::vector<Channels>& model, int i) {
+  double top = 0;
+  for (size_t k = 0; k < d.y.size(); ++k) top = std::max(top, model[k][i]);
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
+  for (size_t k = 0; k < d.y.size(); ++k) {
+    if (!d.use[4 * k + i] || model[k][i] < 0.05 * top) continue;
+    const double x = model[k][i], r = d.y[k][i] - model[k][i];
+    sx += x, sy += r, sxx += x * x, sxy += x * r, ++n;
+  }
+  const double var = sxx - sx * sx / std::max(n, 1.0);
+  if (n < 10 || !(var > 0)) return {0, 0};
+  const double b = (sxy - sx * sy / n) / var;
+  return {b, b / (d.sigma / std::sqrt(var))};
+}
+
+// What the unexplained residual looks like, in words, from the regions left and the level slopes.
+std::string Pattern(const Data& d, const std::vector<Channels>& model,
+                    const std::vector<Region>& left) {
+  int up = 0, down = 0;
+  double mean_slope = 0;
+  for (int i = 0; i < 4; ++i) {
+    const auto [b, z] = LevelSlope(d, model, i);
+    if (z > 5) ++up;
+    if (z < -5) ++down;
+    mean_slope += b / 4;
+  }
+  // Channels with a level band or a chi^2 excess left ("channel X ..." opens both texts).
+  std::set<char> level_channels, channel_channels;
+  bool time = false, attitude = false;
+  for (const Region& r : left) {
+    const char c = r.text.size() > 8 ? r.text[8] : '?';
+    if (r.kind == "level") level_channels.insert(c);
+    if (r.kind == "channel") channel_channels.insert(c);
+    time = time || r.kind == "time";
+    attitude = attitude || r.kind == "attitude";
+  }
+  std::vector<std::string> says;
+  if (level_channels.size() >= 3 || up >= 3 || down >= 3) {
+    std::string how = "depends on the signal level";
+    if (up >= 3 || down >= 3)
+      how = std::string(up >= 3 ? "grows" : "falls") + " with the signal level (" +
+            FormatPercent(mean_slope) + " of the level on average)";
+    says.push_back("the residual " + how +
+                   " in every channel: a gain or converter nonlinearity, or another "
+                   "level-dependent effect the library lacks?");
+  }
+  if (channel_channels.size() == 1 || channel_channels.size() == 2) {
+    std::string which;
+    for (char c : channel_channels) which += (which.empty() ? "" : " and ") + std::string(1, c);
+    says.push_back("channel" + std::string(channel_channels.size() > 1 ? "s " : " ") + which +
+                   " disagree" + (channel_channels.size() > 1 ? "" : "s") +
+                   " more than the others: gain, offset, polarity or wiring (a swapped or "
+                   "inverted channel)?");
+  }
+  if (time && says.empty())
+    says.push_back(
+        "the residual changes with time: a drift (temperature?) or a time-varying "
+        "background?");
+  if (attitude && says.empty())
+    says.push_back(
+        "the mismatch varies over the field: optics the library lacks (aperture "
+        "shape, vignetting, a reflection) or a wiring fault that moves the spot?");
+  if (says.empty()) says.push_back("no simple pattern in level, channel, time or attitude");
+  std::string out;
+  for (size_t i = 0; i < says.size(); ++i) out += (i ? "; " : "") + says[i];
+  return out;
+}
+
+}  // namespace
+
+void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
+           Diagnosis& out) {
+  const double limit = 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
+  out.explained = out.final.chi2_dof <= limit && out.regions_after.empty();
+  std::ostringstream v;
+  if (out.explained && out.effects.empty()) {
+    v << "The nominal model fits the recording to the noise (chi2/dof " << Fmt(out.final.chi2_dof)
+      << " with sigma " << Fmt(1e3 * out.noise_sigma_V)
+      << " mV); no candidate effect improves the BIC by "
+      << "more than " << Fmt(opt.significance_bic) << ": nothing is reported.";
+  } else if (out.explained) {
+    v << "The nominal model misses ";
+    for (size_t i = 0; i < out.effects.size(); ++i)
+      v << (i ? (i + 1 == out.effects.size() ? " and " : ", ") : "") << out.effects[i].name;
+    v << ". With them the residual falls from " << Fmt(1e3 * out.baseline.rms_V) << " mV (chi2/dof "
+      << Fmt(out.baseline.chi2_dof) << ") to " << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof "
+      << Fmt(out.final.chi2_dof) << ").";
+    for (const AddedEffect& e : out.effects)
+      if (!e.ambiguous_with.empty()) {
+        v << " The data cannot tell " << e.name << " from ";
+        for (size_t i = 0; i < e.ambiguous_with.size(); ++i)
+          v << (i ? (i + 1 == e.ambiguous_with.size() ? " or " : ", ") : "") << e.ambiguous_with[i];
+        v << " (ambiguous).";
+      }
+    if (!out.rejected.empty()) {
+      v << " Favoured by the BIC but not named:";
+      for (size_t i = 0; i < out.rejected.size() && i < 3; ++i)
+        v << (i ? ";" : "") << " " << out.rejected[i].name << " " << out.rejected[i].reason;
+      v << ".";
+    }
+  } else {
+    out.partial = std::move(out.effects);
+    out.effects.clear();
+    out.pattern = Pattern(d, model, out.regions_after);
+    v << "Nothing in the library explains the recording: the best model leaves "
+      << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof " << Fmt(out.final.chi2_dof)
+      << ", the noise alone would give at most " << Fmt(limit) << "; the nominal model "
+      << Fmt(1e3 * out.baseline.rms_V) << " mV, chi2/dof " << Fmt(out.baseline.chi2_dof) << ")";
+    if (!out.regions_after.empty())
+      v << " and " << out.regions_after.size() << " region"
+        << (out.regions_after.size() > 1 ? "s" : "")
+        << " above the noise (first: " << out.regions_after.front().text << ")";
+    v << ". What the data look like: " << out.pattern << ".";
+    if (!out.partial.empty()) {
+      v << " Partial explanations (not found effects):";
+      for (size_t i = 0; i < out.partial.size(); ++i)
+        v << (i ? "," : "") << " " << out.partial[i].name << " removes "
+          << Fmt(100 * out.partial[i].mismatch_removed, 2) << " % of the mismatch";
+      v << ".";
+    }
+    if (!out.rejected.empty()) {
+      v << " Best library fits, rejected:";
+      for (size_t i = 0; i < out.rejected.size() && i < 3; ++i)
+        v << (i ? ";" : "") << " " << out.rejected[i].name << " " << out.rejected[i].reason;
+      v << ".";
+    }
+  }
+  out.verdict = v.str();
+}
+
+}  // namespace quadsun::diagnosis

@@ -1,0 +1,130 @@
+// Honest verdicts: on recordings whose cause the library does not hold (planted here by test-only
+// models), the report says explained: false and names no effect as found; a library effect whose
+// best fit is implausible is listed as rejected, with the value it would need; an effect that
+// removes too little of the mismatch is not named.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+namespace {
+
+const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
+
+Recording Record(const Scenario& truth) {
+  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
+  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
+                     truth.name + " (simulated)");
+}
+
+Scenario Grid() {
+  return LoadScenario(kScen + "grid.toml",
+                      {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25"});
+}
+
+void ExpectUnexplained(const Diagnosis& d) {
+  EXPECT_FALSE(d.explained) << d.verdict;
+  EXPECT_TRUE(d.effects.empty()) << "named as found: " << d.effects[0].name << "; " << d.verdict;
+  EXPECT_EQ(d.verdict.rfind("Nothing in the library explains the recording", 0), 0u) << d.verdict;
+  EXPECT_FALSE(d.pattern.empty());
+}
+
+// Outside the library 1: a converter nonlinearity, v = V + 0.06 V^2 / 1 V.
+TEST(Honesty, ConverterNonlinearityIsNotExplained) {
+  const Scenario nominal = Grid();
+  Recording r = Record(nominal);
+  for (Channels& s : r.signals)
+    for (double& v : s) v += 0.06 * v * v;
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("nonlinearity: %s\n", d.verdict.c_str());
+  ExpectUnexplained(d);
+  EXPECT_NE(d.pattern.find("signal level"), std::string::npos) << d.pattern;
+}
+
+// Outside the library 2: channels B and D swapped in the harness.
+TEST(Honesty, SwappedChannelsAreNotExplained) {
+  const Scenario nominal = Grid();
+  Recording r = Record(nominal);
+  for (Channels& s : r.signals) std::swap(s[1], s[3]);
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("swap: %s\n", d.verdict.c_str());
+  ExpectUnexplained(d);
+}
+
+// Outside the library 3: an inverting front end on a 2.5 V reference.
+TEST(Honesty, InvertedOutputsAreNotExplained) {
+  const Scenario nominal = Grid();
+  Recording r = Record(nominal);
+  for (Channels& s : r.signals)
+    for (double& v : s) v = std::max(0.0, 2.5 - v);
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("inverted: %s\n", d.verdict.c_str());
+  ExpectUnexplained(d);
+}
+
+// A library effect at an implausible magnitude: a pinhole 40 % wider than designed is not a
+// tolerance; the best fit is reported as rejected with the value it needs.
+TEST(Honesty, ImplausibleFitIsRejectedWithTheValueItNeeds) {
+  const Scenario nominal = Grid();
+  Scenario truth = nominal;
+  truth.sensor.optics.pinhole.diameter_mm = 1.4;
+  const Diagnosis d = Diagnose(nominal, Record(truth), {});
+  std::printf("wide pinhole, whole library: %s\n", d.verdict.c_str());
+  for (const AddedEffect& e : d.effects) EXPECT_NE(e.name, "pinhole_diameter") << d.verdict;
+  // The diameter alone: the mechanism, without other effects to trade against.
+  DiagnosisOptions only;
+  only.library = {"pinhole_diameter"};
+  const Diagnosis o = Diagnose(nominal, Record(truth), only);
+  EXPECT_FALSE(o.explained) << o.verdict;
+  bool named = !o.effects.empty(), rejected = false;
+  for (const RejectedCandidate& c : o.rejected)
+    if (c.name == "pinhole_diameter") {
+      rejected = true;
+      EXPECT_NE(c.reason.find("needs sensor.pinhole_diameter_mm = 1.4"), std::string::npos)
+          << c.reason;
+      EXPECT_NE(c.reason.find("plausible 0.85 to 1.15"), std::string::npos) << c.reason;
+    }
+  EXPECT_FALSE(named) << o.verdict;
+  EXPECT_TRUE(rejected) << o.verdict;
+}
+
+// The same library effect within its tolerance is found and the recording explained.
+TEST(Honesty, PlausibleFitIsFoundAndExplained) {
+  const Scenario nominal = Grid();
+  Scenario truth = nominal;
+  truth.sensor.optics.pinhole.diameter_mm = 1.08;
+  const Diagnosis d = Diagnose(nominal, Record(truth), {});
+  EXPECT_TRUE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "pinhole_diameter");
+  EXPECT_GT(d.effects[0].mismatch_removed, 0.95);
+}
+
+// A window of index 1.8 over a wide field: after refraction (thickness at the nominal index) the
+// index is fitted too. To third order in tan(theta) (w, n) and (w, h) move the spot alike, so over
+// the fine field the index and a height change explain the data equally well (delta BIC 718.4 vs
+// 718.2 at 0.3 mV): the report must name them as ambiguous rather than pick one silently.
+TEST(Honesty, RefractionIndexIsTriedAndItsAmbiguityWithHeightIsSaid) {
+  const Scenario nominal = LoadScenario(
+      kScen + "grid.toml", {"attitudes.alpha_x_deg.min=-15", "attitudes.alpha_x_deg.max=15",
+                            "attitudes.alpha_y_deg.min=-15", "attitudes.alpha_y_deg.max=15",
+                            "attitudes.alpha_x_deg.n=31", "attitudes.alpha_y_deg.n=31"});
+  const Scenario truth = ConcealEffects(nominal, {"refraction_index"});
+  const Diagnosis d = Diagnose(nominal, Record(truth), {});
+  std::printf("refraction index: %s\n", d.verdict.c_str());
+  EXPECT_TRUE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "refraction");
+  ASSERT_EQ(d.ambiguous.size(), 1u) << d.verdict;
+  const auto& g = d.ambiguous[0];
+  EXPECT_NE(std::find(g.begin(), g.end(), "refraction_index"), g.end()) << d.verdict;
+  EXPECT_NE(std::find(g.begin(), g.end(), "height"), g.end()) << d.verdict;
+  EXPECT_NE(d.verdict.find("cannot tell"), std::string::npos) << d.verdict;
+}
+
+}  // namespace
+}  // namespace quadsun

@@ -1,0 +1,247 @@
+// The diagnosis on recordings of every path shape sensor teams make (line scans at fixed alpha_x or
+// alpha_y, several lines, the paper's ground-test path, a grid, a time series, repeated samples,
+// sparse scatter, one direction), and on truthless recordings without sun columns (CSV and HDF5):
+// the planted effect is found, and the report (json, md, figures or the reason a figure was
+// skipped) is always written.
+#include <H5Cpp.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/io/errors.h"
+#include "sim/io/recording.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
+
+Recording Record(const Scenario& truth) {
+  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
+  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
+                     truth.name + " (simulated)");
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A file attitude set of the given sun vectors (written next to the temp dir), as overrides.
+std::vector<std::string> FileAttitudes(const std::string& name,
+                                       const std::vector<Eigen::Vector3d>& sun) {
+  const std::string path =
+      (fs::temp_directory_path() / ("quadsun_shape_" + name + ".csv")).string();
+  std::ofstream out(path);
+  out.precision(17);
+  out << "t,sun_x,sun_y,sun_z\n";
+  for (size_t k = 0; k < sun.size(); ++k)
+    out << 0.1 * k << "," << sun[k].x() << "," << sun[k].y() << "," << sun[k].z() << "\n";
+  return {"attitudes.kind=file", "attitudes.path=" + path};
+}
+
+Eigen::Vector3d FromAlpha(double ax_deg, double ay_deg) {
+  const double d = M_PI / 180;
+  return Eigen::Vector3d(std::tan(ax_deg * d), std::tan(ay_deg * d), 1).normalized();
+}
+
+struct Shape {
+  std::string name;
+  std::vector<std::string> overrides;  // of scenarios/diagnosis/grid.toml
+  int dims;                            // of the residual map
+};
+void PrintTo(const Shape& s, std::ostream* os) { *os << s.name; }
+
+std::vector<Shape> Shapes() {
+  std::vector<Shape> v;
+  v.push_back({"line_at_fixed_alpha_y",
+               {"attitudes.alpha_x_deg.n=401", "attitudes.alpha_y_deg.min=2",
+                "attitudes.alpha_y_deg.max=2", "attitudes.alpha_y_deg.n=1"},
+               1});
+  v.push_back({"line_at_fixed_alpha_x",
+               {"attitudes.alpha_x_deg.min=-1.5", "attitudes.alpha_x_deg.max=-1.5",
+                "attitudes.alpha_x_deg.n=1", "attitudes.alpha_y_deg.n=401"},
+               1});
+  v.push_back({"three_turntable_lines",
+               {"attitudes.alpha_x_deg.n=201", "attitudes.alpha_y_deg.min=-4",
+                "attitudes.alpha_y_deg.max=4", "attitudes.alpha_y_deg.n=3"},
+               2});
+  v.push_back({"ground_test_path",
+               {"attitudes.kind=ground_test", "attitudes.inclination_deg=3",
+                "attitudes.rotation_deg.min=-8", "attitudes.rotation_deg.max=8",
+                "attitudes.rotation_deg.n=401"},
+               1});
+  v.push_back({"grid", {"attitudes.alpha_x_deg.n=21", "attitudes.alpha_y_deg.n=21"}, 2});
+  {  // a circle of radius 5 deg (the ground test's cone), 360 samples
+    std::vector<Eigen::Vector3d> s;
+    for (int k = 0; k < 360; ++k)
+      s.push_back(FromAlpha(5 * std::cos(k * M_PI / 180), 5 * std::sin(k * M_PI / 180)));
+    v.push_back({"circle", FileAttitudes("circle", s), 2});
+  }
+  {  // an arc: a quarter of the circle
+    std::vector<Eigen::Vector3d> s;
+    for (int k = 0; k < 300; ++k)
+      s.push_back(FromAlpha(4 * std::cos(k * M_PI / 600), 4 * std::sin(k * M_PI / 600)));
+    v.push_back({"arc", FileAttitudes("arc", s), 2});
+  }
+  {  // sparse scatter: 150 random directions within 7 deg
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-7, 7);
+    std::vector<Eigen::Vector3d> s;
+    for (int k = 0; k < 150; ++k) s.push_back(FromAlpha(u(rng), u(rng)));
+    v.push_back({"sparse_scatter", FileAttitudes("scatter", s), 2});
+  }
+  {  // repeated samples: 30 directions on a line, 8 times each
+    std::vector<Eigen::Vector3d> s;
+    for (int r = 0; r < 8; ++r)
+      for (int k = 0; k < 30; ++k) s.push_back(FromAlpha(-6 + 0.4 * k, 1.0));
+    v.push_back({"repeated_line", FileAttitudes("repeated", s), 1});
+  }
+  return v;
+}
+
+class PathShape : public ::testing::TestWithParam<Shape> {};
+
+TEST_P(PathShape, PlantedOffsetIsFoundAndTheReportIsWritten) {
+  const Shape& sh = GetParam();
+  const Scenario nominal = LoadScenario(kScen + "grid.toml", sh.overrides);
+  const Diagnosis d = Diagnose(nominal, Record(ConcealEffects(nominal, {"detector_offset"})), {});
+  std::printf("%s: %s\n", sh.name.c_str(), d.verdict.c_str());
+  EXPECT_EQ(d.map_before.dims, sh.dims);
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "detector_offset") << d.verdict;
+  EXPECT_TRUE(d.explained) << d.verdict;
+  const std::string dir = (fs::temp_directory_path() / ("quadsun_shape_" + sh.name)).string();
+  fs::remove_all(dir);
+  WriteDiagnosisReport(dir, d);
+  const std::string json = Slurp(dir + "/report.json");
+  EXPECT_NE(json.find("\"explained\": true"), std::string::npos);
+  // Each figure drawn, a map or a profile along the scan.
+  EXPECT_TRUE(fs::exists(dir + "/residuals_before.png")) << json.substr(json.find("figures"), 300);
+  EXPECT_TRUE(fs::exists(dir + "/residuals_after.png"));
+  EXPECT_NE(json.find("\"residuals_before.png\": \"written\""), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, PathShape, ::testing::ValuesIn(Shapes()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(PathShape, OneDirectionRepeatedIsDiagnosedAndTheFigureSkipIsSaid) {
+  std::vector<Eigen::Vector3d> s(200, FromAlpha(1.0, -0.5));
+  const Scenario nominal = LoadScenario(kScen + "grid.toml", FileAttitudes("one", s));
+  const Diagnosis d = Diagnose(nominal, Record(nominal), {});
+  EXPECT_EQ(d.map_before.dims, 0);
+  EXPECT_TRUE(d.explained) << d.verdict;
+  const double expect = std::sqrt(4e-6 + std::pow(3.3 / 4095, 2) / 12);  // 2 mV + quantisation
+  EXPECT_NEAR(d.noise_sigma_V, expect, 0.15 * expect) << d.noise_method;
+  const std::string dir = (fs::temp_directory_path() / "quadsun_shape_one_direction").string();
+  fs::remove_all(dir);
+  WriteDiagnosisReport(dir, d);
+  EXPECT_FALSE(fs::exists(dir + "/residuals_before.png"));
+  const std::string json = Slurp(dir + "/report.json"), md = Slurp(dir + "/report.md");
+  EXPECT_NE(json.find("skipped: one direction only"), std::string::npos);
+  EXPECT_NE(md.find("residuals_before.png skipped: one direction only"), std::string::npos);
+}
+
+// In-orbit telemetry t,A,B,C,D: no sun columns at all.
+std::string WriteWithoutSun(const Recording& r, const std::string& name, bool hdf5) {
+  const std::string path =
+      (fs::temp_directory_path() / ("quadsun_nosun_" + name + (hdf5 ? ".h5" : ".csv"))).string();
+  if (!hdf5) {
+    std::ofstream out(path);
+    out.precision(17);
+    out << "t,A,B,C,D,temp_C\n";
+    for (size_t k = 0; k < r.signals.size(); ++k)
+      out << r.t_s[k] << "," << r.signals[k][0] << "," << r.signals[k][1] << "," << r.signals[k][2]
+          << "," << r.signals[k][3] << "," << 20 + 0.01 * k << "\n";
+    return path;
+  }
+  H5::H5File f(path, H5F_ACC_TRUNC);
+  auto put = [&](const std::string& n, const std::vector<double>& v) {
+    hsize_t dims[1] = {v.size()};
+    f.createDataSet(n, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims))
+        .write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  };
+  put("t", r.t_s);
+  for (int i = 0; i < 4; ++i) {
+    std::vector<double> c;
+    for (const Channels& s : r.signals) c.push_back(s[i]);
+    put(std::string(1, char('A' + i)), c);
+  }
+  std::vector<double> temp;
+  for (size_t k = 0; k < r.signals.size(); ++k) temp.push_back(20 + 0.01 * k);
+  put("temp_C", temp);
+  return path;
+}
+
+TEST(Truthless, RecordingsWithoutSunColumnsAreReadWithTheirAuxiliaryColumns) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=100"});
+  const Recording r = Record(nominal);
+  for (bool hdf5 : {false, true}) {
+    const std::string path = WriteWithoutSun(r, "aux", hdf5);
+    const Recording back = ReadRecording(path, true, {}, true, /*require_sun=*/false);
+    EXPECT_FALSE(back.has_sun);
+    ASSERT_EQ(back.signals.size(), r.signals.size()) << path;
+    EXPECT_EQ(back.signals[7][2], r.signals[7][2]);
+    ASSERT_EQ(back.aux.count("temp_C"), 1u) << path;
+    EXPECT_DOUBLE_EQ(back.aux.at("temp_C")[10], 20.1);
+    // Truth mode still needs the sun columns, and says so.
+    try {
+      ReadRecording(path, true, {}, true);
+      ADD_FAILURE() << "read without sun columns";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("sun_x"), std::string::npos) << e.what();
+    }
+    try {
+      Diagnose(nominal, back, {});
+      ADD_FAILURE() << "truth mode without sun vectors";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--truthless"), std::string::npos) << e.what();
+    }
+  }
+}
+
+struct TruthlessCase {
+  std::string name;
+  std::vector<std::string> planted;  // expected found first (empty: nothing)
+  bool hdf5;
+};
+void PrintTo(const TruthlessCase& c, std::ostream* os) { *os << c.name; }
+class TruthlessNoSun : public ::testing::TestWithParam<TruthlessCase> {};
+
+TEST_P(TruthlessNoSun, FindsThePlantedEffectFromTheSignalsAlone) {
+  const TruthlessCase& c = GetParam();
+  // 400 s of the orbit (310 samples): a per-sample solve at every evaluation costs.
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=400"});
+  Scenario truth = ConcealEffects(nominal, c.planted);
+  if (!c.planted.empty() && c.planted[0] == "saturation")
+    truth.sensor.electronics.saturation.U_sat_V = 1.2;
+  const std::string path = WriteWithoutSun(Record(truth), c.name, c.hdf5);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  const Diagnosis d =
+      Diagnose(nominal, ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+  std::printf("%s: %s\n", c.name.c_str(), d.verdict.c_str());
+  EXPECT_TRUE(d.explained) << d.verdict;
+  if (c.planted.empty()) {
+    EXPECT_TRUE(d.effects.empty()) << d.verdict;
+  } else {
+    ASSERT_FALSE(d.effects.empty()) << d.verdict;
+    EXPECT_EQ(d.effects[0].name, c.planted[0]) << d.verdict;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Recordings, TruthlessNoSun,
+                         ::testing::Values(TruthlessCase{"null_csv", {}, false},
+                                           TruthlessCase{"dark_offset_csv", {"dark_offset"}, false},
+                                           TruthlessCase{"saturation_h5", {"saturation"}, true}),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace quadsun
