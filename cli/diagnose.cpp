@@ -76,8 +76,22 @@ Action AddDiagnose(CLI::App& app) {
     ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
     map.invert = o->invert;
     map.reference_V = o->reference_V;
-    const Recording rec = ReadRecording(o->recording, /*require_signals=*/true, map,
-                                        /*skip_nan_rows=*/true, /*require_sun=*/!o->d.truthless);
+    const Recording rec = [&] {
+      try {
+        return ReadRecording(o->recording, /*require_signals=*/true, map, /*skip_nan_rows=*/true,
+                             /*require_sun=*/!o->d.truthless);
+      } catch (const InputError& e) {
+        if (o->d.truthless) throw;
+        bool without_sun = false;  // telemetry without attitude: say how to diagnose it
+        try {
+          without_sun = !ReadRecording(o->recording, true, map, true, false).has_sun;
+        } catch (const InputError&) {
+        }
+        if (!without_sun) throw;
+        throw InputError(std::string(e.what()) +
+                         " (no sun vectors: diagnose the recording with --truthless)");
+      }
+    }();
     o->d.library = SplitList(o->effects);
     const Diagnosis d = Diagnose(sc, rec, o->d);
     WriteDiagnosisReport(o->report, d);

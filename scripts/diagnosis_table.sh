@@ -30,6 +30,9 @@ row() {  # name nominal effects [conceal options] -- [diagnose options]
 import json, sys
 d = json.load(open(sys.argv[1]))
 found = ", ".join(e["name"] for e in d["effects"]) or "nothing"
+if not d.get("explained", True):
+    found = "not explained" + (" (partial: " + ", ".join(e["name"] for e in d["partial"]) + ")" if d["partial"] else "")
+    d["effects"] = d["partial"]
 pars = "; ".join(", ".join(f"{k} = {v:.5g} ± {e['uncertainties'][k]:.2g}" for k, v in e["parameters"].items()) or "(switch)" for e in d["effects"])
 amb = "; ".join("/".join(g) for g in d["ambiguous"]) or "-"
 err = f"{float(sys.argv[5]):.3f}" if sys.argv[5] else "-"
@@ -51,6 +54,17 @@ row rotation+stray grid.toml detector_rotation,stray_light
 N3="--set attitudes.alpha_x_deg.min=-3 --set attitudes.alpha_x_deg.max=3"
 N3="$N3 --set attitudes.alpha_y_deg.min=-3 --set attitudes.alpha_y_deg.max=3"
 row "refraction, +-3 deg" grid.toml refraction $N3 -- $N3
-row "real sun (0.27 deg)" grid.toml solar_disc --truth-set effects.solar_disc.angular_radius_deg=0.2666
+row "real sun, 0.5 mV" grid.toml solar_disc --set effects.noise.sigma_V=0.0005 --set effects.adc.bits=16 -- \
+  --set effects.noise.sigma_V=0.0005 --set effects.adc.bits=16
+row "sun of 1 deg (implausible)" grid.toml solar_disc --truth-set effects.solar_disc.angular_radius_deg=1.0
+W15="--set attitudes.alpha_x_deg.min=-15 --set attitudes.alpha_x_deg.max=15 --set attitudes.alpha_x_deg.n=31"
+W15="$W15 --set attitudes.alpha_y_deg.min=-15 --set attitudes.alpha_y_deg.max=15 --set attitudes.alpha_y_deg.n=31"
+row "window n 1.8, +-15 deg" grid.toml refraction_index $W15 -- $W15
+L2="--set attitudes.alpha_x_deg.n=401 --set attitudes.alpha_y_deg.min=2 --set attitudes.alpha_y_deg.max=2"
+L2="$L2 --set attitudes.alpha_y_deg.n=1"
+row "line scan at alpha_y = 2 deg" grid.toml detector_offset $L2 -- $L2
+GT="--set attitudes.kind=ground_test --set attitudes.inclination_deg=3"
+GT="$GT --set attitudes.rotation_deg.min=-8 --set attitudes.rotation_deg.max=8"
+row "ground-test path" grid.toml gain_mismatch $GT -- $GT
 row "orbit, paper case" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2
 row "orbit, truthless" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2 -- --truthless

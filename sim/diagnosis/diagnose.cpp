@@ -237,7 +237,7 @@ void NoteRejected(Diagnosis& out, const CandidateScore& sc, const std::string& r
                   double removed) {
   for (const RejectedCandidate& r : out.rejected)
     if (r.name == sc.name) return;
-  out.rejected.push_back({sc.name, reason, sc.delta_bic, removed, sc.params});
+  out.rejected.push_back({sc.name, reason, sc.delta_bic, removed, false, sc.params});
 }
 
 // One round of the greedy selection: every eligible candidate fitted with what is in the model;
@@ -287,6 +287,11 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
       NoteRejected(out, scores[i], why,
                    baseline_excess > 0 ? (run.cur.chi2 - t.f.chi2) / baseline_excess : 0);
   }
+  const double named_bic = ok.empty() ? -1e300 : scores[ok[0]].delta_bic;
+  for (RejectedCandidate& r : out.rejected)
+    for (const CandidateScore& sc : sorted)
+      if (sc.name == r.name && sc.delta_bic == r.delta_bic && r.delta_bic > named_bic)
+        r.preferred = true;
   if (ok.empty()) return false;
   Trial& best = trials[ok[0]];
   AddedEffect a;

@@ -97,6 +97,9 @@ struct AddedEffect {
 struct RejectedCandidate {
   std::string name, reason;
   double delta_bic = 0, mismatch_removed = 0;
+  // The data preferred it to what was named in its round (or nothing was named then): the verdict
+  // lists these.
+  bool preferred = false;
   std::vector<FittedParameter> params;
 };
 

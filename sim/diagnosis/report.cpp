@@ -172,6 +172,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
                         {"reason", r.reason},
                         {"delta_bic", Num(r.delta_bic)},
                         {"mismatch_removed", Num(r.mismatch_removed)},
+                        {"preferred", r.preferred},
                         {"parameters", ParamsJson(r.params, false)}});
   j["rejected"] = rejected;
   nlohmann::json figures = nlohmann::json::object();

@@ -107,12 +107,13 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
           v << (i ? (i + 1 == e.ambiguous_with.size() ? " or " : ", ") : "") << e.ambiguous_with[i];
         v << " (ambiguous).";
       }
-    if (!out.rejected.empty()) {
-      v << " Favoured by the BIC but not named:";
-      for (size_t i = 0; i < out.rejected.size() && i < 3; ++i)
-        v << (i ? ";" : "") << " " << out.rejected[i].name << " " << out.rejected[i].reason;
-      v << ".";
+    int listed = 0;
+    for (const RejectedCandidate& r : out.rejected) {
+      if (!r.preferred || listed == 3) continue;
+      v << (listed++ ? ";" : " Preferred by the data but not named:") << " " << r.name << " "
+        << r.reason;
     }
+    if (listed) v << ".";
   } else {
     out.partial = std::move(out.effects);
     out.effects.clear();

@@ -293,6 +293,61 @@ TEST(Cli, ConcealThenDiagnoseWritesTheReportAndARunnableFittedModel) {
   EXPECT_TRUE(fs::exists(sim));
 }
 
+// In-orbit telemetry t,A,B,C,D: truthless mode needs no sun columns, and the nominal scenario's
+// attitude file need not exist; the same file in truth mode is refused with a hint.
+TEST(Cli, TruthlessDiagnoseReadsTelemetryWithoutSunColumns) {
+  const fs::path dir = fs::temp_directory_path() / "quadsun_cli_truthless";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string orbit = kSrc + "/scenarios/diagnosis/orbit.toml";
+  const std::string rec = (dir / "orbit.csv").string();
+  RunResult r =
+      Quadsun("simulate " + orbit + " --set attitudes.duration_s=200 --out " + rec, "sim");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // Keep t and the four channels only.
+  std::ifstream in(rec);
+  std::string header, line;
+  while (std::getline(in, header) && header.rfind("#", 0) == 0) {  // comment lines first
+  }
+  std::vector<std::string> cols;
+  for (std::stringstream hs(header); std::getline(hs, line, ',');) cols.push_back(line);
+  const std::string tel = (dir / "telemetry.csv").string();
+  std::ofstream out(tel);
+  out << "t,A,B,C,D\n";
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream ls(line); std::getline(ls, header, ',');) f.push_back(header);
+    std::string row;
+    for (const char* want : {"t", "A", "B", "C", "D"})
+      for (size_t c = 0; c < cols.size(); ++c)
+        if (cols[c] == want) row += (row.empty() ? "" : ",") + f[c];
+    out << row << "\n";
+  }
+  out.close();
+  // A nominal whose attitude set is a file that does not exist: not needed without truth.
+  const std::string nominal = (dir / "nominal.toml").string();
+  {
+    std::ifstream src(orbit);
+    std::stringstream ss;
+    ss << src.rdbuf();
+    std::ofstream(nominal) << ss.str();
+  }
+  const std::string sets =
+      " --set attitudes.kind=file --set attitudes.path=" + (dir / "missing.csv").string();
+  const std::string report = (dir / "report").string();
+  r = Quadsun("diagnose " + nominal + " " + tel + " --truthless --report " + report + sets,
+              "truthless");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream j(report + "/report.json");
+  const nlohmann::json rj = nlohmann::json::parse(j);
+  EXPECT_TRUE(rj["truthless"].get<bool>());
+  EXPECT_TRUE(rj["explained"].get<bool>()) << rj["verdict"];
+  r = Quadsun("diagnose " + orbit + " " + tel + " --report " + (dir / "r2").string(), "truth");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--truthless"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "r2" / "report.json"));
+}
+
 TEST(Cli, TradePlotsWriteAHeatMapPerComputedMetricAndTheParetoFront) {
   // Without --gap-gain the gap_gain metric is NaN everywhere: it gets no map (it used to make
   // gnuplot fail and the whole command exit 2).

@@ -217,8 +217,8 @@ class TruthlessNoSun : public ::testing::TestWithParam<TruthlessCase> {};
 
 TEST_P(TruthlessNoSun, FindsThePlantedEffectFromTheSignalsAlone) {
   const TruthlessCase& c = GetParam();
-  // 400 s of the orbit (310 samples): a per-sample solve at every evaluation costs.
-  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=400"});
+  // 240 s of the orbit (186 samples): a per-sample solve at every evaluation costs (x15 under ASan).
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=240"});
   Scenario truth = ConcealEffects(nominal, c.planted);
   if (!c.planted.empty() && c.planted[0] == "saturation")
     truth.sensor.electronics.saturation.U_sat_V = 1.2;
