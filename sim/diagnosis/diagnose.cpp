@@ -81,21 +81,163 @@ double ProvisionalSigma(const Scenario& nominal, const DiagnosisOptions& opt) {
   return nom.electronics.noise.sigma_V;
 }
 
-// The samples the fit uses (truthless: those whose direction the lit channels determine).
+// Truthless: the passes (runs of samples without a gap over 3 median steps) and, in each, the
+// coarse samples placed on its direction path: those within the fine samples' time span extended
+// by a tenth each way, in a pass with at least 5 fine samples (a cubic path and one more). Other
+// coarse samples are left out (their entries unused).
+void BuildPasses(Data& d) {
+  const size_t N = d.y.size();
+  if (std::find(d.coarse.begin(), d.coarse.end(), 1) == d.coarse.end()) {
+    d.coarse.clear();
+    return;
+  }
+  std::vector<double> steps;
+  for (size_t k = 1; k < N; ++k) steps.push_back(d.t[k] - d.t[k - 1]);
+  const double gap = 3 * Median(steps);
+  for (size_t k0 = 0; k0 < N;) {
+    size_t k1 = k0 + 1;
+    while (k1 < N && d.t[k1] - d.t[k1 - 1] <= gap && d.t[k1] >= d.t[k1 - 1]) ++k1;
+    Data::Pass pass;
+    double f0 = 1e300, f1 = -1e300;
+    for (size_t k = k0; k < k1; ++k)
+      if (!d.coarse[k])
+        pass.fine.push_back(k), f0 = std::min(f0, d.t[k]), f1 = std::max(f1, d.t[k]);
+    const double margin = 0.1 * (f1 - f0);
+    for (size_t k = k0; k < k1; ++k) {
+      if (!d.coarse[k]) continue;
+      if (pass.fine.size() >= 5 && d.t[k] >= f0 - margin && d.t[k] <= f1 + margin)
+        pass.coarse.push_back(k);
+      else
+        for (int i = 0; i < 4; ++i) d.use[4 * k + i] = 0;
+    }
+    pass.t_mid = 0.5 * (f0 + f1);
+    pass.t_half = std::max(0.5 * (f1 - f0), 1e-9);
+    if (!pass.coarse.empty()) d.passes.push_back(std::move(pass));
+    k0 = k1;
+  }
+}
+
+// Truthless: the path model of the directions (Data::PathModel), chosen by how well it
+// extrapolates, which is its use (the coarse samples lie at the ends of the passes): in every pass
+// the outer fifth of the fine samples at each end is held out, the path fitted to the rest, and the
+// squared direction error at the held-out samples summed. Candidates: polynomials of order 1-3, and
+// the spin path at the rate omega that predicts best (a scan of ln omega from a tenth of a turn to
+// five turns per pass, refined by golden section).
+double PathHoldOutError(const Data& d, const std::vector<Eigen::Vector3d>& q,
+                        const Data::PathModel& m) {
+  double err = 0;
+  size_t n = 0;
+  for (const Data::Pass& pass : d.passes) {
+    const size_t nf = pass.fine.size(), cut = nf / 5;
+    Data::Pass inner = pass;
+    inner.fine.assign(pass.fine.begin() + cut, pass.fine.end() - cut);
+    std::vector<Eigen::Vector4d> coef;
+    if (cut == 0 || !PassPath(d, inner, q, m, coef)) continue;
+    for (size_t j = 0; j < nf; ++j) {
+      if (j >= cut && j < nf - cut) continue;
+      const size_t k = pass.fine[j];
+      const Eigen::Vector3d e = PathAt(inner, m, coef, d.t[k]) - q[k];
+      err += e[0] * e[0] + e[1] * e[1];
+      ++n;
+    }
+  }
+  return n ? err / n : 1e300;
+}
+
+Data::PathModel ChoosePath(const Data& d, const std::vector<Eigen::Vector3d>& q) {
+  Data::PathModel best;
+  double best_bic = 1e300;
+  for (int order = 1; order <= 3; ++order) {
+    Data::PathModel m;
+    m.order = order;
+    const double b = PathHoldOutError(d, q, m);
+    if (b < best_bic) best_bic = b, best = m;
+  }
+  double span = 0;
+  for (const Data::Pass& p : d.passes) span = std::max(span, 2 * p.t_half);
+  if (!(span > 0)) return best;
+  auto bic_at = [&](double ln_w) {
+    Data::PathModel m;
+    m.omega = std::exp(ln_w);
+    return PathHoldOutError(d, q, m);
+  };
+  const double lo = std::log(0.2 * kPi / span), hi = std::log(10 * kPi / span);
+  double best_ln = lo, best_scan = 1e300;
+  for (int i = 0; i <= 60; ++i) {
+    const double x = lo + (hi - lo) * i / 60, b = bic_at(x);
+    if (b < best_scan) best_scan = b, best_ln = x;
+  }
+  double a = best_ln - (hi - lo) / 60, c = best_ln + (hi - lo) / 60;
+  for (int i = 0; i < 40; ++i) {  // golden section
+    const double x1 = c - 0.618 * (c - a), x2 = a + 0.618 * (c - a);
+    (bic_at(x1) < bic_at(x2) ? c : a) = (bic_at(x1) < bic_at(x2) ? x2 : x1);
+  }
+  const double ln_w = 0.5 * (a + c), b = bic_at(ln_w);
+  if (b < best_bic) best.omega = std::exp(ln_w);
+  return best;
+}
+
+// Locate weighs every entry with d.sigma: a coarse sample's residual is scaled to that unit
+// (y - m) sigma / sigma_entry, as a model value.
+std::vector<Channels> ForLocate(const Data& d, std::vector<Channels> m) {
+  if (d.coarse_sigma.empty()) return m;
+  for (size_t k = 0; k < m.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      m[k][i] = d.y[k][i] - (d.y[k][i] - m[k][i]) * d.sigma / d.coarse_sigma[4 * k + i];
+  return m;
+}
+
+// The coarse samples' per-entry sigma (Data::coarse_sigma) from the path's held-out direction
+// variance per component and each sample's signal slopes in direction at the baseline.
+void CoarseSigma(Run& run, double var_dir) {
+  Data& d = run.d;
+  const SensorConfig c = run.p.Build(run.cur.v);
+  d.coarse_sigma.assign(4 * d.y.size(), d.sigma);
+  constexpr double h = 1e-6;
+  for (const Data::Pass& pass : d.passes)
+    for (size_t k : pass.coarse) {
+      const Eigen::Vector3d& q = run.cur.nuisance[k];
+      const Channels V0 = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]),
+                     Vu = NoiselessSignals(c, SunFromTan(q[0] + h, q[1]), q[2]),
+                     Vv = NoiselessSignals(c, SunFromTan(q[0], q[1] + h), q[2]);
+      for (int i = 0; i < 4; ++i) {
+        const double gu = (Vu[i] - V0[i]) / h, gv = (Vv[i] - V0[i]) / h;
+        d.coarse_sigma[4 * k + i] = std::sqrt(d.sigma * d.sigma + var_dir * (gu * gu + gv * gv));
+      }
+    }
+}
+
+// Truthless with passes: the path model and the coarse samples' weights from the current fit's
+// directions, then the current model refitted with them (every candidate of a round then shares
+// them, so their BIC stay comparable).
+void UpdatePath(Run& run) {
+  run.d.path = ChoosePath(run.d, run.cur.nuisance);
+  CoarseSigma(run, PathHoldOutError(run.d, run.cur.nuisance, run.d.path) / 2);
+  run.p.nuisance = run.cur.nuisance;
+  run.cur = Fit(run.p);
+}
+
+// The samples the fit uses (truthless: those whose direction the lit channels determine, and those
+// placed on the direction path in time).
 void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d) {
   for (size_t k = 0; k < rec.sun.size(); ++k) {
     const Channels& y = rec.signals[k];
     if (opt.truthless) {
       int lit = 0;
       for (double v : y) lit += v > lit_V;
-      if (lit < (opt.fit_intensity ? 4 : 3)) continue;  // direction not determined
+      const bool fine = lit >= (opt.fit_intensity ? 4 : 3);
+      // A sample whose own channels do not determine its direction is placed on the direction path
+      // in time (needs time stamps, and light).
+      if (!fine && (rec.t_s.empty() || lit == 0)) continue;
+      d.coarse.push_back(!fine);
     }
     d.y.push_back(y);
     d.sun.push_back(opt.truthless ? SunFromTan(0, 0) : rec.sun[k]);
     if (!rec.t_s.empty()) d.t.push_back(rec.t_s[k]);
     for (int i = 0; i < 4; ++i) d.use.push_back(1);
   }
-  d.M = d.use.size();
+  if (opt.truthless) BuildPasses(d);
+  d.M = std::count(d.use.begin(), d.use.end(), 1);
 }
 
 // Data, base model and the provisional sigma; fills the sample counts of `out`.
@@ -128,8 +270,8 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   SelectSamples(rec, opt, std::max(10 * sigma0, 0.01 * run.G0), d);
   out.samples_used = d.y.size();
   const size_t min_samples = opt.truthless ? 20 : 10;
-  if (d.y.size() < min_samples)
-    throw InputError(rec.path + ": " + std::to_string(d.y.size()) + " usable samples" +
+  if (d.FreeSamples() < min_samples)
+    throw InputError(rec.path + ": " + std::to_string(d.FreeSamples()) + " usable samples" +
                      (opt.truthless ? " with enough lit channels" : "") +
                      "; the diagnosis needs at least " + std::to_string(min_samples) +
                      " (more than the parameters of any model)" + SkippedNote(rec));
@@ -151,6 +293,9 @@ void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
     for (size_t k = 0; k < run.d.y.size(); ++k) run.p.nuisance[k] = StartDirection(run.d.y[k], nom);
   }
   run.cur = Fit(run.p);
+  if (!run.d.passes.empty()) {  // the path order from the data, then the baseline again
+    UpdatePath(run);
+  }
   if (opt.noise_sigma_V > 0) {
     out.noise_source = NoiseMethod::kGiven;
     out.noise_method = "given (--noise), quantisation lsb^2/12 added";
@@ -316,6 +461,7 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
   run.cur = std::move(best.f);
   run.p = std::move(best.p);
   out.effects.push_back(a);
+  if (!run.d.passes.empty()) UpdatePath(run);  // the directions improved with the model
   return true;
 }
 
@@ -339,8 +485,8 @@ void LocateAndName(Run& run, Diagnosis& out) {
     out.noise_sigma_V = run.d.sigma;
     out.baseline = run.cur.q;
     out.G_baseline = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
-    out.regions =
-        Locate(run.d, Directions(run), ModelValues(run.p, run.cur.v), run.cur.v[0], out.map_before);
+    out.regions = Locate(run.d, Directions(run), ForLocate(run.d, ModelValues(run.p, run.cur.v)),
+                         run.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(run.cur));
     for (int round = 0; round < opt.max_effects; ++round)
       if (!SelectionRound(lib, run, out, baseline_excess)) break;
@@ -377,7 +523,8 @@ void Finish(const Recording& rec, Run& run, Diagnosis& out) {
   out.final = run.cur.q;
   out.G_final = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
   out.regions_after =
-      Locate(run.d, Directions(run), ModelValues(run.p, run.cur.v), run.cur.v[0], out.map_after);
+      Locate(run.d, Directions(run), ForLocate(run.d, ModelValues(run.p, run.cur.v)), run.cur.v[0],
+             out.map_after);
   // The fitted model as a scenario: the recording's sun vectors as its attitude set.
   const Scenario& nominal = *run.nominal;
   const SensorConfig& nom = nominal.sensor;

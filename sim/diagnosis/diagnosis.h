@@ -33,7 +33,9 @@
 //    max(10 sigma, 1 % G) are used (four with fit_intensity), and effects that only move the spot
 //    (offset, rotation, height, refraction) are not candidates: a direction absorbs them exactly
 //    or to first order. The noise comes from --noise or the nominal model's noise switch: without
-//    sun vectors it cannot be told from model error sample by sample.
+//    sun vectors it cannot be told from model error sample by sample. With time stamps, samples with
+//    fewer lit channels are placed on the direction path in time of their pass (problem.h, Data),
+//    their weights carrying the path's own error.
 #include <Eigen/Core>
 #include <string>
 #include <vector>

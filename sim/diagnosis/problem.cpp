@@ -2,7 +2,9 @@
 
 #include <omp.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 
 #include "sim/diagnosis/solvers.h"
 
@@ -37,8 +39,11 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
   r.resize(4 * N);
   if (d->truthless) {
     const int np = NuisancePerSample();
+    std::vector<Eigen::Vector3d> solved(N);
+    r.setZero();
 #pragma omp parallel for schedule(dynamic, 64) num_threads(d->threads)
     for (long k = 0; k < static_cast<long>(N); ++k) {
+      if (!d->coarse.empty() && d->coarse[k]) continue;  // placed on the path below
       const Channels& y = d->y[k];
       const uint8_t* use = &d->use[4 * k];
       // The forward model's own noiseless chain (models/sensor_model.h), as simulate runs it.
@@ -49,8 +54,10 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
       Eigen::Vector4d e;
       const Eigen::Vector3d q = SolveSampleDirection(res, nuisance[k], np, e);
       for (int i = 0; i < 4; ++i) r[4 * k + i] = e[i];
+      solved[k] = q;
       if (store) nuisance[k] = q;
     }
+    if (!d->passes.empty()) CoarseResiduals(c, solved, r, store);
     return;
   }
   constexpr size_t kChunk = 256;
@@ -67,6 +74,74 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
           const size_t e = 4 * (k0 + k) + i;
           r[e] = d->use[e] ? (d->y[k0 + k][i] - Expect(buf[k].volts[i])) / d->sigma : 0.0;
         }
+    }
+  }
+}
+
+namespace {
+
+// The basis functions of a path at time t.
+void PathBasis(const Data::Pass& pass, const Data::PathModel& model, double t, double* f) {
+  if (model.omega > 0) {
+    const double w = model.omega * (t - pass.t_mid);
+    f[0] = 1, f[1] = std::cos(w), f[2] = std::sin(w);
+    return;
+  }
+  const double x = (t - pass.t_mid) / pass.t_half;
+  double p = 1;
+  for (int o = 0; o <= model.order; ++o, p *= x) f[o] = p;
+}
+
+}  // namespace
+
+bool PassPath(const Data& d, const Data::Pass& pass, const std::vector<Eigen::Vector3d>& q,
+              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef) {
+  const int m = model.Terms();
+  if (pass.fine.size() < size_t(m + 1)) return false;
+  Eigen::MatrixXd A(pass.fine.size(), m);
+  Eigen::MatrixXd B(pass.fine.size(), 4);
+  double f[8];
+  for (size_t j = 0; j < pass.fine.size(); ++j) {
+    const size_t k = pass.fine[j];
+    PathBasis(pass, model, d.t[k], f);
+    for (int o = 0; o < m; ++o) A(j, o) = f[o];
+    const Eigen::Vector3d s = SunFromTan(q[k][0], q[k][1]);
+    B.row(j) << s.x(), s.y(), s.z(), q[k][2];
+  }
+  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(B);
+  coef.assign(m, Eigen::Vector4d::Zero());
+  for (int o = 0; o < m; ++o) coef[o] = X.row(o).transpose();
+  return true;
+}
+
+Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
+                       const std::vector<Eigen::Vector4d>& coef, double t) {
+  double f[8];
+  PathBasis(pass, model, t, f);
+  Eigen::Vector4d v = Eigen::Vector4d::Zero();
+  for (size_t o = 0; o < coef.size(); ++o) v += f[o] * coef[o];
+  const double z = std::max(v[2], 1e-6);
+  return Eigen::Vector3d(v[0] / z, v[1] / z, v[3]);
+}
+
+void Problem::CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Vector3d>& solved,
+                              Eigen::VectorXd& r, bool store) const {
+  const long P = static_cast<long>(d->passes.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads)
+  for (long pi = 0; pi < P; ++pi) {
+    const Data::Pass& pass = d->passes[pi];
+    std::vector<Eigen::Vector4d> coef;
+    if (!PassPath(*d, pass, solved, d->path, coef)) continue;  // not built so (BuildPasses)
+    for (size_t k : pass.coarse) {
+      Eigen::Vector3d q = PathAt(pass, d->path, coef, d->t[k]);
+      if (!d->intensity) q[2] = 1;
+      const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]);
+      for (int i = 0; i < 4; ++i)
+        r[4 * k + i] = d->use[4 * k + i]
+                           ? (d->y[k][i] - Expect(V[i])) /
+                                 (d->coarse_sigma.empty() ? d->sigma : d->coarse_sigma[4 * k + i])
+                           : 0.0;
+      if (store) nuisance[k] = q;
     }
   }
 }

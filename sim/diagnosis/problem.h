@@ -28,6 +28,35 @@ struct Data {
   bool truthless = false, intensity = false;
   int threads = 1;
   double y_max = 0;  // largest recorded value (saturation start value)
+  // Truthless with time stamps: samples too dimly lit to fix their own direction ("coarse": one or
+  // two lit channels, e.g. the saturated ones) are placed on the direction path in time through the
+  // solved directions of the fine samples of their pass (a run of samples without a gap). The path
+  // of the sun unit vector s(t) is, per pass, a least-squares fit in a basis of time functions:
+  //   spin (omega > 0):  s(t) = c + A cos(omega tau) + B sin(omega tau),  tau = t - t_mid
+  //     (a rotation about any fixed axis at the rate omega, which extrapolates to the pass ends
+  //     where the coarse samples are), omega one for the recording;
+  //   otherwise a polynomial of order `order` in (t - t_mid) / t_half.
+  // The model is chosen by BIC on the fine samples' directions (ChoosePath).
+  struct Pass {
+    std::vector<size_t> fine, coarse;
+    double t_mid = 0, t_half = 1;
+  };
+  struct PathModel {
+    double omega = 0;  // [rad/s]; 0: polynomial
+    int order = 2;
+    int Terms() const { return omega > 0 ? 3 : order + 1; }
+  };
+  std::vector<uint8_t> coarse;  // per sample (empty: none)
+  std::vector<Pass> passes;
+  PathModel path;
+  // Per entry of a coarse sample: the noise with the path's own error added,
+  // sqrt(sigma^2 + var_path (dV/du^2 + dV/dv^2)), var_path the path's held-out direction error.
+  std::vector<double> coarse_sigma;
+  size_t FreeSamples() const {
+    size_t n = y.size();
+    for (uint8_t c : coarse) n -= c;
+    return n;
+  }
 };
 
 // Standard normal distribution and density.
@@ -40,6 +69,14 @@ double ClipMean(double mu, double s, double fs);
 inline Eigen::Vector3d SunFromTan(double u, double v) {
   return Eigen::Vector3d(u, v, 1).normalized();
 }
+
+// The path of a pass (Data::PathModel) fitted to the fine samples' q = (tan alpha_x, tan alpha_y,
+// scale): coefficients of s (and of the scale) per basis term. False with too few fine samples.
+bool PassPath(const Data& d, const Data::Pass& pass, const std::vector<Eigen::Vector3d>& q,
+              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef);
+// q on the path at time t.
+Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
+                       const std::vector<Eigen::Vector4d>& coef, double t);
 
 struct Problem {
   const Data* d = nullptr;
@@ -62,6 +99,9 @@ struct Problem {
   // Weighted residuals at scaled parameters x (length 4 * samples; unused entries 0). Truthless:
   // each sample's direction is solved first (warm-started from `nuisance`, stored when `store`).
   void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store = false) const;
+  // Truthless: the coarse samples' residuals on their passes' direction paths.
+  void CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Vector3d>& solved,
+                       Eigen::VectorXd& r, bool store) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).

@@ -53,7 +53,7 @@ FitOutcome Fit(Problem& p) {
   f.df(x, J);
   out.v = p.Natural(x);
   out.chi2 = r.squaredNorm();
-  const double nuis = double(p.NuisancePerSample()) * d.y.size();
+  const double nuis = double(p.NuisancePerSample()) * d.FreeSamples();
   const double dof = std::max(1.0, double(d.M) - p.n() - nuis);
   out.q.n_params = p.n();
   out.q.chi2_dof = out.chi2 / dof;

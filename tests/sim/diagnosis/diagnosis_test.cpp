@@ -158,6 +158,30 @@ TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
         << c.name;
 }
 
+// The paper's own case without attitude: the saturated samples have one or two lit elements, so
+// their directions come from the direction path in time through the fine samples of their pass;
+// with them saturation and crosstalk are both found (before, the saturated samples were dropped and
+// crosstalk, read off the dark neighbours of a saturated element, was not identifiable).
+TEST(Diagnosis, TruthlessFindsSaturationAndCrosstalkFromTheSignalsInTime) {
+  // The whole 1200 s (930 samples): in 600 s too few samples saturate for crosstalk's ΔBIC.
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.2;
+  truth.sensor.electronics.saturation.crosstalk_k = 0.1;
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  const Diagnosis d = Diagnose(nominal, rec, opt);
+  std::printf("truthless paper case: %s\n", d.verdict.c_str());
+  EXPECT_TRUE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+}
+
 TEST(Diagnosis, NothingReportedOnNoiseAlone) {
   const Scenario nominal = LoadScenario(kScen + "grid.toml");
   const Diagnosis d = Diagnose(nominal, Record(nominal), {});
