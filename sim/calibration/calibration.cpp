@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "models/golden_section.h"
 #include "sim/io/errors.h"
 #include "sim/io/toml_reader.h"
 #include "sim/sweep.h"
@@ -14,30 +15,6 @@ namespace quadsun {
 namespace {
 
 constexpr size_t kMinFineSamples = 10;
-
-// Golden-section minimisation of f on [a, b].
-template <class F>
-double GoldenMin(F f, double a, double b, int iters = 40) {
-  const double g = 0.5 * (std::sqrt(5.0) - 1);
-  double c = b - g * (b - a), d = a + g * (b - a);
-  double fc = f(c), fd = f(d);
-  for (int i = 0; i < iters; ++i) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - g * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + g * (b - a);
-      fd = f(d);
-    }
-  }
-  return 0.5 * (a + b);
-}
 
 int Lit(const Channels& s, double thr) {
   int n = 0;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "models/effects.h"
+#include "models/golden_section.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/internal.h"
 #include "sim/diagnosis/library.h"
@@ -146,17 +147,17 @@ double PathHoldOutError(const Data& d, const std::vector<Eigen::Vector3d>& q,
 
 Data::PathModel ChoosePath(const Data& d, const std::vector<Eigen::Vector3d>& q) {
   Data::PathModel best;
-  double best_bic = 1e300;
+  double best_err = 1e300;
   for (int order = 1; order <= 3; ++order) {
     Data::PathModel m;
     m.order = order;
-    const double b = PathHoldOutError(d, q, m);
-    if (b < best_bic) best_bic = b, best = m;
+    const double e = PathHoldOutError(d, q, m);
+    if (e < best_err) best_err = e, best = m;
   }
   double span = 0;
   for (const Data::Pass& p : d.passes) span = std::max(span, 2 * p.t_half);
   if (!(span > 0)) return best;
-  auto bic_at = [&](double ln_w) {
+  auto err_at = [&](double ln_w) {
     Data::PathModel m;
     m.omega = std::exp(ln_w);
     return PathHoldOutError(d, q, m);
@@ -164,16 +165,12 @@ Data::PathModel ChoosePath(const Data& d, const std::vector<Eigen::Vector3d>& q)
   const double lo = std::log(0.2 * kPi / span), hi = std::log(10 * kPi / span);
   double best_ln = lo, best_scan = 1e300;
   for (int i = 0; i <= 60; ++i) {
-    const double x = lo + (hi - lo) * i / 60, b = bic_at(x);
-    if (b < best_scan) best_scan = b, best_ln = x;
+    const double x = lo + (hi - lo) * i / 60, e = err_at(x);
+    if (e < best_scan) best_scan = e, best_ln = x;
   }
-  double a = best_ln - (hi - lo) / 60, c = best_ln + (hi - lo) / 60;
-  for (int i = 0; i < 40; ++i) {  // golden section
-    const double x1 = c - 0.618 * (c - a), x2 = a + 0.618 * (c - a);
-    (bic_at(x1) < bic_at(x2) ? c : a) = (bic_at(x1) < bic_at(x2) ? x2 : x1);
-  }
-  const double ln_w = 0.5 * (a + c), b = bic_at(ln_w);
-  if (b < best_bic) best.omega = std::exp(ln_w);
+  const double step = (hi - lo) / 60;
+  const double ln_w = GoldenMin(err_at, best_ln - step, best_ln + step);
+  if (err_at(ln_w) < best_err) best.omega = std::exp(ln_w);
   return best;
 }
 
@@ -514,7 +511,8 @@ void LocateAndName(Run& run, Diagnosis& out) {
 }
 
 // The final model: uncertainties after the last refit, regions after, the fitted scenario.
-void Finish(const Recording& rec, Run& run, Diagnosis& out) {
+// Returns the final model's values (for the verdict).
+std::vector<Channels> Finish(const Recording& rec, Run& run, Diagnosis& out) {
   size_t o = 1;
   for (size_t i = 0; i < run.active.size(); ++i) {
     out.effects[i].params = Params(run.p, run.cur, o, run.active[i]);
@@ -522,9 +520,9 @@ void Finish(const Recording& rec, Run& run, Diagnosis& out) {
   }
   out.final = run.cur.q;
   out.G_final = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
+  std::vector<Channels> model = ModelValues(run.p, run.cur.v);
   out.regions_after =
-      Locate(run.d, Directions(run), ForLocate(run.d, ModelValues(run.p, run.cur.v)), run.cur.v[0],
-             out.map_after);
+      Locate(run.d, Directions(run), ForLocate(run.d, model), run.cur.v[0], out.map_after);
   // The fitted model as a scenario: the recording's sun vectors as its attitude set.
   const Scenario& nominal = *run.nominal;
   const SensorConfig& nom = nominal.sensor;
@@ -544,6 +542,7 @@ void Finish(const Recording& rec, Run& run, Diagnosis& out) {
     const auto abs = std::filesystem::absolute(rec.path, ec);
     out.fitted.attitudes.path = ec ? rec.path : abs.string();
   }
+  return model;
 }
 
 }  // namespace
@@ -570,7 +569,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   Prepare(nominal, rec, opt, run, out);
   BaselineAndNoise(rec, run, out);
   LocateAndName(run, out);
-  Finish(rec, run, out);
+  const std::vector<Channels> model = Finish(rec, run, out);
   // Angle accuracy: the poly algorithm calibrated on each model's noise-free signals at the
   // recording's own sun vectors, applied to the recording.
   if (opt.truthless) {
@@ -580,7 +579,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     nb.irradiance.G_V = out.G_baseline.value;
     out.accuracy = ComputeAccuracy(run.d, rec.path, nb, run.p.Build(run.cur.v));
   }
-  Judge(run.d, ModelValues(run.p, run.cur.v), opt, out);
+  Judge(run.d, model, opt, out);
   return out;
 }
 

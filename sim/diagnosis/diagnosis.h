@@ -109,6 +109,7 @@ struct Region {
   std::string kind;         // channel | level | attitude | time
   std::string text;         // in words and numbers
   double significance = 0;  // how many standard errors (or sigma) the residual is off
+  char channel = 0;         // 'A'..'D' for channel and level regions, else 0
 };
 
 // Per-sample RMS residual / sigma binned over the attitude: a 15 x 15 map over (alpha_x, alpha_y),

@@ -37,11 +37,11 @@ void LocateChannels(const Data& d, const std::vector<Channels>& model, std::vect
                      std::string("channel ") + ch[i] + ": residual RMS " + Fmt(std::sqrt(chi), 3) +
                          " sigma (" + Fmt(1e3 * std::sqrt(ss / n), 3) + " mV) over " +
                          std::to_string(n) + " samples, mean " + Fmt(1e3 * sum / n, 3) + " mV",
-                     z});
+                     z, ch[i]});
   }
 }
 
-// Against signal level: quantile bins of the measured level among lit samples.
+// Against signal level: quantile bins of the model's level among lit samples.
 void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
                   std::vector<Region>& out) {
   const size_t N = d.y.size();
@@ -116,7 +116,7 @@ void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
                     (mo2 > 0 ? Pct(mm / (mo2 / no)) : Fmt(1e3 * mm, 3) + " mV");
       }
       if (!others.empty()) t << "; in the same samples " << others;
-      out.push_back({"level", t.str(), std::abs(z)});
+      out.push_back({"level", t.str(), std::abs(z), ch[i]});
       b = e + 1;
     }
   }
@@ -167,45 +167,44 @@ void LocateAttitude(const ResidualMap& map, std::vector<Region>& out) {
 void LocateTime(const Data& d, const std::vector<Channels>& model, std::vector<Region>& out) {
   const size_t N = d.y.size();
   auto res = [&](size_t k, int i) { return d.y[k][i] - model[k][i]; };
-  if (!d.t.empty()) {
-    constexpr int kBins = 20;
-    const auto [lo, hi] = std::minmax_element(d.t.begin(), d.t.end());
-    if (!(*hi > *lo)) return;  // no time axis (a grid without time stamps)
-    const double t0 = *lo, t1 = std::max(*hi, *lo + 1e-9);
-    std::vector<double> ss(kBins, 0);
-    std::vector<size_t> cnt(kBins, 0);
-    for (size_t k = 0; k < N; ++k) {
-      const int b = std::min(kBins - 1, int((d.t[k] - t0) / (t1 - t0) * kBins));
-      for (int i = 0; i < 4; ++i)
-        if (d.use[4 * k + i]) {
-          ss[b] += res(k, i) * res(k, i) / (d.sigma * d.sigma);
-          ++cnt[b];
-        }
-    }
-    for (int b = 0; b < kBins;) {
-      auto hot = [&](int q) {
-        return cnt[q] > 8 && ss[q] / cnt[q] > 1 + 5 * std::sqrt(2.0 / cnt[q]) &&
-               ss[q] / cnt[q] > 2.25;
-      };
-      if (!hot(b)) {
-        ++b;
-        continue;
+  if (d.t.empty()) return;
+  constexpr int kBins = 20;
+  const auto [lo, hi] = std::minmax_element(d.t.begin(), d.t.end());
+  if (!(*hi > *lo)) return;  // no time axis (a grid without time stamps)
+  const double t0 = *lo, t1 = std::max(*hi, *lo + 1e-9);
+  std::vector<double> ss(kBins, 0);
+  std::vector<size_t> cnt(kBins, 0);
+  for (size_t k = 0; k < N; ++k) {
+    const int b = std::min(kBins - 1, int((d.t[k] - t0) / (t1 - t0) * kBins));
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) {
+        ss[b] += res(k, i) * res(k, i) / (d.sigma * d.sigma);
+        ++cnt[b];
       }
-      int e = b;
-      double s2 = 0;
-      size_t c2 = 0;
-      while (e < kBins && hot(e)) {
-        s2 += ss[e];
-        c2 += cnt[e];
-        ++e;
-      }
-      const double w = (t1 - t0) / kBins;
-      out.push_back({"time",
-                     "t " + Fmt(t0 + b * w, 5) + "-" + Fmt(t0 + e * w, 5) + " s: residual RMS " +
-                         Fmt(std::sqrt(s2 / c2), 3) + " sigma",
-                     std::sqrt(s2 / c2)});
-      b = e;
+  }
+  for (int b = 0; b < kBins;) {
+    auto hot = [&](int q) {
+      return cnt[q] > 8 && ss[q] / cnt[q] > 1 + 5 * std::sqrt(2.0 / cnt[q]) &&
+             ss[q] / cnt[q] > 2.25;
+    };
+    if (!hot(b)) {
+      ++b;
+      continue;
     }
+    int e = b;
+    double s2 = 0;
+    size_t c2 = 0;
+    while (e < kBins && hot(e)) {
+      s2 += ss[e];
+      c2 += cnt[e];
+      ++e;
+    }
+    const double w = (t1 - t0) / kBins;
+    out.push_back({"time",
+                   "t " + Fmt(t0 + b * w, 5) + "-" + Fmt(t0 + e * w, 5) + " s: residual RMS " +
+                       Fmt(std::sqrt(s2 / c2), 3) + " sigma",
+                   std::sqrt(s2 / c2)});
+    b = e;
   }
 }
 

@@ -39,13 +39,12 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
     if (z < -5) ++down;
     mean_slope += b / 4;
   }
-  // Channels with a level band or a chi^2 excess left ("channel X ..." opens both texts).
+  // Channels with a level band or a chi^2 excess left.
   std::set<char> level_channels, channel_channels;
   bool time = false, attitude = false;
   for (const Region& r : left) {
-    const char c = r.text.size() > 8 ? r.text[8] : '?';
-    if (r.kind == "level") level_channels.insert(c);
-    if (r.kind == "channel") channel_channels.insert(c);
+    if (r.kind == "level") level_channels.insert(r.channel);
+    if (r.kind == "channel") channel_channels.insert(r.channel);
     time = time || r.kind == "time";
     attitude = attitude || r.kind == "attitude";
   }

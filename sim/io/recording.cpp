@@ -163,7 +163,7 @@ namespace {
 
 // Auxiliary columns of an HDF5 recording: the other 1-D numeric datasets of the root with one value
 // per row (n), at the kept rows (rec.line holds their row numbers).
-void ReadAuxDatasets(H5::H5File& f, size_t n, bool has_t, const ChannelMap& map, Recording& rec) {
+void ReadAuxDatasets(H5::H5File& f, size_t n, const ChannelMap& map, Recording& rec) {
   std::vector<std::string> used = {"sun", "sun_x", "sun_y", "sun_z", "signals", "t"};
   for (const std::string& c : map.columns) used.push_back(c);
   for (hsize_t i = 0; i < f.getNumObjs(); ++i) {
@@ -183,7 +183,6 @@ void ReadAuxDatasets(H5::H5File& f, size_t n, bool has_t, const ChannelMap& map,
     if (std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
       rec.aux[name] = std::move(v);
   }
-  (void)has_t;
 }
 
 // The HDF5 reader proper; runs in a child process (ReadRecordingHdf5).
@@ -266,7 +265,7 @@ Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const
         rec.signals.push_back(c);
       }
     }
-    ReadAuxDatasets(f, n, has_t, map, rec);
+    ReadAuxDatasets(f, n, map, rec);
   } catch (const H5::Exception& e) {
     throw InputError(path + ": cannot read HDF5, truncated or corrupt (" + e.getDetailMsg() + ")");
   }

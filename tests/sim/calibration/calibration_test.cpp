@@ -73,8 +73,8 @@ TEST(Calibration, FileRoundTripsAndRejectsAnotherDesign) {
       path +
           ":9: calibration made for another sensor design: height_mm 3.16 vs scenario 6.76");  // line
                                                                                                // of
-      // [design]
-      // height_mm
+  // [design]
+  // height_mm
 }
 
 TEST(Calibration, BadSetsGetOneLineReasons) {
