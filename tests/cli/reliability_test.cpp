@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -158,7 +159,9 @@ TEST_F(Reliability, SimulateKilledAtRandomMomentsLeavesNothingOrTheCompleteFile)
                            "attitudes.alpha_y_deg.n=501 --out ";
   const fs::path ref = kDir / "sim_ref.h5", out = kDir / "sim_killed.h5";
   fs::remove(ref);
-  const double t = Seconds(args + ref.string());
+  // The run's duration: the shorter of two runs (ctest -j runs heavy tests beside this one; one
+  // slowed reference run put most kill times past the end of the later runs).
+  const double t = std::min(Seconds(args + ref.string()), Seconds(args + ref.string()));
   const std::string want = Slurp(ref);
   std::mt19937_64 rng(20261214);
   int killed = 0, complete = 0;
