@@ -108,8 +108,10 @@ void BuildPasses(Data& d) {
       if (!d.coarse[k]) continue;
       if (pass.fine.size() >= 5 && d.t[k] >= f0 - margin && d.t[k] <= f1 + margin)
         pass.coarse.push_back(k);
-      else
+      else {
         for (int i = 0; i < 4; ++i) d.use[4 * k + i] = 0;
+        d.untested.push_back(d.y[k]);
+      }
     }
     pass.t_mid = 0.5 * (f0 + f1);
     pass.t_half = std::max(0.5 * (f1 - f0), 1e-9);
@@ -225,7 +227,10 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
       const bool fine = lit >= (opt.fit_intensity ? 4 : 3);
       // A sample whose own channels do not determine its direction is placed on the direction path
       // in time (needs time stamps, and light).
-      if (!fine && (rec.t_s.empty() || lit == 0)) continue;
+      if (!fine && (rec.t_s.empty() || lit == 0)) {
+        if (lit > 0) d.untested.push_back(y);
+        continue;
+      }
       d.coarse.push_back(!fine);
     }
     d.y.push_back(y);
@@ -265,7 +270,8 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   d.y_max = CheckRecording(rec, run.G0, run.lsb);
   const double sigma0 = ProvisionalSigma(nominal, opt);
   SelectSamples(rec, opt, std::max(10 * sigma0, 0.01 * run.G0), d);
-  out.samples_used = d.y.size();
+  out.samples_used = d.M / 4;  // every entry of a used sample is used
+  out.untested = d.untested.size();
   const size_t min_samples = opt.truthless ? 20 : 10;
   if (d.FreeSamples() < min_samples)
     throw InputError(rec.path + ": " + std::to_string(d.FreeSamples()) + " usable samples" +

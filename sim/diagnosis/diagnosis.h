@@ -150,6 +150,9 @@ struct Diagnosis {
   NoiseMethod noise_source = NoiseMethod::kGiven;
   std::string noise_method;  // in words, with the counts
   size_t samples_total = 0, samples_used = 0, samples_skipped = 0;
+  // Truthless: lit samples that could not be tested (no time stamps, or too far from the fine
+  // samples of their pass to be placed on its direction path); the verdict says how many.
+  size_t untested = 0;
   std::vector<std::string> skipped;  // reasons (first 20)
   FitQuality baseline, final;
   FittedParameter G_baseline, G_final;

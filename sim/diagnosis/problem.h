@@ -52,6 +52,8 @@ struct Data {
   // Per entry of a coarse sample: the noise with the path's own error added,
   // sqrt(sigma^2 + var_path (dV/du^2 + dV/dv^2)), var_path the path's held-out direction error.
   std::vector<double> coarse_sigma;
+  // Lit samples the fit could not use (truthless: no time stamps, or not placeable on a path).
+  std::vector<Channels> untested;
   size_t FreeSamples() const {
     size_t n = y.size();
     for (uint8_t c : coarse) n -= c;

@@ -141,7 +141,8 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["samples"] = {{"total", d.samples_total},
                   {"used", d.samples_used},
                   {"skipped", d.samples_skipped},
-                  {"skipped_reasons", d.skipped}};
+                  {"skipped_reasons", d.skipped},
+                  {"untested", d.untested}};
   j["samples_used"] = d.samples_used;
   j["samples_skipped"] = d.samples_skipped;
   j["baseline"] = Quality(d.baseline);

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/library.h"
 #include "sim/io/format.h"
 
 namespace quadsun::diagnosis {
@@ -85,7 +86,8 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
            Diagnosis& out) {
   const double limit = 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
-  out.explained = out.final.chi2_dof <= limit && out.regions_after.empty();
+  const bool fits = out.final.chi2_dof <= limit && out.regions_after.empty();
+  out.explained = fits;
   std::ostringstream v;
   if (out.explained && out.effects.empty()) {
     v << "The nominal model fits the recording to the noise (chi2/dof " << Fmt(out.final.chi2_dof)
@@ -133,6 +135,14 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
           << Fmt(100 * out.partial[i].mismatch_removed, 2) << " % of the mismatch";
       v << ".";
     }
+    if (out.truthless) {  // what a free direction hides
+      v << " Not tried without sun vectors (a free direction absorbs them, up to the cosine "
+           "factor):";
+      int n = 0;
+      for (const Candidate& e : Candidates())
+        if (e.moves_spot_only) v << (n++ ? ", " : " ") << e.name;
+      v << ".";
+    }
     if (!out.rejected.empty()) {
       v << " Best library fits, rejected:";
       for (size_t i = 0; i < out.rejected.size() && i < 3; ++i)
@@ -140,6 +150,10 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       v << ".";
     }
   }
+  if (out.untested > 0)
+    v << " (" << out.untested
+      << " lit samples were not tested: too dim to fix their own direction, and not placeable on "
+         "a direction path in time; what they hold, e.g. saturated elements, is not seen.)";
   out.verdict = v.str();
 }
 

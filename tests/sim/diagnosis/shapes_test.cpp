@@ -243,5 +243,26 @@ INSTANTIATE_TEST_SUITE_P(Recordings, TruthlessNoSun,
                                            TruthlessCase{"saturation_h5", {"saturation"}, true}),
                          [](const auto& info) { return info.param.name; });
 
+// The outside recording dev_saturation as telemetry t,A,B,C,D: its saturated samples lie at the ends
+// of the passes, beyond where a direction path can be trusted, so they cannot be tested without
+// attitude. The tested samples fit to the noise; the verdict must say how many were not tested.
+// (It does not yet say that saturation is undecided: docs/diagnosis.md, limits.)
+TEST(Truthless, OutsideSaturatedTelemetrySaysWhatItCouldNotTest) {
+  const std::string dir = QUADSUN_SOURCE_DIR "/tests/data/recordings/dev_saturation/";
+  Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
+  const std::string path = WriteWithoutSun(r, "dev_saturation", false);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  opt.noise_sigma_V = 0.002;
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+  std::printf("dev_saturation telemetry: %s\n", d.verdict.c_str());
+  EXPECT_GT(d.untested, 100u);
+  EXPECT_NE(d.verdict.find(std::to_string(d.untested) + " lit samples were not tested"),
+            std::string::npos)
+      << d.verdict;
+  EXPECT_EQ(d.samples_used + d.untested, d.samples_total) << d.verdict;
+}
+
 }  // namespace
 }  // namespace quadsun
