@@ -5,6 +5,7 @@
 // skipped) is always written.
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -34,11 +35,15 @@ std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
-// A file attitude set of the given sun vectors (written next to the temp dir), as overrides.
+// A file attitude set of the given sun vectors (written in the temp dir), as overrides. Written when
+// the test runs, under a name of this process: ctest runs each test in its own process, and a file
+// written while the parameter list is built would be rewritten by every other process (CI saw one
+// test read the file another had just truncated).
 std::vector<std::string> FileAttitudes(const std::string& name,
                                        const std::vector<Eigen::Vector3d>& sun) {
-  const std::string path =
-      (fs::temp_directory_path() / ("quadsun_shape_" + name + ".csv")).string();
+  const std::string path = (fs::temp_directory_path() /
+                            ("quadsun_shape_" + name + "_" + std::to_string(::getpid()) + ".csv"))
+                               .string();
   std::ofstream out(path);
   out.precision(17);
   out << "t,sun_x,sun_y,sun_z\n";
@@ -56,6 +61,7 @@ struct Shape {
   std::string name;
   std::vector<std::string> overrides;  // of scenarios/diagnosis/grid.toml
   int dims;                            // of the residual map
+  std::vector<Eigen::Vector3d> sun;    // if not empty: a file attitude set of these directions
 };
 void PrintTo(const Shape& s, std::ostream* os) { *os << s.name; }
 
@@ -83,26 +89,26 @@ std::vector<Shape> Shapes() {
     std::vector<Eigen::Vector3d> s;
     for (int k = 0; k < 360; ++k)
       s.push_back(FromAlpha(5 * std::cos(k * M_PI / 180), 5 * std::sin(k * M_PI / 180)));
-    v.push_back({"circle", FileAttitudes("circle", s), 2});
+    v.push_back({"circle", {}, 2, s});
   }
   {  // an arc: a quarter of the circle
     std::vector<Eigen::Vector3d> s;
     for (int k = 0; k < 300; ++k)
       s.push_back(FromAlpha(4 * std::cos(k * M_PI / 600), 4 * std::sin(k * M_PI / 600)));
-    v.push_back({"arc", FileAttitudes("arc", s), 2});
+    v.push_back({"arc", {}, 2, s});
   }
   {  // sparse scatter: 150 random directions within 7 deg
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(-7, 7);
     std::vector<Eigen::Vector3d> s;
     for (int k = 0; k < 150; ++k) s.push_back(FromAlpha(u(rng), u(rng)));
-    v.push_back({"sparse_scatter", FileAttitudes("scatter", s), 2});
+    v.push_back({"sparse_scatter", {}, 2, s});
   }
   {  // repeated samples: 30 directions on a line, 8 times each
     std::vector<Eigen::Vector3d> s;
     for (int r = 0; r < 8; ++r)
       for (int k = 0; k < 30; ++k) s.push_back(FromAlpha(-6 + 0.4 * k, 1.0));
-    v.push_back({"repeated_line", FileAttitudes("repeated", s), 1});
+    v.push_back({"repeated_line", {}, 1, s});
   }
   return v;
 }
@@ -111,7 +117,8 @@ class PathShape : public ::testing::TestWithParam<Shape> {};
 
 TEST_P(PathShape, PlantedOffsetIsFoundAndTheReportIsWritten) {
   const Shape& sh = GetParam();
-  const Scenario nominal = LoadScenario(kScen + "grid.toml", sh.overrides);
+  const Scenario nominal = LoadScenario(
+      kScen + "grid.toml", sh.sun.empty() ? sh.overrides : FileAttitudes(sh.name, sh.sun));
   const Diagnosis d = Diagnose(nominal, Record(ConcealEffects(nominal, {"detector_offset"})), {});
   std::printf("%s: %s\n", sh.name.c_str(), d.verdict.c_str());
   EXPECT_EQ(d.map_before.dims, sh.dims);
