@@ -8,11 +8,13 @@
 // Each parameter struct declares its fields once, in the manner of Drake's Serialize(Archive*):
 //   static constexpr const char* kName = "<switch>";          // [effects.<switch>]
 //   template <class V> void Fields(V&& v) { v("key", member, "unit"); ... }
-// with members of type bool, int, double or Channels (four values A, B, C, D).
+// with members of type bool, int, double, Channels (four values A, B, C, D), std::vector<double>
+// (a list of at most a validator's length, e.g. harmonics) or std::string (e.g. a channel mapping).
 //
 // Chain order (models/sensor_model.h): optics (detector_offset, detector_rotation, refraction,
-// mask_thickness, solar_disc) -> irradiance (cosine, stray_light) -> electronics (gain_mismatch,
-// dark_offset, saturation with crosstalk, noise, adc).
+// mask_thickness, solar_disc) -> irradiance (cosine, angular_response, stray_light) -> electronics
+// (gain_mismatch, gain_temperature, dark_offset, dark_temperature, saturation with crosstalk,
+// inverted_output, channel_swap, noise, adc).
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -32,10 +34,15 @@ void ForEachEffect(SensorConfig& c, F&& f) {
   f(c.optics.mask_thickness);
   f(c.optics.solar_disc);
   f(c.irradiance.cosine);
+  f(c.irradiance.angular_response);
   f(c.irradiance.stray_light);
   f(c.electronics.gain_mismatch);
+  f(c.electronics.gain_temperature);
   f(c.electronics.dark_offset);
+  f(c.electronics.dark_temperature);
   f(c.electronics.saturation);
+  f(c.electronics.inverted_output);
+  f(c.electronics.channel_swap);
   f(c.electronics.noise);
   f(c.electronics.adc);
 }
@@ -81,9 +88,13 @@ inline const std::vector<std::string>& EffectSwitchNames() {
 }
 
 // A numeric scenario key of `c` ("sensor.height_mm", "effects.gain_mismatch.gains[2]",
-// "effects.saturation.enabled" as 0/1): reads or writes it as a double. Returns false for a key that
-// is not a numeric field of the table.
+// "effects.saturation.enabled" as 0/1, "effects.stray_light.cos_V[1]"): reads or writes it as a
+// double. Returns false for a key that is not a numeric field of the table. An element of a list
+// beyond its end reads as 0 and, written, lengthens the list with zeros (up to 64 elements).
 bool GetSensorNumber(const SensorConfig& c, const std::string& key, double* value);
 bool SetSensorNumber(SensorConfig& c, const std::string& key, double value);
+// A text key ("effects.channel_swap.mapping"): false when it is not a text field of the table.
+bool GetSensorText(const SensorConfig& c, const std::string& key, std::string* value);
+bool SetSensorText(SensorConfig& c, const std::string& key, const std::string& value);
 
 }  // namespace quadsun

@@ -21,7 +21,33 @@ std::string ElectronicsParams::Validate() const {
       return m.str();
     }
   }
-  if (saturation.enabled && !(std::isfinite(saturation.U_sat_V) && saturation.U_sat_V > 0)) {
+  std::array<int, 4> perm;
+  const std::string mapping_error =
+      channel_swap.enabled ? ParseChannelMapping(channel_swap.mapping, perm) : std::string();
+  for (int i = 0; i < 4; ++i)
+    if (dark_temperature.enabled && !std::isfinite(dark_temperature.offsets_V[i])) {
+      m << "effects.dark_temperature.offsets_V[" << i << "] must be finite";
+      return m.str();
+    }
+  if (gain_temperature.enabled && !(std::abs(gain_temperature.tc_per_K) < 0.1)) {
+    m << "effects.gain_temperature.tc_per_K must satisfy |tc| < 0.1 /K (got "
+      << gain_temperature.tc_per_K << ")";
+  } else if (gain_temperature.enabled && !std::isfinite(gain_temperature.T_ref_C)) {
+    m << "effects.gain_temperature.T_ref_C must be finite";
+  } else if (dark_temperature.enabled &&
+             !(std::isfinite(dark_temperature.doubling_K) && dark_temperature.doubling_K > 0)) {
+    m << "effects.dark_temperature.doubling_K must be finite and > 0 (got "
+      << dark_temperature.doubling_K << ")";
+  } else if (dark_temperature.enabled && !std::isfinite(dark_temperature.T_ref_C)) {
+    m << "effects.dark_temperature.T_ref_C must be finite";
+  } else if (inverted_output.enabled &&
+             !(std::isfinite(inverted_output.reference_V) && inverted_output.reference_V > 0)) {
+    m << "effects.inverted_output.reference_V must be finite and > 0 (got "
+      << inverted_output.reference_V << ")";
+  } else if (!mapping_error.empty()) {
+    m << "effects.channel_swap.mapping " << mapping_error;
+  } else if (saturation.enabled &&
+             !(std::isfinite(saturation.U_sat_V) && saturation.U_sat_V > 0)) {
     m << "effects.saturation.U_sat_V must be finite and > 0 (got " << saturation.U_sat_V << ")";
   } else if (saturation.enabled && !(saturation.crosstalk_k >= 0 && saturation.crosstalk_k < 1)) {
     m << "effects.saturation.crosstalk_k must be in [0, 1) (got " << saturation.crosstalk_k << ")";
@@ -37,14 +63,62 @@ std::string ElectronicsParams::Validate() const {
   return m.str();
 }
 
-Channels ApplyGainOffset(const ElectronicsParams& p, const Channels& U, double pedestal_V) {
+std::string ParseChannelMapping(const std::string& text, std::array<int, 4>& m) {
+  // "A=A,B=D,C=C,D=B": four pairs recorded=true, separated by commas; blanks ignored.
+  std::string s;
+  for (char c : text)
+    if (c != ' ' && c != '\t') s += c;
+  const std::string form = "must be four pairs recorded=true of the channels A-D, each once on "
+                           "each side (a permutation), e.g. \"A=A,B=D,C=C,D=B\"; got \"" +
+                           text + "\"";
+  if (s.size() != 15) return form;
+  m = {-1, -1, -1, -1};
+  std::array<bool, 4> used{};
+  for (int k = 0; k < 4; ++k) {
+    const char rec = s[4 * k], eq = s[4 * k + 1], tru = s[4 * k + 2];
+    if (eq != '=' || (k < 3 && s[4 * k + 3] != ',')) return form;
+    if (rec < 'A' || rec > 'D' || tru < 'A' || tru > 'D') return form;
+    if (m[rec - 'A'] >= 0 || used[tru - 'A']) return form;
+    m[rec - 'A'] = tru - 'A';
+    used[tru - 'A'] = true;
+  }
+  return "";
+}
+
+std::string ChannelMappingText(const std::array<int, 4>& m) {
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    if (i) s += ',';
+    s += char('A' + i);
+    s += '=';
+    s += char('A' + m[i]);
+  }
+  return s;
+}
+
+Channels ApplyGainOffset(const ElectronicsParams& p, const Channels& U, double pedestal_V,
+                         double T_C) {
   Channels V;
+  const double gt = p.gain_temperature.Factor(T_C);
+  const double dt = p.dark_temperature.enabled ? p.dark_temperature.Factor(T_C) : 0.0;
   for (int i = 0; i < 4; ++i) {
     const double g = p.gain_mismatch.enabled ? p.gain_mismatch.gains[i] : 1.0;
     const double o = p.dark_offset.enabled ? p.dark_offset.offsets_V[i] : 0.0;
-    V[i] = g * U[i] + o + pedestal_V;
+    const double d = p.dark_temperature.enabled ? p.dark_temperature.offsets_V[i] * dt : 0.0;
+    V[i] = g * gt * U[i] + o + d + pedestal_V;
   }
   return V;
+}
+
+void ApplyWiring(const ElectronicsParams& p, Channels& V) {
+  if (p.inverted_output.enabled)
+    for (double& v : V) v = p.inverted_output.reference_V - v;
+  if (p.channel_swap.enabled) {
+    std::array<int, 4> m;
+    if (!ParseChannelMapping(p.channel_swap.mapping, m).empty()) return;  // refused by Validate
+    const Channels t = V;
+    for (int i = 0; i < 4; ++i) V[i] = t[m[i]];
+  }
 }
 
 bool ApplySaturation(const SaturationParams& p, Channels& V) {
@@ -63,9 +137,12 @@ bool ApplySaturation(const SaturationParams& p, Channels& V) {
   return true;
 }
 
-bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V) {
-  V = ApplyGainOffset(p, U, pedestal_V);
-  return ApplySaturation(p.saturation, V);
+bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V,
+                    double T_C) {
+  V = ApplyGainOffset(p, U, pedestal_V, T_C);
+  const bool saturated = ApplySaturation(p.saturation, V);
+  ApplyWiring(p, V);
+  return saturated;
 }
 
 void ApplyNoise(const NoiseParams& p, const double* n, Channels& V) {
@@ -99,19 +176,19 @@ void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
 }
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 const double* normals4) {
+                                 const double* normals4, double T_C) {
   ElectronicsOutput out;
-  out.saturated = ApplyNoiseless(p, U, pedestal_V, out.volts);
+  out.saturated = ApplyNoiseless(p, U, pedestal_V, out.volts, T_C);
   if (normals4) ApplyNoise(p.noise, normals4, out.volts);
   ApplyAdc(p.adc, out);
   return out;
 }
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 uint64_t seed, uint64_t index) {
+                                 uint64_t seed, uint64_t index, double T_C) {
   double n[4];
   if (p.noise.enabled) CounterNormals(seed, index, 1, n);
-  return RunElectronics(p, U, pedestal_V, p.noise.enabled ? n : nullptr);
+  return RunElectronics(p, U, pedestal_V, p.noise.enabled ? n : nullptr, T_C);
 }
 
 }  // namespace quadsun

@@ -16,7 +16,28 @@ std::string IrradianceParams::Validate() const {
     m << "irradiance.sun_distance_au must be in (0.1, 100) (got " << sun_distance_au << ")";
   } else if (stray_light.enabled && !std::isfinite(stray_light.pedestal_V)) {
     m << "effects.stray_light.pedestal_V must be finite";
+  } else if (stray_light.enabled &&
+             !(std::isfinite(stray_light.period_s) && stray_light.period_s > 0)) {
+    m << "effects.stray_light.period_s must be finite and > 0 (got " << stray_light.period_s << ")";
+  } else if (stray_light.enabled && (stray_light.cos_V.size() > StrayLightParams::kMaxHarmonics ||
+                                     stray_light.sin_V.size() > StrayLightParams::kMaxHarmonics)) {
+    m << "effects.stray_light.cos_V and sin_V must have at most " << StrayLightParams::kMaxHarmonics
+      << " harmonics each";
+  } else if (angular_response.enabled &&
+             angular_response.coefficients.size() > AngularResponseParams::kMaxCoefficients) {
+    m << "effects.angular_response.coefficients must have at most "
+      << AngularResponseParams::kMaxCoefficients << " entries (third order), got "
+      << angular_response.coefficients.size();
   }
+  for (double v : stray_light.cos_V)
+    if (m.str().empty() && stray_light.enabled && !std::isfinite(v))
+      m << "effects.stray_light.cos_V must be finite";
+  for (double v : stray_light.sin_V)
+    if (m.str().empty() && stray_light.enabled && !std::isfinite(v))
+      m << "effects.stray_light.sin_V must be finite";
+  for (double v : angular_response.coefficients)
+    if (m.str().empty() && angular_response.enabled && !std::isfinite(v))
+      m << "effects.angular_response.coefficients must be finite";
   return m.str();
 }
 

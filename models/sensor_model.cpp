@@ -19,7 +19,8 @@ std::string SensorConfig::Validate() const {
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPieces* pieces) {
   const OpticsResult o = EvaluateOptics(cfg.optics, cfg.layout, s);
   const SpotPieces& a = cfg.irradiance.cosine.enabled ? o.pieces_cos : o.pieces;
-  const double scale = cfg.irradiance.EffectiveG_V(o.hole_area_mm2) / o.hole_area_mm2;
+  const double scale = cfg.irradiance.EffectiveG_V(o.hole_area_mm2) / o.hole_area_mm2 *
+                       cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
   Channels U;
   for (int i = 0; i < 4; ++i) U[i] = scale * a.Element(i);
   if (pieces) *pieces = o.pieces;
@@ -38,12 +39,12 @@ bool PlainDisc(const OpticsParams& o) {
          !(o.mask_thickness.enabled && o.mask_thickness.thickness_mm > 0) && !o.solar_disc.enabled;
 }
 
-void Finish(const SensorConfig& cfg, const double* normals4, Sample& out) {
+void Finish(const SensorConfig& cfg, const double* normals4, const Conditions& at, Sample& out) {
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const ElectronicsOutput e =
-      RunElectronics(cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance), normals4);
+  const ElectronicsOutput e = RunElectronics(
+      cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance, at.t_s), normals4, at.T_C);
   out.volts = e.volts;
   out.counts = e.counts;
   if (e.saturated) out.status |= kStatusSaturated;
@@ -53,7 +54,8 @@ void Finish(const SensorConfig& cfg, const double* normals4, Sample& out) {
 }  // namespace
 
 void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
-                  uint64_t index0, Sample* out) {
+                  uint64_t index0, Sample* out, const Conditions* cond) {
+  const Conditions default_conditions;
   constexpr size_t kChunk = 64;
   double normals[4 * kChunk], cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
   const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg.optics);
@@ -85,29 +87,32 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n,
       o.cos_theta = s.z();
       if (plain) {
         std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, o.pieces.area_mm2.begin());
-        const double f = scale * (cfg.irradiance.cosine.enabled ? s.z() : 1.0);
+        const double f = scale * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
+                         cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
         for (int i = 0; i < 4; ++i) o.ideal_V[i] = f * o.pieces.Element(i);
         o.spot_centre_D_mm = Eigen::Vector2d(cx[k], cy[k]);
       } else {
         o.ideal_V = IdealSignals(cfg, s, &o.pieces);
         o.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
       }
-      Finish(cfg, noise ? normals + 4 * k : nullptr, o);
+      Finish(cfg, noise ? normals + 4 * k : nullptr, cond ? cond[c0 + k] : default_conditions, o);
     }
   }
 }
 
-Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, double scale) {
+Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, double scale,
+                          const Conditions& at) {
   Channels U = IdealSignals(cfg, s);
   for (double& u : U) u *= scale;
   Channels V;
-  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance), V);
+  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, at.t_s), V, at.T_C);
   return V;
 }
 
-Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index) {
+Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index,
+                const Conditions& at) {
   Sample out;
-  SimulateMany(cfg, &s, 1, seed, index, &out);
+  SimulateMany(cfg, &s, 1, seed, index, &out, &at);
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "geometry/detector_layout.h"
+#include "models/conditions.h"
 #include "models/electronics.h"
 #include "models/irradiance.h"
 #include "models/optics.h"
@@ -46,16 +47,19 @@ struct Sample {
 // Tolerance on a unit sun vector's norm.
 inline constexpr double kUnitNormTol = 1e-6;
 
-// The forward model for one sun direction; `index` seeds the noise with `seed`.
+// The forward model for one sun direction under conditions `at` (time, temperature); `index`
+// seeds the noise with `seed`.
 Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, uint64_t seed,
-                uint64_t index);
-// The same for n directions with indices index0.. (the sweep's path): a plain round pinhole goes
-// through the vectorised area kernel (geometry/disc_area_batch.h) and the noise through the block
-// normals (models/random.h). Sample k equals Simulate(cfg, sun[k], seed, index0 + k) bit for bit.
+                uint64_t index, const Conditions& at = Conditions{});
+// The same for n directions with indices index0.. (the sweep's path), conditions cond[k] (nullptr:
+// the default conditions for all): a plain round pinhole goes through the vectorised area kernel
+// (geometry/disc_area_batch.h) and the noise through the block normals (models/random.h). Sample k
+// equals Simulate(cfg, sun[k], seed, index0 + k, cond[k]) bit for bit.
 void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t n, uint64_t seed,
-                  uint64_t index0, Sample* out);
+                  uint64_t index0, Sample* out, const Conditions* cond = nullptr);
 
-// Ideal signals only (optics + irradiance), for fitting and processing.
+// Ideal signals only (optics + irradiance, the angular response included), for fitting and
+// processing.
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
                       SpotPieces* pieces = nullptr);
 // The recorded signals without noise and ADC, the ideal signals scaled by `scale` (a per-sample
@@ -65,10 +69,11 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
 // off: bit for bit on the per-point path, to the area kernels' agreement (~1e-15 relative) where
 // Simulate takes the vectorised kernel. The truthless diagnosis fits directions with it one sample at
 // a time, where the scalar kernel is the faster (147 vs 249 ns per call for a single point).
-Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1);
-// The stray-light pedestal the electronics add [V] (0 with the switch off).
-inline double Pedestal_V(const IrradianceParams& p) {
-  return p.stray_light.enabled ? p.stray_light.pedestal_V : 0.0;
+Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1,
+                          const Conditions& at = Conditions{});
+// The stray-light pedestal the electronics add at time t [V] (0 with the switch off).
+inline double Pedestal_V(const IrradianceParams& p, double t_s = 0) {
+  return p.stray_light.enabled ? p.stray_light.At(t_s) : 0.0;
 }
 
 }  // namespace quadsun

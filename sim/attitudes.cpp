@@ -52,11 +52,22 @@ std::string AttitudeSpec::Validate() const {
   } else {
     m = "attitudes.kind must be one of grid, cone, ground_test, spin, file (got \"" + kind + "\")";
   }
+  const TemperatureLaw& T = temperature;
+  if (!m.empty()) return m;
+  if (!(std::isfinite(T.T_C) && T.T_C > -273.15 && T.T_C < 1000))
+    m = "temperature.T_C must be a temperature in (-273.15, 1000) deg C";
+  else if (!(std::isfinite(T.amplitude_K) && T.amplitude_K >= 0 && T.amplitude_K < 500))
+    m = "temperature.amplitude_K must be in [0, 500)";
+  else if (!(std::isfinite(T.period_s) && T.period_s > 0))
+    m = "temperature.period_s must be finite and > 0";
+  else if (!std::isfinite(T.phase_deg))
+    m = "temperature.phase_deg must be finite";
   return m;
 }
 
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
   AttitudeSet set;
+  set.temperature = spec.temperature;
   auto push = [&](const Eigen::Vector3d& s, double t) {
     set.sun.push_back(s);
     set.t_s.push_back(t);
@@ -112,6 +123,15 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
     const Recording rec = ReadRecording(spec.path, /*require_signals=*/false);
     for (size_t k = 0; k < rec.sun.size(); ++k)
       push(rec.sun[k], rec.t_s.empty() ? 0.0 : rec.t_s[k]);
+    const auto T = rec.aux.find("temp_C");
+    if (T != rec.aux.end())
+      for (size_t k = 0; k < T->second.size(); ++k) {
+        const double v = T->second[k];
+        if (!(std::isfinite(v) && v > -273.15 && v < 1000))
+          throw InputError(spec.path + ":" + std::to_string(rec.line[k]) +
+                           ": column temp_C: not a temperature in (-273.15, 1000) deg C");
+        set.temp_C.push_back(v);
+      }
   }
   return set;
 }

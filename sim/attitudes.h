@@ -7,7 +7,12 @@
 //   spin:        spinning satellite: spin axis a at `axis_tilt_deg` from the boresight (in the x-z
 //                plane), sun at `sun_angle_deg` from a; s(t) rotates about a at 2 pi / period;
 //                samples more than `max_off_axis_deg` off the boresight are dropped
-//   file:        sun vectors (and t) from a CSV with columns sun_x, sun_y, sun_z [, t]
+//   file:        sun vectors (and t, temp_C) from a CSV or HDF5 recording: sun_x, sun_y, sun_z
+//                [, t] [, temp_C]
+// Each sample also has its conditions (models/conditions.h): its time and its detector
+// temperature, from the file's temp_C column when it has one, else from the [temperature] law
+//   T(t) = T_C + amplitude_K sin(2 pi t / period_s + phase_deg)     [deg C]
+// (a constant T_C with amplitude 0; 25 deg C when the scenario has no [temperature]).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -15,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "models/conditions.h"
 #include "sim/big_vector.h"
 
 namespace quadsun {
@@ -26,6 +32,19 @@ struct Range {
   bool operator==(const Range&) const = default;
 };
 
+struct TemperatureLaw {  // [temperature]
+  bool given = false;  // the scenario has a [temperature] table (written back only then)
+  double T_C = kDefaultTemperature_C;
+  double amplitude_K = 0, period_s = 5400, phase_deg = 0;
+  double At(double t_s) const {
+    return amplitude_K == 0
+               ? T_C
+               : T_C + amplitude_K * std::sin(2 * std::numbers::pi * t_s / period_s +
+                                              phase_deg * std::numbers::pi / 180);
+  }
+  bool operator==(const TemperatureLaw&) const = default;
+};
+
 struct AttitudeSpec {
   std::string kind = "grid";  // grid | cone | ground_test | spin | file
   Range alpha_x_deg{-15, 15, 61}, alpha_y_deg{-15, 15, 61};  // grid
@@ -35,6 +54,7 @@ struct AttitudeSpec {
   double spin_period_s = 40, rate_hz = 10, duration_s = 400, axis_tilt_deg = 80, sun_angle_deg = 85,
          max_off_axis_deg = 20, t0_s = 0;  // spin
   std::string path;                        // file (resolved relative to the scenario file)
+  TemperatureLaw temperature;              // the conditions along the path
 
   std::string Validate() const;  // names the violated constraint as "attitudes.<key> ..."
   bool operator==(const AttitudeSpec&) const = default;
@@ -43,9 +63,17 @@ struct AttitudeSpec {
 struct AttitudeSet {
   BigVector<Eigen::Vector3d> sun;
   BigVector<double> t_s;               // time stamps (0 when not a time series)
+  BigVector<double> temp_C;            // per-sample temperature (file column), else empty
+  TemperatureLaw temperature;          // the law when temp_C is empty
   std::vector<double> axis0, axis1;    // grid/cone/ground_test axes [deg]; empty otherwise
   std::string axis0_name, axis1_name;  // e.g. "alpha_x_deg"
   size_t Size() const { return sun.size(); }
+  Conditions At(size_t k) const {
+    const double t = k < t_s.size() ? t_s[k] : 0.0;
+    return {t, k < temp_C.size() ? temp_C[k] : temperature.At(t)};
+  }
+  // Whether the temperature varies or was given (a recording of the set carries a temp_C column).
+  bool HasTemperature() const { return !temp_C.empty() || temperature.given; }
 };
 
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);

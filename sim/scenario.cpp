@@ -32,6 +32,10 @@ void ReadField(TomlSection& t, const char* key, bool& m) { m = t.Bool(key, m); }
 void ReadField(TomlSection& t, const char* key, int& m) { m = static_cast<int>(t.Int(key, m)); }
 void ReadField(TomlSection& t, const char* key, double& m) { m = t.Double(key, m); }
 void ReadField(TomlSection& t, const char* key, Channels& m) { m = t.Double4(key, m); }
+void ReadField(TomlSection& t, const char* key, std::string& m) { m = t.String(key, m); }
+void ReadField(TomlSection& t, const char* key, std::vector<double>& m) {
+  if (t.Has(key)) m = t.Doubles(key);
+}
 
 void ReadSensor(TomlSection& root, SensorConfig& c) {
   TomlSection& s = root.Sub("sensor");
@@ -71,6 +75,13 @@ void ReadAttitudes(TomlSection& root, AttitudeSpec& a, const std::string& scenar
   a.max_off_axis_deg = t.Double("max_off_axis_deg", a.max_off_axis_deg);
   a.t0_s = t.Double("t0_s", a.t0_s);
   a.path = t.String("path", a.path);
+  TomlSection& T = root.Sub("temperature");
+  TemperatureLaw& law = a.temperature;
+  law.given = T.Has("T_C") || T.Has("amplitude_K") || T.Has("period_s") || T.Has("phase_deg");
+  law.T_C = T.Double("T_C", law.T_C);
+  law.amplitude_K = T.Double("amplitude_K", law.amplitude_K);
+  law.period_s = T.Double("period_s", law.period_s);
+  law.phase_deg = T.Double("phase_deg", law.phase_deg);
   if (!a.path.empty() && std::filesystem::path(a.path).is_relative() && !scenario_path.empty()) {
     // Relative paths are relative to the scenario file's folder.
     a.path =
@@ -138,6 +149,12 @@ void WriteField(toml::table& t, const char* key, const Channels& m) {
   for (double v : m) a.push_back(v);
   t.insert(key, a);
 }
+void WriteField(toml::table& t, const char* key, const std::string& m) { t.insert(key, m); }
+void WriteField(toml::table& t, const char* key, const std::vector<double>& m) {
+  toml::array a;
+  for (double v : m) a.push_back(v);
+  t.insert(key, a);
+}
 
 }  // namespace
 
@@ -180,6 +197,11 @@ std::string ScenarioToToml(const Scenario& s) {
                                 {"t0_s", A.t0_s},
                                 {"path", A.path}}},
   };
+  if (A.temperature.given)
+    t.insert("temperature", toml::table{{"T_C", A.temperature.T_C},
+                                        {"amplitude_K", A.temperature.amplitude_K},
+                                        {"period_s", A.temperature.period_s},
+                                        {"phase_deg", A.temperature.phase_deg}});
   std::ostringstream out;
   out << "# quadsun resolved scenario (every key, defaults written out)\n" << t << "\n";
   return out.str();

@@ -25,7 +25,9 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
   for (long long c = 0; c < chunks; ++c) {
     const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
     Sample samples[kChunk];
-    SimulateMany(cfg, set.sun.data() + k0, m, seed, k0, samples);
+    Conditions at[kChunk];
+    for (size_t j = 0; j < m; ++j) at[j] = set.At(k0 + j);
+    SimulateMany(cfg, set.sun.data() + k0, m, seed, k0, samples, at);
     for (size_t j = 0; j < m; ++j) {
       const size_t k = k0 + j;
       const Sample& s = samples[j];
@@ -54,6 +56,7 @@ Recording AsRecording(const AttitudeSet& set, const SweepResults& r, const std::
     rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
                            r.signals_V[4 * k + 3]});
     rec.line.push_back(static_cast<int>(k));
+    if (set.HasTemperature()) rec.aux["temp_C"].push_back(set.At(k).T_C);
   }
   return rec;
 }

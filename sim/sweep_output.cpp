@@ -73,6 +73,11 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
       for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
     Write(root, "sun", sun, n, 3, "1", "sun_x,sun_y,sun_z");
     Write(root, "t", set.t_s, n, 1, "s");
+    if (set.HasTemperature()) {
+      std::vector<double> T(n);
+      for (size_t k = 0; k < n; ++k) T[k] = set.At(k).T_C;
+      Write(root, "temp_C", T, n, 1, "degC");
+    }
     Write(root, "alpha_x", Column(set, 0), n, 1, "deg");
     Write(root, "alpha_y", Column(set, 1), n, 1, "deg");
     if (!r.areas_mm2.empty())
@@ -110,10 +115,13 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
     if (!out) throw InputError(path + ": cannot write");
     out << "# quadsun simulate: scenario '" << sc.name << "'\n"
         << "# frame: sensor frame, +z boresight; spot centre in the detector frame\n"
-        << "# units: t [s], sun [1], alpha [deg], areas [mm^2], signals [V], spot [mm]\n"
+        << "# units: t [s], sun [1], alpha [deg], areas [mm^2], signals [V], spot [mm], temp_C "
+           "[deg C]\n"
         << "# status bits: 1 invalid sun, 2 spot off detector, 4 fewer than 3 lit, 8 saturated, "
            "16 ADC clipped\n";
+    const bool temperature = set.HasTemperature();
     out << "t,sun_x,sun_y,sun_z,alpha_x_deg,alpha_y_deg,A,B,C,D,ideal_A,ideal_B,ideal_C,ideal_D";
+    if (temperature) out << ",temp_C";
     if (!r.areas_mm2.empty())
       for (int i = 0; i < kNumPieces; ++i) out << ",area_" << PieceName(Piece(i)) << "_mm2";
     out << ",spot_x_mm,spot_y_mm,lit,status\n";
@@ -124,6 +132,7 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
           << "," << AlphaY_deg(s);
       for (int i = 0; i < 4; ++i) out << "," << r.signals_V[k * 4 + i];
       for (int i = 0; i < 4; ++i) out << "," << r.ideal_V[k * 4 + i];
+      if (temperature) out << "," << set.At(k).T_C;
       if (!r.areas_mm2.empty())
         for (int i = 0; i < kNumPieces; ++i) out << "," << r.areas_mm2[k * kNumPieces + i];
       out << "," << r.spot_mm[k * 2] << "," << r.spot_mm[k * 2 + 1] << "," << r.lit[k] << ","

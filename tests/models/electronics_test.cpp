@@ -21,6 +21,64 @@ TEST(Electronics, GainOffsetPedestal) {
   EXPECT_DOUBLE_EQ(V[3], -0.02 + 0.05);
 }
 
+TEST(Electronics, TemperatureLawsOfGainAndDarkOffset) {
+  ElectronicsParams p;
+  p.gain_mismatch = {true, {1.1, 1.0, 0.9, 1.0}};
+  p.gain_temperature = {true, -0.003, 20.0};
+  p.dark_offset = {true, {0.01, 0.0, 0.0, 0.0}};
+  p.dark_temperature = {true, {0.002, 0.004, 0.0, 0.001}, 25.0, 8.0};
+  const Channels U{1.0, 0.5, 0.2, 0.0};
+  const double T = 41.0;  // 21 K above the gain's reference, 16 K (two doublings) above the dark's
+  const Channels V = ApplyGainOffset(p, U, 0.05, T);
+  const double g = 1 - 0.003 * 21;
+  EXPECT_NEAR(V[0], 1.1 * g * 1.0 + 0.01 + 0.002 * 4 + 0.05, 1e-15);
+  EXPECT_NEAR(V[1], g * 0.5 + 0.004 * 4 + 0.05, 1e-15);
+  EXPECT_NEAR(V[2], 0.9 * g * 0.2 + 0.05, 1e-15);
+  EXPECT_NEAR(V[3], 0.001 * 4 + 0.05, 1e-15);
+  // At the reference temperatures both laws vanish.
+  p.gain_temperature.T_ref_C = 25;
+  const Channels W = ApplyGainOffset(p, U, 0.0, 25.0);
+  EXPECT_NEAR(W[0], 1.1 + 0.01 + 0.002, 1e-15);
+}
+
+TEST(Electronics, InvertedOutputAfterSaturationThenTheSwap) {
+  ElectronicsParams p;
+  p.saturation = {true, 1.0, 0.0};
+  p.inverted_output = {true, 2.5};
+  p.channel_swap = {true, "A=A,B=D,C=C,D=B"};
+  Channels V;
+  ApplyNoiseless(p, {1.4, 0.3, 0.2, 0.1}, 0.0, V);
+  // Saturated A is clipped before the inversion: 2.5 - 1.0; B and D exchanged.
+  EXPECT_DOUBLE_EQ(V[0], 1.5);
+  EXPECT_DOUBLE_EQ(V[1], 2.5 - 0.1);
+  EXPECT_DOUBLE_EQ(V[2], 2.5 - 0.2);
+  EXPECT_DOUBLE_EQ(V[3], 2.5 - 0.3);
+}
+
+TEST(Electronics, ChannelMappingIsAPermutation) {
+  std::array<int, 4> m;
+  EXPECT_EQ(ParseChannelMapping("A=A,B=D,C=C,D=B", m), "");
+  EXPECT_EQ(m, (std::array<int, 4>{0, 3, 2, 1}));
+  EXPECT_EQ(ParseChannelMapping(" D=A, C=B, B=C, A=D ", m), "");  // any order, blanks ignored
+  EXPECT_EQ(m, (std::array<int, 4>{3, 2, 1, 0}));
+  EXPECT_EQ(ChannelMappingText(m), "A=D,B=C,C=B,D=A");
+  for (const char* bad : {"A=A,B=A,C=C,D=D", "A=A,A=B,C=C,D=D", "A=A,B=B,C=C", "A=E,B=B,C=C,D=D",
+                          "A-A,B=B,C=C,D=D", ""})
+    EXPECT_NE(ParseChannelMapping(bad, m), "") << bad;
+  ElectronicsParams p;
+  p.channel_swap = {true, "A=B,B=B,C=C,D=D"};
+  EXPECT_NE(p.Validate().find("effects.channel_swap.mapping"), std::string::npos);
+  p.channel_swap.enabled = false;
+  p.inverted_output = {true, 0.0};
+  EXPECT_NE(p.Validate().find("effects.inverted_output.reference_V"), std::string::npos);
+  p.inverted_output.enabled = false;
+  p.dark_temperature = {true, {0, 0, 0, 0}, 25, 0};
+  EXPECT_NE(p.Validate().find("effects.dark_temperature.doubling_K"), std::string::npos);
+  p.dark_temperature.enabled = false;
+  p.gain_temperature = {true, 0.1, 25};
+  EXPECT_NE(p.Validate().find("effects.gain_temperature.tc_per_K"), std::string::npos);
+}
+
 TEST(Saturation, Eq18LeaksHalfKIntoEachNeighbourNoneToDiagonal) {
   SaturationParams p{true, 1.7, 0.12};
   Channels V{0.3, 2.1, 0.4, 0.05};  // B saturates, excess 0.4

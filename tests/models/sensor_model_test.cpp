@@ -57,6 +57,40 @@ TEST(SensorModel, StrayLightIsCommonPedestal) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.volts[i] - a.volts[i], 0.03, 1e-15);
 }
 
+TEST(SensorModel, StrayLightFollowsItsOrbitLaw) {
+  SensorConfig c = Ideal();
+  SensorConfig d = c;
+  d.irradiance.stray_light.enabled = true;
+  d.irradiance.stray_light.pedestal_V = 0.02;
+  d.irradiance.stray_light.period_s = 6000;
+  d.irradiance.stray_light.cos_V = {0.01, 0.0};
+  d.irradiance.stray_light.sin_V = {0.0, -0.004};
+  const Eigen::Vector3d s = Eigen::Vector3d(0.01, 0.02, 1).normalized();
+  for (double t : {0.0, 1000.0, 4321.0}) {
+    const Conditions at{t, 25};
+    const Sample a = Simulate(c, s, 1, 0, at), b = Simulate(d, s, 1, 0, at);
+    const double w = 2 * std::numbers::pi * t / 6000;
+    const double p = 0.02 + 0.01 * std::cos(w) - 0.004 * std::sin(2 * w);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.volts[i] - a.volts[i], p, 1e-15) << t;
+  }
+}
+
+TEST(SensorModel, AngularResponseScalesEveryChannelOnBothPaths) {
+  SensorConfig c = Ideal(), d = Ideal();
+  d.irradiance.angular_response.enabled = true;
+  d.irradiance.angular_response.coefficients = {0.5, -0.3, 0.0, 2.0};  // c10, c01, c20, c11
+  for (bool disc : {false, true}) {  // the batch kernel and the per-point path
+    c.optics.solar_disc.enabled = d.optics.solar_disc.enabled = disc;
+    const Eigen::Vector3d s = Eigen::Vector3d(0.04, -0.03, 1).normalized();
+    const double u = s.x() / s.z(), w = s.y() / s.z();
+    const double T = 1 + 0.5 * u - 0.3 * w + 2.0 * u * w;
+    const Sample a = Simulate(c, s, 1, 0), b = Simulate(d, s, 1, 0);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(b.volts[i], T * a.volts[i], 1e-15) << disc;
+    const Channels n = NoiselessSignals(d, s);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(n[i], b.volts[i], 1e-15);
+  }
+}
+
 TEST(SensorModel, StatusFlags) {
   const SensorConfig c;
   EXPECT_EQ(Simulate(c, Eigen::Vector3d(0, 0, -1), 1, 0).status, kStatusInvalidSun);

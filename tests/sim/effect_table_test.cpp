@@ -19,34 +19,62 @@ const std::string kSource = QUADSUN_SOURCE_DIR;
 
 Scenario Nominal() { return LoadScenario(kSource + "/scenarios/horyu4.toml"); }
 
-// Every numeric key of the table with its kind: 'b' bool, 'i' int, 'd' double, 'c' four channels.
+// Every key of the table with its kind: 'b' bool, 'i' int, 'd' double, 'c' four channels, 'v' a
+// list of numbers, 's' text.
 std::vector<std::pair<std::string, char>> AllKeys() {
   std::vector<std::pair<std::string, char>> keys;
   SensorConfig c;
   ForEachSensorField(c, [&](const std::string& key, auto& m, const char*) {
     using T = std::decay_t<decltype(m)>;
-    keys.push_back({key, std::is_same_v<T, bool>     ? 'b'
-                         : std::is_same_v<T, int>    ? 'i'
-                         : std::is_same_v<T, double> ? 'd'
-                                                     : 'c'});
+    keys.push_back({key, std::is_same_v<T, bool>                  ? 'b'
+                         : std::is_same_v<T, int>                 ? 'i'
+                         : std::is_same_v<T, double>              ? 'd'
+                         : std::is_same_v<T, Channels>            ? 'c'
+                         : std::is_same_v<T, std::vector<double>> ? 'v'
+                                                                  : 's'});
   });
   return keys;
 }
 
-TEST(EffectTable, ListsTwelveSwitchesInChainOrder) {
-  const std::vector<std::string> expected = {"detector_offset", "detector_rotation",
-                                             "refraction",      "mask_thickness",
-                                             "solar_disc",      "cosine",
-                                             "stray_light",     "gain_mismatch",
-                                             "dark_offset",     "saturation",
-                                             "noise",           "adc"};
+TEST(EffectTable, ListsTheSwitchesInChainOrder) {
+  const std::vector<std::string> expected = {
+      "detector_offset", "detector_rotation", "refraction",       "mask_thickness",
+      "solar_disc",      "cosine",            "angular_response", "stray_light",
+      "gain_mismatch",   "gain_temperature",  "dark_offset",      "dark_temperature",
+      "saturation",      "inverted_output",   "channel_swap",     "noise",
+      "adc"};
   EXPECT_EQ(EffectSwitchNames(), expected);
+}
+
+TEST(EffectTable, TextFieldsRoundTripAndAreNotNumbers) {
+  Scenario s = Nominal();
+  ASSERT_TRUE(SetSensorText(s.sensor, "effects.channel_swap.mapping", "A=C,B=B,C=A,D=D"));
+  s.sensor.electronics.channel_swap.enabled = true;
+  const Scenario back = ParseScenario(ScenarioToToml(s), "text round trip");
+  std::string m;
+  ASSERT_TRUE(GetSensorText(back.sensor, "effects.channel_swap.mapping", &m));
+  EXPECT_EQ(m, "A=C,B=B,C=A,D=D");
+  double v = 0;
+  EXPECT_FALSE(GetSensorNumber(s.sensor, "effects.channel_swap.mapping", &v));
+  EXPECT_FALSE(GetSensorText(s.sensor, "effects.inverted_output.reference_V", &m));
+}
+
+TEST(EffectTable, ListElementsBeyondTheEndReadZeroAndLengthenWhenWritten) {
+  SensorConfig c;
+  double v = 1;
+  ASSERT_TRUE(GetSensorNumber(c, "effects.stray_light.cos_V[2]", &v));
+  EXPECT_EQ(v, 0.0);
+  ASSERT_TRUE(SetSensorNumber(c, "effects.stray_light.cos_V[2]", 0.5));
+  EXPECT_EQ(c.irradiance.stray_light.cos_V, (std::vector<double>{0, 0, 0.5}));
+  EXPECT_FALSE(SetSensorNumber(c, "effects.stray_light.cos_V[64]", 1));
 }
 
 TEST(EffectTable, EveryFieldRoundTripsThroughToml) {
   for (const auto& [key, kind] : AllKeys()) {
+    if (kind == 's') continue;  // text: TextFieldsRoundTripAndAreNotNumbers
     std::vector<std::string> subkeys = {key};
     if (kind == 'c') subkeys = {key + "[0]", key + "[1]", key + "[2]", key + "[3]"};
+    if (kind == 'v') subkeys = {key + "[0]", key + "[1]"};
     for (const std::string& k : subkeys) {
       Scenario s = Nominal();
       double v = 0;
@@ -104,9 +132,9 @@ TEST(EffectTable, EverySwitchHasARowInThePhysicsDoc) {
 TEST(EffectTable, NonFiniteParameterOfEverySwitchIsRefusedNamingIt) {
   int cases = 0;
   for (const auto& [key, kind] : AllKeys()) {
-    if (key.rfind("effects.", 0) != 0 || (kind != 'd' && kind != 'c')) continue;
+    if (key.rfind("effects.", 0) != 0 || (kind != 'd' && kind != 'c' && kind != 'v')) continue;
     const std::string section = key.substr(0, key.rfind('.'));
-    const std::string value = kind == 'd' ? "nan" : "[1.0, nan, 1.0, 1.0]";
+    const std::string value = kind == 'd' ? "nan" : kind == 'c' ? "[1.0, nan, 1.0, 1.0]" : "[nan]";
     std::string message;
     try {
       ParseScenario(ScenarioToToml(Nominal()), "nan-case",
@@ -118,7 +146,7 @@ TEST(EffectTable, NonFiniteParameterOfEverySwitchIsRefusedNamingIt) {
         << key << " = " << value << " gave '" << message << "'";
     ++cases;
   }
-  EXPECT_EQ(cases, 16);  // every real or four-channel parameter of the twelve switches
+  EXPECT_EQ(cases, 26);  // every real, four-channel or list parameter of the switches
 }
 
 }  // namespace

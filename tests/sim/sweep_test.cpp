@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sim/io/errors.h"
 #include "sim/scenario.h"
 #include "sim/sweep_output.h"
 
@@ -26,6 +27,49 @@ TEST(Attitudes, GridConventionAndOrder) {
   EXPECT_NEAR(AlphaX_deg(s.sun[1]), 0, 1e-12);  // index = j * nx + i
   EXPECT_NEAR(AlphaY_deg(s.sun[3]), 5, 1e-12);
   for (const auto& v : s.sun) EXPECT_NEAR(v.norm(), 1, 1e-15);
+}
+
+// The detector temperature of each sample: the file's temp_C column, else the [temperature] law;
+// the sweep applies it and the recording carries it.
+TEST(Attitudes, TemperatureFromTheFileColumnOrTheLaw) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "quadsun_attitudes_temperature.csv").string();
+  {
+    std::ofstream out(path);
+    out << "t,sun_x,sun_y,sun_z,temp_C\n0,0,0,1,25\n10,0,0,1,33\n20,0,0,1,41\n";
+  }
+  const std::vector<std::string> dark = {
+      "effects.dark_temperature.enabled=true", "effects.dark_temperature.offsets_V=[0.01,0,0,0]",
+      "effects.dark_temperature.doubling_K=8", "effects.noise.enabled=false",
+      "effects.adc.enabled=false"};
+  std::vector<std::string> file = dark;
+  file.push_back("attitudes.kind=\"file\"");
+  file.push_back("attitudes.path=\"" + path + "\"");
+  const Scenario f = LoadScenario(kScenarios + "horyu4.toml", file);
+  const AttitudeSet a = GenerateAttitudes(f.attitudes);
+  ASSERT_EQ(a.temp_C.size(), 3u);
+  EXPECT_EQ(a.At(1).T_C, 33);
+  EXPECT_EQ(a.At(2).t_s, 20);
+  const SweepResults r = RunSweep(f.sensor, a, f.seed, 1);
+  // A dark offset doubling every 8 K: 0.01, 0.02, 0.04 V on A above the same spot.
+  EXPECT_NEAR(r.signals_V[4] - r.signals_V[0], 0.01, 1e-12);
+  EXPECT_NEAR(r.signals_V[8] - r.signals_V[0], 0.03, 1e-12);
+  EXPECT_EQ(AsRecording(a, r, "x").aux.at("temp_C"), (std::vector<double>{25, 33, 41}));
+
+  std::vector<std::string> law = dark;
+  for (const char* o : {"temperature.T_C=30", "temperature.amplitude_K=10",
+                        "temperature.period_s=40", "attitudes.kind=\"spin\""})
+    law.push_back(o);
+  const Scenario l = LoadScenario(kScenarios + "horyu4.toml", law);
+  const AttitudeSet b = GenerateAttitudes(l.attitudes);
+  ASSERT_GT(b.Size(), 10u);
+  EXPECT_TRUE(b.temp_C.empty());
+  for (size_t k : {size_t(0), b.Size() / 2, b.Size() - 1})
+    EXPECT_NEAR(b.At(k).T_C, 30 + 10 * std::sin(2 * std::numbers::pi * b.t_s[k] / 40), 1e-12);
+  // Written back with the scenario, and read again to the same law.
+  const Scenario again = ParseScenario(ScenarioToToml(l), "again");
+  EXPECT_EQ(again.attitudes.temperature, l.attitudes.temperature);
+  EXPECT_THROW(LoadScenario(kScenarios + "horyu4.toml", {"temperature.period_s=0"}), InputError);
 }
 
 TEST(Attitudes, GroundTestPathIsInclinedAboutXRotatedAboutY) {
