@@ -93,6 +93,7 @@ Action AddDiagnose(CLI::App& app) {
       }
     }();
     o->d.library = SplitList(o->effects);
+    o->d.inverted_given = o->invert;
     const Diagnosis d = Diagnose(sc, rec, o->d);
     WriteDiagnosisReport(o->report, d);
     std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <numeric>
@@ -219,6 +220,11 @@ void UpdatePath(Run& run) {
 // The samples the fit uses (truthless: those whose direction the lit channels determine, and those
 // placed on the direction path in time).
 void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d) {
+  const auto T = rec.aux.find("temp_C");
+  d.has_temperature = T != rec.aux.end();
+  if (!rec.t_s.empty())
+    d.t_span = *std::max_element(rec.t_s.begin(), rec.t_s.end()) -
+               *std::min_element(rec.t_s.begin(), rec.t_s.end());
   for (size_t k = 0; k < rec.sun.size(); ++k) {
     const Channels& y = rec.signals[k];
     if (opt.truthless) {
@@ -236,6 +242,8 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
     d.y.push_back(y);
     d.sun.push_back(opt.truthless ? SunFromTan(0, 0) : rec.sun[k]);
     if (!rec.t_s.empty()) d.t.push_back(rec.t_s[k]);
+    d.at.push_back({rec.t_s.empty() ? 0.0 : rec.t_s[k],
+                    d.has_temperature ? T->second[k] : kDefaultTemperature_C});
     for (int i = 0; i < 4; ++i) d.use.push_back(1);
   }
   if (opt.truthless) BuildPasses(d);
@@ -313,7 +321,7 @@ void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
   }
   const double dark = 0.05 * run.G0;
   out.noise_source = NoiseMethod::kRepeats;
-  double s = RepeatSigma(run.d, dark, out.noise_method);
+  double s = RepeatSigma(run.d, ModelValues(run.p, run.cur.v), dark, out.noise_method);
   if (s <= 0) {
     out.noise_source = NoiseMethod::kSecondDifferences;
     s = SecondDifferenceSigma(run.d, ModelValues(run.p, run.cur.v), dark, out.noise_method);
@@ -327,6 +335,23 @@ void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
   run.cur = Fit(run.p);
 }
 
+// Why candidate e cannot be tried on this recording at all (empty when it can).
+std::string NotTriedReason(const Run& run, const Candidate* e) {
+  if (e->needs_temperature && !run.d.has_temperature)
+    return "a temperature effect: the recording has no temp_C column";
+  if (e->needs_orbits) {
+    const double P = run.nominal->sensor.irradiance.stray_light.period_s;
+    if (run.d.t_span < P)
+      return "an orbit law of period effects.stray_light.period_s = " + Fmt(P, 5) +
+             " s: the recording spans " +
+             (run.d.t.empty() ? std::string("no time (no t column)") : Fmt(run.d.t_span, 4) + " s") +
+             ", less than one period";
+  }
+  if (e->name == std::string("inverted_output") && run.opt->inverted_given)
+    return "the recording was inverted on reading (--invert)";
+  return "";
+}
+
 // Whether candidate e is tried now.
 bool Eligible(const Run& run, const Candidate* e) {
   const SensorConfig& nom = run.nominal->sensor;
@@ -334,6 +359,8 @@ bool Eligible(const Run& run, const Candidate* e) {
   if (std::find(run.excluded.begin(), run.excluded.end(), e->name) != run.excluded.end())
     return false;
   if (run.opt->truthless && e->moves_spot_only) return false;
+  if (e->wiring) return false;  // WiringStep
+  if (!NotTriedReason(run, e).empty()) return false;
   if (e->params.empty() && InNominal(*e, nom)) return false;  // a switch already on: nothing to fit
   if (e->needs) {
     const bool have = InNominal(*FindCandidate(e->needs), nom) ||
@@ -371,6 +398,33 @@ std::string Implausible(const Run& run, const Problem& q, const FitOutcome& f, s
     if (v < plo || v > phi)
       return needs + " (plausible " + Fmt(plo, 4) + " to " + Fmt(phi, 4) + nominal_note + ")";
   }
+  if (e->check != RowCheck::kNone) {
+    const SensorConfig c = q.Build(f.v);
+    if (e->check == RowCheck::kPedestalNonNegative) {
+      size_t worst = 0;
+      double pmin = 1e300;
+      for (size_t k = 0; k < run.d.at.size(); ++k) {
+        const double p = Pedestal_V(c.irradiance, run.d.at[k].t_s);
+        if (p < pmin) pmin = p, worst = k;
+      }
+      if (pmin < -2 * run.d.sigma)
+        return "needs a stray-light pedestal of " + Fmt(pmin, 3) + " V at t = " +
+               Fmt(run.d.at[worst].t_s, 6) + " s (light adds, never subtracts)";
+    } else if (e->check == RowCheck::kTransmission30) {
+      double worst = 0, ax = 0, ay = 0;
+      for (size_t k = 0; k < run.d.sun.size(); ++k) {
+        Eigen::Vector3d s = run.d.sun[k];
+        if (run.d.truthless && k < f.nuisance.size())
+          s = SunFromTan(f.nuisance[k][0], f.nuisance[k][1]);
+        const double T = c.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
+        if (std::abs(T - 1) > std::abs(worst - 1) || k == 0)
+          worst = T, ax = AlphaX_deg(s), ay = AlphaY_deg(s);
+      }
+      if (std::abs(worst - 1) > 0.3)
+        return "needs a transmission of " + Fmt(worst, 3) + " at (" + Fmt(ax, 3) + ", " +
+               Fmt(ay, 3) + ") deg (plausible 0.7 to 1.3 over the recorded field)";
+    }
+  }
   if (e->dependent_key) {  // the dependent element must be plausible too
     const double v = DependentValue(*e, f.v.data() + first);
     const auto [plo, phi] = PlausibleRange(*e, 0, nom, run.G0);
@@ -386,6 +440,153 @@ void NoteRejected(Diagnosis& out, const CandidateScore& sc, const std::string& r
   for (const RejectedCandidate& r : out.rejected)
     if (r.name == sc.name) return;
   out.rejected.push_back({sc.name, reason, sc.delta_bic, removed, false, sc.params});
+}
+
+// Wiring: the polarity and harness faults are discrete alternatives (sim/diagnosis/library.h,
+// `wiring` rows). When the baseline misfit is gross (RMS above kGrossMisfit of G) every
+// alternative -- the output inverted or not, times the 24 orders of the channels -- is fitted
+// with G (and reference_V when inverted) on a subsample, the best refitted on all samples and put
+// in the model when it is significant, plausible and removes most of the mismatch, so that a
+// wiring fault does not drag the continuous effects to their bounds first.
+constexpr double kGrossMisfit = 0.02;
+constexpr size_t kWiringSubsample = 400;
+
+using Mapping = std::array<int, 4>;  // m[recorded] = true channel
+
+std::vector<Mapping> Permutations() {
+  std::vector<Mapping> all;
+  Mapping m{0, 1, 2, 3};
+  do all.push_back(m);
+  while (std::next_permutation(m.begin(), m.end()));
+  return all;  // identity first
+}
+
+// Whether m keeps the ring A-B-C-D-A (a rotation or reflection of the square): in truthless mode
+// such a swap is the same recording as a rotated or mirrored direction, so it cannot be told from a
+// correct harness.
+bool RingSymmetry(const Mapping& m) {
+  const int d = (m[1] - m[0] + 4) % 4;
+  if (d != 1 && d != 3) return false;
+  for (int i = 0; i < 4; ++i)
+    if ((m[(i + 1) % 4] - m[i] + 4) % 4 != d) return false;
+  return true;
+}
+
+// At most n of the samples that fix their own direction, evenly spaced.
+Data Subsample(const Data& d, size_t n) {
+  Data s = d;
+  s.sun.clear(), s.y.clear(), s.t.clear(), s.at.clear(), s.use.clear();
+  s.coarse.clear(), s.passes.clear(), s.coarse_sigma.clear(), s.untested.clear();
+  std::vector<size_t> fine;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    if (d.coarse.empty() || !d.coarse[k]) fine.push_back(k);
+  const size_t step = std::max<size_t>(1, fine.size() / n);
+  for (size_t j = 0; j < fine.size(); j += step) {
+    const size_t k = fine[j];
+    s.sun.push_back(d.sun[k]);
+    s.y.push_back(d.y[k]);
+    if (!d.t.empty()) s.t.push_back(d.t[k]);
+    s.at.push_back(d.at[k]);
+    for (int i = 0; i < 4; ++i) s.use.push_back(d.use[4 * k + i]);
+  }
+  s.M = std::count(s.use.begin(), s.use.end(), 1);
+  return s;
+}
+
+// The problem of a wiring alternative on data d (truthless: directions started from the recorded
+// channels put back in place).
+Problem WiredProblem(const Data& d, const Run& run, const Mapping& m, bool inverted) {
+  const SensorConfig& nom = run.nominal->sensor;
+  SensorConfig b = run.base;
+  std::vector<const Candidate*> active;
+  if (inverted) active.push_back(FindCandidate("inverted_output"));
+  if (m != Mapping{0, 1, 2, 3}) {
+    b.electronics.channel_swap.mapping = ChannelMappingText(m);
+    active.push_back(FindCandidate("channel_swap"));
+  }
+  Problem q = MakeProblem(d, b, run.G0, active, {}, nom);
+  if (d.truthless) {
+    q.nuisance.resize(d.y.size());
+    for (size_t k = 0; k < d.y.size(); ++k) {
+      Channels t;
+      for (int i = 0; i < 4; ++i) t[m[i]] = inverted ? d.y_max - d.y[k][i] : d.y[k][i];
+      q.nuisance[k] = StartDirection(t, nom);
+    }
+  }
+  return q;
+}
+
+bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
+                double baseline_excess) {
+  const DiagnosisOptions& opt = *run.opt;
+  const SensorConfig& nom = run.nominal->sensor;
+  auto wanted = [&](const char* name) {
+    const Candidate* e = FindCandidate(name);
+    return std::find(lib.begin(), lib.end(), name) != lib.end() && !InNominal(*e, nom) &&
+           NotTriedReason(run, e).empty();
+  };
+  const bool try_inv = wanted("inverted_output"), try_swap = wanted("channel_swap");
+  if (!(try_inv || try_swap) || !(run.cur.q.rms_V > kGrossMisfit * run.G0)) return false;
+  const Data sub = Subsample(run.d, kWiringSubsample);
+  struct Alt {
+    Mapping m;
+    bool inverted;
+    double chi2;
+  };
+  std::vector<Alt> alts;
+  for (int inv = 0; inv <= (try_inv ? 1 : 0); ++inv)
+    for (const Mapping& m : Permutations()) {
+      const bool identity = m == Mapping{0, 1, 2, 3};
+      if ((identity && !inv) || (!identity && !try_swap)) continue;
+      if (opt.truthless && !identity && RingSymmetry(m)) continue;
+      Problem q = WiredProblem(sub, run, m, inv);
+      alts.push_back({m, inv == 1, Fit(q).chi2});
+    }
+  if (alts.empty()) return false;
+  const Alt best = *std::min_element(alts.begin(), alts.end(),
+                                     [](const Alt& a, const Alt& b) { return a.chi2 < b.chi2; });
+  Problem P = WiredProblem(run.d, run, best.m, best.inverted);
+  FitOutcome f = Fit(P);
+  const bool identity = best.m == Mapping{0, 1, 2, 3};
+  const std::string setting =
+      identity ? "" : "effects.channel_swap.mapping = \"" + ChannelMappingText(best.m) + "\"";
+  const std::string name = best.inverted ? "inverted_output" : "channel_swap";
+  const double dbic = run.cur.q.bic - f.q.bic;
+  const double removed = Excess(run.cur) > 0 ? (run.cur.chi2 - f.chi2) / Excess(run.cur) : 0;
+  std::string why = best.inverted ? Implausible(run, P, f, 1, FindCandidate("inverted_output")) : "";
+  CandidateScore score{name + (identity ? "" : " (" + ChannelMappingText(best.m) + ")"), dbic, f.q,
+                       Params(P, f, 1, FindCandidate(name.c_str()))};
+  out.rounds.push_back({score});
+  if (why.empty() && !(dbic > opt.significance_bic)) why = "not significant";
+  if (why.empty() && removed < 0.5)
+    why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (a wiring fault explains "
+          "all of it)";
+  if (!why.empty()) {
+    NoteRejected(out, score, why,
+                 baseline_excess > 0 ? (run.cur.chi2 - f.chi2) / baseline_excess : 0);
+    return false;
+  }
+  size_t o = 1;
+  for (const Candidate* e : P.active) {
+    AddedEffect a;
+    a.name = e->name;
+    a.params = Params(P, f, o, e);
+    o += e->params.size();
+    a.rms_after_V = f.q.rms_V;
+    a.chi2_dof_after = f.q.chi2_dof;
+    a.delta_bic = dbic;
+    a.mismatch_removed = baseline_excess > 0 ? (run.cur.chi2 - f.chi2) / baseline_excess : 0;
+    a.explanation = e->physics;
+    if (e->name == std::string("channel_swap")) a.setting = setting;
+    if (P.active.size() > 1) a.explanation += " (found together with the other wiring fault)";
+    out.effects.push_back(a);
+    run.active.push_back(e);
+  }
+  run.base = P.base;
+  run.cur = std::move(f);
+  run.p = std::move(P);
+  if (!run.d.passes.empty()) UpdatePath(run);
+  return true;
 }
 
 // One round of the greedy selection: every eligible candidate fitted with what is in the model;
@@ -483,7 +684,12 @@ void LocateAndName(Run& run, Diagnosis& out) {
   const DiagnosisOptions& opt = *run.opt;
   const Problem baseline_problem = run.p;
   const FitOutcome baseline_fit = run.cur;
+  const SensorConfig baseline_base = run.base;
   const std::vector<std::string> lib = opt.library.empty() ? EffectLibrary() : opt.library;
+  for (const std::string& name : lib) {
+    const std::string why = NotTriedReason(run, FindCandidate(name));
+    if (!why.empty()) out.not_tried.push_back({name, why});
+  }
   for (int pass = 0; pass < 2; ++pass) {
     out.noise_sigma_V = run.d.sigma;
     out.baseline = run.cur.q;
@@ -491,13 +697,17 @@ void LocateAndName(Run& run, Diagnosis& out) {
     out.regions = Locate(run.d, Directions(run), ForLocate(run.d, ModelValues(run.p, run.cur.v)),
                          run.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(run.cur));
+    WiringStep(lib, run, out, baseline_excess);
     for (int round = 0; round < opt.max_effects; ++round)
       if (!SelectionRound(lib, run, out, baseline_excess)) break;
-    if (pass == 1 || out.noise_source != NoiseMethod::kSecondDifferences || out.effects.empty())
-      break;
+    const bool estimated = out.noise_source == NoiseMethod::kSecondDifferences ||
+                           out.noise_source == NoiseMethod::kRepeats;
+    if (pass == 1 || !estimated || out.effects.empty()) break;
     std::string method;
-    const double s1 =
-        SecondDifferenceSigma(run.d, ModelValues(run.p, run.cur.v), 0.05 * run.G0, method);
+    const std::vector<Channels> fitted = ModelValues(run.p, run.cur.v);
+    const double s1 = out.noise_source == NoiseMethod::kRepeats
+                          ? RepeatSigma(run.d, fitted, 0.05 * run.G0, method)
+                          : SecondDifferenceSigma(run.d, fitted, 0.05 * run.G0, method);
     if (!(s1 > 0) || std::abs(s1 / run.d.sigma - 1) <= 0.03) break;
     run.d.sigma = s1;
     const auto at = method.find("baseline residuals");
@@ -506,6 +716,7 @@ void LocateAndName(Run& run, Diagnosis& out) {
                        Fmt(1e3 * out.noise_sigma_V) + " mV)";
     run.active.clear();
     run.excluded.clear();
+    run.base = baseline_base;
     out.effects.clear();
     out.ambiguous.clear();
     out.rounds.clear();

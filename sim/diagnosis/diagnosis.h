@@ -59,6 +59,9 @@ struct DiagnosisOptions {
   double noise_sigma_V = 0;    // > 0: given (quantisation added when the adc is on); 0: estimated
   bool truthless = false;      // ignore the sun vectors; fit each sample's direction
   bool fit_intensity = false;  // truthless: also a per-sample signal scale
+  // The recording was inverted on reading (--invert / --reference-V): inverted_output is then in
+  // the nominal model and not a candidate.
+  bool inverted_given = false;
   int threads = 0;             // 0: OpenMP default
 };
 
@@ -91,6 +94,7 @@ struct AddedEffect {
   double mismatch_removed = 0;
   std::string explanation;
   std::vector<std::string> ambiguous_with;
+  std::string setting;  // a discrete setting found, e.g. effects.channel_swap.mapping = "A=A,B=D,..."
 };
 
 // A candidate the data favour (delta_BIC above the significance) that is not named as found: its
@@ -162,6 +166,9 @@ struct Diagnosis {
   bool explained = false;
   std::vector<AddedEffect> effects, partial;
   std::vector<RejectedCandidate> rejected;  // first reason per candidate
+  // Library candidates that were not tried on this recording, each with the reason (a temperature
+  // effect without a temp_C column, an orbit law on a recording shorter than the period, ...).
+  std::vector<std::pair<std::string, std::string>> not_tried;
   std::string pattern;  // what the unexplained residual looks like, in words (explained: empty)
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round

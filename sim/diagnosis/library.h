@@ -17,7 +17,7 @@ namespace quadsun::diagnosis {
 // outside it is not named as found. lo, hi are absolute, or factors of the nominal value, of G, of
 // the sun's angular radius at the scenario's distance (0.2666 deg / au), or of the nominal height.
 struct Plausible {
-  enum Basis { kAbsolute, kTimesNominal, kTimesG, kTimesSunRadius, kTimesHeight };
+  enum Basis { kAbsolute, kTimesNominal, kTimesG, kTimesSunRadius, kTimesHeight, kTimesFullScale };
   Basis basis;
   double lo, hi;
 };
@@ -39,6 +39,14 @@ struct PlantStep {
   double value;
 };
 
+// A plausibility condition on the whole fitted effect over the recording (beyond the parameters'
+// own ranges).
+enum class RowCheck {
+  kNone,
+  kPedestalNonNegative,  // stray light adds light: p(t) >= -2 sigma at every recorded time
+  kTransmission30,       // angular response: |T - 1| <= 0.3 at every recorded direction
+};
+
 struct Candidate {
   const char* name;
   const char* physics;      // what it is, in words
@@ -54,6 +62,13 @@ struct Candidate {
   std::vector<PlantStep> plant = {};       // the generator's example magnitude
   std::vector<std::string> excludes = {};  // candidates it makes redundant
   const char* needs = nullptr;             // a candidate only once this one is in the model
+  bool needs_temperature = false;          // a candidate only with a temp_C column
+  bool needs_orbits = false;  // a candidate only when the time stamps span a period_s of the switch
+  // Wiring (polarity, harness): tried as discrete alternatives before the continuous effects when
+  // the baseline misfit is gross (sim/diagnosis/diagnose.cpp, WiringStep), never in the rounds.
+  bool wiring = false;
+  RowCheck check = RowCheck::kNone;
+  std::vector<std::pair<const char*, const char*>> plant_text = {};  // text keys the generator sets
 };
 
 const std::vector<Candidate>& Candidates();

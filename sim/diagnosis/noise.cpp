@@ -14,8 +14,9 @@ double Median(std::vector<double> a) {
   return a[a.size() / 2];
 }
 
-// Pooled variance of repeated sun vectors; 0 when fewer than 10 repeat.
-double RepeatSigma(const Data& d, double dark_V, std::string& method) {
+// Pooled variance of the residuals at repeated sun vectors; 0 when fewer than 10 repeat.
+double RepeatSigma(const Data& d, const std::vector<Channels>& model, double dark_V,
+                   std::string& method) {
   std::map<std::array<double, 3>, std::vector<size_t>> groups;
   for (size_t k = 0; k < d.sun.size(); ++k)
     groups[{d.sun[k].x(), d.sun[k].y(), d.sun[k].z()}].push_back(k);
@@ -25,18 +26,21 @@ double RepeatSigma(const Data& d, double dark_V, std::string& method) {
     if (idx.size() < 2) continue;
     ++repeated;
     for (int i = 0; i < 4; ++i) {
-      double mean = 0;
-      for (size_t k : idx) mean += d.y[k][i];
+      double mean = 0, level = 0;
+      for (size_t k : idx) mean += d.y[k][i] - model[k][i], level += d.y[k][i];
       mean /= idx.size();
-      if (d.adc && mean < dark_V) continue;  // clipped at 0: a biased variance
-      for (size_t k : idx) ss += (d.y[k][i] - mean) * (d.y[k][i] - mean);
+      if (d.adc && level / idx.size() < dark_V) continue;  // clipped at 0: a biased variance
+      for (size_t k : idx) {
+        const double r = d.y[k][i] - model[k][i] - mean;
+        ss += r * r;
+      }
       dof += idx.size() - 1;
     }
   }
   if (repeated < 10 || dof < 20) return 0;
   std::ostringstream m;
-  m << "pooled variance of " << repeated << " repeated sun vectors (" << dof
-    << " degrees of freedom)";
+  m << "pooled variance of the baseline residuals at " << repeated << " repeated sun vectors ("
+    << dof << " degrees of freedom)";
   method = m.str();
   return std::sqrt(ss / dof);
 }

@@ -9,9 +9,12 @@ namespace quadsun::diagnosis {
 
 double Median(std::vector<double> a);
 
-// Pooled variance of repeated sun vectors (channels whose mean is below dark_V left out when the
-// ADC clips them); 0 when fewer than 10 sun vectors repeat. `method` says how, in words.
-double RepeatSigma(const Data& d, double dark_V, std::string& method);
+// Pooled variance of the residuals y - model at repeated sun vectors (channels whose mean is below
+// dark_V left out when the ADC clips them); 0 when fewer than 10 sun vectors repeat. `method` says
+// how, in words. The residuals, not the signals: a repeat under other conditions (another
+// temperature, another orbit phase) differs by what the model of those conditions explains.
+double RepeatSigma(const Data& d, const std::vector<Channels>& model, double dark_V,
+                   std::string& method);
 
 // Second differences d_k = r_{k-1} - 2 r_k + r_{k+1} of the residuals y - model along the
 // recording's order (triples with uneven or large steps left out): the variance of the d within 4

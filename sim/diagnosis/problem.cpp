@@ -48,7 +48,7 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
       const uint8_t* use = &d->use[4 * k];
       // The forward model's own noiseless chain (models/sensor_model.h), as simulate runs it.
       auto res = [&](const Eigen::Vector3d& q, Eigen::Vector4d& e) {
-        const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]);
+        const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2], d->at[k]);
         for (int i = 0; i < 4; ++i) e[i] = use[i] ? (y[i] - Expect(V[i])) / d->sigma : 0.0;
       };
       Eigen::Vector4d e;
@@ -68,7 +68,7 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
 #pragma omp for schedule(static)
     for (long ch = 0; ch < chunks; ++ch) {
       const size_t k0 = ch * kChunk, m = std::min(kChunk, N - k0);
-      SimulateMany(c, d->sun.data() + k0, m, 0, 0, buf.data());
+      SimulateMany(c, d->sun.data() + k0, m, 0, 0, buf.data(), d->at.data() + k0);
       for (size_t k = 0; k < m; ++k)
         for (int i = 0; i < 4; ++i) {
           const size_t e = 4 * (k0 + k) + i;
@@ -135,7 +135,7 @@ void Problem::CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Ve
     for (size_t k : pass.coarse) {
       Eigen::Vector3d q = PathAt(pass, d->path, coef, d->t[k]);
       if (!d->intensity) q[2] = 1;
-      const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]);
+      const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2], d->at[k]);
       for (int i = 0; i < 4; ++i)
         r[4 * k + i] = d->use[4 * k + i]
                            ? (d->y[k][i] - Expect(V[i])) /

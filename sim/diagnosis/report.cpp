@@ -159,6 +159,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
                          {"delta_bic", Num(e.delta_bic)},
                          {"mismatch_removed", Num(e.mismatch_removed)},
                          {"explanation", e.explanation},
+                         {"setting", e.setting},
                          {"ambiguous_with", e.ambiguous_with}});
     return effects;
   };
@@ -176,6 +177,9 @@ std::string DiagnosisJson(const Diagnosis& d) {
                         {"preferred", r.preferred},
                         {"parameters", ParamsJson(r.params, false)}});
   j["rejected"] = rejected;
+  nlohmann::json not_tried = nlohmann::json::array();
+  for (const auto& [name, why] : d.not_tried) not_tried.push_back({{"name", name}, {"reason", why}});
+  j["not_tried"] = not_tried;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
     figures[name] = why.empty() ? "written" : "skipped: " + why;
@@ -245,7 +249,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     << F(1e3 * d.baseline.rms_V) << " | " << F(d.baseline.chi2_dof) << " | |\n";
   for (size_t i = 0; i < named.size(); ++i) {
     const AddedEffect& e = named[i];
-    m << "| " << i + 1 << " | " << e.name << " | ";
+    m << "| " << i + 1 << " | " << e.name << " | " << e.setting << (e.setting.empty() || e.params.empty() ? "" : ", ");
     for (size_t k = 0; k < e.params.size(); ++k)
       m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
         << F(e.params[k].sigma, 2);
@@ -269,6 +273,10 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     m << "\nBest library fits, rejected (the data favour them, but they cannot be the cause):\n\n";
     for (const RejectedCandidate& r : d.rejected)
       m << "- " << r.name << ": " << r.reason << " (delta BIC " << F(r.delta_bic, 4) << ")\n";
+  }
+  if (!d.not_tried.empty()) {
+    m << "\nNot tried on this recording:\n\n";
+    for (const auto& [name, why] : d.not_tried) m << "- " << name << ": " << why << "\n";
   }
   if (!d.rounds.empty()) {
     m << "\nCandidates tried in the first round (delta BIC, higher is better):";

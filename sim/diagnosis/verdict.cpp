@@ -96,8 +96,10 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       << "more than " << Fmt(opt.significance_bic) << ": nothing is reported.";
   } else if (out.explained) {
     v << "The nominal model misses ";
-    for (size_t i = 0; i < out.effects.size(); ++i)
+    for (size_t i = 0; i < out.effects.size(); ++i) {
       v << (i ? (i + 1 == out.effects.size() ? " and " : ", ") : "") << out.effects[i].name;
+      if (!out.effects[i].setting.empty()) v << " (" << out.effects[i].setting << ")";
+    }
     v << ". With them the residual falls from " << Fmt(1e3 * out.baseline.rms_V) << " mV (chi2/dof "
       << Fmt(out.baseline.chi2_dof) << ") to " << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof "
       << Fmt(out.final.chi2_dof) << ").";
