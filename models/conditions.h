@@ -8,8 +8,8 @@ namespace quadsun {
 inline constexpr double kDefaultTemperature_C = 25.0;
 
 struct Conditions {
-  double t_s = 0;                         // time [s]
-  double T_C = kDefaultTemperature_C;     // detector temperature [deg C]
+  double t_s = 0;                      // time [s]
+  double T_C = kDefaultTemperature_C;  // detector temperature [deg C]
 };
 
 }  // namespace quadsun

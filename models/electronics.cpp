@@ -46,8 +46,7 @@ std::string ElectronicsParams::Validate() const {
       << inverted_output.reference_V << ")";
   } else if (!mapping_error.empty()) {
     m << "effects.channel_swap.mapping " << mapping_error;
-  } else if (saturation.enabled &&
-             !(std::isfinite(saturation.U_sat_V) && saturation.U_sat_V > 0)) {
+  } else if (saturation.enabled && !(std::isfinite(saturation.U_sat_V) && saturation.U_sat_V > 0)) {
     m << "effects.saturation.U_sat_V must be finite and > 0 (got " << saturation.U_sat_V << ")";
   } else if (saturation.enabled && !(saturation.crosstalk_k >= 0 && saturation.crosstalk_k < 1)) {
     m << "effects.saturation.crosstalk_k must be in [0, 1) (got " << saturation.crosstalk_k << ")";
@@ -68,9 +67,10 @@ std::string ParseChannelMapping(const std::string& text, std::array<int, 4>& m) 
   std::string s;
   for (char c : text)
     if (c != ' ' && c != '\t') s += c;
-  const std::string form = "must be four pairs recorded=true of the channels A-D, each once on "
-                           "each side (a permutation), e.g. \"A=A,B=D,C=C,D=B\"; got \"" +
-                           text + "\"";
+  const std::string form =
+      "must be four pairs recorded=true of the channels A-D, each once on "
+      "each side (a permutation), e.g. \"A=A,B=D,C=C,D=B\"; got \"" +
+      text + "\"";
   if (s.size() != 15) return form;
   m = {-1, -1, -1, -1};
   std::array<bool, 4> used{};

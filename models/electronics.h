@@ -41,8 +41,8 @@ struct GainMismatchParams {  // switch gain_mismatch
 };
 struct GainTemperatureParams {  // switch gain_temperature
   bool enabled = false;
-  double tc_per_K = 0.0;   // relative gain change per kelvin, |tc| < 0.1
-  double T_ref_C = 25.0;   // temperature of unit gain [deg C]
+  double tc_per_K = 0.0;  // relative gain change per kelvin, |tc| < 0.1
+  double T_ref_C = 25.0;  // temperature of unit gain [deg C]
   static constexpr const char* kName = "gain_temperature";
   template <class V>
   void Fields(V&& v) {
@@ -180,8 +180,7 @@ void ApplyNoise(const NoiseParams& p, uint64_t seed, uint64_t index, Channels& V
 void ApplyAdc(const AdcParams& p, ElectronicsOutput& out);
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 uint64_t seed, uint64_t index,
-                                 double T_C = kDefaultTemperature_C);
+                                 uint64_t seed, uint64_t index, double T_C = kDefaultTemperature_C);
 // The same with the point's normals already drawn (nullptr when noise is off).
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
                                  const double* normals4, double T_C = kDefaultTemperature_C);

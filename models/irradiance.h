@@ -50,8 +50,8 @@ struct AngularResponseParams {  // switch angular_response
   // T at tan(alpha_x) = u, tan(alpha_y) = w.
   double Factor(double u, double w) const {
     if (!enabled) return 1.0;
-    const double m[kMaxCoefficients] = {u, w, u * u, u * w, w * w, u * u * u, u * u * w, u * w * w,
-                                        w * w * w};
+    const double m[kMaxCoefficients] = {u,         w,         u * u,     u * w,    w * w,
+                                        u * u * u, u * u * w, u * w * w, w * w * w};
     double T = 1;
     for (size_t k = 0; k < coefficients.size() && k < kMaxCoefficients; ++k)
       T += coefficients[k] * m[k];
@@ -63,8 +63,8 @@ struct StrayLightParams {  // switch stray_light
   static constexpr const char* kName = "stray_light";
   static constexpr int kMaxHarmonics = 8;
   bool enabled = false;
-  double pedestal_V = 0.0;   // common to all channels
-  double period_s = 5400.0;  // orbit period of the harmonics, > 0
+  double pedestal_V = 0.0;           // common to all channels
+  double period_s = 5400.0;          // orbit period of the harmonics, > 0
   std::vector<double> cos_V, sin_V;  // harmonic amplitudes [V], at most 8 each
   template <class V>
   void Fields(V&& v) {

@@ -43,8 +43,8 @@ void Finish(const SensorConfig& cfg, const double* normals4, const Conditions& a
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const ElectronicsOutput e = RunElectronics(
-      cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance, at.t_s), normals4, at.T_C);
+  const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V,
+                                             Pedestal_V(cfg.irradiance, at.t_s), normals4, at.T_C);
   out.volts = e.volts;
   out.counts = e.counts;
   if (e.saturated) out.status |= kStatusSaturated;

@@ -33,14 +33,13 @@ struct Range {
 };
 
 struct TemperatureLaw {  // [temperature]
-  bool given = false;  // the scenario has a [temperature] table (written back only then)
+  bool given = false;    // the scenario has a [temperature] table (written back only then)
   double T_C = kDefaultTemperature_C;
   double amplitude_K = 0, period_s = 5400, phase_deg = 0;
   double At(double t_s) const {
-    return amplitude_K == 0
-               ? T_C
-               : T_C + amplitude_K * std::sin(2 * std::numbers::pi * t_s / period_s +
-                                              phase_deg * std::numbers::pi / 180);
+    return amplitude_K == 0 ? T_C
+                            : T_C + amplitude_K * std::sin(2 * std::numbers::pi * t_s / period_s +
+                                                           phase_deg * std::numbers::pi / 180);
   }
   bool operator==(const TemperatureLaw&) const = default;
 };

@@ -344,7 +344,8 @@ std::string NotTriedReason(const Run& run, const Candidate* e) {
     if (run.d.t_span < P)
       return "an orbit law of period effects.stray_light.period_s = " + Fmt(P, 5) +
              " s: the recording spans " +
-             (run.d.t.empty() ? std::string("no time (no t column)") : Fmt(run.d.t_span, 4) + " s") +
+             (run.d.t.empty() ? std::string("no time (no t column)")
+                              : Fmt(run.d.t_span, 4) + " s") +
              ", less than one period";
   }
   if (e->name == std::string("inverted_output") && run.opt->inverted_given)
@@ -408,8 +409,8 @@ std::string Implausible(const Run& run, const Problem& q, const FitOutcome& f, s
         if (p < pmin) pmin = p, worst = k;
       }
       if (pmin < -2 * run.d.sigma)
-        return "needs a stray-light pedestal of " + Fmt(pmin, 3) + " V at t = " +
-               Fmt(run.d.at[worst].t_s, 6) + " s (light adds, never subtracts)";
+        return "needs a stray-light pedestal of " + Fmt(pmin, 3) +
+               " V at t = " + Fmt(run.d.at[worst].t_s, 6) + " s (light adds, never subtracts)";
     } else if (e->check == RowCheck::kTransmission30) {
       double worst = 0, ax = 0, ay = 0;
       for (size_t k = 0; k < run.d.sun.size(); ++k) {
@@ -461,15 +462,25 @@ std::vector<Mapping> Permutations() {
   return all;  // identity first
 }
 
-// Whether m keeps the ring A-B-C-D-A (a rotation or reflection of the square): in truthless mode
-// such a swap is the same recording as a rotated or mirrored direction, so it cannot be told from a
-// correct harness.
+// Whether m keeps the ring A-B-C-D-A (a rotation or reflection of the square).
 bool RingSymmetry(const Mapping& m) {
   const int d = (m[1] - m[0] + 4) % 4;
   if (d != 1 && d != 3) return false;
   for (int i = 0; i < 4; ++i)
     if ((m[(i + 1) % 4] - m[i] + 4) % 4 != d) return false;
   return true;
+}
+
+// The mappings a free direction cannot tell from m: sigma(m(i)) for the 8 symmetries sigma of the
+// square (a rotated or mirrored sun path lights the elements as sigma relabels them). In truthless
+// mode the 24 orders fall into 3 such classes: the identity's (which holds the diagonal swaps A-C,
+// B-D and the double swap A-B with C-D), that of C-D (and A-B), and that of B-C (and D-A).
+std::vector<Mapping> Equivalents(const Mapping& m) {
+  std::vector<Mapping> out;
+  for (const Mapping& sigma : Permutations())
+    if (RingSymmetry(sigma)) out.push_back({sigma[m[0]], sigma[m[1]], sigma[m[2]], sigma[m[3]]});
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 // At most n of the samples that fix their own direction, evenly spaced.
@@ -534,11 +545,15 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
     double chi2;
   };
   std::vector<Alt> alts;
+  const Mapping kIdentity{0, 1, 2, 3};
   for (int inv = 0; inv <= (try_inv ? 1 : 0); ++inv)
     for (const Mapping& m : Permutations()) {
-      const bool identity = m == Mapping{0, 1, 2, 3};
+      const bool identity = m == kIdentity;
       if ((identity && !inv) || (!identity && !try_swap)) continue;
-      if (opt.truthless && !identity && RingSymmetry(m)) continue;
+      if (opt.truthless && !identity) {  // one mapping per class the data can tell apart
+        const std::vector<Mapping> eq = Equivalents(m);
+        if (eq.front() != m || std::binary_search(eq.begin(), eq.end(), kIdentity)) continue;
+      }
       Problem q = WiredProblem(sub, run, m, inv);
       alts.push_back({m, inv == 1, Fit(q).chi2});
     }
@@ -547,19 +562,28 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
                                      [](const Alt& a, const Alt& b) { return a.chi2 < b.chi2; });
   Problem P = WiredProblem(run.d, run, best.m, best.inverted);
   FitOutcome f = Fit(P);
-  const bool identity = best.m == Mapping{0, 1, 2, 3};
-  const std::string setting =
+  const bool identity = best.m == kIdentity;
+  std::string setting =
       identity ? "" : "effects.channel_swap.mapping = \"" + ChannelMappingText(best.m) + "\"";
+  if (!identity && opt.truthless) {
+    setting += " or one of its equivalents under a rotation or reflection of the detector (";
+    int n = 0;
+    for (const Mapping& m : Equivalents(best.m))
+      if (m != best.m) setting += (n++ ? ", " : "") + ChannelMappingText(m);
+    setting += "): without attitude a rotated or mirrored sun path absorbs the difference";
+  }
   const std::string name = best.inverted ? "inverted_output" : "channel_swap";
   const double dbic = run.cur.q.bic - f.q.bic;
   const double removed = Excess(run.cur) > 0 ? (run.cur.chi2 - f.chi2) / Excess(run.cur) : 0;
-  std::string why = best.inverted ? Implausible(run, P, f, 1, FindCandidate("inverted_output")) : "";
+  std::string why =
+      best.inverted ? Implausible(run, P, f, 1, FindCandidate("inverted_output")) : "";
   CandidateScore score{name + (identity ? "" : " (" + ChannelMappingText(best.m) + ")"), dbic, f.q,
                        Params(P, f, 1, FindCandidate(name.c_str()))};
   out.rounds.push_back({score});
   if (why.empty() && !(dbic > opt.significance_bic)) why = "not significant";
   if (why.empty() && removed < 0.5)
-    why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (a wiring fault explains "
+    why = "removes only " + Fmt(100 * removed, 2) +
+          " % of the mismatch (a wiring fault explains "
           "all of it)";
   if (!why.empty()) {
     NoteRejected(out, score, why,

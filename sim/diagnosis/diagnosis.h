@@ -62,7 +62,7 @@ struct DiagnosisOptions {
   // The recording was inverted on reading (--invert / --reference-V): inverted_output is then in
   // the nominal model and not a candidate.
   bool inverted_given = false;
-  int threads = 0;             // 0: OpenMP default
+  int threads = 0;  // 0: OpenMP default
 };
 
 struct FittedParameter {
@@ -94,7 +94,8 @@ struct AddedEffect {
   double mismatch_removed = 0;
   std::string explanation;
   std::vector<std::string> ambiguous_with;
-  std::string setting;  // a discrete setting found, e.g. effects.channel_swap.mapping = "A=A,B=D,..."
+  std::string
+      setting;  // a discrete setting found, e.g. effects.channel_swap.mapping = "A=A,B=D,..."
 };
 
 // A candidate the data favour (delta_BIC above the significance) that is not named as found: its

@@ -19,14 +19,14 @@ inline constexpr double kPi = 3.14159265358979323846;
 struct Data {
   std::vector<Eigen::Vector3d> sun;  // truth (truth mode) or the start directions (truthless)
   std::vector<Channels> y;
-  std::vector<double> t;     // empty without a t column
+  std::vector<double> t;  // empty without a t column
   // Each sample's conditions (time, and the temperature of the temp_C column or the default).
   std::vector<Conditions> at;
   bool has_temperature = false;  // the recording has a temp_C column
   double t_span = 0;             // last minus first time stamp [s] (0 without)
-  std::vector<uint8_t> use;  // 4 per sample: residual entry used
-  size_t M = 0;              // used entries
-  double sigma = 0;          // noise per entry [V]
+  std::vector<uint8_t> use;      // 4 per sample: residual entry used
+  size_t M = 0;                  // used entries
+  double sigma = 0;              // noise per entry [V]
   bool adc = false;
   double fs = 0;
   bool truthless = false, intensity = false;

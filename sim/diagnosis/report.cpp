@@ -178,7 +178,8 @@ std::string DiagnosisJson(const Diagnosis& d) {
                         {"parameters", ParamsJson(r.params, false)}});
   j["rejected"] = rejected;
   nlohmann::json not_tried = nlohmann::json::array();
-  for (const auto& [name, why] : d.not_tried) not_tried.push_back({{"name", name}, {"reason", why}});
+  for (const auto& [name, why] : d.not_tried)
+    not_tried.push_back({{"name", name}, {"reason", why}});
   j["not_tried"] = not_tried;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
@@ -249,7 +250,8 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     << F(1e3 * d.baseline.rms_V) << " | " << F(d.baseline.chi2_dof) << " | |\n";
   for (size_t i = 0; i < named.size(); ++i) {
     const AddedEffect& e = named[i];
-    m << "| " << i + 1 << " | " << e.name << " | " << e.setting << (e.setting.empty() || e.params.empty() ? "" : ", ");
+    m << "| " << i + 1 << " | " << e.name << " | " << e.setting
+      << (e.setting.empty() || e.params.empty() ? "" : ", ");
     for (size_t k = 0; k < e.params.size(); ++k)
       m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
         << F(e.params[k].sigma, 2);

@@ -6,7 +6,7 @@ foreach(t scenario sweep recordings effect_table fuzz_regressions)
 endforeach()
 
 foreach(t io/recording_reader calibration/calibration studies/trade diagnosis/diagnosis diagnosis/library
-    diagnosis/shapes diagnosis/honesty)
+    diagnosis/shapes diagnosis/honesty diagnosis/front_end)
   get_filename_component(name ${t} NAME)
   get_filename_component(dir ${t} DIRECTORY)
   quadsun_test(sim_${dir}_${name}_test ${t}_test.cpp)

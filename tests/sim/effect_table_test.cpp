@@ -37,12 +37,23 @@ std::vector<std::pair<std::string, char>> AllKeys() {
 }
 
 TEST(EffectTable, ListsTheSwitchesInChainOrder) {
-  const std::vector<std::string> expected = {
-      "detector_offset", "detector_rotation", "refraction",       "mask_thickness",
-      "solar_disc",      "cosine",            "angular_response", "stray_light",
-      "gain_mismatch",   "gain_temperature",  "dark_offset",      "dark_temperature",
-      "saturation",      "inverted_output",   "channel_swap",     "noise",
-      "adc"};
+  const std::vector<std::string> expected = {"detector_offset",
+                                             "detector_rotation",
+                                             "refraction",
+                                             "mask_thickness",
+                                             "solar_disc",
+                                             "cosine",
+                                             "angular_response",
+                                             "stray_light",
+                                             "gain_mismatch",
+                                             "gain_temperature",
+                                             "dark_offset",
+                                             "dark_temperature",
+                                             "saturation",
+                                             "inverted_output",
+                                             "channel_swap",
+                                             "noise",
+                                             "adc"};
   EXPECT_EQ(EffectSwitchNames(), expected);
 }
 

@@ -98,6 +98,13 @@ std::vector<ConcealCase> Cases() {
       // a 25 x 25 grid keeps the sanitized suite short; docs/diagnosis.md's table uses 41 x 41.
       v.push_back(
           {e, "grid.toml", {e}, {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25"}});
+    } else if (e == "dark_temperature" || e == "gain_temperature" || e == "stray_light_orbit") {
+      // Temperature and orbit laws: a raster flown seven times in four orbits, 5-35 deg C.
+      v.push_back({e, "thermal_orbit.toml", {e}});
+    } else if (e == "stray_light_orbit2") {  // the second harmonic, once the first is in
+      v.push_back({e, "thermal_orbit.toml", {"stray_light_orbit", e}});
+    } else if (e == "angular_response2") {  // the curvature, once the tilt is in
+      v.push_back({e, "grid.toml", {"angular_response", e}});
     } else {
       v.push_back({e, "grid.toml", {e}});
     }

@@ -45,25 +45,47 @@ TEST(Honesty, ConverterNonlinearityIsNotExplained) {
   EXPECT_NE(d.pattern.find("signal level"), std::string::npos) << d.pattern;
 }
 
-// Outside the library 2: channels B and D swapped in the harness.
-TEST(Honesty, SwappedChannelsAreNotExplained) {
+// The library without its wiring rows (inverted_output, channel_swap): what the diagnosis said of
+// wiring faults before they were candidates, which must stay an honest "not explained".
+DiagnosisOptions WithoutWiring() {
+  DiagnosisOptions o;
+  for (const std::string& e : EffectLibrary())
+    if (e != "inverted_output" && e != "channel_swap") o.library.push_back(e);
+  return o;
+}
+
+// Outside the library 2: channels B and D swapped in the harness, the swap not a candidate.
+TEST(Honesty, SwappedChannelsAreNotExplainedWithoutTheWiringRows) {
   const Scenario nominal = Grid();
   Recording r = Record(nominal);
   for (Channels& s : r.signals) std::swap(s[1], s[3]);
-  const Diagnosis d = Diagnose(nominal, r, {});
+  const Diagnosis d = Diagnose(nominal, r, WithoutWiring());
   std::printf("swap: %s\n", d.verdict.c_str());
   ExpectUnexplained(d);
 }
 
-// Outside the library 3: an inverting front end on a 2.5 V reference.
-TEST(Honesty, InvertedOutputsAreNotExplained) {
+// Outside the library 3: an inverting front end on a 2.5 V reference, not a candidate.
+TEST(Honesty, InvertedOutputsAreNotExplainedWithoutTheWiringRows) {
   const Scenario nominal = Grid();
   Recording r = Record(nominal);
   for (Channels& s : r.signals)
     for (double& v : s) v = std::max(0.0, 2.5 - v);
-  const Diagnosis d = Diagnose(nominal, r, {});
+  const Diagnosis d = Diagnose(nominal, r, WithoutWiring());
   std::printf("inverted: %s\n", d.verdict.c_str());
   ExpectUnexplained(d);
+}
+
+// Outside the whole library: channel C dead, stuck at 0.3 V. The misfit is gross, so the wiring
+// alternatives are tried first; no order of the channels explains a dead one, and it is said.
+TEST(Honesty, DeadChannelIsNotExplainedByAnyWiring) {
+  const Scenario nominal = Grid();
+  Recording r = Record(nominal);
+  for (Channels& s : r.signals) s[2] = 0.3;
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("dead channel: %s\n", d.verdict.c_str());
+  ExpectUnexplained(d);
+  for (const AddedEffect& e : d.partial)
+    EXPECT_TRUE(e.name != "channel_swap" && e.name != "inverted_output") << d.verdict;
 }
 
 // A library effect at an implausible magnitude: a pinhole 40 % wider than designed is not a
