@@ -33,7 +33,7 @@ found = ", ".join(e["name"] for e in d["effects"]) or "nothing"
 if not d.get("explained", True):
     found = "not explained" + (" (partial: " + ", ".join(e["name"] for e in d["partial"]) + ")" if d["partial"] else "")
     d["effects"] = d["partial"]
-pars = "; ".join(", ".join(f"{k} = {v:.5g} ± {e['uncertainties'][k]:.2g}" for k, v in e["parameters"].items()) or "(switch)" for e in d["effects"])
+pars = "; ".join(", ".join(([e["setting"]] if e.get("setting") else []) + [f"{k} = {v:.5g} ± {e['uncertainties'][k]:.2g}" for k, v in e["parameters"].items()]) or "(switch)" for e in d["effects"])
 amb = "; ".join("/".join(g) for g in d["ambiguous"]) or "-"
 err = f"{float(sys.argv[5]):.3f}" if sys.argv[5] else "-"
 print(f"| {sys.argv[2]} | {sys.argv[3]} | {err} | {found} | {pars or '-'} | {amb} | "
@@ -66,5 +66,17 @@ row "line scan at alpha_y = 2 deg" grid.toml detector_offset $L2 -- $L2
 GT="--set attitudes.kind=ground_test --set attitudes.inclination_deg=3"
 GT="$GT --set attitudes.rotation_deg.min=-8 --set attitudes.rotation_deg.max=8"
 row "ground-test path" grid.toml gain_mismatch $GT -- $GT
+# Front end, wiring, temperature and orbit laws (issue 13).
+for e in inverted_output channel_swap angular_response; do row "$e" grid.toml "$e"; done
+row "angular_response2" grid.toml angular_response,angular_response2
+for e in gain_temperature dark_temperature stray_light_orbit; do row "$e" thermal_orbit.toml "$e"; done
+row "stray_light_orbit2" thermal_orbit.toml stray_light_orbit,stray_light_orbit2
+L1="--set attitudes.alpha_x_deg.n=401 --set attitudes.alpha_y_deg.min=1 --set attitudes.alpha_y_deg.max=1"
+L1="$L1 --set attitudes.alpha_y_deg.n=1"
+row "inverted output, line scan" grid.toml inverted_output $L1 -- $L1
+row "swap A-C, line scan" grid.toml channel_swap $L1 --truth-set 'effects.channel_swap.mapping="A=C,B=B,C=A,D=D"' -- $L1
+row "swap+offset" grid.toml channel_swap,detector_offset
+row "dark temperature+saturation" thermal_orbit.toml dark_temperature,saturation --truth-set effects.saturation.U_sat_V=1.1
+row "swap A-B, truthless" orbit.toml channel_swap --truth-set 'effects.channel_swap.mapping="A=B,B=A,C=C,D=D"' -- --truthless
 row "orbit, paper case" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2
 row "orbit, truthless" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2 -- --truthless

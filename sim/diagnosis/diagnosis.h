@@ -111,7 +111,7 @@ struct RejectedCandidate {
 };
 
 struct Region {
-  std::string kind;         // channel | level | attitude | time
+  std::string kind;         // channel | level | attitude | time | temperature
   std::string text;         // in words and numbers
   double significance = 0;  // how many standard errors (or sigma) the residual is off
   char channel = 0;         // 'A'..'D' for channel and level regions, else 0

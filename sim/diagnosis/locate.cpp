@@ -163,19 +163,22 @@ void LocateAttitude(const ResidualMap& map, std::vector<Region>& out) {
   }
 }
 
-// Over time: runs of hot bins.
-void LocateTime(const Data& d, const std::vector<Channels>& model, std::vector<Region>& out) {
+// Along a per-sample axis (time, temperature): runs of hot bins, as kind `kind` with the axis
+// written "<label> a-b <unit>".
+void LocateAlong(const Data& d, const std::vector<double>& axis, const char* kind,
+                 const char* label, const char* unit, const std::vector<Channels>& model,
+                 std::vector<Region>& out) {
   const size_t N = d.y.size();
   auto res = [&](size_t k, int i) { return d.y[k][i] - model[k][i]; };
-  if (d.t.empty()) return;
+  if (axis.size() != N) return;
   constexpr int kBins = 20;
-  const auto [lo, hi] = std::minmax_element(d.t.begin(), d.t.end());
-  if (!(*hi > *lo)) return;  // no time axis (a grid without time stamps)
+  const auto [lo, hi] = std::minmax_element(axis.begin(), axis.end());
+  if (!(*hi > *lo)) return;  // no axis (a grid without time stamps, a constant temperature)
   const double t0 = *lo, t1 = std::max(*hi, *lo + 1e-9);
   std::vector<double> ss(kBins, 0);
   std::vector<size_t> cnt(kBins, 0);
   for (size_t k = 0; k < N; ++k) {
-    const int b = std::min(kBins - 1, int((d.t[k] - t0) / (t1 - t0) * kBins));
+    const int b = std::min(kBins - 1, int((axis[k] - t0) / (t1 - t0) * kBins));
     for (int i = 0; i < 4; ++i)
       if (d.use[4 * k + i]) {
         ss[b] += res(k, i) * res(k, i) / (d.sigma * d.sigma);
@@ -200,9 +203,9 @@ void LocateTime(const Data& d, const std::vector<Channels>& model, std::vector<R
       ++e;
     }
     const double w = (t1 - t0) / kBins;
-    out.push_back({"time",
-                   "t " + Fmt(t0 + b * w, 5) + "-" + Fmt(t0 + e * w, 5) + " s: residual RMS " +
-                       Fmt(std::sqrt(s2 / c2), 3) + " sigma",
+    out.push_back({kind,
+                   std::string(label) + " " + Fmt(t0 + b * w, 5) + "-" + Fmt(t0 + e * w, 5) + " " +
+                       unit + ": residual RMS " + Fmt(std::sqrt(s2 / c2), 3) + " sigma",
                    std::sqrt(s2 / c2)});
     b = e;
   }
@@ -266,7 +269,12 @@ std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& di
   LocateLevels(d, model, G, out);
   map = MakeMap(d, dirs, model);
   LocateAttitude(map, out);
-  if (!d.t.empty()) LocateTime(d, model, out);
+  if (!d.t.empty()) LocateAlong(d, d.t, "time", "t", "s", model, out);
+  if (d.has_temperature) {
+    std::vector<double> T(d.at.size());
+    for (size_t k = 0; k < T.size(); ++k) T[k] = d.at[k].T_C;
+    LocateAlong(d, T, "temperature", "T", "deg C", model, out);
+  }
   return out;
 }
 

@@ -42,8 +42,9 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
   }
   // Channels with a level band or a chi^2 excess left.
   std::set<char> level_channels, channel_channels;
-  bool time = false, attitude = false;
+  bool time = false, attitude = false, temperature = false;
   for (const Region& r : left) {
+    temperature = temperature || r.kind == "temperature";
     if (r.kind == "level") level_channels.insert(r.channel);
     if (r.kind == "channel") channel_channels.insert(r.channel);
     time = time || r.kind == "time";
@@ -67,6 +68,11 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
                    " more than the others: gain, offset, polarity or wiring (a swapped or "
                    "inverted channel)?");
   }
+  if (temperature && says.empty())
+    says.push_back(
+        "the residual changes with the temperature: a temperature dependence the library lacks "
+        "(of the gap, the height, the noise, or a law other than the dark current's doubling and "
+        "a linear gain)?");
   if (time && says.empty())
     says.push_back(
         "the residual changes with time: a drift (temperature?) or a time-varying "
