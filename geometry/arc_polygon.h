@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "geometry/detector_layout.h"
+#include "geometry/inline_vector.h"
 
 namespace quadsun {
 
@@ -48,7 +49,9 @@ template <class Real>
 class ArcPolygon {
  public:
   using M = MathOps<Real>;
-  std::vector<ArcEdge<Real>> edges;  // counter-clockwise, closed
+  // Counter-clockwise, closed. Inline up to 16: a lens or a square clipped by a cell (4 half-planes,
+  // each adding at most 2 edges) stays within it.
+  InlineVector<ArcEdge<Real>, 16> edges;
 
   static ArcPolygon Disc(Real cx, Real cy, Real R) {
     ArcPolygon p;
@@ -110,7 +113,7 @@ class ArcPolygon {
       Real qx, qy;     // end point
       bool end_cross;  // the piece ends on the clip line (the boundary leaves the half-plane)
     };
-    std::vector<Kept> kept;
+    InlineVector<Kept, 24> kept;
     const size_t n = edges.size();
     const Real two_pi = 2 * Real(M::kPi);
     for (size_t i = 0; i < n; ++i) {
@@ -145,10 +148,14 @@ class ArcPolygon {
       // Arc parameter s in [0, span]; outside for s in [s1, s1 + 2 alpha] modulo 2 pi.
       Real s1 = beta - alpha - e.phi0;
       s1 = s1 - two_pi * Floor(s1 / two_pi);
-      std::vector<std::pair<Real, Real>> in{{Real(0), e.span}};
+      struct Interval {
+        Real a, b;
+      };
+      InlineVector<Interval, 4> in;
+      in.push_back({Real(0), e.span});
       for (Real o0 : {s1, s1 - two_pi}) {
         const Real o1 = o0 + 2 * alpha;
-        std::vector<std::pair<Real, Real>> next_in;
+        InlineVector<Interval, 4> next_in;
         for (auto [a, b] : in) {
           if (o1 <= a || o0 >= b) {
             next_in.push_back({a, b});
@@ -157,7 +164,7 @@ class ArcPolygon {
           if (o0 > a) next_in.push_back({a, o0});
           if (o1 < b) next_in.push_back({o1, b});
         }
-        in.swap(next_in);
+        in = next_in;
       }
       for (auto [a, b] : in) {
         if (!(b > a)) continue;
@@ -221,19 +228,41 @@ class ArcPolygon {
 };
 
 // The ten pieces of a region (given in detector coordinates relative to an anchor point
-// (ax, ay) near the region, to keep Green's sums well conditioned) of total area `total`.
+// (ax, ay) near the region, to keep Green's sums well conditioned) of total area `total`. The
+// region is cut into the three column strips first and each strip into its cells (24 clips, not
+// 36), and a strip or cell that a bounding box of the region (arcs' whole circles) misses, or lies
+// within, is not clipped at all.
 template <class Real>
 std::array<Real, kNumPieces> RegionPieces(const ArcPolygon<Real>& local, Real ax, Real ay,
                                           const std::array<Real, 4>& lines, Real total) {
   std::array<Real, kNumPieces> out{};
+  Real x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box of the region (local coordinates)
+  for (size_t k = 0; k < local.edges.size(); ++k) {
+    const auto& e = local.edges[k];
+    const Real lx = e.arc ? e.cx - e.R : e.px, hx = e.arc ? e.cx + e.R : e.px;
+    const Real ly = e.arc ? e.cy - e.R : e.py, hy = e.arc ? e.cy + e.R : e.py;
+    if (k == 0 || lx < x0) x0 = lx;
+    if (k == 0 || hx > x1) x1 = hx;
+    if (k == 0 || ly < y0) y0 = ly;
+    if (k == 0 || hy > y1) y1 = hy;
+  }
   Real inner = 0;
   for (int i = 0; i < 3; ++i) {
+    const Real sx0 = lines[i] - ax, sx1 = lines[i + 1] - ax;
+    if (local.edges.empty() || x1 <= sx0 || x0 >= sx1) continue;  // the strip misses the region
+    ArcPolygon<Real> strip = local;
+    if (x1 > sx1) strip = strip.ClipHalfPlane(Real(1), Real(0), sx1);
+    if (x0 < sx0) strip = strip.ClipHalfPlane(Real(-1), Real(0), -sx0);
     for (int j = 0; j < 3; ++j) {
-      Real a =
-          local.ClipRect(lines[i] - ax, lines[i + 1] - ax, lines[j] - ay, lines[j + 1] - ay).Area();
-      const Real cell = (lines[i + 1] - lines[i]) * (lines[j + 1] - lines[j]);
+      const Real cy0 = lines[j] - ay, cy1 = lines[j + 1] - ay;
+      if (y1 <= cy0 || y0 >= cy1) continue;
+      ArcPolygon<Real> cell = strip;
+      if (y1 > cy1) cell = cell.ClipHalfPlane(Real(0), Real(1), cy1);
+      if (y0 < cy0) cell = cell.ClipHalfPlane(Real(0), Real(-1), -cy0);
+      Real a = cell.Area();
+      const Real cell_area = (lines[i + 1] - lines[i]) * (lines[j + 1] - lines[j]);
       if (a > total) a = total;
-      if (a > cell) a = cell;
+      if (a > cell_area) a = cell_area;
       out[static_cast<int>(DetectorLayout::CellPiece(i, j))] = a;
       inner += a;
     }
