@@ -32,8 +32,9 @@ class MedianCollector : public benchmark::ConsoleReporter {
 
 // references: the benchmark names every other is compared with (ratio = reference time / time);
 // unit: what an item is.
+// The medians, by name, go to `medians` when given.
 inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& references,
-                         const char* unit) {
+                         const char* unit, std::map<std::string, double>* medians = nullptr) {
   std::vector<char*> args(argv, argv + argc);
   bool has_reps = false;
   for (int i = 1; i < argc; ++i)
@@ -59,6 +60,7 @@ inline int RunWithRatios(int argc, char** argv, const std::vector<std::string>& 
     }
     std::printf("\n");
   }
+  if (medians) *medians = rep.ns_per_item;
   return 0;
 }
 

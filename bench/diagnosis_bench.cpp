@@ -1,8 +1,11 @@
-// Diagnosis speed: 6000 samples against the whole effect library on 2 threads (target < 10 s).
-// Cases: the paper's in-orbit case (saturation + crosstalk concealed in a spin time series), a
-// turntable grid with a detector offset, and the null grid. Reference: one forward-model
-// evaluation of the same 6000 samples (SimulateMany), so the ratio says how many model
-// evaluations a diagnosis costs.
+// Diagnosis speed: up to 6000 samples against the whole effect library on 2 threads (target < 10 s
+// for every case). Cases: 0 the paper's in-orbit case (saturation + crosstalk concealed in a spin
+// time series), 1 a turntable grid with a detector offset, 2 the null grid, and the slow kinds:
+// 3 a harness swap, 4 an inverting front end (the wiring step), 5 a thick mask (lens areas), 6 a
+// temperature-driven dark current with saturation on the thermal raster (2800 samples), 7 the
+// orbit case without attitude (truthless, 930 samples: per-sample direction solves). The last line
+// is the worst case of the set. Reference: one forward-model evaluation of 6000 samples
+// (SimulateMany), so the ratio says how many model evaluations a diagnosis costs.
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_report.h"
@@ -19,23 +22,45 @@ Recording Record(const Scenario& truth) {
   return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false), truth.name);
 }
 
-// Case 0: orbit (duration chosen for ~6000 samples); 1: grid 78 x 78 with an offset; 2: null grid.
-std::pair<Scenario, Recording> Case(int c) {
-  if (c == 0) {
-    const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=7740"});
+constexpr int kCases = 8;
+
+// The cases above: the nominal model, the recording, and whether it is truthless.
+struct Case {
+  Scenario nominal;
+  Recording rec;
+  bool truthless = false;
+};
+Case MakeCase(int c) {
+  if (c == 0 || c == 7) {
+    const Scenario nominal = LoadScenario(
+        kScen + "orbit.toml", {c == 0 ? "attitudes.duration_s=7740" : "attitudes.duration_s=1200"});
     Scenario truth = ConcealEffects(nominal, {"crosstalk"});
     truth.sensor.electronics.saturation.U_sat_V = 1.2;
+    Case out{nominal, Record(truth), c == 7};
+    if (c == 7)
+      for (auto& s : out.rec.sun) s = Eigen::Vector3d(0, 0, 1);
+    return out;
+  }
+  if (c == 6) {
+    const Scenario nominal = LoadScenario(kScen + "thermal_orbit.toml");
+    Scenario truth = ConcealEffects(nominal, {"dark_temperature", "saturation"});
+    truth.sensor.electronics.saturation.U_sat_V = 1.1;
     return {nominal, Record(truth)};
   }
   const Scenario nominal = LoadScenario(
       kScen + "grid.toml", {"attitudes.alpha_x_deg.n=78", "attitudes.alpha_y_deg.n=78"});
-  return {nominal, Record(c == 1 ? ConcealEffects(nominal, {"detector_offset"}) : nominal)};
+  const char* planted[] = {nullptr,        "detector_offset", nullptr,
+                           "channel_swap", "inverted_output", "mask_thickness"};
+  return {nominal, Record(planted[c] ? ConcealEffects(nominal, {planted[c]}) : nominal)};
 }
 
 void BM_Diagnose(benchmark::State& state) {
-  const auto [nominal, rec] = Case(static_cast<int>(state.range(0)));
+  const Case c = MakeCase(static_cast<int>(state.range(0)));
+  const Scenario& nominal = c.nominal;
+  const Recording& rec = c.rec;
   DiagnosisOptions opt;
   opt.threads = 2;
+  opt.truthless = c.truthless;
   size_t effects = 0;
   for (auto _ : state) effects = Diagnose(nominal, rec, opt).effects.size();
   state.SetItemsProcessed(state.iterations());
@@ -43,16 +68,15 @@ void BM_Diagnose(benchmark::State& state) {
   state.counters["effects_found"] = static_cast<double>(effects);
 }
 BENCHMARK(BM_Diagnose)
-    ->Arg(0)
-    ->Arg(1)
-    ->Arg(2)
+    ->DenseRange(0, kCases - 1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
 
 void BM_ForwardModel6000(benchmark::State& state) {
-  const auto [nominal, rec] = Case(1);
-  SensorConfig c = nominal.sensor;
+  const Case k = MakeCase(1);
+  const Recording& rec = k.rec;
+  SensorConfig c = k.nominal.sensor;
   c.electronics.noise.enabled = false;
   std::vector<Sample> out(rec.sun.size());
   for (auto _ : state) {
@@ -66,5 +90,14 @@ BENCHMARK(BM_ForwardModel6000)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, {"BM_ForwardModel6000"}, "diagnosis");
+  std::map<std::string, double> medians;
+  const int rc =
+      quadsun::bench::RunWithRatios(argc, argv, {"BM_ForwardModel6000"}, "diagnosis", &medians);
+  std::string worst;
+  for (const auto& [name, ns] : medians)
+    if (name.rfind("BM_Diagnose/", 0) == 0 && (worst.empty() || ns > medians[worst])) worst = name;
+  if (!worst.empty())
+    std::printf("worst case of the set: %s, %.2f s (target 10 s)\n", worst.c_str(),
+                1e-9 * medians[worst]);
+  return rc;
 }

@@ -613,6 +613,8 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
   return true;
 }
 
+constexpr double kScreenFraction = 0.1;
+
 // One round of the greedy selection: every eligible candidate fitted with what is in the model;
 // the best significant one that is plausible and material is added. Returns false when none is.
 bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
@@ -624,7 +626,8 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
     Problem p;
   };
   std::vector<Trial> trials;
-  std::vector<CandidateScore> scores;
+  std::vector<CandidateScore> scores, screened;
+  const double lnM = std::log(double(run.d.M));
   for (const std::string& name : lib) {
     const Candidate* e = FindCandidate(name);
     if (!Eligible(run, e)) continue;
@@ -632,17 +635,37 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
     act.push_back(e);
     Problem q = MakeProblem(run.d, run.base, run.cur.v[0], act, run.cur.v, run.nominal->sensor);
     q.nuisance = run.p.nuisance;
+    // Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
+    // tenth of the chi^2 gain over the current model that naming needs is not fitted. Not for a
+    // start on a kink (saturation starts at the largest recorded value, where the gradient is zero
+    // whatever the data).
+    if (!e->params.empty() && !e->start_at_largest_recorded) {
+      const double k = double(e->params.size());
+      const double gain = run.cur.chi2 - PredictedChi2(q), needed = opt.significance_bic + k * lnM;
+      if (std::isfinite(gain) && gain < kScreenFraction * needed) {
+        CandidateScore sc{name, gain - k * lnM, run.cur.q, {}};
+        sc.screened = true;
+        screened.push_back(sc);
+        continue;
+      }
+    }
     FitOutcome f = Fit(q);
     scores.push_back({name, run.cur.q.bic - f.q.bic, f.q, Params(q, f, run.cur.v.size(), e)});
     trials.push_back({e, std::move(f), std::move(q)});
   }
-  if (trials.empty()) return false;
+  if (trials.empty()) {
+    if (!screened.empty()) out.rounds.push_back(screened);
+    return false;
+  }
   std::vector<size_t> order(trials.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
   std::vector<CandidateScore> sorted;
   for (size_t i : order) sorted.push_back(scores[i]);
+  std::stable_sort(screened.begin(), screened.end(),
+                   [](const auto& a, const auto& b) { return a.delta_bic > b.delta_bic; });
+  sorted.insert(sorted.end(), screened.begin(), screened.end());
   out.rounds.push_back(sorted);
   // The candidates that may be named: significant, plausible, material.
   std::vector<size_t> ok;

@@ -80,9 +80,11 @@ struct FitQuality {
 
 struct CandidateScore {
   std::string name;
-  double delta_bic = 0;
+  double delta_bic = 0;  // screened: the delta BIC a Gauss-Newton step predicts
   FitQuality fit;
   std::vector<FittedParameter> params;
+  // Rejected early without a fit: the predicted chi^2 gain was under a tenth of what naming needs.
+  bool screened = false;
 };
 
 struct AddedEffect {

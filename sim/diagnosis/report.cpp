@@ -197,6 +197,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
     for (const CandidateScore& c : r)
       jr.push_back({{"name", c.name},
                     {"delta_bic", Num(c.delta_bic)},
+                    {"screened", c.screened},
                     {"rms_V", Num(c.fit.rms_V)},
                     {"chi2_dof", Num(c.fit.chi2_dof)},
                     {"parameters", ParamsJson(c.params, false)}});
@@ -283,7 +284,8 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   if (!d.rounds.empty()) {
     m << "\nCandidates tried in the first round (delta BIC, higher is better):";
     for (const CandidateScore& c : d.rounds[0])
-      m << " " << c.name << " " << F(c.delta_bic, 4) << ";";
+      m << " " << c.name << " " << F(c.delta_bic, 4)
+        << (c.screened ? " (predicted, not fitted)" : "") << ";";
     m << "\n";
   }
   m << "\n## After\n\nFinal residual RMS " << F(1e3 * d.final.rms_V) << " mV, chi2/dof "

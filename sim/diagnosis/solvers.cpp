@@ -74,6 +74,18 @@ FitOutcome Fit(Problem& p) {
   return out;
 }
 
+double PredictedChi2(const Problem& p) {
+  LmFunctor f{&p, static_cast<int>(4 * p.d->y.size())};
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
+  Eigen::VectorXd r;
+  p.Residuals(x, r);
+  Eigen::MatrixXd J;
+  f.df(x, J);
+  const Eigen::VectorXd g = J.transpose() * r;
+  const Eigen::VectorXd step = (J.transpose() * J).ldlt().solve(g);
+  return r.squaredNorm() - g.dot(step);
+}
+
 std::vector<FittedParameter> Params(const Problem& p, const FitOutcome& f, size_t first,
                                     const Candidate* e) {
   std::vector<FittedParameter> out;

@@ -24,6 +24,11 @@ struct FitOutcome {
 
 FitOutcome Fit(Problem& p);
 
+// The chi^2 a Gauss-Newton step from p's start predicts, |r|^2 - r^T J (J^T J)^-1 J^T r, from one
+// forward-difference Jacobian (n + 1 residual evaluations, where a fit takes ~20): the early
+// rejection of candidates that cannot gain (sim/diagnosis/diagnose.cpp, SelectionRound).
+double PredictedChi2(const Problem& p);
+
 // Minimises |e(q)|^2 over the first `np` of q's three components from `q`; res(q, e) writes the
 // four residuals e(q). Returns the solution; `e` holds its residuals.
 template <class Res>
