@@ -3,7 +3,7 @@
 // time series), 1 a turntable grid with a detector offset, 2 the null grid, and the slow kinds:
 // 3 a harness swap, 4 an inverting front end (the wiring step), 5 a thick mask (lens areas), 6 a
 // temperature-driven dark current with saturation on the thermal raster (2800 samples), 7 the
-// orbit case without attitude (truthless, 930 samples: per-sample direction solves). The last line
+// orbit case without attitude (truthless, the same 6000 samples: per-sample direction solves). The last line
 // is the worst case of the set. Reference: one forward-model evaluation of 6000 samples
 // (SimulateMany), so the ratio says how many model evaluations a diagnosis costs.
 #include <benchmark/benchmark.h>
@@ -33,7 +33,7 @@ struct Case {
 Case MakeCase(int c) {
   if (c == 0 || c == 7) {
     const Scenario nominal = LoadScenario(
-        kScen + "orbit.toml", {c == 0 ? "attitudes.duration_s=7740" : "attitudes.duration_s=1200"});
+        kScen + "orbit.toml", {"attitudes.duration_s=7740"});
     Scenario truth = ConcealEffects(nominal, {"crosstalk"});
     truth.sensor.electronics.saturation.U_sat_V = 1.2;
     Case out{nominal, Record(truth), c == 7};

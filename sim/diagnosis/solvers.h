@@ -62,7 +62,7 @@ Eigen::Vector3d SolveSampleDirection(const Res& res, Eigen::Vector3d q, int np,
         const double step = delta.norm();
         q = qn;
         e = et;
-        const bool done = cost - cn < 1e-14 * (1 + cost) || step < 1e-13;
+        const bool done = cost - cn < 1e-10 * (1 + cost) || step < 1e-10;
         cost = cn;
         lambda = std::max(lambda * 0.2, 1e-9);
         accepted = true;
