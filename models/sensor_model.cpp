@@ -109,6 +109,39 @@ Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, dou
   return V;
 }
 
+void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, const double* scale,
+                          const Conditions* at, size_t n, Channels* out) {
+  if (!PlainDisc(cfg.optics)) {
+    for (size_t k = 0; k < n; ++k) out[k] = NoiselessSignals(cfg, sun[k], scale[k], at[k]);
+    return;
+  }
+  constexpr size_t kChunk = 64;
+  double cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
+  const double hole = cfg.optics.HoleArea_mm2();
+  const double g = cfg.irradiance.EffectiveG_V(hole) / hole;
+  for (size_t c0 = 0; c0 < n; c0 += kChunk) {
+    const size_t m = std::min(kChunk, n - c0);
+    for (size_t k = 0; k < m; ++k) {
+      const Eigen::Vector2d c = SpotCentre_D(cfg.optics, sun[c0 + k]);
+      cx[k] = c.x();
+      cy[k] = c.y();
+    }
+    DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
+    for (size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3d& s = sun[c0 + k];
+      SpotPieces pieces;
+      std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, pieces.area_mm2.begin());
+      const double f = g * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
+                       cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z()) *
+                       scale[c0 + k];
+      Channels U;
+      for (int i = 0; i < 4; ++i) U[i] = f * pieces.Element(i);
+      const Conditions& a = at[c0 + k];
+      ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, a.t_s), out[c0 + k], a.T_C);
+    }
+  }
+}
+
 Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& s, uint64_t seed, uint64_t index,
                 const Conditions& at) {
   Sample out;

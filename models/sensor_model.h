@@ -71,6 +71,11 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
 // a time, where the scalar kernel is the faster (147 vs 249 ns per call for a single point).
 Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1,
                           const Conditions& at = Conditions{});
+// NoiselessSignals for n directions at once, scale[k] and at[k] per direction: a plain round pinhole
+// through the vectorised area kernel (as SimulateMany), other optics point by point. Direction k's
+// signals do not depend on n or on its place in the batch (the kernel pads partial blocks).
+void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S,
+                          const double* scale, const Conditions* at, size_t n, Channels* out);
 // The stray-light pedestal the electronics add at time t [V] (0 with the switch off).
 inline double Pedestal_V(const IrradianceParams& p, double t_s = 0) {
   return p.stray_light.enabled ? p.stray_light.At(t_s) : 0.0;

@@ -41,21 +41,45 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
     const int np = NuisancePerSample();
     std::vector<Eigen::Vector3d> solved(N);
     r.setZero();
-#pragma omp parallel for schedule(dynamic, 64) num_threads(d->threads)
-    for (long k = 0; k < static_cast<long>(N); ++k) {
-      if (!d->coarse.empty() && d->coarse[k]) continue;  // placed on the path below
-      const Channels& y = d->y[k];
-      const uint8_t* use = &d->use[4 * k];
-      // The forward model's own noiseless chain (models/sensor_model.h), as simulate runs it.
-      auto res = [&](const Eigen::Vector3d& q, Eigen::Vector4d& e) {
-        const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2], d->at[k]);
-        for (int i = 0; i < 4; ++i) e[i] = use[i] ? (y[i] - Expect(V[i])) / d->sigma : 0.0;
+    // The samples that fix their own direction (coarse ones are placed on the path below), solved
+    // in blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
+    // simulate runs it, vectorised over the block's points.
+    std::vector<size_t> fine;
+    for (size_t k = 0; k < N; ++k)
+      if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
+    constexpr size_t kBlock = 64;
+    const long blocks = static_cast<long>((fine.size() + kBlock - 1) / kBlock);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads)
+    for (long b = 0; b < blocks; ++b) {
+      const size_t j0 = b * kBlock, m = std::min(kBlock, fine.size() - j0);
+      const size_t* idx = fine.data() + j0;
+      std::vector<Eigen::Vector3d> q(m), sun;
+      std::vector<Eigen::Vector4d> e(m);
+      std::vector<double> scale;
+      std::vector<Conditions> at;
+      std::vector<Channels> V;
+      for (size_t j = 0; j < m; ++j) q[j] = nuisance[idx[j]];
+      auto res = [&](const Eigen::Vector3d* qs, const size_t* ks, size_t n, Eigen::Vector4d* es) {
+        sun.resize(n), scale.resize(n), at.resize(n), V.resize(n);
+        for (size_t a = 0; a < n; ++a) {
+          sun[a] = SunFromTan(qs[a][0], qs[a][1]);
+          scale[a] = qs[a][2];
+          at[a] = d->at[idx[ks[a]]];
+        }
+        NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), n, V.data());
+        for (size_t a = 0; a < n; ++a) {
+          const size_t k = idx[ks[a]];
+          for (int i = 0; i < 4; ++i)
+            es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
+        }
       };
-      Eigen::Vector4d e;
-      const Eigen::Vector3d q = SolveSampleDirection(res, nuisance[k], np, e);
-      for (int i = 0; i < 4; ++i) r[4 * k + i] = e[i];
-      solved[k] = q;
-      if (store) nuisance[k] = q;
+      SolveSampleDirections(res, q.data(), m, np, e.data());
+      for (size_t j = 0; j < m; ++j) {
+        const size_t k = idx[j];
+        for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
+        solved[k] = q[j];
+        if (store) nuisance[k] = q[j];
+      }
     }
     if (!d->passes.empty()) CoarseResiduals(c, solved, r, store);
     return;

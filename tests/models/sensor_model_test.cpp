@@ -91,6 +91,36 @@ TEST(SensorModel, AngularResponseScalesEveryChannelOnBothPaths) {
   }
 }
 
+// The batch used by the truthless direction solves: each direction as NoiselessSignals gives it
+// (the vectorised kernel's ~1e-15 relative agreement), whatever the batch size, under per-sample
+// conditions and scales, for a plain disc and for a shape the batch kernel does not serve.
+TEST(SensorModel, NoiselessSignalsManyEqualsOneByOne) {
+  for (bool lens : {false, true}) {
+    SensorConfig c;
+    c.optics.mask_thickness = {lens, 0.08};
+    c.electronics.dark_temperature = {true, {0.01, 0.0, 0.02, 0.0}, 25, 8};
+    c.irradiance.stray_light.enabled = true;
+    c.irradiance.stray_light.cos_V = {0.01};
+    std::vector<Eigen::Vector3d> sun;
+    std::vector<double> scale;
+    std::vector<Conditions> at;
+    for (int k = 0; k < 70; ++k) {
+      sun.push_back(Eigen::Vector3d(0.002 * k - 0.07, 0.05 - 0.0013 * k, 1).normalized());
+      scale.push_back(0.9 + 0.003 * k);
+      at.push_back({10.0 * k, 10.0 + 0.4 * k});
+    }
+    std::vector<Channels> many(sun.size());
+    NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), sun.size(), many.data());
+    for (size_t k = 0; k < sun.size(); ++k) {
+      const Channels one = NoiselessSignals(c, sun[k], scale[k], at[k]);
+      for (int i = 0; i < 4; ++i) EXPECT_NEAR(many[k][i], one[i], 1e-14) << k << " " << lens;
+    }
+    Channels last;  // alone, the last direction gives the same as in the batch
+    NoiselessSignalsMany(c, &sun.back(), &scale.back(), &at.back(), 1, &last);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(last[i], many.back()[i]);
+  }
+}
+
 TEST(SensorModel, StatusFlags) {
   const SensorConfig c;
   EXPECT_EQ(Simulate(c, Eigen::Vector3d(0, 0, -1), 1, 0).status, kStatusInvalidSun);
