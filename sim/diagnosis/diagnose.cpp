@@ -31,6 +31,8 @@ std::string Fmt(double v, int prec = 3) { return FormatSignificant(v, prec); }
 struct Run {
   const Scenario* nominal = nullptr;
   const DiagnosisOptions* opt = nullptr;
+  const Recording* rec = nullptr;
+  double lit_V = 0;   // truthless: a channel above this is lit
   SensorConfig base;  // nominal without noise and ADC, G at 1 AU
   double G0 = 0, lsb = 0;
   Data d;
@@ -218,8 +220,10 @@ void UpdatePath(Run& run) {
 }
 
 // The samples the fit uses (truthless: those whose direction the lit channels determine, and those
-// placed on the direction path in time).
-void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d) {
+// placed on the direction path in time). inverted_ref > 0: the output is inverted on that reference
+// (found by the wiring step), so a channel's light is inverted_ref minus its recorded value.
+void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d,
+                   double inverted_ref = 0) {
   const auto T = rec.aux.find("temp_C");
   d.has_temperature = T != rec.aux.end();
   if (!rec.t_s.empty())
@@ -229,7 +233,7 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
     const Channels& y = rec.signals[k];
     if (opt.truthless) {
       int lit = 0;
-      for (double v : y) lit += v > lit_V;
+      for (double v : y) lit += (inverted_ref > 0 ? inverted_ref - v : v) > lit_V;
       const bool fine = lit >= (opt.fit_intensity ? 4 : 3);
       // A sample whose own channels do not determine its direction is placed on the direction path
       // in time (needs time stamps, and light).
@@ -277,7 +281,8 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   for (size_t i = 0; i < rec.skipped.size() && i < 20; ++i) out.skipped.push_back(rec.skipped[i]);
   d.y_max = CheckRecording(rec, run.G0, run.lsb);
   const double sigma0 = ProvisionalSigma(nominal, opt);
-  SelectSamples(rec, opt, std::max(10 * sigma0, 0.01 * run.G0), d);
+  run.lit_V = std::max(10 * sigma0, 0.01 * run.G0);
+  SelectSamples(rec, opt, run.lit_V, d);
   out.samples_used = d.M / 4;  // every entry of a used sample is used
   out.untested = d.untested.size();
   const size_t min_samples = opt.truthless ? 20 : 10;
@@ -562,6 +567,17 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
                                      [](const Alt& a, const Alt& b) { return a.chi2 < b.chi2; });
   Problem P = WiredProblem(run.d, run, best.m, best.inverted);
   FitOutcome f = Fit(P);
+  // From a start this far off (a gross misfit), one fit may stop short (truthless: the directions
+  // move with it): refit from where it stopped while that still gains.
+  for (int again = 0; again < 3; ++again) {
+    Problem R = P;
+    R.v0 = f.v;
+    R.nuisance = f.nuisance;
+    FitOutcome g = Fit(R);
+    const bool gained = g.chi2 < f.chi2 - 1e-6 * f.chi2;
+    if (g.chi2 < f.chi2) P = std::move(R), f = std::move(g);
+    if (!gained) break;
+  }
   const bool identity = best.m == kIdentity;
   std::string setting =
       identity ? "" : "effects.channel_swap.mapping = \"" + ChannelMappingText(best.m) + "\"";
@@ -609,6 +625,25 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
   run.base = P.base;
   run.cur = std::move(f);
   run.p = std::move(P);
+  if (opt.truthless && best.inverted) {
+    // The samples were chosen by their recorded values, which an inverted output turns upside down
+    // (a dark channel reads the reference): choose them again by their light, and refit.
+    const double ref = run.cur.v[1];
+    Data& d = run.d;
+    d.sun.clear(), d.y.clear(), d.t.clear(), d.at.clear(), d.use.clear();
+    d.coarse.clear(), d.passes.clear(), d.coarse_sigma.clear(), d.untested.clear();
+    SelectSamples(*run.rec, opt, run.lit_V, d, ref);
+    out.samples_used = d.M / 4;
+    out.untested = d.untested.size();
+    run.p.v0 = run.cur.v;
+    run.p.nuisance.resize(d.y.size());
+    for (size_t k = 0; k < d.y.size(); ++k) {
+      Channels t;
+      for (int i = 0; i < 4; ++i) t[best.m[i]] = ref - d.y[k][i];
+      run.p.nuisance[k] = StartDirection(t, nom);
+    }
+    run.cur = Fit(run.p);
+  }
   if (!run.d.passes.empty()) UpdatePath(run);
   return true;
 }
@@ -830,6 +865,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   Run run;
   run.nominal = &nominal;
   run.opt = &opt;
+  run.rec = &rec;
   Prepare(nominal, rec, opt, run, out);
   BaselineAndNoise(rec, run, out);
   LocateAndName(run, out);

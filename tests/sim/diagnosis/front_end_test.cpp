@@ -186,5 +186,22 @@ TEST(FrontEnd, TruthlessFindsASwapUpToTheSquaresSymmetries) {
   for (const AddedEffect& e : m.effects) EXPECT_NE(e.name, "channel_swap") << m.verdict;
 }
 
+// An inverting front end in telemetry without attitude: every recorded channel reads high, so the
+// samples are chosen again by their light once the inversion is found (before, a spurious second
+// effect, gap_width, was named beside it).
+TEST(FrontEnd, TruthlessFindsAnInvertedOutputAlone) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=400"});
+  const Scenario truth = ConcealEffects(nominal, {"inverted_output"});
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  const Diagnosis d = Diagnose(nominal, rec, opt);
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "inverted_output");
+  ExpectRecovered(d.effects[0], truth);
+  EXPECT_TRUE(d.explained) << d.verdict;
+}
+
 }  // namespace
 }  // namespace quadsun
