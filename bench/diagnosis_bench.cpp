@@ -3,7 +3,8 @@
 // time series), 1 a turntable grid with a detector offset, 2 the null grid, and the slow kinds:
 // 3 a harness swap, 4 an inverting front end (the wiring step), 5 a thick mask (lens areas), 6 a
 // temperature-driven dark current with saturation on the thermal raster (2800 samples), 7 the
-// orbit case without attitude (truthless, the same 6000 samples: per-sample direction solves). The last line
+// orbit case without attitude (truthless, the same 6000 samples: per-sample direction solves), 8 the
+// real sun's disc at 0.5 mV and 16 bits (32 quadrature nodes per sample once it is in the model). The last line
 // is the worst case of the set. Reference: one forward-model evaluation of 6000 samples
 // (SimulateMany), so the ratio says how many model evaluations a diagnosis costs.
 #include <benchmark/benchmark.h>
@@ -22,7 +23,7 @@ Recording Record(const Scenario& truth) {
   return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false), truth.name);
 }
 
-constexpr int kCases = 8;
+constexpr int kCases = 9;
 
 // The cases above: the nominal model, the recording, and whether it is truthless.
 struct Case {
@@ -32,8 +33,7 @@ struct Case {
 };
 Case MakeCase(int c) {
   if (c == 0 || c == 7) {
-    const Scenario nominal = LoadScenario(
-        kScen + "orbit.toml", {"attitudes.duration_s=7740"});
+    const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=7740"});
     Scenario truth = ConcealEffects(nominal, {"crosstalk"});
     truth.sensor.electronics.saturation.U_sat_V = 1.2;
     Case out{nominal, Record(truth), c == 7};
@@ -46,6 +46,12 @@ Case MakeCase(int c) {
     Scenario truth = ConcealEffects(nominal, {"dark_temperature", "saturation"});
     truth.sensor.electronics.saturation.U_sat_V = 1.1;
     return {nominal, Record(truth)};
+  }
+  if (c == 8) {
+    const Scenario nominal = LoadScenario(
+        kScen + "grid.toml", {"attitudes.alpha_x_deg.n=78", "attitudes.alpha_y_deg.n=78",
+                              "effects.noise.sigma_V=0.0005", "effects.adc.bits=16"});
+    return {nominal, Record(ConcealEffects(nominal, {"solar_disc"}))};
   }
   const Scenario nominal = LoadScenario(
       kScen + "grid.toml", {"attitudes.alpha_x_deg.n=78", "attitudes.alpha_y_deg.n=78"});
