@@ -12,35 +12,15 @@
 
 #include "sim/io/errors.h"
 #include "sim/sweep.h"
+#include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {
 namespace {
 
+using namespace testing_diagnosis;
+
 const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
 const std::string kData = QUADSUN_SOURCE_DIR "/tests/data/recordings/";
-
-Recording Record(const Scenario& truth) {
-  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
-                     truth.name + " (simulated)");
-}
-
-// |fitted - planted| within 3 reported sigma or 10 % of the planted value.
-void ExpectRecovered(const AddedEffect& e, const Scenario& truth) {
-  const std::vector<FittedParameter> planted = PlantedParameters(truth, e.name);
-  ASSERT_EQ(planted.size(), e.params.size()) << e.name;
-  for (size_t j = 0; j < planted.size(); ++j) {
-    const double err = std::abs(e.params[j].value - planted[j].value);
-    EXPECT_TRUE(err <= 3 * e.params[j].sigma || err <= 0.1 * std::abs(planted[j].value))
-        << e.name << "." << planted[j].key << ": fitted " << e.params[j].value << " +- "
-        << e.params[j].sigma << ", planted " << planted[j].value;
-  }
-}
-
-void ExpectNoiseLevel(const Diagnosis& d) {
-  EXPECT_LT(d.final.chi2_dof, 1.1) << d.verdict;
-  EXPECT_LT(d.final.rms_V, 1.1 * d.noise_sigma_V) << d.verdict;
-}
 
 struct ConcealCase {
   std::string name;     // test name

@@ -9,17 +9,14 @@
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/sweep.h"
+#include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {
 namespace {
 
-const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
+using namespace testing_diagnosis;
 
-Recording Record(const Scenario& truth) {
-  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
-                     truth.name + " (simulated)");
-}
+const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
 
 Scenario Grid() {
   return LoadScenario(kScen + "grid.toml",

@@ -15,18 +15,15 @@
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
 #include "sim/sweep.h"
+#include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {
 namespace {
 
+using namespace testing_diagnosis;
+
 namespace fs = std::filesystem;
 const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/diagnosis/";
-
-Recording Record(const Scenario& truth) {
-  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
-                     truth.name + " (simulated)");
-}
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);

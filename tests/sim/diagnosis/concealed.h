@@ -1,0 +1,38 @@
+#pragma once
+// What the diagnosis tests share: a scenario's recording as simulate would write it, and the checks
+// that a planted effect came back (within 3 reported sigma or 10 % of the planted value) and that
+// the final model fits to the noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/sweep.h"
+
+namespace quadsun::testing_diagnosis {
+
+inline Recording Record(const Scenario& truth) {
+  const AttitudeSet set = GenerateAttitudes(truth.attitudes);
+  return AsRecording(set, RunSweep(truth.sensor, set, truth.seed, 0, false),
+                     truth.name + " (simulated)");
+}
+
+// |fitted - planted| within 3 reported sigma or 10 % of the planted value.
+inline void ExpectRecovered(const AddedEffect& e, const Scenario& truth) {
+  const std::vector<FittedParameter> planted = PlantedParameters(truth, e.name);
+  ASSERT_EQ(planted.size(), e.params.size()) << e.name;
+  for (size_t j = 0; j < planted.size(); ++j) {
+    const double err = std::abs(e.params[j].value - planted[j].value);
+    EXPECT_TRUE(err <= 3 * e.params[j].sigma || err <= 0.1 * std::abs(planted[j].value))
+        << e.name << "." << planted[j].key << ": fitted " << e.params[j].value << " +- "
+        << e.params[j].sigma << ", planted " << planted[j].value;
+  }
+}
+
+// The final model at the noise: chi^2/dof < 1.1 and RMS < 1.1 sigma.
+inline void ExpectNoiseLevel(const Diagnosis& d) {
+  EXPECT_LT(d.final.chi2_dof, 1.1) << d.verdict;
+  EXPECT_LT(d.final.rms_V, 1.1 * d.noise_sigma_V) << d.verdict;
+}
+
+}  // namespace quadsun::testing_diagnosis
