@@ -71,6 +71,7 @@ for e in inverted_output channel_swap angular_response; do row "$e" grid.toml "$
 row "angular_response2" grid.toml angular_response,angular_response2
 for e in gain_temperature dark_temperature stray_light_orbit; do row "$e" thermal_orbit.toml "$e"; done
 row "stray_light_orbit2" thermal_orbit.toml stray_light_orbit,stray_light_orbit2
+row "stray_light_period" thermal_orbit.toml stray_light_orbit,stray_light_period
 L1="--set attitudes.alpha_x_deg.n=401 --set attitudes.alpha_y_deg.min=1 --set attitudes.alpha_y_deg.max=1"
 L1="$L1 --set attitudes.alpha_y_deg.n=1"
 row "inverted output, line scan" grid.toml inverted_output $L1 -- $L1

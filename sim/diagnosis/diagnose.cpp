@@ -344,14 +344,16 @@ void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
 std::string NotTriedReason(const Run& run, const Candidate* e) {
   if (e->needs_temperature && !run.d.has_temperature)
     return "a temperature effect: the recording has no temp_C column";
-  if (e->needs_orbits) {
+  if (e->needs_orbits > 0) {
     const double P = run.nominal->sensor.irradiance.stray_light.period_s;
-    if (run.d.t_span < P)
+    if (run.d.t_span < e->needs_orbits * P)
       return "an orbit law of period effects.stray_light.period_s = " + Fmt(P, 5) +
              " s: the recording spans " +
              (run.d.t.empty() ? std::string("no time (no t column)")
                               : Fmt(run.d.t_span, 4) + " s") +
-             ", less than one period";
+             (e->needs_orbits == 1 ? std::string(", less than one period")
+                                   : ", less than " + std::to_string(e->needs_orbits) +
+                                         " periods (the period is fitted only then)");
   }
   if (e->name == std::string("inverted_output") && run.opt->inverted_given)
     return "the recording was inverted on reading (--invert)";

@@ -63,7 +63,8 @@ struct Candidate {
   std::vector<std::string> excludes = {};  // candidates it makes redundant
   const char* needs = nullptr;             // a candidate only once this one is in the model
   bool needs_temperature = false;          // a candidate only with a temp_C column
-  bool needs_orbits = false;  // a candidate only when the time stamps span a period_s of the switch
+  // A candidate only when the time stamps span this many periods (effects.stray_light.period_s).
+  int needs_orbits = 0;
   // Wiring (polarity, harness): tried as discrete alternatives before the continuous effects when
   // the baseline misfit is gross (sim/diagnosis/diagnose.cpp, WiringStep), never in the rounds.
   bool wiring = false;

@@ -81,7 +81,8 @@ std::vector<ConcealCase> Cases() {
     } else if (e == "dark_temperature" || e == "gain_temperature" || e == "stray_light_orbit") {
       // Temperature and orbit laws: a raster flown seven times in four orbits, 5-35 deg C.
       v.push_back({e, "thermal_orbit.toml", {e}});
-    } else if (e == "stray_light_orbit2") {  // the second harmonic, once the first is in
+    } else if (e == "stray_light_orbit2" || e == "stray_light_period") {
+      // the second harmonic, or the period 5 % shorter than the nominal, once the first is in
       v.push_back({e, "thermal_orbit.toml", {"stray_light_orbit", e}});
     } else if (e == "angular_response2") {  // the curvature, once the tilt is in
       v.push_back({e, "grid.toml", {"angular_response", e}});
