@@ -163,9 +163,13 @@ TEST_F(Reliability, SimulateKilledAtRandomMomentsLeavesNothingOrTheCompleteFile)
   // slowed reference run put most kill times past the end of the later runs).
   const double t = std::min(Seconds(args + ref.string()), Seconds(args + ref.string()));
   const std::string want = Slurp(ref);
+  // Kills until 5 have landed during a run (at most 30 tries): under ctest -j beside heavy tests,
+  // or a sanitizer build, the later runs can be faster or slower than the reference ones, so a fixed
+  // number of tries sometimes had too few kills land (CI under ASan: 4 of 10) while nothing was
+  // wrong with the files. Every run, killed or finished, must leave nothing or the complete file.
   std::mt19937_64 rng(20261214);
-  int killed = 0, complete = 0;
-  for (int i = 0; i < 10; ++i) {
+  int killed = 0, complete = 0, tries = 0;
+  for (; tries < 30 && killed < 5; ++tries) {
     fs::remove(out);
     const double at = std::uniform_real_distribution<double>(0.0, 1.2 * t)(rng);
     killed += RunKilledAfter(args + out.string(), at);
@@ -174,7 +178,7 @@ TEST_F(Reliability, SimulateKilledAtRandomMomentsLeavesNothingOrTheCompleteFile)
       EXPECT_EQ(Slurp(out), want) << "kill at " << at << " s left an incomplete file";
     }
   }
-  std::printf("10 kills over [0, %.2f s]: %d landed during the run, %d runs had finished\n",
+  std::printf("%d kills over [0, %.2f s]: %d landed during the run, %d runs had finished\n", tries,
               1.2 * t, killed, complete);
   EXPECT_GE(killed, 5) << "the run is too short for the kills to land";
   // A rerun over a leftover temporary file succeeds and gives the same file.
