@@ -62,27 +62,39 @@ std::string ElectronicsParams::Validate() const {
   return m.str();
 }
 
-std::string ParseChannelMapping(const std::string& text, std::array<int, 4>& m) {
-  // "A=A,B=D,C=C,D=B": four pairs recorded=true, separated by commas; blanks ignored.
-  std::string s;
-  for (char c : text)
-    if (c != ' ' && c != '\t') s += c;
-  const std::string form =
-      "must be four pairs recorded=true of the channels A-D, each once on "
-      "each side (a permutation), e.g. \"A=A,B=D,C=C,D=B\"; got \"" +
-      text + "\"";
-  if (s.size() != 15) return form;
+namespace {
+
+// The permutation of "A=A,B=D,C=C,D=B" (four pairs recorded=true separated by commas, blanks
+// ignored), without building any string: the forward model reads it for every sample.
+bool MappingPermutation(const std::string& text, std::array<int, 4>& m) {
+  char s[15];
+  size_t n = 0;
+  for (char c : text) {
+    if (c == ' ' || c == '\t') continue;
+    if (n == 15) return false;
+    s[n++] = c;
+  }
+  if (n != 15) return false;
   m = {-1, -1, -1, -1};
   std::array<bool, 4> used{};
   for (int k = 0; k < 4; ++k) {
     const char rec = s[4 * k], eq = s[4 * k + 1], tru = s[4 * k + 2];
-    if (eq != '=' || (k < 3 && s[4 * k + 3] != ',')) return form;
-    if (rec < 'A' || rec > 'D' || tru < 'A' || tru > 'D') return form;
-    if (m[rec - 'A'] >= 0 || used[tru - 'A']) return form;
+    if (eq != '=' || (k < 3 && s[4 * k + 3] != ',')) return false;
+    if (rec < 'A' || rec > 'D' || tru < 'A' || tru > 'D') return false;
+    if (m[rec - 'A'] >= 0 || used[tru - 'A']) return false;
     m[rec - 'A'] = tru - 'A';
     used[tru - 'A'] = true;
   }
-  return "";
+  return true;
+}
+
+}  // namespace
+
+std::string ParseChannelMapping(const std::string& text, std::array<int, 4>& m) {
+  if (MappingPermutation(text, m)) return "";
+  return "must be four pairs recorded=true of the channels A-D, each once on each side (a "
+         "permutation), e.g. \"A=A,B=D,C=C,D=B\"; got \"" +
+         text + "\"";
 }
 
 std::string ChannelMappingText(const std::array<int, 4>& m) {
@@ -115,7 +127,7 @@ void ApplyWiring(const ElectronicsParams& p, Channels& V) {
     for (double& v : V) v = p.inverted_output.reference_V - v;
   if (p.channel_swap.enabled) {
     std::array<int, 4> m;
-    if (!ParseChannelMapping(p.channel_swap.mapping, m).empty()) return;  // refused by Validate
+    if (!MappingPermutation(p.channel_swap.mapping, m)) return;  // refused by Validate
     const Channels t = V;
     for (int i = 0; i < 4; ++i) V[i] = t[m[i]];
   }

@@ -16,11 +16,20 @@ std::string SensorConfig::Validate() const {
   return m;
 }
 
+namespace {
+
+// The angular response's transmission T in direction s (models/irradiance.h).
+double Transmission(const IrradianceParams& p, const Eigen::Vector3d& s) {
+  return p.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
+}
+
+}  // namespace
+
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPieces* pieces) {
   const OpticsResult o = EvaluateOptics(cfg.optics, cfg.layout, s);
   const SpotPieces& a = cfg.irradiance.cosine.enabled ? o.pieces_cos : o.pieces;
   const double scale = cfg.irradiance.EffectiveG_V(o.hole_area_mm2) / o.hole_area_mm2 *
-                       cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
+                       Transmission(cfg.irradiance, s);
   Channels U;
   for (int i = 0; i < 4; ++i) U[i] = scale * a.Element(i);
   if (pieces) *pieces = o.pieces;
@@ -37,6 +46,25 @@ bool ValidSun(const Eigen::Vector3d& s) {
 bool PlainDisc(const OpticsParams& o) {
   return o.pinhole.shape == PinholeShape::kRound &&
          !(o.mask_thickness.enabled && o.mask_thickness.thickness_mm > 0) && !o.solar_disc.enabled;
+}
+
+// A plain disc's signal per mm^2 of spot in direction s: g = G_eff / A_hole, times the cosine
+// factor and the transmission.
+double PlainFactor(const SensorConfig& cfg, double g, const Eigen::Vector3d& s) {
+  return g * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) * Transmission(cfg.irradiance, s);
+}
+
+// A plain disc's spot centres and piece areas for m directions through the batch kernel (a
+// direction not valid, valid[k] false, at the origin; valid nullptr: all valid).
+void PlainDiscAreas(const SensorConfig& cfg, const Eigen::Vector3d* sun, const bool* valid,
+                    size_t m, double* cx, double* cy, double* areas) {
+  for (size_t k = 0; k < m; ++k) {
+    const Eigen::Vector2d c =
+        !valid || valid[k] ? SpotCentre_D(cfg.optics, sun[k]) : Eigen::Vector2d(0, 0);
+    cx[k] = c.x();
+    cy[k] = c.y();
+  }
+  DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
 }
 
 void Finish(const SensorConfig& cfg, const double* normals4, const Conditions& at, Sample& out) {
@@ -66,15 +94,7 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n,
     if (noise) CounterNormals(seed, index0 + c0, m, normals);
     bool valid[kChunk];
     for (size_t k = 0; k < m; ++k) valid[k] = ValidSun(sun[c0 + k]);
-    if (plain) {
-      for (size_t k = 0; k < m; ++k) {
-        const Eigen::Vector3d& s = sun[c0 + k];
-        const Eigen::Vector2d c = valid[k] ? SpotCentre_D(cfg.optics, s) : Eigen::Vector2d(0, 0);
-        cx[k] = c.x();
-        cy[k] = c.y();
-      }
-      DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
-    }
+    if (plain) PlainDiscAreas(cfg, sun + c0, valid, m, cx, cy, areas);
     for (size_t k = 0; k < m; ++k) {
       Sample& o = out[c0 + k];
       o = Sample{};
@@ -87,8 +107,7 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n,
       o.cos_theta = s.z();
       if (plain) {
         std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, o.pieces.area_mm2.begin());
-        const double f = scale * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
-                         cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
+        const double f = PlainFactor(cfg, scale, s);
         for (int i = 0; i < 4; ++i) o.ideal_V[i] = f * o.pieces.Element(i);
         o.spot_centre_D_mm = Eigen::Vector2d(cx[k], cy[k]);
       } else {
@@ -121,19 +140,12 @@ void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, c
   const double g = cfg.irradiance.EffectiveG_V(hole) / hole;
   for (size_t c0 = 0; c0 < n; c0 += kChunk) {
     const size_t m = std::min(kChunk, n - c0);
-    for (size_t k = 0; k < m; ++k) {
-      const Eigen::Vector2d c = SpotCentre_D(cfg.optics, sun[c0 + k]);
-      cx[k] = c.x();
-      cy[k] = c.y();
-    }
-    DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
+    PlainDiscAreas(cfg, sun + c0, nullptr, m, cx, cy, areas);
     for (size_t k = 0; k < m; ++k) {
       const Eigen::Vector3d& s = sun[c0 + k];
       SpotPieces pieces;
       std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, pieces.area_mm2.begin());
-      const double f = g * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
-                       cfg.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z()) *
-                       scale[c0 + k];
+      const double f = PlainFactor(cfg, g, s) * scale[c0 + k];
       Channels U;
       for (int i = 0; i < 4; ++i) U[i] = f * pieces.Element(i);
       const Conditions& a = at[c0 + k];

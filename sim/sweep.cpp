@@ -50,13 +50,14 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
 Recording AsRecording(const AttitudeSet& set, const SweepResults& r, const std::string& path) {
   Recording rec;
   rec.path = path;
+  std::vector<double>* temp_C = set.HasTemperature() ? &rec.aux["temp_C"] : nullptr;
   for (size_t k = 0; k < r.n; ++k) {
     rec.sun.push_back(set.sun[k]);
     if (k < set.t_s.size()) rec.t_s.push_back(set.t_s[k]);
     rec.signals.push_back({r.signals_V[4 * k], r.signals_V[4 * k + 1], r.signals_V[4 * k + 2],
                            r.signals_V[4 * k + 3]});
     rec.line.push_back(static_cast<int>(k));
-    if (set.HasTemperature()) rec.aux["temp_C"].push_back(set.At(k).T_C);
+    if (temp_C) temp_C->push_back(set.At(k).T_C);
   }
   return rec;
 }

@@ -199,9 +199,10 @@ void CoarseSigma(Run& run, double var_dir) {
   for (const Data::Pass& pass : d.passes)
     for (size_t k : pass.coarse) {
       const Eigen::Vector3d& q = run.cur.nuisance[k];
-      const Channels V0 = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2]),
-                     Vu = NoiselessSignals(c, SunFromTan(q[0] + h, q[1]), q[2]),
-                     Vv = NoiselessSignals(c, SunFromTan(q[0], q[1] + h), q[2]);
+      const Conditions& at = d.at[k];
+      const Channels V0 = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2], at),
+                     Vu = NoiselessSignals(c, SunFromTan(q[0] + h, q[1]), q[2], at),
+                     Vv = NoiselessSignals(c, SunFromTan(q[0], q[1] + h), q[2], at);
       for (int i = 0; i < 4; ++i) {
         const double gu = (Vu[i] - V0[i]) / h, gv = (Vv[i] - V0[i]) / h;
         d.coarse_sigma[4 * k + i] = std::sqrt(d.sigma * d.sigma + var_dir * (gu * gu + gv * gv));
@@ -493,8 +494,7 @@ std::vector<Mapping> Equivalents(const Mapping& m) {
 // At most n of the samples that fix their own direction, evenly spaced.
 Data Subsample(const Data& d, size_t n) {
   Data s = d;
-  s.sun.clear(), s.y.clear(), s.t.clear(), s.at.clear(), s.use.clear();
-  s.coarse.clear(), s.passes.clear(), s.coarse_sigma.clear(), s.untested.clear();
+  s.ClearSamples();
   std::vector<size_t> fine;
   for (size_t k = 0; k < d.y.size(); ++k)
     if (d.coarse.empty() || !d.coarse[k]) fine.push_back(k);
@@ -511,8 +511,17 @@ Data Subsample(const Data& d, size_t n) {
   return s;
 }
 
-// The problem of a wiring alternative on data d (truthless: directions started from the recorded
-// channels put back in place).
+// Truthless: a sample's start direction under a wiring (the recorded channels put back in place,
+// and inverted on `ref` when the output inverts).
+Eigen::Vector3d WiredStart(const Channels& y, const Mapping& m, bool inverted, double ref,
+                           const SensorConfig& nom) {
+  Channels t;
+  for (int i = 0; i < 4; ++i) t[m[i]] = inverted ? ref - y[i] : y[i];
+  return StartDirection(t, nom);
+}
+
+// The problem of a wiring alternative on data d (truthless: directions started by WiredStart, the
+// reference at the largest recorded value).
 Problem WiredProblem(const Data& d, const Run& run, const Mapping& m, bool inverted) {
   const SensorConfig& nom = run.nominal->sensor;
   SensorConfig b = run.base;
@@ -525,11 +534,8 @@ Problem WiredProblem(const Data& d, const Run& run, const Mapping& m, bool inver
   Problem q = MakeProblem(d, b, run.G0, active, {}, nom);
   if (d.truthless) {
     q.nuisance.resize(d.y.size());
-    for (size_t k = 0; k < d.y.size(); ++k) {
-      Channels t;
-      for (int i = 0; i < 4; ++i) t[m[i]] = inverted ? d.y_max - d.y[k][i] : d.y[k][i];
-      q.nuisance[k] = StartDirection(t, nom);
-    }
+    for (size_t k = 0; k < d.y.size(); ++k)
+      q.nuisance[k] = WiredStart(d.y[k], m, inverted, d.y_max, nom);
   }
   return q;
 }
@@ -632,18 +638,14 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
     // (a dark channel reads the reference): choose them again by their light, and refit.
     const double ref = run.cur.v[1];
     Data& d = run.d;
-    d.sun.clear(), d.y.clear(), d.t.clear(), d.at.clear(), d.use.clear();
-    d.coarse.clear(), d.passes.clear(), d.coarse_sigma.clear(), d.untested.clear();
+    d.ClearSamples();
     SelectSamples(*run.rec, opt, run.lit_V, d, ref);
     out.samples_used = d.M / 4;
     out.untested = d.untested.size();
     run.p.v0 = run.cur.v;
     run.p.nuisance.resize(d.y.size());
-    for (size_t k = 0; k < d.y.size(); ++k) {
-      Channels t;
-      for (int i = 0; i < 4; ++i) t[best.m[i]] = ref - d.y[k][i];
-      run.p.nuisance[k] = StartDirection(t, nom);
-    }
+    for (size_t k = 0; k < d.y.size(); ++k)
+      run.p.nuisance[k] = WiredStart(d.y[k], best.m, true, ref, nom);
     run.cur = Fit(run.p);
   }
   if (!run.d.passes.empty()) UpdatePath(run);
@@ -769,6 +771,7 @@ void LocateAndName(Run& run, Diagnosis& out) {
   const Problem baseline_problem = run.p;
   const FitOutcome baseline_fit = run.cur;
   const SensorConfig baseline_base = run.base;
+  const Data baseline_data = run.d;  // the wiring step may select the samples again
   const std::vector<std::string> lib = opt.library.empty() ? EffectLibrary() : opt.library;
   for (const std::string& name : lib) {
     const std::string why = NotTriedReason(run, FindCandidate(name));
@@ -793,6 +796,7 @@ void LocateAndName(Run& run, Diagnosis& out) {
                           ? RepeatSigma(run.d, fitted, 0.05 * run.G0, method)
                           : SecondDifferenceSigma(run.d, fitted, 0.05 * run.G0, method);
     if (!(s1 > 0) || std::abs(s1 / run.d.sigma - 1) <= 0.03) break;
+    run.d = baseline_data;
     run.d.sigma = s1;
     const auto at = method.find("baseline residuals");
     if (at != std::string::npos) method.replace(at, 18, "fitted model's residuals");

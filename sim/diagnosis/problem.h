@@ -58,6 +58,13 @@ struct Data {
   std::vector<double> coarse_sigma;
   // Lit samples the fit could not use (truthless: no time stamps, or not placeable on a path).
   std::vector<Channels> untested;
+  // Drops every sample (and what is built on them: passes, coarse weights, untested), keeping the
+  // settings (sigma, ADC, modes, threads, y_max): for a new selection of the same recording.
+  void ClearSamples() {
+    sun.clear(), y.clear(), t.clear(), at.clear(), use.clear();
+    coarse.clear(), passes.clear(), coarse_sigma.clear(), untested.clear();
+    M = 0;
+  }
   size_t FreeSamples() const {
     size_t n = y.size();
     for (uint8_t c : coarse) n -= c;

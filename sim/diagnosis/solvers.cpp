@@ -9,6 +9,23 @@
 namespace quadsun::diagnosis {
 namespace {
 
+// The residuals f0 at x (stored: the accepted point, warm starts come from here) and their
+// forward-difference Jacobian in scaled parameters.
+void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, Eigen::VectorXd& f0,
+                     Eigen::MatrixXd& J) {
+  Eigen::VectorXd f1;
+  p.Residuals(x, f0, /*store=*/true);
+  J.resize(f0.size(), x.size());
+  for (int j = 0; j < x.size(); ++j) {
+    Eigen::VectorXd xp = x;
+    double h = 1e-6;
+    if (p.v0[j] + p.scale[j] * (x[j] + h) > p.hi[j]) h = -h;
+    xp[j] += h;
+    p.Residuals(xp, f1);
+    J.col(j) = (f1 - f0) / h;
+  }
+}
+
 struct LmFunctor {
   typedef double Scalar;
   const Problem* p;
@@ -20,17 +37,8 @@ struct LmFunctor {
     return 0;
   }
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
-    Eigen::VectorXd f0, f1;
-    p->Residuals(x, f0, /*store=*/true);  // the accepted point: warm starts from here
-    J.resize(f0.size(), x.size());
-    for (int j = 0; j < x.size(); ++j) {
-      Eigen::VectorXd xp = x;
-      double h = 1e-6;
-      if (p->v0[j] + p->scale[j] * (x[j] + h) > p->hi[j]) h = -h;
-      xp[j] += h;
-      p->Residuals(xp, f1);
-      J.col(j) = (f1 - f0) / h;
-    }
+    Eigen::VectorXd f0;
+    ForwardJacobian(*p, x, f0, J);
     return 0;
   }
 };
@@ -75,12 +83,9 @@ FitOutcome Fit(Problem& p) {
 }
 
 double PredictedChi2(const Problem& p) {
-  LmFunctor f{&p, static_cast<int>(4 * p.d->y.size())};
-  const Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
   Eigen::VectorXd r;
-  p.Residuals(x, r);
   Eigen::MatrixXd J;
-  f.df(x, J);
+  ForwardJacobian(p, Eigen::VectorXd::Zero(p.n()), r, J);
   const Eigen::VectorXd g = J.transpose() * r;
   const Eigen::VectorXd step = (J.transpose() * J).ldlt().solve(g);
   return r.squaredNorm() - g.dot(step);

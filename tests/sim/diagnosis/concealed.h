@@ -17,6 +17,16 @@ inline Recording Record(const Scenario& truth) {
                      truth.name + " (simulated)");
 }
 
+// The truth's recording diagnosed without attitude (truthless mode; the sun vectors the fit would
+// ignore are set to +z, as telemetry without attitude has none).
+inline Diagnosis DiagnoseWithoutAttitude(const Scenario& nominal, const Scenario& truth) {
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  return Diagnose(nominal, rec, opt);
+}
+
 // |fitted - planted| within 3 reported sigma or 10 % of the planted value.
 inline void ExpectRecovered(const AddedEffect& e, const Scenario& truth) {
   const std::vector<FittedParameter> planted = PlantedParameters(truth, e.name);

@@ -130,11 +130,7 @@ TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
   // the sanitizers; docs/diagnosis.md's table runs the whole 1200 s.
   const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=600"});
   const Scenario truth = OrbitTruth(nominal);
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);  // no attitude knowledge
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  const Diagnosis d = Diagnose(nominal, rec, opt);
+  const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);
   ASSERT_GE(d.effects.size(), 1u) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "saturation");
   ExpectRecovered(d.effects[0], truth);
@@ -156,11 +152,7 @@ TEST(Diagnosis, TruthlessFindsSaturationAndCrosstalkFromTheSignalsInTime) {
   Scenario truth = ConcealEffects(nominal, {"crosstalk"});
   truth.sensor.electronics.saturation.U_sat_V = 1.2;
   truth.sensor.electronics.saturation.crosstalk_k = 0.1;
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  const Diagnosis d = Diagnose(nominal, rec, opt);
+  const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);
   std::printf("truthless paper case: %s\n", d.verdict.c_str());
   EXPECT_TRUE(d.explained) << d.verdict;
   ASSERT_EQ(d.effects.size(), 2u) << d.verdict;

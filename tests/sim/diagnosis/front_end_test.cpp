@@ -147,11 +147,7 @@ TEST(FrontEnd, TruthlessFindsASwapUpToTheSquaresSymmetries) {
   const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=400"});
   Scenario truth = nominal;
   truth.sensor.electronics.channel_swap = {true, "A=B,B=A,C=C,D=D"};
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  const Diagnosis d = Diagnose(nominal, rec, opt);
+  const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);
   ASSERT_FALSE(d.effects.empty()) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "channel_swap") << d.verdict;
   const std::string found = d.fitted.sensor.electronics.channel_swap.mapping;
@@ -164,9 +160,7 @@ TEST(FrontEnd, TruthlessFindsASwapUpToTheSquaresSymmetries) {
   EXPECT_TRUE(d.explained) << d.verdict;
   // B with D: the identity's class, not a candidate the data can show.
   truth.sensor.electronics.channel_swap.mapping = "A=A,B=D,C=C,D=B";
-  Recording mirrored = Record(truth);
-  for (auto& s : mirrored.sun) s = Eigen::Vector3d(0, 0, 1);
-  const Diagnosis m = Diagnose(nominal, mirrored, opt);
+  const Diagnosis m = DiagnoseWithoutAttitude(nominal, truth);
   for (const AddedEffect& e : m.effects) EXPECT_NE(e.name, "channel_swap") << m.verdict;
 }
 
@@ -176,11 +170,7 @@ TEST(FrontEnd, TruthlessFindsASwapUpToTheSquaresSymmetries) {
 TEST(FrontEnd, TruthlessFindsAnInvertedOutputAlone) {
   const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=400"});
   const Scenario truth = ConcealEffects(nominal, {"inverted_output"});
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  const Diagnosis d = Diagnose(nominal, rec, opt);
+  const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);
   ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "inverted_output");
   ExpectRecovered(d.effects[0], truth);
