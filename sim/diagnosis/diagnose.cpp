@@ -327,10 +327,22 @@ void BaselineAndNoise(const Recording& rec, Run& run, Diagnosis& out) {
   }
   const double dark = 0.05 * run.G0;
   out.noise_source = NoiseMethod::kRepeats;
-  double s = RepeatSigma(run.d, ModelValues(run.p, run.cur.v), dark, out.noise_method);
+  const std::vector<Channels> baseline = ModelValues(run.p, run.cur.v);
+  double s = RepeatSigma(run.d, baseline, dark, out.noise_method);
+  std::string neighbours;
+  const double s2 = SecondDifferenceSigma(run.d, baseline, dark, neighbours);
+  // Repeats taken at other times hold whatever the model leaves out that changes between the
+  // visits (a drift): when they exceed the neighbouring samples' second differences by a fifth, the
+  // latter are the noise, and the report says why.
+  if (s > 0 && s2 > 0 && s > 1.2 * s2) {
+    neighbours += " (the pooled variance of the residuals at repeated sun vectors gave " +
+                  Fmt(1e3 * s) + " mV: the recording changes between visits beyond the model)";
+    s = 0;
+  }
   if (s <= 0) {
     out.noise_source = NoiseMethod::kSecondDifferences;
-    s = SecondDifferenceSigma(run.d, ModelValues(run.p, run.cur.v), dark, out.noise_method);
+    s = s2;
+    out.noise_method = neighbours;
   }
   if (!(s > 0))
     throw InputError(rec.path +

@@ -85,6 +85,23 @@ TEST(Honesty, DeadChannelIsNotExplainedByAnyWiring) {
     EXPECT_TRUE(e.name != "channel_swap" && e.name != "inverted_output") << d.verdict;
 }
 
+// Outside the whole library, on a recording that visits each direction seven times: every channel's
+// gain drifts by 3 % over the recording (not with the temperature). The repeats then differ by
+// the drift, so the noise comes from the neighbouring samples instead (before: the repeats gave
+// 6.2 mV for 2 mV, everything "fitted to the noise", and gain_temperature with angular_response
+// were named as found).
+TEST(Honesty, GainDriftInTimeIsNotExplainedAndDoesNotInflateTheNoise) {
+  const Scenario nominal = LoadScenario(kScen + "thermal_orbit.toml");
+  Recording r = Record(nominal);
+  for (size_t k = 0; k < r.signals.size(); ++k)
+    for (double& v : r.signals[k]) v *= 1 + 0.03 * r.t_s[k] / 21600;
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("gain drift: %s\n", d.verdict.c_str());
+  ExpectUnexplained(d);
+  const double expect = std::sqrt(4e-6 + std::pow(3.3 / 4095, 2) / 12);
+  EXPECT_NEAR(d.noise_sigma_V, expect, 0.1 * expect) << d.noise_method;
+}
+
 // A library effect at an implausible magnitude: a pinhole 40 % wider than designed is not a
 // tolerance; the best fit is reported as rejected with the value it needs.
 TEST(Honesty, ImplausibleFitIsRejectedWithTheValueItNeeds) {
