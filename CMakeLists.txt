@@ -21,6 +21,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(muparser REQUIRED)
 
 # Warnings and sanitizers travel with one INTERFACE target.
 add_library(quadsun_options INTERFACE)

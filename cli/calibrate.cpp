@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/recording_options.h"
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
@@ -31,11 +32,10 @@ void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& al
 
 Action AddCalibrate(CLI::App& app) {
   struct Opts {
-    std::string scenario, recording, out, channels, algorithm;
+    std::string scenario, recording, out, algorithm;
     std::vector<std::string> sets;
     CalibrationOptions cal;
-    bool invert = false;
-    double reference_V = 0;
+    RecordingOptions rec;
     int threads = 0;
   };
   auto o = std::make_shared<Opts>();
@@ -48,9 +48,7 @@ Action AddCalibrate(CLI::App& app) {
   sub->add_option(
       "--recording", o->recording,
       "Calibrate from a recording (CSV t,sun_x,sun_y,sun_z,A,B,C,D, or HDF5 with those datasets)");
-  sub->add_option("--channels", o->channels, "Recording columns of A..D, e.g. A=V4,B=V2,C=V3,D=V1");
-  sub->add_flag("--invert", o->invert, "Recorded channels are inverted: signal = reference - raw");
-  sub->add_option("--reference-V", o->reference_V, "Reference voltage for --invert [V]");
+  AddRecordingOptions(sub, o->rec, SplitRole::kTrain);
   sub->add_option("--out", o->out, "Calibration file to write (TOML)")->required();
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
@@ -59,14 +57,14 @@ Action AddCalibrate(CLI::App& app) {
     o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
     CalibrationSet set;
     if (!o->recording.empty()) {
-      ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
-      map.invert = o->invert;
-      map.reference_V = o->reference_V;
-      const Recording rec = ReadRecording(o->recording, true, map);
+      Recording rec = ReadRecording(o->recording, true, o->rec.Map());
+      SelectRows(rec, o->rec.rows, SplitRole::kTrain);
       set.sun = rec.sun;
       set.signals = rec.signals;
       set.source = o->recording;
     } else {
+      if (!o->rec.rows.Empty() || o->rec.invert || !o->rec.channels.empty())
+        throw InputError("--where, --split, --channels and --invert apply to --recording");
       set = SimulateCalibrationSet(sc, sc.seed, o->threads);
     }
     const Calibration cal = Calibrate(set, Design::Of(sc.sensor), o->cal);
@@ -87,6 +85,7 @@ Action AddCalibrate(CLI::App& app) {
       std::cerr << ", U_max " << cal.compensation.U_max_V << " V, U_sat "
                 << cal.compensation.U_sat_V << " V, k " << cal.compensation.k;
     std::cerr << " -> " << o->out << "\n";
+    for (const auto& w : cal.warnings) std::cerr << "quadsun calibrate: warning: " << w << "\n";
     return 0;
   };
 }

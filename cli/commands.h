@@ -16,5 +16,6 @@ Action AddMerge(CLI::App& app);
 Action AddTestvectors(CLI::App& app);
 Action AddDiagnose(CLI::App& app);
 Action AddConceal(CLI::App& app);
+Action AddProcess(CLI::App& app);
 
 }  // namespace quadsun::cli

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/recording_options.h"
 #include "sim/calibration/calibration.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/io/errors.h"
@@ -32,11 +33,10 @@ std::vector<std::string> SplitList(const std::vector<std::string>& items) {
 
 Action AddDiagnose(CLI::App& app) {
   struct Opts {
-    std::string scenario, recording, report, channels;
+    std::string scenario, recording, report;
     std::vector<std::string> sets, effects;
     DiagnosisOptions d;
-    bool invert = false;
-    double reference_V = 0;
+    RecordingOptions rec;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -53,9 +53,7 @@ Action AddDiagnose(CLI::App& app) {
                   "fitted.toml")
       ->required();
   sub->add_option("--set", o->sets, "Override a scenario key: dotted.key=value (repeatable)");
-  sub->add_option("--channels", o->channels, "Recording columns of A..D, e.g. A=V4,B=V2,C=V3,D=V1");
-  sub->add_flag("--invert", o->invert, "Recorded channels are inverted: signal = reference - raw");
-  sub->add_option("--reference-V", o->reference_V, "Reference voltage for --invert [V]");
+  AddRecordingOptions(sub, o->rec, SplitRole::kTrain);
   sub->add_flag("--truthless", o->d.truthless,
                 "Ignore the sun vectors: fit each sample's direction from its own signals");
   sub->add_flag("--fit-intensity", o->d.fit_intensity,
@@ -73,10 +71,8 @@ Action AddDiagnose(CLI::App& app) {
     std::vector<std::string> sets = o->sets;
     if (o->d.truthless) sets.push_back("attitudes.kind=grid");
     const Scenario sc = LoadScenario(o->scenario, sets);
-    ChannelMap map = o->channels.empty() ? ChannelMap{} : ParseChannelMap(o->channels);
-    map.invert = o->invert;
-    map.reference_V = o->reference_V;
-    const Recording rec = [&] {
+    const ChannelMap map = o->rec.Map();
+    Recording rec = [&] {
       try {
         return ReadRecording(o->recording, /*require_signals=*/true, map, /*skip_nan_rows=*/true,
                              /*require_sun=*/!o->d.truthless);
@@ -92,8 +88,9 @@ Action AddDiagnose(CLI::App& app) {
                          " (no sun vectors: diagnose the recording with --truthless)");
       }
     }();
+    SelectRows(rec, o->rec.rows, SplitRole::kTrain);
     o->d.library = SplitList(o->effects);
-    o->d.inverted_given = o->invert;
+    o->d.inverted_given = o->rec.invert;
     const Diagnosis d = Diagnose(sc, rec, o->d);
     WriteDiagnosisReport(o->report, d);
     std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";

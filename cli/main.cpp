@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add(quadsun::cli::AddGeometry);
   add(quadsun::cli::AddCalibrate);
   add(quadsun::cli::AddErrormap);
+  add(quadsun::cli::AddProcess);
   add(quadsun::cli::AddReproduce);
   add(quadsun::cli::AddTrade);
   add(quadsun::cli::AddMerge);

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "geometry/detector_layout.h"
 #include "models/processing/lut.h"
@@ -46,6 +47,9 @@ struct Calibration {
   FitReport fit;        // of the ratio -> position map
   size_t outliers = 0;  // calibration samples left out of the final fit
   std::string source;   // what it was calibrated from
+  // What the calibration found doubtful (a constant on its search bound, a map that cannot fit the
+  // data's shape), one line each; written to the calibration file and printed by calibrate.
+  std::vector<std::string> warnings;
 };
 
 enum EstimateFlags : uint32_t {

@@ -3,6 +3,7 @@ add_library(quadsun_sim_calibration
   calibration.cpp
   calibration_file.cpp
   errormap.cpp
-  errormap_output.cpp)
+  errormap_output.cpp
+  process_recording.cpp)
 target_link_libraries(quadsun_sim_calibration PUBLIC quadsun_sim_pipeline quadsun_processing
   nlohmann_json::nlohmann_json)

@@ -93,6 +93,8 @@ void FitMap(Calibration& cal, const CalibrationSet& set, const Prepared& p,
   cal.k_G = k_G;
 }
 
+// The ratios tabulated at the grid nodes; repeated samples at a node (a turntable dwelling on each
+// direction) are averaged. Needs every node of the grid the positions span.
 void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
   auto unique = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -105,28 +107,102 @@ void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
   lut.xs = unique(p.xt);
   lut.ys = unique(p.yt);
   const size_t nx = lut.xs.size(), ny = lut.ys.size();
-  if (nx * ny != set.sun.size() || nx < 2 || ny < 2)
-    throw InputError(
-        set.source +
-        ": the lut algorithm needs a rectilinear calibration grid (alpha_x x alpha_y); got " +
-        std::to_string(set.sun.size()) + " samples on " + std::to_string(nx) + " x " +
-        std::to_string(ny) + " distinct positions");
-  lut.rx.assign(nx * ny, NAN);
-  lut.ry.assign(nx * ny, NAN);
   auto index = [](const std::vector<double>& u, double v) {
     return static_cast<size_t>(std::lower_bound(u.begin(), u.end(), v - 1e-9) - u.begin());
   };
+  // Per node: samples, and the sums of the valid ratios.
+  std::vector<size_t> count(nx * ny, 0), valid(nx * ny, 0);
+  std::vector<double> sx(nx * ny, 0), sy(nx * ny, 0);
   for (size_t k = 0; k < set.sun.size(); ++k) {
-    const size_t i = index(lut.xs, p.xt[k]), j = index(lut.ys, p.yt[k]);
+    const size_t node = index(lut.ys, p.yt[k]) * nx + index(lut.xs, p.xt[k]);
+    ++count[node];
     const Ratios q = ComputeRatios(set.signals[k]);
-    lut.rx[j * nx + i] = q.valid ? q.x0 : (p.xt[k] > 0 ? 1.0 : -1.0);
-    lut.ry[j * nx + i] = q.valid ? q.y0 : (p.yt[k] > 0 ? 1.0 : -1.0);
+    if (!q.valid) continue;
+    ++valid[node];
+    sx[node] += q.x0;
+    sy[node] += q.y0;
   }
-  for (double v : lut.rx)
-    if (std::isnan(v))
-      throw InputError(set.source + ": the lut calibration grid has a missing node");
+  const size_t filled = nx * ny - std::count(count.begin(), count.end(), size_t{0});
+  if (filled != nx * ny || nx < 2 || ny < 2)
+    throw InputError(
+        set.source +
+        ": the lut algorithm needs a rectilinear calibration grid (alpha_x x alpha_y, repeats "
+        "allowed); the " +
+        std::to_string(set.sun.size()) + " samples sit on " + std::to_string(filled) +
+        " distinct positions, which do not fill the " + std::to_string(nx) + " x " +
+        std::to_string(ny) + " grid of their coordinates");
+  lut.rx.resize(nx * ny);
+  lut.ry.resize(nx * ny);
+  for (size_t j = 0; j < ny; ++j)
+    for (size_t i = 0; i < nx; ++i) {
+      const size_t node = j * nx + i;
+      // A node where no sample has a ratio (all dark): the ratio's limit on that side.
+      lut.rx[node] = valid[node] ? sx[node] / valid[node] : (lut.xs[i] > 0 ? 1.0 : -1.0);
+      lut.ry[node] = valid[node] ? sy[node] / valid[node] : (lut.ys[j] > 0 ? 1.0 : -1.0);
+    }
   cal.lut = lut;
   cal.fit = FitReport{0, 0, set.sun.size()};
+}
+
+// poly and poly_gap are odd in the ratio: P(0) = 0. When the recorded ratios are offset at the
+// centre (a die off the pinhole axis, unequal gains) they cannot fit, and the warning says so with
+// the figures: the mean miss of the map near the centre (samples within a quarter element of it)
+// and its standard error, and the residual of poly2d — which has a constant term — on the same
+// samples. Warns when the miss exceeds 5 standard errors and the residual RMS is over twice
+// poly2d's.
+void CheckCentreOffset(Calibration& cal, const CalibrationSet& set, const Prepared& p,
+                       const CalibrationOptions& opt) {
+  std::vector<double> x0s, y0s, xs, ys;
+  double mx = 0, my = 0, sq = 0;
+  size_t near = 0;
+  const double r_near = 0.25 * cal.layout.element_size_mm;
+  for (size_t k : p.fine) {
+    const Ratios q = ComputeRatios(set.signals[k]);
+    x0s.push_back(q.x0);
+    y0s.push_back(q.y0);
+    xs.push_back(p.xt[k]);
+    ys.push_back(p.yt[k]);
+    if (std::hypot(p.xt[k], p.yt[k]) > r_near) continue;
+    const Estimate e = Process(cal, set.signals[k]);
+    if (!e.valid) continue;
+    const double dx = e.x_mm - p.xt[k], dy = e.y_mm - p.yt[k];
+    mx += dx, my += dy, sq += dx * dx + dy * dy;
+    ++near;
+  }
+  if (near < 10) return;
+  mx /= near, my /= near;
+  const double var = std::max(0.0, sq / near - mx * mx - my * my) / 2;  // per axis
+  const double se = std::sqrt(var / near), miss = std::hypot(mx, my);
+  FitReport f2;
+  try {
+    FitPoly2D(x0s, y0s, xs, ys, opt.order_2d, &f2);
+  } catch (const std::invalid_argument&) {
+    return;  // too few samples for the comparison: no claim
+  }
+  if (!(miss > 5 * se && cal.fit.rms_mm > 2 * f2.rms_mm)) return;
+  std::ostringstream w;
+  w.precision(3);
+  w << AlgorithmName(cal.algorithm)
+    << " has no constant term and the ratios are offset at the centre: near alpha = 0 the map "
+       "misses the true spot position by ("
+    << mx * 1e3 << ", " << my * 1e3 << ") um (" << std::atan(miss / cal.height_mm) * 180 / M_PI
+    << " deg; " << near << " samples, " << miss / std::max(se, 1e-300)
+    << " standard errors); its residual RMS is " << cal.fit.rms_mm * 1e3
+    << " um where poly2d, which has one, reaches " << f2.rms_mm * 1e3
+    << " um on the same samples: use --algorithm poly2d";
+  cal.warnings.push_back(w.str());
+}
+
+// A fitted constant that ends on its search bound is not a measurement of it.
+void CheckBound(Calibration& cal, const std::string& name, double value, double lo, double hi,
+                double tol) {
+  if (value - lo > tol && hi - value > tol) return;
+  std::ostringstream w;
+  w.precision(6);
+  w << name << " = " << value << " ended on its search bound [" << lo << ", " << hi
+    << "]: the data do not determine it within the range (the model may not describe them); "
+       "give it explicitly or use another algorithm";
+  cal.warnings.push_back(w.str());
 }
 
 // Detection level of the saturation plateau: the channel values within 3 % of the largest form the
@@ -170,6 +246,7 @@ void FitMapAndGapCoefficient(Calibration& cal, const CalibrationSet& set, const 
       },
       std::log(0.25), std::log(8.0), 24);
   FitMap(cal, set, p, opt, std::exp(best));
+  CheckBound(cal, "k_G", cal.k_G, 0.25, 8.0, 1e-3 * cal.k_G);
 }
 
 // The crosstalk k of eq. (18) minimising the mean angle error of the compensated samples with one
@@ -309,9 +386,12 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
     FitMap(cal, set, p, opt, opt.k_G > 0 ? opt.k_G : 1.0);
   }
 
+  if (opt.algorithm == Algorithm::kPoly || opt.algorithm == Algorithm::kPolyGap)
+    CheckCentreOffset(cal, set, p, opt);
   if (opt.compensate) {
     cal.compensation.enabled = true;
     cal.compensation.k = opt.k >= 0 ? opt.k : FitCrosstalk(cal, set, p);
+    if (opt.k < 0) CheckBound(cal, "saturation.k", cal.compensation.k, 0.0, 0.6, 1e-4);
   }
   return cal;
 }

@@ -42,6 +42,11 @@ std::string CalibrationToToml(const Calibration& c) {
                           {"condition", c.fit.condition},
                           {"samples", static_cast<int64_t>(c.fit.samples)}}},
   };
+  if (!c.warnings.empty()) {
+    toml::array w;
+    for (const auto& s : c.warnings) w.push_back(s);
+    t["calibration"].as_table()->insert("warnings", w);
+  }
   if (c.algorithm == Algorithm::kPoly || c.algorithm == Algorithm::kPolyGap)
     t.insert("poly", toml::table{{"order", static_cast<int64_t>(c.poly.Order())},
                                  {"coefficients", arr(c.poly.coeffs)}});
@@ -73,6 +78,7 @@ Calibration ReadCalibration(const std::string& path) {
   const std::string alg = cs.String("algorithm", "poly");
   c.algorithm = AlgorithmNamed(alg, cs.Where("algorithm"));
   c.source = cs.String("source", "");
+  c.warnings = cs.Strings("warnings");
   TomlSection& d = top.Sub("design");
   c.layout.element_size_mm = d.Double("element_size_mm", NAN);
   c.layout.gap_mm = d.Double("gap_mm", NAN);

@@ -10,26 +10,13 @@
 
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
+#include "sim/calibration/stats_json.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
 
 namespace quadsun {
 
-namespace {
-nlohmann::ordered_json StatsJson(const ErrorStats& s) {
-  auto num = [](double v) {
-    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-  };
-  return {{"n", s.n},
-          {"failed", s.failed},
-          {"mean_deg", num(s.mean)},
-          {"rms_deg", num(s.rms)},
-          {"max_deg", num(s.max)},
-          {"p95_deg", num(s.p95)},
-          {"p99_7_deg", num(s.p997)}};
-}
-}  // namespace
 
 std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
   nlohmann::ordered_json j;

@@ -4,7 +4,8 @@ add_library(quadsun_sim_io
   toml_reader.cpp
   csv_table.cpp
   recording.cpp
-  files.cpp)
+  files.cpp
+  row_filter.cpp)
 target_link_libraries(quadsun_sim_io PUBLIC quadsun_options Eigen3::Eigen tomlplusplus::tomlplusplus
-  ${HDF5_LIBRARIES} PRIVATE csv)
+  ${HDF5_LIBRARIES} PRIVATE csv muparser::muparser)
 target_include_directories(quadsun_sim_io PUBLIC ${HDF5_INCLUDE_DIRS})

@@ -428,6 +428,10 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
 
 Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
                         bool skip_nan_rows, bool require_sun) {
+  if (map.invert && !(map.reference_V > 0))
+    throw InputError(
+        "--invert needs --reference-V: the reference voltage the raw outputs are subtracted "
+        "from (signal = reference - raw), > 0 V");
   if (IsHdf5Path(path))
     return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows, require_sun);
   return ReadRecordingCsv(path, require_signals, map, skip_nan_rows, require_sun);

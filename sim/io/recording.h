@@ -52,7 +52,8 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
 Recording ReadRecordingHdf5(const std::string& path, bool require_signals = true,
                             const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
                             bool require_sun = true);
-// By extension: .h5/.hdf5 -> HDF5, otherwise CSV.
+// By extension: .h5/.hdf5 -> HDF5, otherwise CSV. An inverting map needs reference_V > 0
+// (InputError naming --reference-V: without it every sample would read as dark).
 Recording ReadRecording(const std::string& path, bool require_signals = true,
                         const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
                         bool require_sun = true);

@@ -102,6 +102,20 @@ std::vector<double> TomlSection::Doubles(const std::string& key) {
   return out;
 }
 
+std::vector<std::string> TomlSection::Strings(const std::string& key) {
+  const toml::node* n = Get(key);
+  std::vector<std::string> out;
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) TypeError(key, "an array of strings");
+  for (const auto& e : *a) {
+    auto v = e.value_exact<std::string>();
+    if (!v) TypeError(key, "an array of strings");
+    out.push_back(*v);
+  }
+  return out;
+}
+
 std::array<double, 4> TomlSection::Double4(const std::string& key,
                                            const std::array<double, 4>& fallback) {
   if (!Has(key)) {

@@ -24,7 +24,8 @@ class TomlSection {
   std::string String(const std::string& key, const std::string& fallback);
   std::array<double, 4> Double4(const std::string& key, const std::array<double, 4>& fallback);
   std::vector<double> Doubles(const std::string& key);
-  TomlSection& Sub(const std::string& key);  // missing sub-table reads as empty
+  std::vector<std::string> Strings(const std::string& key);  // missing: empty
+  TomlSection& Sub(const std::string& key);                  // missing sub-table reads as empty
   // Throws InputError for the first key of this table (recursively) that was never read.
   void CheckAllUsed() const;
   // "file:line: " for a key of this table (or "file: " when unknown).

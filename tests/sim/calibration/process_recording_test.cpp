@@ -1,0 +1,169 @@
+// A calibration applied to a recording (quadsun process) and the calibration's real-data checks:
+// repeats in the LUT, the warning for odd polynomials on offset ratios, a constant on its bound.
+#include "sim/calibration/process_recording.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace quadsun {
+namespace {
+
+const std::string kScenarios = QUADSUN_SOURCE_DIR "/scenarios/";
+
+Recording Record(const Scenario& sc, uint64_t seed) {
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  return AsRecording(set, RunSweep(sc.sensor, set, seed, 2, false), "test");
+}
+
+CalibrationSet AsSet(const Recording& r) { return {r.sun, r.signals, "test"}; }
+
+Calibration Fit(const Scenario& sc, const CalibrationSet& set, Algorithm a) {
+  CalibrationOptions o;
+  o.algorithm = a;
+  return Calibrate(set, Design::Of(sc.sensor), o);
+}
+
+// errormap simulates and scores; process scores a recording. On the recording of the same
+// simulation (same seed) both must give the same error at every point, bit for bit, and the same
+// statistics within the radius (the fine FOV differs by definition: ideal vs recorded signals).
+TEST(ProcessRecording, EqualsTheErrorMapOnTheRecordingOfTheSameSimulation) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  const Calibration cal = Fit(sc, AsSet(Record(sc, sc.seed + 1)), Algorithm::kPolyGap);
+  const ErrorMap m = ComputeErrorMap(sc, cal, 5.0, 0.1, 2);
+  const Recording rec = Record(sc, sc.seed);
+  const ProcessedRecording p = ProcessRecording(cal, rec, 5.0, 0.1, 2);
+  ASSERT_EQ(p.error_deg.size(), m.set.Size());
+  size_t with_angle = 0;
+  for (size_t k = 0; k < p.error_deg.size(); ++k) {
+    if (std::isnan(m.error_deg[k])) {
+      EXPECT_TRUE(std::isnan(p.error_deg[k])) << k;
+      continue;
+    }
+    ++with_angle;
+    EXPECT_EQ(p.error_deg[k], m.error_deg[k]) << k;
+    EXPECT_EQ(p.estimates[k].flags, m.est_flags[k]) << k;
+  }
+  EXPECT_GT(with_angle, 800u);
+  EXPECT_EQ(p.radius_stats.n, m.radius_stats.n);
+  EXPECT_EQ(p.radius_stats.failed, m.radius_stats.failed);
+  EXPECT_EQ(p.radius_stats.mean, m.radius_stats.mean);
+  EXPECT_EQ(p.radius_stats.p997, m.radius_stats.p997);
+  EXPECT_EQ(p.fov_at_accuracy_deg, m.fov_at_accuracy_deg);
+  // Independent of the thread count.
+  const ProcessedRecording p1 = ProcessRecording(cal, rec, 5.0, 0.1, 1);
+  for (size_t k = 0; k < p.error_deg.size(); ++k)
+    if (!std::isnan(p.error_deg[k])) {
+      ASSERT_EQ(p1.error_deg[k], p.error_deg[k]);
+    }
+}
+
+TEST(ProcessRecording, WithoutTruthGivesAnglesAndNoStatistics) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  const Calibration cal = Fit(sc, AsSet(Record(sc, sc.seed + 1)), Algorithm::kPoly);
+  Recording rec = Record(sc, sc.seed);
+  rec.has_sun = false;
+  const ProcessedRecording p = ProcessRecording(cal, rec, 5.0, 0.1, 2);
+  size_t valid = 0;
+  for (size_t k = 0; k < p.estimates.size(); ++k) {
+    valid += p.estimates[k].valid;
+    EXPECT_TRUE(std::isnan(p.error_deg[k]));
+  }
+  EXPECT_GT(valid, 800u);
+  EXPECT_FALSE(p.has_truth);
+  EXPECT_EQ(p.fine_stats.n, 0u);
+}
+
+// A turntable dwells on each direction: the LUT of a set repeated three times is the LUT of the
+// set (the mean of three equal ratios), and with noise differing per repeat it is their mean.
+TEST(Calibration, LutAveragesRepeatedSamplesAtANode) {
+  Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  const Recording a = Record(sc, 1), b = Record(sc, 2), c = Record(sc, 3);
+  CalibrationSet triple = AsSet(a), same = AsSet(a);
+  for (const Recording* r : {&b, &c}) {
+    triple.sun.insert(triple.sun.end(), r->sun.begin(), r->sun.end());
+    triple.signals.insert(triple.signals.end(), r->signals.begin(), r->signals.end());
+    same.sun.insert(same.sun.end(), a.sun.begin(), a.sun.end());
+    same.signals.insert(same.signals.end(), a.signals.begin(), a.signals.end());
+  }
+  const Calibration single = Fit(sc, AsSet(a), Algorithm::kLut);
+  const Calibration thrice = Fit(sc, same, Algorithm::kLut);
+  const Calibration mean = Fit(sc, triple, Algorithm::kLut);
+  ASSERT_EQ(thrice.lut.rx.size(), single.lut.rx.size());
+  for (size_t node = 0; node < single.lut.rx.size(); ++node)
+    EXPECT_NEAR(thrice.lut.rx[node], single.lut.rx[node], 1e-15);
+  const size_t nx = single.lut.xs.size();
+  auto at = [](const std::vector<double>& u, double v) {
+    return static_cast<size_t>(std::lower_bound(u.begin(), u.end(), v - 1e-9) - u.begin());
+  };
+  size_t checked = 0;
+  for (size_t k = 0; k < a.sun.size(); ++k) {
+    const double h = sc.sensor.optics.pinhole.height_mm;
+    const size_t node = at(single.lut.ys, -h * a.sun[k].y() / a.sun[k].z()) * nx +
+                        at(single.lut.xs, -h * a.sun[k].x() / a.sun[k].z());
+    const Ratios qa = ComputeRatios(a.signals[k]), qb = ComputeRatios(b.signals[k]),
+                 qc = ComputeRatios(c.signals[k]);
+    if (!(qa.valid && qb.valid && qc.valid)) continue;
+    EXPECT_NEAR(mean.lut.rx[node], (qa.x0 + qb.x0 + qc.x0) / 3, 1e-15) << node % nx;
+    EXPECT_NEAR(mean.lut.ry[node], (qa.y0 + qb.y0 + qc.y0) / 3, 1e-15) << node / nx;
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+}
+
+bool Warns(const Calibration& c, const std::string& what) {
+  for (const auto& w : c.warnings)
+    if (w.find(what) != std::string::npos) return true;
+  return false;
+}
+
+// The odd polynomials cannot fit ratios offset at the centre; calibrate says so and names poly2d
+// — and says nothing on the nominal sensor.
+TEST(Calibration, OddPolynomialOnOffsetRatiosWarnsAndNamesPoly2dOnlyThen) {
+  Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  for (Algorithm a : {Algorithm::kPoly, Algorithm::kPolyGap}) {
+    const Calibration nominal = Fit(sc, AsSet(Record(sc, 5)), a);
+    EXPECT_TRUE(nominal.warnings.empty()) << AlgorithmName(a) << ": " << nominal.warnings.front();
+  }
+  const Scenario off =
+      LoadScenario(kScenarios + "horyu4.toml",
+                   {"effects.detector_offset.enabled=true", "effects.detector_offset.dx_mm=0.02"});
+  const CalibrationSet set = AsSet(Record(off, 5));
+  for (Algorithm a : {Algorithm::kPoly, Algorithm::kPolyGap}) {
+    const Calibration cal = Fit(sc, set, a);
+    EXPECT_TRUE(Warns(cal, "offset at the centre")) << AlgorithmName(a);
+    EXPECT_TRUE(Warns(cal, "use --algorithm poly2d")) << AlgorithmName(a);
+  }
+  // ... and poly2d, which has the constant, fits it (no warning, far smaller residual).
+  const Calibration p2 = Fit(sc, set, Algorithm::kPoly2D), p1 = Fit(sc, set, Algorithm::kPoly);
+  EXPECT_TRUE(p2.warnings.empty());
+  EXPECT_LT(p2.fit.rms_mm, 0.5 * p1.fit.rms_mm);
+}
+
+// A gap coefficient driven to the edge of its search range (a design gap far below the real one)
+// is a warning, kept in the calibration file.
+TEST(Calibration, ConstantOnItsSearchBoundIsAWarningInTheFile) {
+  Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  const CalibrationSet set = AsSet(Record(sc, 5));
+  Scenario wrong = sc;
+  wrong.sensor.layout.gap_mm = 0.02;  // the die has 0.1 mm
+  const Calibration cal = Fit(wrong, set, Algorithm::kPolyGap);
+  ASSERT_TRUE(Warns(cal, "ended on its search bound [0.25, 8]")) << cal.k_G;
+  EXPECT_FALSE(Warns(Fit(sc, set, Algorithm::kPolyGap), "search bound"));
+  const std::string path = ::testing::TempDir() + "bound_" + std::to_string(getpid()) + ".toml";
+  { std::ofstream(path) << CalibrationToToml(cal); }
+  EXPECT_EQ(ReadCalibration(path).warnings, cal.warnings);
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace quadsun

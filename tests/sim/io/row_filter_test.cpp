@@ -1,0 +1,105 @@
+// Row selection (--where, --split) against the rule written in sim/io/row_filter.h, on recordings
+// built here with known columns.
+#include "sim/io/row_filter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "sim/io/errors.h"
+
+namespace quadsun {
+namespace {
+
+// A turntable-like recording: `lines` values of alpha_y (and of an aux column beta), `steps` of
+// alpha_x, `repeats` samples at each; signals A = row index (to follow rows), t = 0.1 row.
+Recording Turntable(int lines, int steps, int repeats) {
+  Recording r;
+  r.path = "test.csv";
+  constexpr double kRad = std::numbers::pi / 180;
+  int row = 0;
+  for (int j = 0; j < lines; ++j)
+    for (int i = 0; i < steps; ++i)
+      for (int k = 0; k < repeats; ++k, ++row) {
+        const double ax = -4 + i, ay = -3 + 0.5 * j;
+        r.sun.push_back(Eigen::Vector3d(std::tan(ax * kRad), std::tan(ay * kRad), 1).normalized());
+        r.signals.push_back({double(row), 1, 2, 3});
+        r.t_s.push_back(0.1 * row);
+        r.line.push_back(row + 2);
+        r.aux["beta"].push_back(ay);
+      }
+  return r;
+}
+
+TEST(RowFilter, WhereKeepsExactlyTheRowsTheExpressionAccepts) {
+  Recording r = Turntable(5, 9, 2);
+  const Recording all = r;
+  SelectRows(r, {"abs(alpha_x_deg) <= 2.5 && t >= 1", ""}, SplitRole::kTrain);
+  size_t m = 0;
+  for (size_t k = 0; k < all.sun.size(); ++k) {
+    const double ax = std::atan2(all.sun[k].x(), all.sun[k].z()) * 180 / std::numbers::pi;
+    if (!(std::abs(ax) <= 2.5 && all.t_s[k] >= 1)) continue;
+    ASSERT_LT(m, r.sun.size());
+    // Every column moved together: the signal carries the original row.
+    EXPECT_EQ(r.signals[m][0], double(k));
+    EXPECT_EQ(r.t_s[m], all.t_s[k]);
+    EXPECT_EQ(r.line[m], all.line[k]);
+    EXPECT_EQ(r.aux["beta"][m], all.aux.at("beta")[k]);
+    EXPECT_EQ(r.sun[m], all.sun[k]);
+    ++m;
+  }
+  EXPECT_EQ(m, r.sun.size());
+  // |ax| <= 2.5: 5 of 9 steps, 50 rows; t >= 1 drops rows 0-9 (line 0, steps -4..0), of which
+  // steps -2, -1, 0 (6 rows) were in.
+  EXPECT_EQ(m, 44u);
+}
+
+TEST(RowFilter, SplitHalvesTheLinesOfAColumnAndEvenOddMeansTrainEvenTestOdd) {
+  for (const std::string col : {"beta", "alpha_y_deg"}) {
+    Recording even = Turntable(7, 4, 3), odd = even, train = even, test = even;
+    const Recording all = even;
+    SelectRows(even, {"", "even:" + col}, SplitRole::kTest);
+    SelectRows(odd, {"", "odd:" + col}, SplitRole::kTrain);
+    SelectRows(train, {"", "even-odd:" + col}, SplitRole::kTrain);
+    SelectRows(test, {"", "even-odd:" + col}, SplitRole::kTest);
+    EXPECT_EQ(even.sun.size(), 4u * 4 * 3) << col;  // lines 0, 2, 4, 6
+    EXPECT_EQ(odd.sun.size(), 3u * 4 * 3) << col;
+    EXPECT_EQ(train.signals, even.signals) << col;
+    EXPECT_EQ(test.signals, odd.signals) << col;
+    // Line of row k = k / 12; even keeps exactly the even lines.
+    for (const auto& s : even.signals) EXPECT_EQ((int(s[0]) / 12) % 2, 0) << col;
+    for (const auto& s : odd.signals) EXPECT_EQ((int(s[0]) / 12) % 2, 1) << col;
+  }
+}
+
+TEST(RowFilter, SplitRanksTheLinesLeftByWhere) {
+  Recording r = Turntable(6, 3, 1);
+  SelectRows(r, {"beta >= -2", "even:beta"}, SplitRole::kTrain);  // lines -2, -1, 0 ... ranked anew
+  for (double b : r.aux["beta"]) EXPECT_TRUE(b == -2 || b == -1) << b;
+  EXPECT_EQ(r.sun.size(), 6u);
+}
+
+std::string ErrorOf(Recording r, const RowSelection& s) {
+  try {
+    SelectRows(r, s, SplitRole::kTrain);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RowFilter, BadSelectionsAreOneLineNamingTheProblem) {
+  const Recording r = Turntable(3, 3, 1);
+  EXPECT_NE(ErrorOf(r, {"bta > 0", ""}).find("not a column; the columns are A, B, C, D, t, sun_x"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(r, {"beta >", ""}).find("--where 'beta >'"), std::string::npos);
+  EXPECT_NE(ErrorOf(r, {"A < 0", ""}).find("keeps none of the 9 samples"), std::string::npos);
+  EXPECT_NE(ErrorOf(r, {"", "half:beta"}).find("expected even:COLUMN"), std::string::npos);
+  EXPECT_NE(ErrorOf(r, {"", "odd:gamma"}).find("no column 'gamma'"), std::string::npos);
+  EXPECT_NE(ErrorOf(r, {"beta == -3", "odd:beta"}).find("has a single line"), std::string::npos);
+  EXPECT_EQ(ErrorOf(r, {"", ""}), "");
+}
+
+}  // namespace
+}  // namespace quadsun
