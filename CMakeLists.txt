@@ -13,6 +13,18 @@ option(QUADSUN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADSUN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(QUADSUN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(QUADSUN_FUZZ "Build the libFuzzer targets (clang only; implies ASan + UBSan)" OFF)
+# The Python module (python/, for Debian's /usr/bin/python3); not under the sanitizers (an
+# ASan-built extension cannot load into a Python that was not started with the ASan runtime).
+if(QUADSUN_SANITIZE OR QUADSUN_FUZZ)
+  set(_quadsun_python_default OFF)
+else()
+  set(_quadsun_python_default ON)
+endif()
+option(QUADSUN_BUILD_PYTHON "Build the Python module (pybind11)" ${_quadsun_python_default})
+if(QUADSUN_BUILD_PYTHON)
+  # The static libraries go into a shared module.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -44,6 +56,9 @@ add_subdirectory(geometry)
 add_subdirectory(models)
 add_subdirectory(sim)
 add_subdirectory(cli)
+if(QUADSUN_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(QUADSUN_BUILD_TESTS)
   enable_testing()

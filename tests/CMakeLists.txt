@@ -15,3 +15,13 @@ add_subdirectory(models)
 add_subdirectory(sim)
 add_subdirectory(cli)
 add_subdirectory(flight)
+
+# The Python module against the CLI (tests/python, pytest from python3-pytest), the example
+# script included. One ctest entry per pytest test file.
+if(QUADSUN_BUILD_PYTHON)
+  add_test(NAME python_module
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QUADSUN_BINARY=$<TARGET_FILE:quadsun>;MPLBACKEND=Agg"
+    TIMEOUT 300)
+endif()

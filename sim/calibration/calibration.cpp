@@ -96,19 +96,38 @@ void FitMap(Calibration& cal, const CalibrationSet& set, const Prepared& p,
 // The ratios tabulated at the grid nodes; repeated samples at a node (a turntable dwelling on each
 // direction) are averaged. Needs every node of the grid the positions span.
 void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
-  auto unique = [](std::vector<double> v) {
+  // Grid coordinates: the sorted positions grouped where they lie within kTol of each other (a
+  // recording's sun vectors carry its text precision: 9 digits put one grid line's positions a few
+  // nm apart); a group wider than kTol is not a grid line.
+  constexpr double kTol = 1e-5;  // [mm], 10 nm (0.0002 deg at h = 3 mm)
+  auto lines = [&](std::vector<double> v, const char* axis) {
     std::sort(v.begin(), v.end());
     std::vector<double> u;
-    for (double x : v)
-      if (u.empty() || x - u.back() > 1e-9) u.push_back(x);
+    size_t first = 0;
+    for (size_t i = 1; i <= v.size(); ++i) {
+      if (i < v.size() && v[i] - v[i - 1] <= kTol) continue;
+      if (v[i - 1] - v[first] > kTol)
+        throw InputError(set.source +
+                         ": the lut algorithm needs a rectilinear calibration grid; "
+                         "the spot positions along " +
+                         std::string(axis) +
+                         " do not fall on grid "
+                         "lines (positions spread continuously from " +
+                         std::to_string(v[first]) + " to " + std::to_string(v[i - 1]) +
+                         " mm): use poly2d");
+      u.push_back(0.5 * (v[first] + v[i - 1]));
+      first = i;
+    }
     return u;
   };
   Lut lut;
-  lut.xs = unique(p.xt);
-  lut.ys = unique(p.yt);
+  lut.xs = lines(p.xt, "x");
+  lut.ys = lines(p.yt, "y");
   const size_t nx = lut.xs.size(), ny = lut.ys.size();
-  auto index = [](const std::vector<double>& u, double v) {
-    return static_cast<size_t>(std::lower_bound(u.begin(), u.end(), v - 1e-9) - u.begin());
+  auto index = [](const std::vector<double>& u, double v) {  // the nearest line
+    const size_t i = static_cast<size_t>(std::lower_bound(u.begin(), u.end(), v) - u.begin());
+    if (i == u.size() || (i > 0 && v - u[i - 1] < u[i] - v)) return i - 1;
+    return i;
   };
   // Per node: samples, and the sums of the valid ratios.
   std::vector<size_t> count(nx * ny, 0), valid(nx * ny, 0);

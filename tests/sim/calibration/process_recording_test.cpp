@@ -12,6 +12,8 @@
 
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
+#include "sim/io/errors.h"
+#include "sim/io/format.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
@@ -163,6 +165,36 @@ TEST(Calibration, ConstantOnItsSearchBoundIsAWarningInTheFile) {
   { std::ofstream(path) << CalibrationToToml(cal); }
   EXPECT_EQ(ReadCalibration(path).warnings, cal.warnings);
   std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace quadsun
+
+namespace quadsun {
+namespace {
+
+// A recording's sun vectors carry its text precision: rounded to 9 digits, one grid line's spot
+// positions differ by nanometres and must still be one line; scattered directions are no grid.
+TEST(Calibration, LutGroupsRoundedGridPositionsAndRefusesScatteredOnes) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  CalibrationSet rounded = AsSet(Record(sc, 5)), scattered = rounded;
+  for (auto& s : rounded.sun) {
+    for (int i = 0; i < 3; ++i) s[i] = std::stod(FormatSignificant(s[i], 9));
+  }
+  const Calibration cal = Fit(sc, rounded, Algorithm::kLut);
+  EXPECT_EQ(cal.lut.xs.size(), 61u);
+  EXPECT_EQ(cal.lut.ys.size(), 61u);
+  for (size_t k = 0; k < scattered.sun.size(); ++k)  // a deterministic jitter of ~0.05 deg
+    scattered.sun[k] =
+        (scattered.sun[k] + Eigen::Vector3d(1e-3 * std::sin(k * 1.7), 0, 0)).normalized();
+  try {
+    Fit(sc, scattered, Algorithm::kLut);
+    ADD_FAILURE() << "a scattered set made a LUT";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fall on grid lines"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("use poly2d"), std::string::npos);
+  }
 }
 
 }  // namespace

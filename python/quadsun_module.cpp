@@ -1,0 +1,522 @@
+// The Python module: `import quadsun` (Debian's /usr/bin/python3, pybind11, numpy). Every function
+// is the library call the CLI makes, with numpy arrays in and out; the GIL is released around the
+// C++ work (OpenMP threads as in the CLI: `threads` = 0 is OpenMP's default); an InputError
+// becomes quadsun.Error with the CLI's one-line message. Reference: docs/python.md.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "geometry/disc_area.h"
+#include "geometry/disc_area_batch.h"
+#include "models/processing/ratios.h"
+#include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap.h"
+#include "sim/calibration/process_recording.h"
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/io/errors.h"
+#include "sim/io/recording.h"
+#include "sim/io/row_filter.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+
+namespace py = pybind11;
+
+namespace quadsun {
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+template <class T>
+py::array_t<T> NewArray(std::vector<py::ssize_t> shape, const T* data) {
+  py::array_t<T> a(shape);
+  size_t n = 1;
+  for (auto s : shape) n *= static_cast<size_t>(s);
+  std::copy(data, data + n, a.mutable_data());
+  return a;
+}
+
+// A 1-D array of n values, or a scalar broadcast to n.
+std::vector<double> Broadcast(const Array& a, size_t n, const char* what) {
+  if (a.ndim() == 0 || a.size() == 1) return std::vector<double>(n, *a.data());
+  if (a.ndim() != 1 || static_cast<size_t>(a.size()) != n) {
+    std::string shape;
+    for (py::ssize_t i = 0; i < a.ndim(); ++i)
+      shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    throw InputError(std::string(what) + ": expected a scalar or " + std::to_string(n) +
+                     " values, got shape (" + shape + ")");
+  }
+  return std::vector<double>(a.data(), a.data() + n);
+}
+
+// An n x m array (n x m or, for m = 1, n).
+void CheckShape(const Array& a, py::ssize_t m, const char* what) {
+  if (a.ndim() != 2 || a.shape(1) != m)
+    throw InputError(std::string(what) + ": expected an array of shape (n, " + std::to_string(m) +
+                     ")");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenarios: the TOML (a file or text) and the --set overrides; every set() reloads and validates.
+class PyScenario {
+ public:
+  static PyScenario Load(const std::string& path, const std::vector<std::string>& sets) {
+    PyScenario s;
+    s.path_ = path;
+    s.sets_ = sets;
+    s.Reload();
+    return s;
+  }
+  static PyScenario FromToml(const std::string& text, const std::string& name,
+                             const std::vector<std::string>& sets) {
+    PyScenario s;
+    s.text_ = text;
+    s.name_ = name;
+    s.sets_ = sets;
+    s.Reload();
+    return s;
+  }
+  PyScenario& Set(const std::string& key, const py::object& value) {
+    sets_.push_back(key + "=" + TomlLiteral(value));
+    try {
+      Reload();
+    } catch (...) {
+      sets_.pop_back();
+      Reload();
+      throw;
+    }
+    return *this;
+  }
+  const Scenario& Get() const { return sc_; }
+
+ private:
+  void Reload() {
+    sc_ = path_.empty() ? ParseScenario(text_, name_, sets_) : LoadScenario(path_, sets_);
+  }
+  static std::string TomlLiteral(const py::object& v) {
+    if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+    if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
+    if (py::isinstance<py::float_>(v)) return py::repr(v).cast<std::string>();
+    if (py::isinstance<py::str>(v)) {
+      std::string s = "\"";
+      for (char c : v.cast<std::string>()) {
+        if (c == '"' || c == '\\') s += '\\';
+        s += c;
+      }
+      return s + "\"";
+    }
+    if (py::isinstance<py::sequence>(v)) {
+      std::string s = "[";
+      for (const auto& e : v.cast<py::sequence>())
+        s += (s.size() > 1 ? ", " : "") + TomlLiteral(py::reinterpret_borrow<py::object>(e));
+      return s + "]";
+    }
+    throw InputError("Scenario.set: a value must be a bool, number, string or list, got " +
+                     py::str(v.get_type()).cast<std::string>());
+  }
+  std::string path_, text_, name_;
+  std::vector<std::string> sets_;
+  Scenario sc_;
+};
+
+// ---------------------------------------------------------------------------------------------
+py::array_t<double> Areas(const Array& cx, const Array& cy, double diameter, double element_size,
+                          double gap) {
+  const size_t n = static_cast<size_t>(std::max(cx.size(), cy.size()));
+  const std::vector<double> x = Broadcast(cx, n, "cx"), y = Broadcast(cy, n, "cy");
+  DetectorLayout L;
+  L.element_size_mm = element_size;
+  L.gap_mm = gap;
+  if (!(diameter >= 0) || !std::isfinite(diameter))
+    throw InputError("diameter: must be finite and >= 0 (got " + std::to_string(diameter) + ")");
+  if (const std::string m = L.Validate(); !m.empty()) throw InputError(m);
+  for (size_t k = 0; k < n; ++k)
+    if (!std::isfinite(x[k]) || !std::isfinite(y[k]))
+      throw InputError("spot " + std::to_string(k) + ": centre not finite");
+  py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{10}});
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    DiscPiecesBatch(n, x.data(), y.data(), 0.5 * diameter, L, o);
+  }
+  return out;
+}
+
+py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas) {
+  const auto n = static_cast<py::ssize_t>(r.n);
+  py::dict d;
+  std::vector<double> sun(r.n * 3), ax(r.n), ay(r.n), x0(r.n), y0(r.n);
+  for (size_t k = 0; k < r.n; ++k) {
+    for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
+    ax[k] = AlphaX_deg(set.sun[k]);
+    ay[k] = AlphaY_deg(set.sun[k]);
+    const Ratios q = ComputeRatios({r.signals_V[k * 4], r.signals_V[k * 4 + 1],
+                                    r.signals_V[k * 4 + 2], r.signals_V[k * 4 + 3]});
+    x0[k] = q.valid ? q.x0 : NAN;
+    y0[k] = q.valid ? q.y0 : NAN;
+  }
+  d["sun"] = NewArray<double>({n, 3}, sun.data());
+  d["t"] = NewArray<double>({n}, set.t_s.data());
+  if (set.HasTemperature()) {
+    std::vector<double> T(r.n);
+    for (size_t k = 0; k < r.n; ++k) T[k] = set.At(k).T_C;
+    d["temp_C"] = NewArray<double>({n}, T.data());
+  }
+  d["alpha_x"] = NewArray<double>({n}, ax.data());
+  d["alpha_y"] = NewArray<double>({n}, ay.data());
+  d["signals"] = NewArray<double>({n, 4}, r.signals_V.data());
+  d["ideal"] = NewArray<double>({n, 4}, r.ideal_V.data());
+  if (r.counts.size() == r.n * 4) d["counts"] = NewArray<int32_t>({n, 4}, r.counts.data());
+  if (areas && r.areas_mm2.size() == r.n * 10)
+    d["areas"] = NewArray<double>({n, 10}, r.areas_mm2.data());
+  d["spot_centre"] = NewArray<double>({n, 2}, r.spot_mm.data());
+  d["x0"] = NewArray<double>({n}, x0.data());
+  d["y0"] = NewArray<double>({n}, y0.data());
+  d["lit"] = NewArray<int32_t>({n}, r.lit.data());
+  d["status"] = NewArray<uint32_t>({n}, r.status.data());
+  return d;
+}
+
+AttitudeSet SetFromSun(const Scenario& sc, const Array& sun) {
+  CheckShape(sun, 3, "sun");
+  AttitudeSet set;
+  set.temperature = sc.attitudes.temperature;
+  const size_t n = static_cast<size_t>(sun.shape(0));
+  set.sun.resize(n);
+  set.t_s.assign(n, 0.0);
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d s(sun.at(k, 0), sun.at(k, 1), sun.at(k, 2));
+    if (!s.allFinite() || std::abs(s.norm() - 1) > 1e-6)
+      throw InputError("sun row " + std::to_string(k) + ": not a unit vector");
+    set.sun[k] = s;
+  }
+  return set;
+}
+
+py::dict SimulatePy(const PyScenario& ps, const std::optional<Array>& sun, int threads,
+                    bool areas) {
+  const Scenario& sc = ps.Get();
+  const AttitudeSet set = sun ? SetFromSun(sc, *sun) : GenerateAttitudes(sc.attitudes);
+  if (set.Size() == 0) throw InputError(sc.source + ": the attitude set is empty");
+  SweepResults r;
+  {
+    py::gil_scoped_release release;
+    r = RunSweep(sc.sensor, set, sc.seed, threads, areas);
+  }
+  return SweepDict(set, r, areas);
+}
+
+// A recording from a path (with the CLI's channel and row options) or from arrays.
+Recording RecordingOf(const py::object& rec, const std::string& channels, bool invert,
+                      double reference_V, const std::string& where, const std::string& split,
+                      SplitRole role, bool require_sun, bool skip_nan_rows) {
+  Recording r;
+  if (py::isinstance<py::str>(rec) || py::hasattr(rec, "__fspath__")) {
+    ChannelMap map = channels.empty() ? ChannelMap{} : ParseChannelMap(channels);
+    map.invert = invert;
+    map.reference_V = reference_V;
+    r = ReadRecording(py::str(rec).cast<std::string>(), true, map, skip_nan_rows, require_sun);
+  } else if (py::isinstance<py::dict>(rec)) {
+    const py::dict d = rec.cast<py::dict>();
+    if (!d.contains("signals")) throw InputError("recording: the dict needs 'signals' (n, 4)");
+    const Array s = d["signals"].cast<Array>();
+    CheckShape(s, 4, "recording['signals']");
+    const size_t n = static_cast<size_t>(s.shape(0));
+    r.path = "<arrays>";
+    for (size_t k = 0; k < n; ++k) {
+      Channels c{s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3)};
+      for (double& v : c) {
+        if (!std::isfinite(v))
+          throw InputError("recording['signals'] row " + std::to_string(k) + ": not finite");
+        if (invert) v = reference_V - v;
+      }
+      r.signals.push_back(c);
+      r.line.push_back(static_cast<int>(k));
+    }
+    if (invert && !(reference_V > 0))
+      throw InputError("--invert needs --reference-V: the reference voltage (reference_V > 0)");
+    r.has_sun = d.contains("sun");
+    if (r.has_sun) {
+      const Array sun = d["sun"].cast<Array>();
+      CheckShape(sun, 3, "recording['sun']");
+      if (static_cast<size_t>(sun.shape(0)) != n)
+        throw InputError("recording: 'sun' and 'signals' differ in length");
+      for (size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3d v(sun.at(k, 0), sun.at(k, 1), sun.at(k, 2));
+        if (!v.allFinite() || std::abs(v.norm() - 1) > 1e-6 || !(v.z() > 0))
+          throw InputError("recording['sun'] row " + std::to_string(k) +
+                           ": not a unit vector with sz > 0");
+        r.sun.push_back(v);
+      }
+    } else {
+      if (require_sun) throw InputError("recording: the dict needs 'sun' (n, 3), the truth");
+      r.sun.assign(n, Eigen::Vector3d::UnitZ());
+    }
+    for (const auto& [key, val] : d) {
+      const std::string k = py::str(key).cast<std::string>();
+      if (k == "signals" || k == "sun") continue;
+      const std::vector<double> v = Broadcast(val.cast<Array>(), n, k.c_str());
+      if (k == "t")
+        r.t_s = v;
+      else
+        r.aux[k] = v;
+    }
+  } else {
+    throw InputError("recording: expected a path or a dict of arrays (signals, sun, t ...)");
+  }
+  SelectRows(r, {where, split}, role);
+  return r;
+}
+
+Calibration CalibrateFrom(const PyScenario& ps, const py::object& recording,
+                          const std::string& algorithm, int order, int order_2d, bool compensate,
+                          bool gap_aware_sum, double saturation_level, double k, double k_G,
+                          const std::string& channels, bool invert, double reference_V,
+                          const std::string& where, const std::string& split, int threads) {
+  const Scenario& sc = ps.Get();
+  CalibrationOptions o;
+  o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
+  o.order = order;
+  o.order_2d = order_2d;
+  o.compensate = compensate;
+  o.gap_aware_sum = gap_aware_sum;
+  o.saturation_level_V = saturation_level;
+  o.k = k;
+  o.k_G = k_G;
+  CalibrationSet set;
+  if (!recording.is_none()) {
+    const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
+                                      SplitRole::kTrain, true, false);
+    set = {rec.sun, rec.signals, rec.path};
+  }
+  py::gil_scoped_release release;
+  if (recording.is_none()) set = SimulateCalibrationSet(sc, sc.seed, threads);
+  return Calibrate(set, Design::Of(sc.sensor), o);
+}
+
+py::dict EstimatesDict(const std::vector<Estimate>& est) {
+  const auto n = static_cast<py::ssize_t>(est.size());
+  std::vector<double> sun(est.size() * 3), ax(est.size()), ay(est.size()), x(est.size() * 2);
+  std::vector<uint8_t> valid(est.size());
+  std::vector<uint32_t> flags(est.size());
+  std::vector<int32_t> lit(est.size());
+  for (size_t k = 0; k < est.size(); ++k) {
+    const Estimate& e = est[k];
+    valid[k] = e.valid;
+    flags[k] = e.flags;
+    lit[k] = e.lit;
+    for (int i = 0; i < 3; ++i) sun[k * 3 + i] = e.valid ? e.sun[i] : NAN;
+    ax[k] = e.valid ? AlphaX_deg(e.sun) : NAN;
+    ay[k] = e.valid ? AlphaY_deg(e.sun) : NAN;
+    x[k * 2] = e.valid ? e.x_mm : NAN;
+    x[k * 2 + 1] = e.valid ? e.y_mm : NAN;
+  }
+  py::dict d;
+  d["sun"] = NewArray<double>({n, 3}, sun.data());
+  d["alpha_x"] = NewArray<double>({n}, ax.data());
+  d["alpha_y"] = NewArray<double>({n}, ay.data());
+  d["spot_centre"] = NewArray<double>({n, 2}, x.data());
+  d["valid"] = NewArray<uint8_t>({n}, valid.data()).attr("astype")("bool");
+  d["flags"] = NewArray<uint32_t>({n}, flags.data());
+  d["lit"] = NewArray<int32_t>({n}, lit.data());
+  return d;
+}
+
+py::dict ProcessSignals(const Calibration& cal, const Array& signals, int threads) {
+  CheckShape(signals, 4, "signals");
+  Recording rec;
+  rec.path = "<arrays>";
+  rec.has_sun = false;
+  const size_t n = static_cast<size_t>(signals.shape(0));
+  for (size_t k = 0; k < n; ++k)
+    rec.signals.push_back({signals.at(k, 0), signals.at(k, 1), signals.at(k, 2), signals.at(k, 3)});
+  rec.sun.assign(n, Eigen::Vector3d::UnitZ());
+  ProcessedRecording p;
+  {
+    py::gil_scoped_release release;
+    p = ProcessRecording(cal, rec, 5.0, 0.1, threads);
+  }
+  return EstimatesDict(p.estimates);
+}
+
+py::object Json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+py::dict ProcessRecordingPy(const Calibration& cal, const py::object& recording, double radius,
+                            double threshold, const std::string& channels, bool invert,
+                            double reference_V, const std::string& where, const std::string& split,
+                            int threads) {
+  const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
+                                    SplitRole::kTest, false, false);
+  ProcessedRecording p;
+  {
+    py::gil_scoped_release release;
+    p = ProcessRecording(cal, rec, radius, threshold, threads);
+  }
+  py::dict d = EstimatesDict(p.estimates);
+  const auto n = static_cast<py::ssize_t>(p.error_deg.size());
+  d["error"] = NewArray<double>({n}, p.error_deg.data());
+  d["stats"] = Json(ProcessedStatsJson(p, cal, rec));
+  return d;
+}
+
+py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& given,
+                    const std::string& algorithm, double radius, double threshold, int threads) {
+  const Scenario& sc = ps.Get();
+  if (!(radius > 0) || !(threshold > 0)) throw InputError("--radius and --threshold must be > 0");
+  Calibration cal;
+  ErrorMap m;
+  {
+    py::gil_scoped_release release;
+    if (given) {
+      cal = *given;
+      CheckDesign(cal, Design::Of(sc.sensor), "calibration");
+    } else {
+      CalibrationOptions o;
+      o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
+      cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, threads), Design::Of(sc.sensor), o);
+    }
+    m = ComputeErrorMap(sc, cal, radius, threshold, threads);
+  }
+  const auto n = static_cast<py::ssize_t>(m.set.Size());
+  std::vector<double> ax(m.set.Size()), ay(m.set.Size());
+  for (size_t k = 0; k < m.set.Size(); ++k) {
+    ax[k] = AlphaX_deg(m.set.sun[k]);
+    ay[k] = AlphaY_deg(m.set.sun[k]);
+  }
+  py::dict d;
+  d["alpha_x"] = NewArray<double>({n}, ax.data());
+  d["alpha_y"] = NewArray<double>({n}, ay.data());
+  d["error"] = NewArray<double>({n}, m.error_deg.data());
+  d["estimate_alpha_x"] = NewArray<double>({n}, m.est_alpha_x.data());
+  d["estimate_alpha_y"] = NewArray<double>({n}, m.est_alpha_y.data());
+  d["flags"] = NewArray<uint32_t>({n}, m.est_flags.data());
+  d["status"] = NewArray<uint32_t>({n}, m.sweep.status.data());
+  d["fine"] = NewArray<uint8_t>({n}, m.fine.data()).attr("astype")("bool");
+  d["signals"] = NewArray<double>({n, 4}, m.sweep.signals_V.data());
+  if (!m.set.axis1.empty() && m.set.axis0.size() * m.set.axis1.size() == m.set.Size())
+    d["grid_shape"] = py::make_tuple(m.set.axis1.size(), m.set.axis0.size());
+  d["stats"] = Json(ErrorMapStatsJson(m, cal));
+  d["calibration"] = py::cast(cal);
+  return d;
+}
+
+py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool truthless,
+                      bool fit_intensity, const std::vector<std::string>& effects, double noise,
+                      int max_effects, double significance, const std::string& channels,
+                      bool invert, double reference_V, const std::string& where,
+                      const std::string& split, const std::string& report, int threads) {
+  PyScenario nominal = ps;  // truthless: the nominal attitude set is not used (as the CLI does)
+  if (truthless) nominal.Set("attitudes.kind", py::str("grid"));
+  const Scenario& sc = nominal.Get();
+  DiagnosisOptions o;
+  o.truthless = truthless;
+  o.fit_intensity = fit_intensity;
+  o.library = effects;
+  o.noise_sigma_V = noise;
+  o.max_effects = max_effects;
+  o.significance_bic = significance;
+  o.inverted_given = invert;
+  o.threads = threads;
+  const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
+                                    SplitRole::kTrain, !truthless, true);
+  std::string json;
+  {
+    py::gil_scoped_release release;
+    const Diagnosis d = Diagnose(sc, rec, o);
+    if (report.empty()) {
+      json = DiagnosisJson(d);
+    } else {  // the CLI's report directory; its report.json (figures included) is the result
+      WriteDiagnosisReport(report, d);
+      std::ifstream in(report + "/report.json");
+      json.assign(std::istreambuf_iterator<char>(in), {});
+    }
+  }
+  return Json(json);
+}
+
+}  // namespace
+}  // namespace quadsun
+
+PYBIND11_MODULE(quadsun, m) {
+  using namespace quadsun;
+  using py::arg;
+  m.doc() =
+      "quadsun: physics-based simulator of pinhole sun sensors on a quadrant photodiode "
+      "(HORYU-IV; Faizullin et al. 2017). docs/python.md";
+  static py::exception<InputError> error(m, "Error", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+  py::list pieces;
+  for (int i = 0; i < 10; ++i) pieces.append(PieceName(Piece(i)));
+  m.attr("PIECES") = py::tuple(pieces);
+
+  m.def("areas", &Areas, arg("cx"), arg("cy"), arg("diameter"), arg("element_size") = 1.45,
+        arg("gap") = 0.1,
+        "Exact areas [mm^2] of round spots (centres cx, cy [mm], arrays or scalars; diameter "
+        "[mm]) on the quadrant detector: an (n, 10) array in the order of quadsun.PIECES (the "
+        "batch kernel of the forward model).");
+
+  py::class_<PyScenario>(m, "Scenario", "A scenario: sensor, effect switches, attitude set, seed.")
+      .def_static("load", &PyScenario::Load, arg("path"), arg("sets") = std::vector<std::string>{},
+                  "Load a scenario TOML file (sets: ['dotted.key=value', ...] as --set).")
+      .def_static("from_toml", &PyScenario::FromToml, arg("text"), arg("name") = "<string>",
+                  arg("sets") = std::vector<std::string>{}, "A scenario from TOML text.")
+      .def("set", &PyScenario::Set, arg("key"), arg("value"), py::return_value_policy::reference,
+           "Override a key (as --set key=value); validated at once; returns the scenario.")
+      .def(
+          "to_toml", [](const PyScenario& s) { return ScenarioToToml(s.Get()); },
+          "The resolved scenario (every key) as TOML text.")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.Get().name; })
+      .def_property_readonly("seed", [](const PyScenario& s) { return s.Get().seed; })
+      .def("simulate", &SimulatePy, arg("sun") = py::none(), arg("threads") = 0,
+           arg("areas") = true,
+           "Run the forward model over the attitude set, or over `sun` (n, 3 unit vectors, sensor "
+           "frame): a dict of arrays named as in quadsun simulate's HDF5 (sun, t, alpha_x, "
+           "alpha_y, signals, ideal, counts, areas, spot_centre, x0, y0, lit, status).");
+
+  py::class_<Calibration>(m, "Calibration", "The flight algorithm's calibrated constants.")
+      .def_static("load", &ReadCalibration, arg("path"), "Read a calibration file.")
+      .def("to_toml", &CalibrationToToml, "The calibration file's text.")
+      .def_property_readonly("algorithm",
+                             [](const Calibration& c) { return AlgorithmName(c.algorithm); })
+      .def_readonly("k_G", &Calibration::k_G)
+      .def_readonly("warnings", &Calibration::warnings)
+      .def_property_readonly("fit_rms_mm", [](const Calibration& c) { return c.fit.rms_mm; })
+      .def("process", &ProcessSignals, arg("signals"), arg("threads") = 0,
+           "The flight algorithm on (n, 4) signals [V]: a dict (sun, alpha_x, alpha_y, "
+           "spot_centre, valid, flags, lit); NaN where no angle.")
+      .def("process_recording", &ProcessRecordingPy, arg("recording"), arg("radius") = 5.0,
+           arg("threshold") = 0.1, arg("channels") = "", arg("invert") = false,
+           arg("reference_V") = 0.0, arg("where") = "", arg("split") = "", arg("threads") = 0,
+           "quadsun process: the estimates plus error (deg, per sample) and stats (the JSON of "
+           "the CLI) when the recording has sun vectors; split even-odd keeps the odd lines.");
+
+  m.def("calibrate", &CalibrateFrom, arg("scenario"), arg("recording") = py::none(),
+        arg("algorithm") = "poly", arg("order") = 7, arg("order_2d") = 5,
+        arg("compensate_saturation") = false, arg("gap_aware_sum") = false,
+        arg("saturation_level") = 0.0, arg("k") = -1.0, arg("k_G") = -1.0, arg("channels") = "",
+        arg("invert") = false, arg("reference_V") = 0.0, arg("where") = "", arg("split") = "",
+        arg("threads") = 0,
+        "quadsun calibrate: from the scenario's simulated attitude set, or from a recording (a "
+        "path, or a dict with 'sun' (n, 3) and 'signals' (n, 4)).");
+  m.def("errormap", &ErrorMapPy, arg("scenario"), arg("calibration") = py::none(),
+        arg("algorithm") = "poly", arg("radius") = 5.0, arg("threshold") = 0.1, arg("threads") = 0,
+        "quadsun errormap: the angle error over the attitude set (calibrated on seed + 1 when no "
+        "calibration is given): arrays as in the HDF5, stats, grid_shape, calibration.");
+  m.def("diagnose", &DiagnosePy, arg("scenario"), arg("recording"), arg("truthless") = false,
+        arg("fit_intensity") = false, arg("effects") = std::vector<std::string>{},
+        arg("noise") = 0.0, arg("max_effects") = 4, arg("significance") = 10.0,
+        arg("channels") = "", arg("invert") = false, arg("reference_V") = 0.0, arg("where") = "",
+        arg("split") = "", arg("report") = "", arg("threads") = 0,
+        "quadsun diagnose: the report (report.json's content) as a dict; with report = DIR also "
+        "the CLI's report directory (report.md, figures, fitted.toml), figures then listed.");
+}
