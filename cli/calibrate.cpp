@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "cli/recording_options.h"
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
@@ -37,6 +38,7 @@ Action AddCalibrate(CLI::App& app) {
     CalibrationOptions cal;
     RecordingOptions rec;
     int threads = 0;
+    bool quiet = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -51,12 +53,15 @@ Action AddCalibrate(CLI::App& app) {
   AddRecordingOptions(sub, o->rec, SplitRole::kTrain);
   sub->add_option("--out", o->out, "Calibration file to write (TOML)")->required();
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No progress line and no summary on stderr");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
+    ProgressLine line("quadsun calibrate", o->quiet);
     CalibrationSet set;
     if (!o->recording.empty()) {
+      line.Stage("reading " + o->recording);
       Recording rec = ReadRecording(o->recording, true, o->rec.Map());
       SelectRows(rec, o->rec.rows, SplitRole::kTrain);
       set.sun = rec.sun;
@@ -65,8 +70,10 @@ Action AddCalibrate(CLI::App& app) {
     } else {
       if (!o->rec.rows.Empty() || o->rec.invert || !o->rec.channels.empty())
         throw InputError("--where, --split, --channels and --invert apply to --recording");
+      line.Stage("simulating the calibration set");
       set = SimulateCalibrationSet(sc, sc.seed, o->threads);
     }
+    line.Stage("fitting " + o->algorithm + " on " + std::to_string(set.sun.size()) + " samples");
     const Calibration cal = Calibrate(set, Design::Of(sc.sensor), o->cal);
     const std::string text = CalibrationToToml(cal);
     WriteAtomically(o->out, [&](const std::string& tmp) {
@@ -76,6 +83,8 @@ Action AddCalibrate(CLI::App& app) {
     });
     size_t used = 0;
     const double err = MeanAngleError_deg(cal, set, &used);
+    line.Done();
+    if (o->quiet) return 0;
     std::cerr << "quadsun calibrate: " << AlgorithmName(cal.algorithm) << " from " << set.sun.size()
               << " samples (" << cal.fit.samples << " in the fit): residual RMS "
               << cal.fit.rms_mm * 1e3 << " um, condition number " << cal.fit.condition

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "cli/recording_options.h"
 #include "sim/calibration/calibration.h"
 #include "sim/diagnosis/diagnosis.h"
@@ -37,6 +38,7 @@ Action AddDiagnose(CLI::App& app) {
     std::vector<std::string> sets, effects;
     DiagnosisOptions d;
     RecordingOptions rec;
+    bool quiet = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -66,6 +68,7 @@ Action AddDiagnose(CLI::App& app) {
   sub->add_option("--significance", o->d.significance_bic, "delta BIC needed to add an effect")
       ->default_val(10);
   sub->add_option("--threads", o->d.threads, "OpenMP threads (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No progress line and no summary on stderr");
   return [o]() {
     // Truthless: the nominal scenario's attitude set is not used (nor its attitude file needed).
     std::vector<std::string> sets = o->sets;
@@ -91,9 +94,14 @@ Action AddDiagnose(CLI::App& app) {
     SelectRows(rec, o->rec.rows, SplitRole::kTrain);
     o->d.library = SplitList(o->effects);
     o->d.inverted_given = o->rec.invert;
-    const Diagnosis d = Diagnose(sc, rec, o->d);
+    const Diagnosis d = [&] {
+      ProgressLine line("quadsun diagnose", o->quiet);
+      o->d.progress = [&](const std::string& s) { line.Stage(s); };
+      return Diagnose(sc, rec, o->d);
+    }();
     WriteDiagnosisReport(o->report, d);
-    std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";
+    if (!o->quiet)
+      std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";
     return 0;
   };
 }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
 #include "sim/scenario.h"
@@ -22,6 +23,7 @@ Action AddErrormap(CLI::App& app) {
     CalibrationOptions cal;
     double radius = 5.0, threshold = 0.1;
     int threads = 0;
+    bool quiet = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -41,17 +43,20 @@ Action AddErrormap(CLI::App& app) {
                   "PNG heat map (default <scenario name>_errormap.png; 'none' to skip)");
   sub->add_option("--maps", o->maps, "Extra PNG maps: signals, ratios (comma separated)");
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No progress line on stderr");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     if (!(o->radius > 0) || !(o->threshold > 0))
       throw InputError("--radius and --threshold must be > 0");
+    ProgressLine line("quadsun errormap", o->quiet);
     Calibration cal;
     if (!o->calibration.empty()) {
       cal = ReadCalibration(o->calibration);
       CheckDesign(cal, Design::Of(sc.sensor), o->calibration);
     } else {
       o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
+      line.Stage("calibrating on seed + 1");
       cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
                       o->cal);
     }
@@ -66,8 +71,11 @@ Action AddErrormap(CLI::App& app) {
     }
     if ((png != "none" || !maps.empty()) && sc.attitudes.kind != "grid")
       throw InputError(o->scenario + ": PNG maps need attitudes.kind = \"grid\" (use --png none)");
+    line.Stage("error map");
     const ErrorMap m = ComputeErrorMap(sc, cal, o->radius, o->threshold, o->threads);
+    line.Stage("writing " + out);
     WriteErrorMapHdf5(out, sc, cal, m);
+    line.Stage("figures");
     if (png != "none")
       WriteMapPng(png, m, "error",
                   sc.name + ": angle error, " + AlgorithmName(cal.algorithm) +
@@ -79,6 +87,7 @@ Action AddErrormap(CLI::App& app) {
                                                   : std::vector<std::string>{"x0", "y0"};
       for (const auto& f : fields) WriteMapPng(stem + "_" + f + ".png", m, f, sc.name + ": " + f);
     }
+    line.Done();
     std::cout << ErrorMapStatsJson(m, cal) << "\n";
     return 0;
   };

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "cli/recording_options.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/process_recording.h"
@@ -38,19 +39,24 @@ Action AddProcess(CLI::App& app) {
   sub->add_option("--threshold", o->threshold, "Accuracy threshold for 'FOV at accuracy' [deg]")
       ->default_val(0.1);
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No progress line on stderr");
   AddRecordingOptions(sub, o->rec, SplitRole::kTest);
   return [o]() {
+    ProgressLine line("quadsun process", o->quiet);
     const Calibration cal = ReadCalibration(o->calibration);
+    line.Stage("reading " + o->recording);
     Recording rec = ReadRecording(o->recording, true, o->rec.Map(), false, /*require_sun=*/false);
     SelectRows(rec, o->rec.rows, SplitRole::kTest);
     if (!o->png.empty() && !rec.has_sun)
       throw InputError(o->recording +
                        ": --png needs sun vectors (sun_x, sun_y, sun_z) in the recording");
+    line.Stage("processing " + std::to_string(rec.signals.size()) + " samples");
     const ProcessedRecording p = ProcessRecording(cal, rec, o->radius, o->threshold, o->threads);
     WriteProcessed(o->out, p, cal, rec);
     if (!o->png.empty())
       WriteProcessedPng(o->png, p, rec,
                         o->recording + ": angle error, " + AlgorithmName(cal.algorithm));
+    line.Done();
     std::cout << ProcessedStatsJson(p, cal, rec) << "\n";
     return 0;
   };

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/scenario.h"
@@ -35,13 +36,18 @@ Action AddSimulate(CLI::App& app) {
       throw InputError("--out '" + o->out + "': extension must be .h5, .hdf5 or .csv");
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     const auto t0 = std::chrono::steady_clock::now();
+    ProgressLine line("quadsun simulate", o->quiet);
+    line.Stage("attitudes");
     const AttitudeSet set = GenerateAttitudes(sc.attitudes);
     if (set.Size() == 0) throw InputError(o->scenario + ": the attitude set is empty");
+    line.Stage("forward model, " + std::to_string(set.Size()) + " points");
     const SweepResults r = RunSweep(sc.sensor, set, sc.seed, o->threads, !o->no_areas);
+    line.Stage("writing " + o->out);
     if (h5)
       WriteHdf5(o->out, sc, set, r);
     else
       WriteCsv(o->out, sc, set, r);
+    line.Done();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!o->quiet) {
       size_t fine = 0, sat = 0;

@@ -42,6 +42,10 @@ struct Run {
   std::vector<std::string> excluded;
 };
 
+void Say(const Run& run, const std::string& stage) {
+  if (run.opt->progress) run.opt->progress(stage);
+}
+
 std::string SkippedNote(const Recording& rec) {
   return rec.skipped.empty() ? std::string()
                              : " (" + std::to_string(rec.skipped.size()) +
@@ -563,6 +567,7 @@ bool WiringStep(const std::vector<std::string>& lib, Run& run, Diagnosis& out,
   };
   const bool try_inv = wanted("inverted_output"), try_swap = wanted("channel_swap");
   if (!(try_inv || try_swap) || !(run.cur.q.rms_V > kGrossMisfit * run.G0)) return false;
+  Say(run, "wiring: polarity and channel orders");
   const Data sub = Subsample(run.d, kWiringSubsample);
   struct Alt {
     Mapping m;
@@ -679,9 +684,13 @@ bool SelectionRound(const std::vector<std::string>& lib, Run& run, Diagnosis& ou
   std::vector<Trial> trials;
   std::vector<CandidateScore> scores, screened;
   const double lnM = std::log(double(run.d.M));
+  size_t tried = 0;
   for (const std::string& name : lib) {
     const Candidate* e = FindCandidate(name);
+    ++tried;
     if (!Eligible(run, e)) continue;
+    Say(run, "round " + std::to_string(out.rounds.size() + 1) + ": " + name + " (" +
+                 std::to_string(tried) + "/" + std::to_string(lib.size()) + ")");
     std::vector<const Candidate*> act = run.active;
     act.push_back(e);
     Problem q = MakeProblem(run.d, run.base, run.cur.v[0], act, run.cur.v, run.nominal->sensor);
@@ -793,6 +802,7 @@ void LocateAndName(Run& run, Diagnosis& out) {
     out.noise_sigma_V = run.d.sigma;
     out.baseline = run.cur.q;
     out.G_baseline = {"irradiance.G_V", run.cur.v[0], run.cur.sigma[0]};
+    Say(run, pass == 0 ? "locating the mismatch" : "noise re-estimated: selecting again");
     out.regions = Locate(run.d, Directions(run), ForLocate(run.d, ModelValues(run.p, run.cur.v)),
                          run.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(run.cur));
@@ -885,8 +895,10 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   run.opt = &opt;
   run.rec = &rec;
   Prepare(nominal, rec, opt, run, out);
+  Say(run, "baseline fit and noise");
   BaselineAndNoise(rec, run, out);
   LocateAndName(run, out);
+  Say(run, "final model, maps, verdict");
   const std::vector<Channels> model = Finish(rec, run, out);
   // Angle accuracy: the poly algorithm calibrated on each model's noise-free signals at the
   // recording's own sun vectors, applied to the recording.

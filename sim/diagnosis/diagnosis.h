@@ -37,6 +37,7 @@
 //    fewer lit channels are placed on the direction path in time of their pass (problem.h, Data),
 //    their weights carrying the path's own error.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,9 @@ struct DiagnosisOptions {
   // the nominal model and not a candidate.
   bool inverted_given = false;
   int threads = 0;  // 0: OpenMP default
+  // Called with the current stage ("round 2: fitting detector_offset (3/14)") from the calling
+  // thread, for a progress line; may be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 struct FittedParameter {

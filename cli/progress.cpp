@@ -1,0 +1,46 @@
+#include "cli/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace quadsun::cli {
+
+ProgressLine::ProgressLine(std::string command, bool quiet)
+    : command_(std::move(command)), t0_(std::chrono::steady_clock::now()) {
+  active_ = !quiet && isatty(STDERR_FILENO);
+  if (active_) ticker_ = std::thread([this] { Loop(); });
+}
+
+ProgressLine::~ProgressLine() { Done(); }
+
+void ProgressLine::Done() {
+  if (!active_ || done_) return;
+  done_ = true;
+  {
+    std::lock_guard<std::mutex> l(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  ticker_.join();
+  if (printed_) std::fputs("\r\033[K", stderr);
+}
+
+void ProgressLine::Stage(const std::string& stage) {
+  if (!active_) return;
+  std::lock_guard<std::mutex> l(m_);
+  stage_ = stage;
+}
+
+void ProgressLine::Loop() {
+  std::unique_lock<std::mutex> l(m_);
+  while (!cv_.wait_for(l, std::chrono::milliseconds(250), [this] { return stop_; })) {
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    if (s < 1.0) continue;
+    std::fprintf(stderr, "\r\033[K%s: %s, %.1f s", command_.c_str(), stage_.c_str(), s);
+    std::fflush(stderr);
+    printed_ = true;
+  }
+}
+
+}  // namespace quadsun::cli

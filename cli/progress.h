@@ -1,0 +1,34 @@
+#pragma once
+// A progress line on stderr for the long commands (diagnose, simulate, errormap, calibrate,
+// process): "quadsun diagnose: round 2: detector_offset (3/14), 4.2 s", rewritten in place every
+// quarter second once the command has run for a second. Only on a terminal and without --quiet
+// (a log or a pipe gets the one summary line the command prints at its end); the line is cleared
+// when the command ends.
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace quadsun::cli {
+
+class ProgressLine {
+ public:
+  ProgressLine(std::string command, bool quiet);
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  void Stage(const std::string& stage);  // thread-safe
+  void Done();  // stops and clears the line (before the command's own summary); idempotent
+
+ private:
+  void Loop();
+  std::string command_, stage_;
+  bool active_ = false, stop_ = false, printed_ = false, done_ = false;
+  std::chrono::steady_clock::time_point t0_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::thread ticker_;
+};
+
+}  // namespace quadsun::cli
