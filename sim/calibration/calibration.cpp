@@ -212,6 +212,34 @@ void CheckCentreOffset(Calibration& cal, const CalibrationSet& set, const Prepar
   cal.warnings.push_back(w.str());
 }
 
+// Inverted outputs (signal = reference - photocurrent voltage) still give ratios that move with the
+// spot, so every algorithm fits them — badly, and with every sample "lit". The light the design
+// lets through at each true position (the element areas times cos theta) then anti-correlates with
+// the recorded sum: warned when the correlation over the samples is below -0.5.
+void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
+  Calibration unit = cal;
+  unit.compensation.U_full_V = 1.0;
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  const double n = static_cast<double>(set.sun.size());
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    const auto& s = set.signals[k];
+    const double a = s[0] + s[1] + s[2] + s[3];
+    const double b = ExpectedSum_V(unit, p.xt[k], p.yt[k], set.sun[k].z());
+    sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+  }
+  const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+  if (!(va > 0 && vb > 0)) return;
+  const double r = (sab / n - (sa / n) * (sb / n)) / std::sqrt(va * vb);
+  if (r > -0.5) return;
+  std::ostringstream w;
+  w.precision(3);
+  w << "the recorded sum of the four signals falls where the design lets more light through "
+       "(correlation "
+    << r << " over " << set.sun.size()
+    << " samples): the outputs look inverted; calibrate with --invert --reference-V V";
+  cal.warnings.push_back(w.str());
+}
+
 // A fitted constant that ends on its search bound is not a measurement of it.
 void CheckBound(Calibration& cal, const std::string& name, double value, double lo, double hi,
                 double tol) {
@@ -405,6 +433,7 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
     FitMap(cal, set, p, opt, opt.k_G > 0 ? opt.k_G : 1.0);
   }
 
+  CheckPolarity(cal, set, p);
   if (opt.algorithm == Algorithm::kPoly || opt.algorithm == Algorithm::kPolyGap)
     CheckCentreOffset(cal, set, p, opt);
   if (opt.compensate) {

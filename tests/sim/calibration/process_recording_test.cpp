@@ -199,3 +199,25 @@ TEST(Calibration, LutGroupsRoundedGridPositionsAndRefusesScatteredOnes) {
 
 }  // namespace
 }  // namespace quadsun
+
+namespace quadsun {
+namespace {
+
+// Inverted outputs fit (ratios still move with the spot) but anti-correlate with the light the
+// design lets through: calibrate says so; read with the inversion undone it does not.
+TEST(Calibration, InvertedOutputsAreAWarningAndTheirInversionSilencesIt) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml");
+  const Scenario inv = LoadScenario(
+      kScenarios + "horyu4.toml",
+      {"effects.inverted_output.enabled=true", "effects.inverted_output.reference_V=2.5"});
+  CalibrationSet raw = AsSet(Record(inv, 5));
+  EXPECT_TRUE(Warns(Fit(sc, raw, Algorithm::kPoly2D), "the outputs look inverted"));
+  for (auto& s : raw.signals)
+    for (double& v : s) v = 2.5 - v;
+  const Calibration undone = Fit(sc, raw, Algorithm::kPoly2D);
+  EXPECT_TRUE(undone.warnings.empty()) << undone.warnings.front();
+  EXPECT_TRUE(Fit(sc, AsSet(Record(sc, 5)), Algorithm::kPoly2D).warnings.empty());
+}
+
+}  // namespace
+}  // namespace quadsun
