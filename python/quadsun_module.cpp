@@ -470,7 +470,8 @@ PYBIND11_MODULE(quadsun, m) {
                   "Load a scenario TOML file (sets: ['dotted.key=value', ...] as --set).")
       .def_static("from_toml", &PyScenario::FromToml, arg("text"), arg("name") = "<string>",
                   arg("sets") = std::vector<std::string>{}, "A scenario from TOML text.")
-      .def("set", &PyScenario::Set, arg("key"), arg("value"), py::return_value_policy::reference,
+      .def("set", &PyScenario::Set, arg("key"), arg("value"),
+           py::return_value_policy::reference_internal,
            "Override a key (as --set key=value); validated at once; returns the scenario.")
       .def(
           "to_toml", [](const PyScenario& s) { return ScenarioToToml(s.Get()); },

@@ -17,7 +17,6 @@
 
 namespace quadsun {
 
-
 std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
   nlohmann::ordered_json j;
   j["algorithm"] = AlgorithmName(cal.algorithm);
