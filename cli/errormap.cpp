@@ -10,6 +10,7 @@
 #include "cli/progress.h"
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
+#include "sim/resources.h"
 #include "sim/scenario.h"
 
 namespace quadsun::cli {
@@ -23,7 +24,7 @@ Action AddErrormap(CLI::App& app) {
     CalibrationOptions cal;
     double radius = 5.0, threshold = 0.1;
     int threads = 0;
-    bool quiet = false;
+    bool quiet = false, force = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -44,12 +45,18 @@ Action AddErrormap(CLI::App& app) {
   sub->add_option("--maps", o->maps, "Extra PNG maps: signals, ratios (comma separated)");
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   sub->add_flag("--quiet", o->quiet, "No progress line on stderr");
+  sub->add_flag("--force", o->force,
+                "Run even when the estimated memory, output size or point count exceeds the limit");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     if (!(o->radius > 0) || !(o->threshold > 0))
       throw InputError("--radius and --threshold must be > 0");
     ProgressLine line("quadsun errormap", o->quiet);
+    const std::string out_path = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
+    const SweepEstimate est =
+        EstimateSweep(AttitudeCount(sc.attitudes), SweepJob::kErrorMap, false, out_path);
+    CheckSweepResources(est, out_path, o->force);
     Calibration cal;
     if (!o->calibration.empty()) {
       cal = ReadCalibration(o->calibration);
@@ -71,7 +78,7 @@ Action AddErrormap(CLI::App& app) {
     }
     if ((png != "none" || !maps.empty()) && sc.attitudes.kind != "grid")
       throw InputError(o->scenario + ": PNG maps need attitudes.kind = \"grid\" (use --png none)");
-    line.Stage("error map");
+    line.Stage("error map: " + est.Summary());
     const ErrorMap m = ComputeErrorMap(sc, cal, o->radius, o->threshold, o->threads);
     line.Stage("writing " + out);
     WriteErrorMapHdf5(out, sc, cal, m);

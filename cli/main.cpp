@@ -3,6 +3,7 @@
 
 #include <iostream>
 #include <map>
+#include <new>
 #include <string>
 
 #include "cli/commands.h"
@@ -58,6 +59,12 @@ int main(int argc, char** argv) {
       if (sub->parsed()) return action();
   } catch (const quadsun::InputError& e) {
     std::cerr << "quadsun: error: " << e.what() << "\n";
+    return quadsun::kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    // A resource failure is the request's size, not a bug: one line, exit 2 (outputs are written
+    // to a temporary name and removed on the way out, so none is left).
+    std::cerr << "quadsun: error: out of memory: the run needs more memory than the machine has "
+                 "(reduce the attitude set or the grid)\n";
     return quadsun::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "quadsun: internal error: " << e.what() << "\n";

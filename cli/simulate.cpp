@@ -7,6 +7,7 @@
 #include "cli/progress.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
+#include "sim/resources.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 #include "sim/sweep_output.h"
@@ -18,7 +19,7 @@ Action AddSimulate(CLI::App& app) {
     std::string scenario, out;
     std::vector<std::string> sets;
     int threads = 0;
-    bool no_areas = false, quiet = false;
+    bool no_areas = false, quiet = false, force = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub =
@@ -29,6 +30,8 @@ Action AddSimulate(CLI::App& app) {
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   sub->add_flag("--no-areas", o->no_areas, "Do not store the per-point piece areas");
   sub->add_flag("--quiet", o->quiet, "No summary on stderr");
+  sub->add_flag("--force", o->force,
+                "Run even when the estimated memory, output size or point count exceeds the limit");
   return [o]() {
     const bool h5 = IsHdf5Path(o->out);
     const bool csv = o->out.size() >= 4 && o->out.compare(o->out.size() - 4, 4, ".csv") == 0;
@@ -37,10 +40,17 @@ Action AddSimulate(CLI::App& app) {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
+    // Refused before anything is generated when it cannot be done (sim/resources.h).
+    CheckSweepResources(
+        EstimateSweep(AttitudeCount(sc.attitudes), SweepJob::kSimulate, !o->no_areas, o->out),
+        o->out, o->force);
     line.Stage("attitudes");
     const AttitudeSet set = GenerateAttitudes(sc.attitudes);
     if (set.Size() == 0) throw InputError(o->scenario + ": the attitude set is empty");
-    line.Stage("forward model, " + std::to_string(set.Size()) + " points");
+    const SweepEstimate est =
+        EstimateSweep(double(set.Size()), SweepJob::kSimulate, !o->no_areas, o->out);
+    CheckSweepResources(est, o->out, o->force);
+    line.Stage("forward model and output: " + est.Summary());
     const SweepResults r = RunSweep(sc.sensor, set, sc.seed, o->threads, !o->no_areas);
     line.Stage("writing " + o->out);
     if (h5)

@@ -10,7 +10,8 @@ add_library(quadsun_sim_pipeline
   scenario.cpp
   attitudes.cpp
   sweep.cpp
-  sweep_output.cpp)
+  sweep_output.cpp
+  resources.cpp)
 target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX)
 
 add_subdirectory(calibration)

@@ -210,3 +210,28 @@ TEST_F(Reliability, TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile) 
 }
 
 }  // namespace
+
+namespace {
+
+// A run too large for the memory it is given (here an address-space limit) is the request's size,
+// not a bug: one line, exit 2, no output file — never "internal error", exit 1 (issue 15).
+TEST_F(Reliability, OutOfMemoryIsOneLineExitTwoAndNoOutputFile) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan reserves more address space than the limit this test sets";
+#endif
+  const fs::path out = kDir / "oom.h5", log = kDir / "oom.log";
+  const std::string cmd = "ulimit -v 1500000; " + kBin + " simulate " + kSrc +
+                          "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=4000 --set "
+                          "attitudes.alpha_y_deg.n=4000 --force --out " +
+                          out.string() + " 2> " + log.string();
+  const int raw = std::system(("/bin/sh -c '" + cmd + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 2);
+  const std::string err = Slurp(log);
+  EXPECT_NE(err.find("quadsun: error: out of memory"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
+}
+
+}  // namespace

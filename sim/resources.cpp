@@ -1,0 +1,88 @@
+#include "sim/resources.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sim/io/errors.h"
+#include "sim/io/files.h"
+
+namespace quadsun {
+
+double AttitudeCount(const AttitudeSpec& s) {
+  if (s.kind == "grid") return double(s.alpha_x_deg.n) * s.alpha_y_deg.n;
+  if (s.kind == "cone") return double(s.phi_deg.n) * s.theta_deg.n;
+  if (s.kind == "ground_test") return s.rotation_deg.n;
+  if (s.kind == "spin") return std::floor(s.duration_s * s.rate_hz);
+  return 0;
+}
+
+namespace {
+std::string Bytes(double b) {
+  std::ostringstream o;
+  o.precision(3);
+  if (b >= 1e9)
+    o << b / 1e9 << " GB";
+  else if (b >= 1e6)
+    o << b / 1e6 << " MB";
+  else
+    o << b / 1e3 << " kB";
+  return o.str();
+}
+}  // namespace
+
+std::string SweepEstimate::Summary() const {
+  std::ostringstream o;
+  o.precision(3);
+  o << points << " points, ~" << Bytes(memory_bytes) << " of memory, <= " << Bytes(output_bytes)
+    << " of output, ~" << seconds << " s";
+  return o.str();
+}
+
+SweepEstimate EstimateSweep(double points, SweepJob job, bool areas, const std::string& out) {
+  SweepEstimate e;
+  e.points = points;
+  const bool h5 = IsHdf5Path(out);
+  if (job == SweepJob::kSimulate) {
+    e.memory_bytes = points * (areas ? 250 : 170);
+    e.output_bytes = points * (h5 ? (areas ? 232 : 152) : (areas ? 520 : 290));
+    e.seconds = points * (areas ? 3.0e-6 : 2.0e-6);
+  } else {
+    e.memory_bytes = points * 110;
+    e.output_bytes = points * 90;
+    e.seconds = points * 1.0e-6;
+  }
+  return e;
+}
+
+double AvailableMemoryBytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key, unit;
+  double kb = 0;
+  while (in >> key >> kb >> unit)
+    if (key == "MemAvailable:") return kb * 1024;
+  return 0;
+}
+
+void CheckSweepResources(const SweepEstimate& e, const std::string& out, bool force) {
+  if (force) return;
+  const std::string head = "the sweep would need " + e.Summary() + ": ";
+  const std::string tail = " (reduce the attitude set, or --force to try anyway)";
+  if (e.points > kMaxSweepPoints) {
+    std::ostringstream m;
+    m << head << "more than the limit of " << kMaxSweepPoints << " points" << tail;
+    throw InputError(m.str());
+  }
+  if (const double avail = AvailableMemoryBytes(); avail > 0 && e.memory_bytes > 0.9 * avail)
+    throw InputError(head + "more memory than the " + Bytes(avail) + " available" + tail);
+  std::error_code ec;
+  const std::filesystem::path dir =
+      std::filesystem::absolute(std::filesystem::path(out), ec).parent_path();
+  const auto space = std::filesystem::space(dir, ec);
+  if (!ec && e.output_bytes > double(space.available))
+    throw InputError(head + "more than the " + Bytes(double(space.available)) + " free in " +
+                     dir.string() + tail);
+}
+
+}  // namespace quadsun

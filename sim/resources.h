@@ -1,0 +1,41 @@
+#pragma once
+// What a sweep will take, estimated before it starts, and the refusal when it cannot be done
+// (simulate, errormap, conceal): one line naming the estimate and the limit, exit 2, no output.
+//   points  from the attitude spec (grid nx*ny, cone, ground test, spin: duration x rate, an upper
+//           bound as samples beyond max_off_axis are dropped; file: its rows once read)
+//   memory  points x bytes per point held until the output is written (measured: simulate keeps
+//           the attitude set and every result, 250 B with areas, 170 B without; an error map
+//           110 B) — the sweeps are not yet streamed block by block (issue 15)
+//   output  an upper bound: HDF5 uncompressed (232 B per point with areas, 152 B without; gzip
+//           makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
+//   time    points x the measured whole-command cost per point on 2 cores (3.0 us with areas,
+//           2.0 us without: HDF5 compression dominates)
+// Refused unless `force`: more points than kMaxSweepPoints, more memory than the machine has
+// available (MemAvailable), or an output larger than the free space of its file system.
+#include <cstddef>
+#include <string>
+
+#include "sim/attitudes.h"
+
+namespace quadsun {
+
+inline constexpr double kMaxSweepPoints = 1e9;  // beyond it: --force
+
+// Points the spec generates (an upper bound for spin; 0 for file: unknown before reading).
+double AttitudeCount(const AttitudeSpec& spec);
+
+struct SweepEstimate {
+  double points = 0, memory_bytes = 0, output_bytes = 0, seconds = 0;
+  std::string Summary() const;  // "4e+06 points, ~1 GB of memory, <= 928 MB of output, ~12 s"
+};
+
+enum class SweepJob { kSimulate, kErrorMap };
+SweepEstimate EstimateSweep(double points, SweepJob job, bool areas, const std::string& out_path);
+
+// InputError naming the estimate and the exceeded limit; nothing when it fits or `force`.
+void CheckSweepResources(const SweepEstimate& e, const std::string& out_path, bool force);
+
+// Bytes of memory the system says are available (MemAvailable), 0 when unknown.
+double AvailableMemoryBytes();
+
+}  // namespace quadsun
