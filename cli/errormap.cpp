@@ -54,8 +54,8 @@ Action AddErrormap(CLI::App& app) {
       throw InputError("--radius and --threshold must be > 0");
     ProgressLine line("quadsun errormap", o->quiet);
     const std::string out_path = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
-    const SweepEstimate est =
-        EstimateSweep(AttitudeCount(sc.attitudes), SweepJob::kErrorMap, false, out_path);
+    const SweepEstimate est = EstimateSweep(sc.attitudes, AttitudeCount(sc.attitudes),
+                                            SweepJob::kErrorMap, false, out_path);
     CheckSweepResources(est, out_path, o->force);
     Calibration cal;
     if (!o->calibration.empty()) {

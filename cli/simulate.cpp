@@ -2,6 +2,7 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -11,12 +12,13 @@
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 #include "sim/sweep_output.h"
+#include "sim/sweep_stream.h"
 
 namespace quadsun::cli {
 
 Action AddSimulate(CLI::App& app) {
   struct Opts {
-    std::string scenario, out;
+    std::string scenario, out, compression = "gzip";
     std::vector<std::string> sets;
     int threads = 0;
     bool no_areas = false, quiet = false, force = false;
@@ -30,6 +32,10 @@ Action AddSimulate(CLI::App& app) {
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   sub->add_flag("--no-areas", o->no_areas, "Do not store the per-point piece areas");
   sub->add_flag("--quiet", o->quiet, "No summary on stderr");
+  sub->add_option("--compression", o->compression,
+                  "HDF5 compression: none, gzip (level 1), gzip:N (level 1-9), each gzip with an "
+                  "optional ,shuffle")
+      ->default_val("gzip");
   sub->add_flag("--force", o->force,
                 "Run even when the estimated memory, output size or point count exceeds the limit");
   return [o]() {
@@ -41,31 +47,29 @@ Action AddSimulate(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
     // Refused before anything is generated when it cannot be done (sim/resources.h).
-    CheckSweepResources(
-        EstimateSweep(AttitudeCount(sc.attitudes), SweepJob::kSimulate, !o->no_areas, o->out),
-        o->out, o->force);
-    line.Stage("attitudes");
-    const AttitudeSet set = GenerateAttitudes(sc.attitudes);
-    if (set.Size() == 0) throw InputError(o->scenario + ": the attitude set is empty");
-    const SweepEstimate est =
-        EstimateSweep(double(set.Size()), SweepJob::kSimulate, !o->no_areas, o->out);
+    const SweepEstimate est = EstimateSweep(sc.attitudes, AttitudeCount(sc.attitudes),
+                                            SweepJob::kSimulate, !o->no_areas, o->out);
     CheckSweepResources(est, o->out, o->force);
-    line.Stage("forward model and output: " + est.Summary());
-    const SweepResults r = RunSweep(sc.sensor, set, sc.seed, o->threads, !o->no_areas);
-    line.Stage("writing " + o->out);
-    if (h5)
-      WriteHdf5(o->out, sc, set, r);
-    else
-      WriteCsv(o->out, sc, set, r);
+    line.Stage(BlockwiseAttitudes(sc.attitudes) ? "estimated " + est.Summary() : "attitudes");
+    StreamOptions so;
+    so.threads = o->threads;
+    so.store_areas = !o->no_areas;
+    so.compression = Compression::Parse(o->compression);
+    so.progress = [&](size_t done, size_t total) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = done / std::max(s, 1e-9);
+      std::ostringstream m;
+      m.precision(3);
+      m << done << "/" << total << " points, " << rate / 1e6 << " M points/s, ETA "
+        << (total - done) / std::max(rate, 1e-9) << " s";
+      line.Stage(m.str());
+    };
+    size_t fine = 0, sat = 0;
+    const size_t n = StreamSimulate(o->out, sc, so, &fine, &sat);
     line.Done();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!o->quiet) {
-      size_t fine = 0, sat = 0;
-      for (size_t k = 0; k < r.n; ++k) {
-        fine += (r.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
-        sat += (r.status[k] & kStatusSaturated) != 0;
-      }
-      std::cerr << "quadsun simulate: " << r.n << " points (" << fine << " fine, " << sat
+      std::cerr << "quadsun simulate: " << n << " points (" << fine << " fine, " << sat
                 << " saturated) in " << sec << " s -> " << o->out << "\n";
     }
     return 0;

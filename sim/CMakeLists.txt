@@ -11,8 +11,9 @@ add_library(quadsun_sim_pipeline
   attitudes.cpp
   sweep.cpp
   sweep_output.cpp
-  resources.cpp)
-target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX)
+  resources.cpp
+  sweep_stream.cpp)
+target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX PRIVATE z)
 
 add_subdirectory(calibration)
 add_subdirectory(studies)

@@ -65,6 +65,62 @@ std::string AttitudeSpec::Validate() const {
   return m;
 }
 
+bool BlockwiseAttitudes(const AttitudeSpec& spec) {
+  return spec.kind == "grid" || spec.kind == "cone" || spec.kind == "ground_test";
+}
+
+AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m) {
+  if (!BlockwiseAttitudes(spec))
+    throw std::logic_error("GenerateAttitudeBlock: kind " + spec.kind + " is generated whole");
+  AttitudeSpec axes_only = spec;  // the axes of the whole set, no samples
+  if (spec.kind == "grid") axes_only.alpha_y_deg.n = 0;
+  if (spec.kind == "cone") axes_only.theta_deg.n = 0;
+  if (spec.kind == "ground_test") axes_only.rotation_deg.n = 0;
+  AttitudeSet set = GenerateAttitudes(axes_only);
+  set.axis1.clear();
+  if (spec.kind == "grid")
+    for (int j = 0; j < spec.alpha_y_deg.n; ++j) set.axis1.push_back(spec.alpha_y_deg.At(j));
+  if (spec.kind == "cone")
+    for (int j = 0; j < spec.theta_deg.n; ++j) set.axis1.push_back(spec.theta_deg.At(j));
+  if (spec.kind == "ground_test") {
+    set.axis0.clear();
+    for (int i = 0; i < spec.rotation_deg.n; ++i) set.axis0.push_back(spec.rotation_deg.At(i));
+  }
+  set.sun.resize(m);
+  set.t_s.assign(m, 0.0);
+  const size_t nx = set.axis0.size();
+  for (size_t q = 0; q < m; ++q) {
+    const size_t k = k0 + q, i = spec.kind == "ground_test" ? k : k % nx, j = k / nx;
+    if (spec.kind == "grid") {  // the same operations as GenerateAttitudes
+      set.sun[q] =
+          Eigen::Vector3d(std::tan(set.axis0[i] * kDeg), std::tan(set.axis1[j] * kDeg), 1.0)
+              .normalized();
+    } else if (spec.kind == "cone") {
+      const double th = set.axis1[j], ph = set.axis0[i];
+      set.sun[q] = Eigen::Vector3d(std::sin(th * kDeg) * std::cos(ph * kDeg),
+                                   std::sin(th * kDeg) * std::sin(ph * kDeg), std::cos(th * kDeg));
+    } else {
+      const double b = spec.inclination_deg * kDeg, g = set.axis0[i];
+      set.sun[q] = Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b),
+                                   std::cos(g * kDeg) * std::cos(b));
+    }
+  }
+  return set;
+}
+
+AttitudeSet SliceAttitudes(const AttitudeSet& s, size_t k0, size_t m) {
+  AttitudeSet b;
+  b.temperature = s.temperature;
+  b.axis0 = s.axis0;
+  b.axis1 = s.axis1;
+  b.axis0_name = s.axis0_name;
+  b.axis1_name = s.axis1_name;
+  b.sun.assign(s.sun.begin() + k0, s.sun.begin() + k0 + m);
+  b.t_s.assign(s.t_s.begin() + k0, s.t_s.begin() + k0 + m);
+  if (!s.temp_C.empty()) b.temp_C.assign(s.temp_C.begin() + k0, s.temp_C.begin() + k0 + m);
+  return b;
+}
+
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
   AttitudeSet set;
   set.temperature = spec.temperature;

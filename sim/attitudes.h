@@ -76,6 +76,13 @@ struct AttitudeSet {
 };
 
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);
+// Samples [k0, k0 + m) of GenerateAttitudes(spec), bit for bit, without generating the rest (the
+// streamed sweeps): for the kinds whose sample k is a function of k (grid, cone, ground_test;
+// BlockwiseAttitudes); the axes are whole. Other kinds: std::logic_error.
+bool BlockwiseAttitudes(const AttitudeSpec& spec);
+AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m);
+// Samples [k0, k0 + m) of a generated set (sun, t, temperature).
+AttitudeSet SliceAttitudes(const AttitudeSet& set, size_t k0, size_t m);
 
 // alpha_x, alpha_y [deg] of a sun vector: atan(sx/sz), atan(sy/sz).
 inline double AlphaX_deg(const Eigen::Vector3d& s) {

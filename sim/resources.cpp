@@ -40,14 +40,15 @@ std::string SweepEstimate::Summary() const {
   return o.str();
 }
 
-SweepEstimate EstimateSweep(double points, SweepJob job, bool areas, const std::string& out) {
+SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob job, bool areas,
+                            const std::string& out) {
   SweepEstimate e;
   e.points = points;
   const bool h5 = IsHdf5Path(out);
   if (job == SweepJob::kSimulate) {
-    e.memory_bytes = points * (areas ? 250 : 170);
+    e.memory_bytes = 110e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
     e.output_bytes = points * (h5 ? (areas ? 232 : 152) : (areas ? 520 : 290));
-    e.seconds = points * (areas ? 3.0e-6 : 2.0e-6);
+    e.seconds = points * (areas ? 0.6e-6 : 0.4e-6);
   } else {
     e.memory_bytes = points * 110;
     e.output_bytes = points * 90;

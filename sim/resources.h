@@ -3,13 +3,13 @@
 // (simulate, errormap, conceal): one line naming the estimate and the limit, exit 2, no output.
 //   points  from the attitude spec (grid nx*ny, cone, ground test, spin: duration x rate, an upper
 //           bound as samples beyond max_off_axis are dropped; file: its rows once read)
-//   memory  points x bytes per point held until the output is written (measured: simulate keeps
-//           the attitude set and every result, 250 B with areas, 170 B without; an error map
-//           110 B) — the sweeps are not yet streamed block by block (issue 15)
+//   memory  simulate streams (sim/sweep_stream.h): one block, ~110 MB whatever the size, plus the
+//           sun vectors and times of the kinds generated whole (spin, file: 40 B per point); an
+//           error map still holds every point until its statistics (110 B per point)
 //   output  an upper bound: HDF5 uncompressed (232 B per point with areas, 152 B without; gzip
 //           makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
-//   time    points x the measured whole-command cost per point on 2 cores (3.0 us with areas,
-//           2.0 us without: HDF5 compression dominates)
+//   time    points x the measured whole-command cost per point on 2 cores (simulate: 0.6 us with
+//           areas, 0.4 us without, gzip:1; an error map 1.0 us)
 // Refused unless `force`: more points than kMaxSweepPoints, more memory than the machine has
 // available (MemAvailable), or an output larger than the free space of its file system.
 #include <cstddef>
@@ -30,7 +30,8 @@ struct SweepEstimate {
 };
 
 enum class SweepJob { kSimulate, kErrorMap };
-SweepEstimate EstimateSweep(double points, SweepJob job, bool areas, const std::string& out_path);
+SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob job, bool areas,
+                            const std::string& out_path);
 
 // InputError naming the estimate and the exceeded limit; nothing when it fits or `force`.
 void CheckSweepResources(const SweepEstimate& e, const std::string& out_path, bool force);

@@ -7,7 +7,7 @@
 namespace quadsun {
 
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
-                      bool store_areas) {
+                      bool store_areas, size_t index0) {
   SweepResults r;
   r.n = set.Size();
   const size_t n = r.n;
@@ -27,7 +27,7 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
     Sample samples[kChunk];
     Conditions at[kChunk];
     for (size_t j = 0; j < m; ++j) at[j] = set.At(k0 + j);
-    SimulateMany(cfg, set.sun.data() + k0, m, seed, k0, samples, at);
+    SimulateMany(cfg, set.sun.data() + k0, m, seed, index0 + k0, samples, at);
     for (size_t j = 0; j < m; ++j) {
       const size_t k = k0 + j;
       const Sample& s = samples[j];

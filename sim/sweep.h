@@ -23,9 +23,11 @@ struct SweepResults {
   BigVector<int32_t> lit;       // n
 };
 
-// threads <= 0: OpenMP's default. `store_areas` false skips the per-point areas.
+// threads <= 0: OpenMP's default. `store_areas` false skips the per-point areas. `index0`: the
+// index of the set's first point in a larger sweep (its noise is drawn from (seed, index0 + k)),
+// so a sweep run block by block equals the sweep run whole.
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
-                      bool store_areas = true);
+                      bool store_areas = true, size_t index0 = 0);
 
 // A sweep as a recording (sun vectors, times, recorded signals): what `quadsun conceal` writes and
 // the diagnosis tests read back without a file. `path` names it in messages.

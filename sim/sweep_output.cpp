@@ -90,6 +90,12 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
     Write(root, "spot_centre", r.spot_mm, n, 2, "mm", "x_D,y_D");
     Write(root, "status", r.status, n, 1, "bits");
     Write(root, "lit", r.lit, n, 1, "elements");
+    WriteSweepAxes(root, set);
+  });
+}
+
+void WriteSweepAxes(H5::Group& root, const AttitudeSet& set) {
+  {
     if (!set.axis0.empty()) {
       H5::Group axes = CreateGroupNoTimes(root, "axes");
       Write(axes, set.axis0_name, set.axis0, set.axis0.size(), 1, "deg");
@@ -105,7 +111,38 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
     root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
         .write(st, std::string("0.1.0"));
-  });
+  }
+}
+
+void WriteCsvHeader(std::ostream& out, const Scenario& sc, const AttitudeSet& set, bool areas) {
+  out << "# quadsun simulate: scenario '" << sc.name << "'\n"
+      << "# frame: sensor frame, +z boresight; spot centre in the detector frame\n"
+      << "# units: t [s], sun [1], alpha [deg], areas [mm^2], signals [V], spot [mm], temp_C "
+         "[deg C]\n"
+      << "# status bits: 1 invalid sun, 2 spot off detector, 4 fewer than 3 lit, 8 saturated, "
+         "16 ADC clipped\n";
+  out << "t,sun_x,sun_y,sun_z,alpha_x_deg,alpha_y_deg,A,B,C,D,ideal_A,ideal_B,ideal_C,ideal_D";
+  if (set.HasTemperature()) out << ",temp_C";
+  if (areas)
+    for (int i = 0; i < kNumPieces; ++i) out << ",area_" << PieceName(Piece(i)) << "_mm2";
+  out << ",spot_x_mm,spot_y_mm,lit,status\n";
+}
+
+void WriteCsvRows(std::ostream& out, const AttitudeSet& set, const SweepResults& r) {
+  const bool temperature = set.HasTemperature();
+  out << std::setprecision(17);
+  for (size_t k = 0; k < r.n; ++k) {
+    const auto& s = set.sun[k];
+    out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << AlphaX_deg(s) << ","
+        << AlphaY_deg(s);
+    for (int i = 0; i < 4; ++i) out << "," << r.signals_V[k * 4 + i];
+    for (int i = 0; i < 4; ++i) out << "," << r.ideal_V[k * 4 + i];
+    if (temperature) out << "," << set.At(k).T_C;
+    if (!r.areas_mm2.empty())
+      for (int i = 0; i < kNumPieces; ++i) out << "," << r.areas_mm2[k * kNumPieces + i];
+    out << "," << r.spot_mm[k * 2] << "," << r.spot_mm[k * 2 + 1] << "," << r.lit[k] << ","
+        << r.status[k] << "\n";
+  }
 }
 
 void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& set,
@@ -113,31 +150,8 @@ void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& se
   WriteAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp);
     if (!out) throw InputError(path + ": cannot write");
-    out << "# quadsun simulate: scenario '" << sc.name << "'\n"
-        << "# frame: sensor frame, +z boresight; spot centre in the detector frame\n"
-        << "# units: t [s], sun [1], alpha [deg], areas [mm^2], signals [V], spot [mm], temp_C "
-           "[deg C]\n"
-        << "# status bits: 1 invalid sun, 2 spot off detector, 4 fewer than 3 lit, 8 saturated, "
-           "16 ADC clipped\n";
-    const bool temperature = set.HasTemperature();
-    out << "t,sun_x,sun_y,sun_z,alpha_x_deg,alpha_y_deg,A,B,C,D,ideal_A,ideal_B,ideal_C,ideal_D";
-    if (temperature) out << ",temp_C";
-    if (!r.areas_mm2.empty())
-      for (int i = 0; i < kNumPieces; ++i) out << ",area_" << PieceName(Piece(i)) << "_mm2";
-    out << ",spot_x_mm,spot_y_mm,lit,status\n";
-    out << std::setprecision(17);
-    for (size_t k = 0; k < r.n; ++k) {
-      const auto& s = set.sun[k];
-      out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << AlphaX_deg(s)
-          << "," << AlphaY_deg(s);
-      for (int i = 0; i < 4; ++i) out << "," << r.signals_V[k * 4 + i];
-      for (int i = 0; i < 4; ++i) out << "," << r.ideal_V[k * 4 + i];
-      if (temperature) out << "," << set.At(k).T_C;
-      if (!r.areas_mm2.empty())
-        for (int i = 0; i < kNumPieces; ++i) out << "," << r.areas_mm2[k * kNumPieces + i];
-      out << "," << r.spot_mm[k * 2] << "," << r.spot_mm[k * 2 + 1] << "," << r.lit[k] << ","
-          << r.status[k] << "\n";
-    }
+    WriteCsvHeader(out, sc, set, !r.areas_mm2.empty());
+    WriteCsvRows(out, set, r);
     out.close();
     if (!out) throw InputError(path + ": write failed");
   });

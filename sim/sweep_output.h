@@ -12,10 +12,15 @@
 //   /spot_centre            n x 2   detector frame [mm]
 //   /status, /lit           n       status bits (models/sensor_model.h), lit elements
 //   /axes/<name>                    grid axes [deg]; root attribute grid_shape = [n_axis1, n_axis0]
+#include <ostream>
 #include <string>
 
 #include "sim/scenario.h"
 #include "sim/sweep.h"
+
+namespace H5 {
+class Group;
+}
 
 namespace quadsun {
 
@@ -23,5 +28,10 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
                const SweepResults& r);
 void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& set,
               const SweepResults& r);
+// The grid axes group, grid_shape and quadsun_version of a sweep file (after the datasets).
+void WriteSweepAxes(H5::Group& root, const AttitudeSet& set);
+// The CSV in parts (the streamed sweep writes the header once, then the rows block by block).
+void WriteCsvHeader(std::ostream& out, const Scenario& sc, const AttitudeSet& set, bool areas);
+void WriteCsvRows(std::ostream& out, const AttitudeSet& set, const SweepResults& r);
 
 }  // namespace quadsun

@@ -220,10 +220,12 @@ TEST_F(Reliability, OutOfMemoryIsOneLineExitTwoAndNoOutputFile) {
   GTEST_SKIP() << "ASan reserves more address space than the limit this test sets";
 #endif
   const fs::path out = kDir / "oom.h5", log = kDir / "oom.log";
-  const std::string cmd = "ulimit -v 1500000; " + kBin + " simulate " + kSrc +
+  fs::remove(out);
+  // An error map holds every point (simulate streams in bounded memory: it would not run out).
+  const std::string cmd = "ulimit -v 1500000; " + kBin + " errormap " + kSrc +
                           "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=4000 --set "
-                          "attitudes.alpha_y_deg.n=4000 --force --out " +
-                          out.string() + " 2> " + log.string();
+                          "attitudes.alpha_y_deg.n=4000 --force --png none --out " +
+                          out.string() + " > /dev/null 2> " + log.string();
   const int raw = std::system(("/bin/sh -c '" + cmd + "'").c_str());
   ASSERT_TRUE(WIFEXITED(raw));
   EXPECT_EQ(WEXITSTATUS(raw), 2);

@@ -1,5 +1,5 @@
 # Mirrors sim/: the pipeline here, io/, calibration/, studies/, diagnosis/ below.
-foreach(t scenario sweep recordings effect_table fuzz_regressions)
+foreach(t scenario sweep sweep_stream recordings effect_table fuzz_regressions)
   quadsun_test(sim_${t}_test ${t}_test.cpp)
   target_link_libraries(sim_${t}_test PRIVATE quadsun_sim)
   target_compile_definitions(sim_${t}_test PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
