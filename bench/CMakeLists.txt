@@ -7,3 +7,8 @@ target_compile_definitions(sweep_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOU
 add_executable(diagnosis_bench diagnosis_bench.cpp)
 target_link_libraries(diagnosis_bench PRIVATE quadsun_sim benchmark::benchmark OpenMP::OpenMP_CXX)
 target_compile_definitions(diagnosis_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(stream_bench stream_bench.cpp)
+target_link_libraries(stream_bench PRIVATE quadsun_sim benchmark::benchmark OpenMP::OpenMP_CXX)
+target_compile_definitions(stream_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  QUADSUN_BINARY="$<TARGET_FILE:quadsun>")
+add_dependencies(stream_bench quadsun)
