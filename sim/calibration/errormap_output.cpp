@@ -123,18 +123,7 @@ void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& 
     << "set yrange [" << s.axis1.front() << ":" << s.axis1.back() << "]\n"
     << "plot '" << base << ".dat' using 1:2:3 with image notitle, '" << base
     << ".fov' with lines lw 2 lc rgb 'black' title 'fine FOV boundary (3-4 elements lit)'\n";
-  auto cleanup = [&] {
-    std::error_code ec;
-    std::filesystem::remove(base + ".dat", ec);
-    std::filesystem::remove(base + ".fov", ec);
-  };
-  try {
-    RunGnuplot(g.str(), path);
-  } catch (...) {
-    cleanup();
-    throw;
-  }
-  cleanup();
+  RunGnuplot(g.str(), path, {base + ".dat", base + ".fov"});
 }
 
 }  // namespace quadsun

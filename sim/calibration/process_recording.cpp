@@ -197,17 +197,7 @@ void WriteProcessedPng(const std::string& path, const ProcessedRecording& p, con
       << "set cblabel 'angle error [deg]'\nset size ratio -1\nset palette rgb 33,13,10\n"
       << "plot '" << dat << "' using 1:2:3 with points pt 5 ps 0.6 palette notitle\n";
   }
-  auto cleanup = [&] {
-    std::error_code ec;
-    std::filesystem::remove(dat, ec);
-  };
-  try {
-    RunGnuplot(g.str(), path);
-  } catch (...) {
-    cleanup();
-    throw;
-  }
-  cleanup();
+  RunGnuplot(g.str(), path, {dat});
 }
 
 }  // namespace quadsun

@@ -86,13 +86,7 @@ void WriteResidualPng(const std::string& path, const ResidualMap& m, const std::
       << "set grid\nplot '" << base
       << ".dat' using 1:2 with linespoints pt 7 notitle, 1 with lines dt 2 title 'noise'\n";
   }
-  try {
-    RunGnuplot(g.str(), path);
-  } catch (...) {
-    std::filesystem::remove(base + ".dat");
-    throw;
-  }
-  std::filesystem::remove(base + ".dat");
+  RunGnuplot(g.str(), path, {base + ".dat"});
 }
 
 // The angle-accuracy section of report.md.

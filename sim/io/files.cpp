@@ -84,7 +84,8 @@ void WriteHdf5File(const std::string& path,
   });
 }
 
-void RunGnuplot(const std::string& script, const std::string& png) {
+void RunGnuplot(const std::string& script, const std::string& png,
+                const std::vector<std::string>& temporaries) {
   const std::string gp = png + ".gp", log = png + ".log";
   {
     std::ofstream g(gp);
@@ -93,6 +94,7 @@ void RunGnuplot(const std::string& script, const std::string& png) {
   const int rc = std::system(("gnuplot '" + gp + "' 2>'" + log + "'").c_str());
   std::error_code ec;
   std::filesystem::remove(gp, ec);
+  for (const std::string& t : temporaries) std::filesystem::remove(t, ec);
   std::string first;
   {
     std::ifstream l(log);

@@ -3,6 +3,7 @@
 // with a completeness mark, string datasets, gnuplot figures.
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace H5 {
 class H5File;
@@ -20,8 +21,10 @@ void WriteHdf5File(const std::string& path,
 void WriteString(H5::Group& g, const std::string& name, const std::string& text);
 
 // Runs a gnuplot script whose terminal writes "<png>.tmp" and renames it to `png`; InputError
-// naming `png` (with gnuplot's first error line) when gnuplot fails or is missing.
-void RunGnuplot(const std::string& script, const std::string& png);
+// naming `png` (with gnuplot's first error line) when gnuplot fails or is missing. The
+// `temporaries` (the script's data files) are removed afterwards, whether it failed or not.
+void RunGnuplot(const std::string& script, const std::string& png,
+                const std::vector<std::string>& temporaries = {});
 
 // True for .h5 / .hdf5 paths (readers and writers choose HDF5 by extension).
 bool IsHdf5Path(const std::string& path);
