@@ -34,6 +34,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(muparser REQUIRED)
+find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)  # libdeflate-dev (no CMake package)
 
 # Warnings and sanitizers travel with one INTERFACE target.
 add_library(quadsun_options INTERFACE)

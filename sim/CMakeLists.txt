@@ -13,7 +13,7 @@ add_library(quadsun_sim_pipeline
   sweep_output.cpp
   resources.cpp
   sweep_stream.cpp)
-target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX PRIVATE z)
+target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX PRIVATE ${LIBDEFLATE_LIBRARY})
 
 add_subdirectory(calibration)
 add_subdirectory(studies)

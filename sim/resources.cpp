@@ -48,7 +48,7 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
   if (job == SweepJob::kSimulate) {
     e.memory_bytes = 110e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
     e.output_bytes = points * (h5 ? (areas ? 232 : 152) : (areas ? 520 : 290));
-    e.seconds = points * (areas ? 1.35e-6 : 1.0e-6);
+    e.seconds = points * (areas ? 0.8e-6 : 0.6e-6);
   } else {
     e.memory_bytes = points * 110;
     e.output_bytes = points * 90;

@@ -9,7 +9,7 @@
 //   output  an upper bound: HDF5 uncompressed (232 B per point with areas, 152 B without; gzip
 //           makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
 //   time    points x the measured whole-command cost per point on 2 cores (simulate with the
-//           default gzip: 1.35 us with areas, 1.0 us without; bench/stream_bench; an error map
+//           default gzip: 0.8 us with areas, 0.6 us without; bench/stream_bench; an error map
 //           1.0 us)
 // Refused unless `force`: more points than kMaxSweepPoints, more memory than the machine has
 // available (MemAvailable), or an output larger than the free space of its file system.

@@ -1,8 +1,8 @@
 #include "sim/sweep_stream.h"
 
 #include <H5Cpp.h>
+#include <libdeflate.h>
 #include <omp.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cstring>
@@ -46,20 +46,15 @@ namespace {
 
 constexpr size_t kChunkRows = 16384;
 
-// One zlib stream of `in` (what HDF5's deflate filter writes and reads; with a strategy other
-// than the default the stream is still a standard one).
-bool Deflate(const unsigned char* in, size_t n, unsigned char* out, size_t cap,
-             const Compression& c, size_t* size) {
-  z_stream z{};
-  if (deflateInit2(&z, c.level, Z_DEFLATED, 15, 8, c.strategy) != Z_OK) return false;
-  z.next_in = const_cast<unsigned char*>(in);
-  z.avail_in = static_cast<uInt>(n);
-  z.next_out = out;
-  z.avail_out = static_cast<uInt>(cap);
-  const int rc = deflate(&z, Z_FINISH);
-  *size = z.total_out;
-  deflateEnd(&z);
-  return rc == Z_STREAM_END;
+// One zlib-format stream of `in` (what HDF5's deflate filter reads), by libdeflate: the same
+// format as zlib's compress2, 1.7x faster here at level 1 (docs/output.md).
+bool Deflate(const unsigned char* in, size_t n, unsigned char* out, size_t cap, int level,
+             size_t* size) {
+  libdeflate_compressor* d = libdeflate_alloc_compressor(level);
+  if (!d) return false;
+  *size = libdeflate_zlib_compress(d, in, n, out, cap);
+  libdeflate_free_compressor(d);
+  return *size > 0;
 }
 
 // One HDF5 dataset written block by block: chunked datasets by direct chunk writes of chunks
@@ -121,15 +116,15 @@ class StreamedDataset {
       } else {
         in.swap(raw);
       }
-      out[ci].resize(compressBound(chunk_bytes));
+      out[ci].resize(libdeflate_zlib_compress_bound(nullptr, chunk_bytes));
       size_t size = 0;
-      if (!Deflate(in.data(), chunk_bytes, out[ci].data(), out[ci].size(), c_, &size)) {
+      if (!Deflate(in.data(), chunk_bytes, out[ci].data(), out[ci].size(), c_.level, &size)) {
 #pragma omp atomic write
         failed = true;
       }
       out[ci].resize(size);
     }
-    if (failed) throw InputError("zlib: compression failed");
+    if (failed) throw InputError("libdeflate: compression failed");
     for (size_t ci = 0; ci < nchunks; ++ci) {  // in chunk order: the file is thread-independent
       hsize_t offset[2] = {row0 + ci * chunk_rows_, 0};
       if (H5Dwrite_chunk(ds_.getId(), H5P_DEFAULT, 0, offset, out[ci].size(), out[ci].data()) < 0)

@@ -5,7 +5,8 @@
 // their sun vectors and times, 40 B per point, stay in memory).
 //   HDF5: every dataset is created at its full size before the first block, chunked by 16 384 rows
 //   (one chunk for smaller sets; contiguous below 4 096 values, as WriteHdf5); each block's chunks
-//   are (shuffled and) deflated in the worker threads (zlib, what HDF5's own filters do)
+//   are (shuffled and) deflated in the worker threads (libdeflate's zlib format: what HDF5's own
+//   deflate filter reads)
 //   and written in chunk order with H5Dwrite_chunk, so stock readers (h5py, h5dump) read them and
 //   the file does not depend on the thread count. The datasets' values are WriteHdf5's, bit for
 //   bit, for any block size and thread count (tests/sim/sweep_stream_test.cpp).
@@ -20,13 +21,12 @@
 namespace quadsun {
 
 // The default, gzip level 1 without shuffle, was the fastest of the standard filters on a
-// 2000 x 2000 sweep for its size (docs/output.md): level 1 313 MB in ~5-6 s, level 4 10 s; the
-// shuffle filter made the file larger (369 MB) and slower here (the values are doubles of smooth
-// functions, not integers of few significant bytes).
+// 2000 x 2000 sweep for its size (docs/output.md): level 1 313 MB in 3.2 s, level 4 293 MB in
+// 4.3 s; the shuffle filter made the file larger (369 MB) and slower here (the values are doubles
+// of smooth functions, not integers of few significant bytes).
 struct Compression {
   int level = 1;         // zlib level 1-9; 0: none
   bool shuffle = false;  // HDF5 shuffle filter before deflate (with level > 0)
-  int strategy = 0;      // zlib strategy (Z_DEFAULT_STRATEGY)
   // "none", "gzip" (level 1), "gzip:N" (N in 1-9), each gzip optionally ",shuffle". InputError
   // otherwise.
   static Compression Parse(const std::string& text);
