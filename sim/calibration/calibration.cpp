@@ -214,17 +214,16 @@ void CheckCentreOffset(Calibration& cal, const CalibrationSet& set, const Prepar
 
 // Inverted outputs (signal = reference - photocurrent voltage) still give ratios that move with the
 // spot, so every algorithm fits them — badly, and with every sample "lit". The light the design
-// lets through at each true position (the element areas times cos theta) then anti-correlates with
-// the recorded sum: warned when the correlation over the samples is below -0.5.
-void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
-  Calibration unit = cal;
-  unit.compensation.U_full_V = 1.0;
+// lets through at each true position (the element areas times cos theta: `expected`, per fine
+// sample, computed once for U_full) then anti-correlates with the recorded sum: warned when the
+// correlation over the fine samples is below -0.5.
+void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& p,
+                   const std::vector<double>& expected) {
   double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-  const double n = static_cast<double>(set.sun.size());
-  for (size_t k = 0; k < set.sun.size(); ++k) {
-    const auto& s = set.signals[k];
-    const double a = s[0] + s[1] + s[2] + s[3];
-    const double b = ExpectedSum_V(unit, p.xt[k], p.yt[k], set.sun[k].z());
+  const double n = static_cast<double>(p.fine.size());
+  for (size_t i = 0; i < p.fine.size(); ++i) {
+    const auto& s = set.signals[p.fine[i]];
+    const double a = s[0] + s[1] + s[2] + s[3], b = expected[i];
     sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
   }
   const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
@@ -235,7 +234,7 @@ void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& 
   w.precision(3);
   w << "the recorded sum of the four signals falls where the design lets more light through "
        "(correlation "
-    << r << " over " << set.sun.size()
+    << r << " over " << p.fine.size()
     << " samples): the outputs look inverted; calibrate with --invert --reference-V V";
   cal.warnings.push_back(w.str());
 }
@@ -409,16 +408,17 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   cal.lit_threshold_V = thr;
   cal.compensation.lit_threshold_V = thr;
   cal.compensation.gap_aware_sum = opt.gap_aware_sum;
-  {  // U_full: the full-spot level the unsaturated sums imply, element areas at the true positions
+  // U_full: the full-spot level the unsaturated sums imply, element areas at the true positions.
+  std::vector<double> expected(p.fine.size());  // the sum at U_full = 1, per fine sample
+  {
+    Calibration unit = cal;
+    unit.compensation.U_full_V = 1.0;
     double acc = 0;
-    for (size_t k : p.fine) {
+    for (size_t i = 0; i < p.fine.size(); ++i) {
+      const size_t k = p.fine[i];
       const auto& s = set.signals[k];
-      const double expect_unit = [&] {
-        Calibration unit = cal;
-        unit.compensation.U_full_V = 1.0;
-        return ExpectedSum_V(unit, p.xt[k], p.yt[k], set.sun[k].z());
-      }();
-      acc += (s[0] + s[1] + s[2] + s[3]) / expect_unit;
+      expected[i] = ExpectedSum_V(unit, p.xt[k], p.yt[k], set.sun[k].z());
+      acc += (s[0] + s[1] + s[2] + s[3]) / expected[i];
     }
     cal.compensation.U_full_V = acc / p.fine.size();
   }
@@ -433,7 +433,7 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
     FitMap(cal, set, p, opt, opt.k_G > 0 ? opt.k_G : 1.0);
   }
 
-  CheckPolarity(cal, set, p);
+  CheckPolarity(cal, set, p, expected);
   if (opt.algorithm == Algorithm::kPoly || opt.algorithm == Algorithm::kPolyGap)
     CheckCentreOffset(cal, set, p, opt);
   if (opt.compensate) {
