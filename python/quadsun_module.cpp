@@ -226,6 +226,10 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
     const Array s = d["signals"].cast<Array>();
     CheckShape(s, 4, "recording['signals']");
     const size_t n = static_cast<size_t>(s.shape(0));
+    ChannelMap polarity;
+    polarity.invert = invert;
+    polarity.reference_V = reference_V;
+    CheckChannelMap(polarity);
     r.path = "<arrays>";
     for (size_t k = 0; k < n; ++k) {
       Channels c{s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3)};
@@ -237,8 +241,6 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
       r.signals.push_back(c);
       r.line.push_back(static_cast<int>(k));
     }
-    if (invert && !(reference_V > 0))
-      throw InputError("--invert needs --reference-V: the reference voltage (reference_V > 0)");
     r.has_sun = d.contains("sun");
     if (r.has_sun) {
       const Array sun = d["sun"].cast<Array>();

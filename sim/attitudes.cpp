@@ -69,38 +69,63 @@ bool BlockwiseAttitudes(const AttitudeSpec& spec) {
   return spec.kind == "grid" || spec.kind == "cone" || spec.kind == "ground_test";
 }
 
+double AttitudeCount(const AttitudeSpec& s) {
+  if (s.kind == "grid") return double(s.alpha_x_deg.n) * s.alpha_y_deg.n;
+  if (s.kind == "cone") return double(s.phi_deg.n) * s.theta_deg.n;
+  if (s.kind == "ground_test") return s.rotation_deg.n;
+  if (s.kind == "spin") return std::floor(s.duration_s * s.rate_hz);
+  return 0;
+}
+
+// Samples [k0, k0 + m) of the kinds whose sample k is a function of k; GenerateAttitudes makes the
+// whole set with it, the streamed sweep one block at a time. Row-major over (axis1, axis0):
+// k = j * n0 + i.
 AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m) {
   if (!BlockwiseAttitudes(spec))
     throw std::logic_error("GenerateAttitudeBlock: kind " + spec.kind + " is generated whole");
-  AttitudeSpec axes_only = spec;  // the axes of the whole set, no samples
-  if (spec.kind == "grid") axes_only.alpha_y_deg.n = 0;
-  if (spec.kind == "cone") axes_only.theta_deg.n = 0;
-  if (spec.kind == "ground_test") axes_only.rotation_deg.n = 0;
-  AttitudeSet set = GenerateAttitudes(axes_only);
-  set.axis1.clear();
-  if (spec.kind == "grid")
-    for (int j = 0; j < spec.alpha_y_deg.n; ++j) set.axis1.push_back(spec.alpha_y_deg.At(j));
-  if (spec.kind == "cone")
-    for (int j = 0; j < spec.theta_deg.n; ++j) set.axis1.push_back(spec.theta_deg.At(j));
-  if (spec.kind == "ground_test") {
-    set.axis0.clear();
-    for (int i = 0; i < spec.rotation_deg.n; ++i) set.axis0.push_back(spec.rotation_deg.At(i));
+  AttitudeSet set;
+  set.temperature = spec.temperature;
+  auto axis = [](const Range& r, std::vector<double>& v) {
+    for (int i = 0; i < r.n; ++i) v.push_back(r.At(i));
+  };
+  if (spec.kind == "grid") {
+    set.axis0_name = "alpha_x_deg";
+    set.axis1_name = "alpha_y_deg";
+    axis(spec.alpha_x_deg, set.axis0);
+    axis(spec.alpha_y_deg, set.axis1);
+  } else if (spec.kind == "cone") {
+    set.axis0_name = "phi_deg";
+    set.axis1_name = "theta_deg";
+    axis(spec.phi_deg, set.axis0);
+    axis(spec.theta_deg, set.axis1);
+  } else {
+    set.axis0_name = "rotation_deg";
+    axis(spec.rotation_deg, set.axis0);
   }
   set.sun.resize(m);
   set.t_s.assign(m, 0.0);
   const size_t nx = set.axis0.size();
-  for (size_t q = 0; q < m; ++q) {
-    const size_t k = k0 + q, i = spec.kind == "ground_test" ? k : k % nx, j = k / nx;
-    if (spec.kind == "grid") {  // the same operations as GenerateAttitudes
-      set.sun[q] =
-          Eigen::Vector3d(std::tan(set.axis0[i] * kDeg), std::tan(set.axis1[j] * kDeg), 1.0)
-              .normalized();
-    } else if (spec.kind == "cone") {
-      const double th = set.axis1[j], ph = set.axis0[i];
+  if (m == 0 || nx == 0) return set;
+  if (spec.kind == "grid") {  // the tangents of the axis values the block uses, once each
+    const size_t j0 = k0 / nx, j1 = (k0 + m - 1) / nx;
+    std::vector<double> tx(nx), ty(j1 - j0 + 1);
+    for (size_t i = 0; i < nx; ++i) tx[i] = std::tan(set.axis0[i] * kDeg);
+    for (size_t j = j0; j <= j1; ++j) ty[j - j0] = std::tan(set.axis1[j] * kDeg);
+    for (size_t q = 0; q < m; ++q) {
+      const size_t k = k0 + q;
+      set.sun[q] = Eigen::Vector3d(tx[k % nx], ty[k / nx - j0], 1.0).normalized();
+    }
+  } else if (spec.kind == "cone") {
+    for (size_t q = 0; q < m; ++q) {
+      const size_t k = k0 + q;
+      const double ph = set.axis0[k % nx], th = set.axis1[k / nx];
       set.sun[q] = Eigen::Vector3d(std::sin(th * kDeg) * std::cos(ph * kDeg),
                                    std::sin(th * kDeg) * std::sin(ph * kDeg), std::cos(th * kDeg));
-    } else {
-      const double b = spec.inclination_deg * kDeg, g = set.axis0[i];
+    }
+  } else {
+    const double b = spec.inclination_deg * kDeg;
+    for (size_t q = 0; q < m; ++q) {
+      const double g = set.axis0[k0 + q];
       set.sun[q] = Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b),
                                    std::cos(g * kDeg) * std::cos(b));
     }
@@ -128,40 +153,9 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
     set.sun.push_back(s);
     set.t_s.push_back(t);
   };
-  if (spec.kind == "grid") {
-    set.axis0_name = "alpha_x_deg";
-    set.axis1_name = "alpha_y_deg";
-    for (int i = 0; i < spec.alpha_x_deg.n; ++i) set.axis0.push_back(spec.alpha_x_deg.At(i));
-    for (int j = 0; j < spec.alpha_y_deg.n; ++j) set.axis1.push_back(spec.alpha_y_deg.At(j));
-    // Row-major over (alpha_y, alpha_x): index = j * nx + i.
-    std::vector<double> tx, ty;
-    for (double ax : set.axis0) tx.push_back(std::tan(ax * kDeg));
-    for (double ay : set.axis1) ty.push_back(std::tan(ay * kDeg));
-    const size_t n = tx.size() * ty.size();
-    set.sun.resize(n);
-    set.t_s.assign(n, 0.0);
-    for (size_t j = 0; j < ty.size(); ++j)
-      for (size_t i = 0; i < tx.size(); ++i)
-        set.sun[j * tx.size() + i] = Eigen::Vector3d(tx[i], ty[j], 1.0).normalized();
-  } else if (spec.kind == "cone") {
-    set.axis0_name = "phi_deg";
-    set.axis1_name = "theta_deg";
-    for (int i = 0; i < spec.phi_deg.n; ++i) set.axis0.push_back(spec.phi_deg.At(i));
-    for (int j = 0; j < spec.theta_deg.n; ++j) set.axis1.push_back(spec.theta_deg.At(j));
-    for (double th : set.axis1)
-      for (double ph : set.axis0)
-        push(Eigen::Vector3d(std::sin(th * kDeg) * std::cos(ph * kDeg),
-                             std::sin(th * kDeg) * std::sin(ph * kDeg), std::cos(th * kDeg)),
-             0.0);
-  } else if (spec.kind == "ground_test") {
-    set.axis0_name = "rotation_deg";
-    for (int i = 0; i < spec.rotation_deg.n; ++i) set.axis0.push_back(spec.rotation_deg.At(i));
-    const double b = spec.inclination_deg * kDeg;
-    for (double g : set.axis0)
-      push(Eigen::Vector3d(std::sin(g * kDeg) * std::cos(b), -std::sin(b),
-                           std::cos(g * kDeg) * std::cos(b)),
-           0.0);
-  } else if (spec.kind == "spin") {
+  if (BlockwiseAttitudes(spec))
+    return GenerateAttitudeBlock(spec, 0, static_cast<size_t>(AttitudeCount(spec)));
+  if (spec.kind == "spin") {
     const double tilt = spec.axis_tilt_deg * kDeg, eta = spec.sun_angle_deg * kDeg;
     const Eigen::Vector3d axis(std::sin(tilt), 0.0, std::cos(tilt));
     // Sun at angle eta from the axis, starting in the plane of the axis and the boresight.

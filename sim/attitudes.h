@@ -80,6 +80,9 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);
 // streamed sweeps): for the kinds whose sample k is a function of k (grid, cone, ground_test;
 // BlockwiseAttitudes); the axes are whole. Other kinds: std::logic_error.
 bool BlockwiseAttitudes(const AttitudeSpec& spec);
+// Points the spec generates (an upper bound for spin: samples beyond max_off_axis are dropped; 0
+// for file: unknown before reading). A double: a 1e8 x 1e8 grid must be countable to be refused.
+double AttitudeCount(const AttitudeSpec& spec);
 AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m);
 // Samples [k0, k0 + m) of a generated set (sun, t, temperature).
 AttitudeSet SliceAttitudes(const AttitudeSet& set, size_t k0, size_t m);

@@ -10,14 +10,6 @@
 
 namespace quadsun {
 
-double AttitudeCount(const AttitudeSpec& s) {
-  if (s.kind == "grid") return double(s.alpha_x_deg.n) * s.alpha_y_deg.n;
-  if (s.kind == "cone") return double(s.phi_deg.n) * s.theta_deg.n;
-  if (s.kind == "ground_test") return s.rotation_deg.n;
-  if (s.kind == "spin") return std::floor(s.duration_s * s.rate_hz);
-  return 0;
-}
-
 namespace {
 std::string Bytes(double b) {
   std::ostringstream o;

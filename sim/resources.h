@@ -22,9 +22,6 @@ namespace quadsun {
 
 inline constexpr double kMaxSweepPoints = 1e9;  // beyond it: --force
 
-// Points the spec generates (an upper bound for spin; 0 for file: unknown before reading).
-double AttitudeCount(const AttitudeSpec& spec);
-
 struct SweepEstimate {
   double points = 0, memory_bytes = 0, output_bytes = 0, seconds = 0;
   std::string Summary() const;  // "4e+06 points, ~1 GB of memory, <= 928 MB of output, ~12 s"

@@ -147,9 +147,7 @@ struct BlockSource {
   size_t n = 0;
   explicit BlockSource(const AttitudeSpec& s) : spec(&s) {
     if (BlockwiseAttitudes(s)) {
-      n = static_cast<size_t>(s.kind == "grid"   ? double(s.alpha_x_deg.n) * s.alpha_y_deg.n
-                              : s.kind == "cone" ? double(s.phi_deg.n) * s.theta_deg.n
-                                                 : double(s.rotation_deg.n));
+      n = static_cast<size_t>(AttitudeCount(s));
     } else {
       whole = GenerateAttitudes(s);
       n = whole.Size();

@@ -426,12 +426,16 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
                    " reading it)");
 }
 
-Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
-                        bool skip_nan_rows, bool require_sun) {
+void CheckChannelMap(const ChannelMap& map) {
   if (map.invert && !(map.reference_V > 0))
     throw InputError(
         "--invert needs --reference-V: the reference voltage the raw outputs are subtracted "
         "from (signal = reference - raw), > 0 V");
+}
+
+Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
+                        bool skip_nan_rows, bool require_sun) {
+  CheckChannelMap(map);
   if (IsHdf5Path(path))
     return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows, require_sun);
   return ReadRecordingCsv(path, require_signals, map, skip_nan_rows, require_sun);

@@ -35,6 +35,9 @@ struct ChannelMap {
 };
 // Parses "A=V4,B=V2,C=V3,D=V1" (every channel once); InputError otherwise.
 ChannelMap ParseChannelMap(const std::string& spec);
+// InputError naming --reference-V when the map inverts without a reference > 0 (every sample would
+// read as dark). ReadRecording calls it; so does any other source of recorded signals.
+void CheckChannelMap(const ChannelMap& map);
 
 // require_sun = false: sun columns are optional (has_sun false without them; read and checked as
 // usual when present).
