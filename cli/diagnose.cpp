@@ -16,6 +16,7 @@
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 #include "sim/sweep_output.h"
+#include "sim/sweep_stream.h"
 
 namespace quadsun::cli {
 
@@ -131,18 +132,29 @@ Action AddConceal(CLI::App& app) {
     Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
     if (!o->truth_sets.empty())  // re-read the planted model with the overrides applied
       truth = ParseScenario(ScenarioToToml(truth), nominal.source + " (planted)", o->truth_sets);
-    const AttitudeSet set = GenerateAttitudes(truth.attitudes);
-    const SweepResults r = RunSweep(truth.sensor, set, truth.seed, o->threads, false);
     // Plausibility: the angles processed with a calibration of the nominal model.
     Scenario clean = nominal;
     clean.sensor.electronics.noise.enabled = false;
     CalibrationSet cal_set = SimulateCalibrationSet(clean, clean.seed, o->threads);
     CalibrationOptions co;
     const Calibration cal = Calibrate(cal_set, Design::Of(nominal.sensor), co);
-    const Recording recorded = AsRecording(set, r, o->out);
-    const CalibrationSet rec{recorded.sun, recorded.signals, o->out};
+    // The recording, streamed block by block (bounded memory, the same file as simulate
+    // --no-areas); the plausibility error summed in index order as it goes.
+    StreamOptions so;
+    so.threads = o->threads;
+    so.store_areas = false;
+    double sum = 0;
     size_t used = 0;
-    const double err_truth = MeanAngleError_deg(cal, rec, &used);
+    so.on_block = [&](size_t, const AttitudeSet& b, const SweepResults& r) {
+      for (size_t k = 0; k < r.n; ++k) {
+        const Estimate e = Process(cal, {r.signals_V[4 * k], r.signals_V[4 * k + 1],
+                                         r.signals_V[4 * k + 2], r.signals_V[4 * k + 3]});
+        if (!e.valid) continue;
+        sum += AngleBetween_deg(e.sun, b.sun[k]);
+        ++used;
+      }
+    };
+    const StreamSummary written = StreamSimulate(o->out, truth, so);
     if (!o->truth.empty())
       WriteAtomically(o->truth, [&](const std::string& tmp) {
         std::ofstream f(tmp);
@@ -151,11 +163,8 @@ Action AddConceal(CLI::App& app) {
         f << " planted (quadsun conceal)\n" << ScenarioToToml(truth);
         if (!f) throw InputError(o->truth + ": cannot write");
       });
-    if (IsHdf5Path(o->out))
-      WriteHdf5(o->out, truth, set, r);
-    else
-      WriteCsv(o->out, truth, set, r);
-    std::cerr << "quadsun conceal: " << set.sun.size() << " samples -> " << o->out
+    const double err_truth = used ? sum / used : INFINITY;
+    std::cerr << "quadsun conceal: " << written.points << " samples -> " << o->out
               << "; processed with the nominal calibration they give a mean angle error of "
               << err_truth << " deg over " << used << " fine samples (plausible angles)\n";
     return 0;

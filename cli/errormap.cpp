@@ -2,6 +2,7 @@
 // MAP.png]
 #include "sim/calibration/errormap.h"
 
+#include <chrono>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -9,22 +10,27 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap_stream.h"
 #include "sim/io/errors.h"
 #include "sim/resources.h"
 #include "sim/scenario.h"
 
 namespace quadsun::cli {
+namespace {
+// Grid points per axis kept for the PNGs: beyond the 900 x 760 picture's pixels.
+constexpr size_t kPreviewMax = 1024;
+}  // namespace
 
 void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm);
 
 Action AddErrormap(CLI::App& app) {
   struct Opts {
-    std::string scenario, calibration, out, png, maps, algorithm;
+    std::string scenario, calibration, out, png, maps, algorithm, compression = "gzip", shard;
     std::vector<std::string> sets;
     CalibrationOptions cal;
     double radius = 5.0, threshold = 0.1;
     int threads = 0;
-    bool quiet = false, force = false;
+    bool quiet = false, force = false, resume = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -47,6 +53,15 @@ Action AddErrormap(CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "No progress line on stderr");
   sub->add_flag("--force", o->force,
                 "Run even when the estimated memory, output size or point count exceeds the limit");
+  sub->add_option("--compression", o->compression,
+                  "HDF5 compression: none, gzip (level 1), gzip:N (level 1-9), each gzip with an "
+                  "optional ,shuffle")
+      ->default_val("gzip");
+  sub->add_option("--shard", o->shard,
+                  "i/N: map only shard i of N (needs --calibration and --png none; combine the N "
+                  "files with quadsun merge)");
+  sub->add_flag("--resume", o->resume,
+                "Continue an interrupted map from the last block it finished (<out>.tmp)");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
@@ -54,8 +69,14 @@ Action AddErrormap(CLI::App& app) {
       throw InputError("--radius and --threshold must be > 0");
     ProgressLine line("quadsun errormap", o->quiet);
     const std::string out_path = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
-    const SweepEstimate est = EstimateSweep(sc.attitudes, AttitudeCount(sc.attitudes),
-                                            SweepJob::kErrorMap, false, out_path);
+    const Compression compression = Compression::Parse(o->compression);
+    if (!o->shard.empty() && o->calibration.empty())
+      throw InputError("--shard needs --calibration: every shard must map the same calibration");
+    if (!o->shard.empty() && (o->png != "none" || !o->maps.empty()))
+      throw InputError("--shard maps a part of the set: use --png none (and no --maps)");
+    const SweepEstimate est =
+        EstimateSweep(sc.attitudes, ShardPoints(AttitudeCount(sc.attitudes), o->shard),
+                      SweepJob::kErrorMap, false, out_path);
     CheckSweepResources(est, out_path, o->force);
     Calibration cal;
     if (!o->calibration.empty()) {
@@ -79,9 +100,31 @@ Action AddErrormap(CLI::App& app) {
     if ((png != "none" || !maps.empty()) && sc.attitudes.kind != "grid")
       throw InputError(o->scenario + ": PNG maps need attitudes.kind = \"grid\" (use --png none)");
     line.Stage("error map: " + est.Summary());
-    const ErrorMap m = ComputeErrorMap(sc, cal, o->radius, o->threshold, o->threads);
-    line.Stage("writing " + out);
-    WriteErrorMapHdf5(out, sc, cal, m);
+    ErrorMapStreamOptions so;
+    so.radius_deg = o->radius;
+    so.threshold_deg = o->threshold;
+    so.threads = o->threads;
+    so.compression = compression;
+    so.shard = o->shard;
+    so.resume = o->resume;
+    so.stop = &StopOnSignal();
+    so.preview_max = png == "none" && maps.empty() ? 0 : kPreviewMax;
+    const auto t0 = std::chrono::steady_clock::now();
+    so.progress = [&](const std::string& stage, size_t done, size_t total) {
+      if (stage != "map") {
+        line.Stage(stage);
+        return;
+      }
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double rate = done / std::max(s, 1e-9);
+      std::ostringstream msg;
+      msg.precision(3);
+      msg << "map " << done << "/" << total << " points, " << rate / 1e6 << " M points/s, ETA "
+          << (total - done) / std::max(rate, 1e-9) << " s";
+      line.Stage(msg.str());
+    };
+    ResumeInfo resumed;
+    const ErrorMap m = StreamErrorMap(out, sc, cal, so, &resumed);
     line.Stage("figures");
     if (png != "none")
       WriteMapPng(png, m, "error",
@@ -95,6 +138,9 @@ Action AddErrormap(CLI::App& app) {
       for (const auto& f : fields) WriteMapPng(stem + "_" + f + ".png", m, f, sc.name + ": " + f);
     }
     line.Done();
+    if (!resumed.restarted.empty()) std::cerr << "quadsun errormap: " << resumed.restarted << "\n";
+    if (resumed.resumed_from > 0 && !o->quiet)
+      std::cerr << "quadsun errormap: resumed after " << resumed.resumed_from << " points\n";
     std::cout << ErrorMapStatsJson(m, cal) << "\n";
     return 0;
   };

@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
+  } catch (const quadsun::Interrupted& e) {
+    std::cerr << "quadsun: " << e.what() << "\n";
+    return quadsun::kExitInterrupted;
   } catch (const quadsun::InputError& e) {
     std::cerr << "quadsun: error: " << e.what() << "\n";
     return quadsun::kExitBadInput;

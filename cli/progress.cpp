@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 
 namespace quadsun::cli {
@@ -41,6 +42,17 @@ void ProgressLine::Loop() {
     std::fflush(stderr);
     printed_ = true;
   }
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+}  // namespace
+
+const std::atomic<bool>& StopOnSignal() {
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  return g_stop;
 }
 
 }  // namespace quadsun::cli

@@ -4,6 +4,7 @@
 // quarter second once the command has run for a second. Only on a terminal and without --quiet
 // (a log or a pipe gets the one summary line the command prints at its end); the line is cleared
 // when the command ends.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -30,5 +31,9 @@ class ProgressLine {
   std::condition_variable cv_;
   std::thread ticker_;
 };
+
+// Installs handlers for SIGINT and SIGTERM that set the returned flag (the long runs stop after
+// the block or design in progress and keep what they finished for --resume).
+const std::atomic<bool>& StopOnSignal();
 
 }  // namespace quadsun::cli

@@ -18,10 +18,10 @@ namespace quadsun::cli {
 
 Action AddSimulate(CLI::App& app) {
   struct Opts {
-    std::string scenario, out, compression = "gzip";
+    std::string scenario, out, compression = "gzip", shard;
     std::vector<std::string> sets;
     int threads = 0;
-    bool no_areas = false, quiet = false, force = false;
+    bool no_areas = false, quiet = false, force = false, resume = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub =
@@ -38,6 +38,11 @@ Action AddSimulate(CLI::App& app) {
       ->default_val("gzip");
   sub->add_flag("--force", o->force,
                 "Run even when the estimated memory, output size or point count exceeds the limit");
+  sub->add_option("--shard", o->shard,
+                  "i/N: simulate only shard i of N (chunk-aligned point ranges; HDF5; combine "
+                  "the N files with quadsun merge)");
+  sub->add_flag("--resume", o->resume,
+                "Continue an interrupted run from the last block it finished (<out>.tmp; HDF5)");
   return [o]() {
     const bool h5 = IsHdf5Path(o->out);
     const bool csv = o->out.size() >= 4 && o->out.compare(o->out.size() - 4, 4, ".csv") == 0;
@@ -47,14 +52,18 @@ Action AddSimulate(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
     // Refused before anything is generated when it cannot be done (sim/resources.h).
-    const SweepEstimate est = EstimateSweep(sc.attitudes, AttitudeCount(sc.attitudes),
-                                            SweepJob::kSimulate, !o->no_areas, o->out);
+    const SweepEstimate est =
+        EstimateSweep(sc.attitudes, ShardPoints(AttitudeCount(sc.attitudes), o->shard),
+                      SweepJob::kSimulate, !o->no_areas, o->out);
     CheckSweepResources(est, o->out, o->force);
     line.Stage(BlockwiseAttitudes(sc.attitudes) ? "estimated " + est.Summary() : "attitudes");
     StreamOptions so;
     so.threads = o->threads;
     so.store_areas = !o->no_areas;
     so.compression = Compression::Parse(o->compression);
+    so.shard = o->shard;
+    so.resume = o->resume;
+    so.stop = &StopOnSignal();
     so.progress = [&](size_t done, size_t total) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double rate = done / std::max(s, 1e-9);
@@ -64,13 +73,22 @@ Action AddSimulate(CLI::App& app) {
         << (total - done) / std::max(rate, 1e-9) << " s";
       line.Stage(m.str());
     };
-    size_t fine = 0, sat = 0;
-    const size_t n = StreamSimulate(o->out, sc, so, &fine, &sat);
+    const StreamSummary sum = StreamSimulate(o->out, sc, so);
     line.Done();
+    if (!sum.resume.restarted.empty())
+      std::cerr << "quadsun simulate: " << sum.resume.restarted << "\n";
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!o->quiet) {
-      std::cerr << "quadsun simulate: " << n << " points (" << fine << " fine, " << sat
-                << " saturated) in " << sec << " s -> " << o->out << "\n";
+      std::cerr << "quadsun simulate: " << sum.points << " points";
+      if (sum.shard.Sharded())
+        std::cerr << " (shard " << sum.shard.shard << "/" << sum.shard.shards << ": points "
+                  << sum.shard.first << " to " << sum.shard.first + sum.shard.count - 1 << " of "
+                  << sum.shard.total << ")";
+      std::cerr << " (" << sum.fine << " fine, " << sum.saturated << " saturated) in " << sec
+                << " s";
+      if (sum.resume.resumed_from)
+        std::cerr << ", resumed after " << sum.resume.resumed_from << " points";
+      std::cerr << " -> " << o->out << "\n";
     }
     return 0;
   };

@@ -13,15 +13,13 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/progress.h"
 #include "sim/calibration/calibration.h"
+#include "sim/calibration/errormap_stream.h"
 #include "sim/io/errors.h"
+#include "sim/sweep_stream.h"
 
 namespace quadsun::cli {
-namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void OnSignal(int) { g_stop.store(true); }
-}  // namespace
-
 Action AddTrade(CLI::App& app) {
   struct Opts {
     std::string scenario, out, csv, plots, shard, algorithm = "poly";
@@ -96,8 +94,7 @@ Action AddTrade(CLI::App& app) {
       std::filesystem::remove(partial);
     FILE* ck = std::fopen(partial.c_str(), "a");
     if (!ck) throw InputError(partial + ": cannot write the checkpoint");
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    const std::atomic<bool>& g_stop = StopOnSignal();
     const bool tty = isatty(STDERR_FILENO);
     const auto t0 = std::chrono::steady_clock::now();
     size_t last_print = 0;
@@ -139,15 +136,39 @@ Action AddTrade(CLI::App& app) {
 
 Action AddMerge(CLI::App& app) {
   struct Opts {
-    std::string out;
+    std::string out, compression = "gzip";
     std::vector<std::string> inputs;
+    int threads = 0;
+    bool quiet = false;
   };
   auto o = std::make_shared<Opts>();
-  CLI::App* sub = app.add_subcommand("merge", "Combine trade-study shards into one file");
+  CLI::App* sub = app.add_subcommand(
+      "merge", "Combine the shards of a trade study, a simulation or an error map into one file");
   sub->add_option("out", o->out, "Merged HDF5 output")->required();
-  sub->add_option("shards", o->inputs, "Shard files (quadsun trade --shard i/N)")->required();
+  sub->add_option("shards", o->inputs,
+                  "Shard files (quadsun trade, simulate or errormap --shard i/N), in any order")
+      ->required();
+  sub->add_option("--compression", o->compression,
+                  "Simulations and error maps: none, gzip (level 1), gzip:N, optional ,shuffle")
+      ->default_val("gzip");
+  sub->add_option("--threads", o->threads, "OpenMP threads for the compression (0: default)");
+  sub->add_flag("--quiet", o->quiet, "No summary on stderr");
   return [o]() {
-    MergeTradeFiles(o->inputs, o->out);
+    const std::string kind = QuadsunFileKind(o->inputs.at(0));
+    const Compression c = Compression::Parse(o->compression);
+    if (kind == "trade") {
+      MergeTradeFiles(o->inputs, o->out);
+    } else if (kind == "errormap") {
+      const ErrorMap m = MergeErrorMapShards(o->inputs, o->out, o->threads, c);
+      std::cout << ReadStringDataset(H5::H5File(o->out, H5F_ACC_RDONLY).openGroup("/"),
+                                     "stats_json")
+                << "\n";
+      if (!o->quiet)
+        std::cerr << "quadsun merge: error map of " << m.points << " points -> " << o->out << "\n";
+    } else {
+      const size_t n = MergeSweepShards(o->inputs, o->out, o->threads, c);
+      if (!o->quiet) std::cerr << "quadsun merge: " << n << " points -> " << o->out << "\n";
+    }
     return 0;
   };
 }

@@ -186,4 +186,18 @@ AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
   return set;
 }
 
+AttitudeBlocks::AttitudeBlocks(const AttitudeSpec& spec) : spec_(&spec) {
+  if (BlockwiseAttitudes(spec)) {
+    n_ = static_cast<size_t>(AttitudeCount(spec));
+  } else {
+    whole_ = GenerateAttitudes(spec);
+    n_ = whole_.Size();
+  }
+}
+
+AttitudeSet AttitudeBlocks::Block(size_t k0, size_t m) const {
+  return BlockwiseAttitudes(*spec_) ? GenerateAttitudeBlock(*spec_, k0, m)
+                                    : SliceAttitudes(whole_, k0, m);
+}
+
 }  // namespace quadsun

@@ -87,6 +87,20 @@ AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m)
 // Samples [k0, k0 + m) of a generated set (sun, t, temperature).
 AttitudeSet SliceAttitudes(const AttitudeSet& set, size_t k0, size_t m);
 
+// An attitude set read block by block: generated per block for the blockwise kinds, generated
+// whole (40 B per point kept) and sliced for the others (spin, file).
+class AttitudeBlocks {
+ public:
+  explicit AttitudeBlocks(const AttitudeSpec& spec);
+  size_t size() const { return n_; }
+  AttitudeSet Block(size_t k0, size_t m) const;  // samples [k0, k0 + m)
+
+ private:
+  const AttitudeSpec* spec_;
+  AttitudeSet whole_;
+  size_t n_ = 0;
+};
+
 // alpha_x, alpha_y [deg] of a sun vector: atan(sx/sz), atan(sy/sz).
 inline double AlphaX_deg(const Eigen::Vector3d& s) {
   return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi;

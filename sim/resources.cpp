@@ -7,6 +7,7 @@
 
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
+#include "sim/io/hdf5_stream.h"
 
 namespace quadsun {
 
@@ -42,11 +43,20 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
     e.output_bytes = points * (h5 ? (areas ? 232 : 152) : (areas ? 520 : 290));
     e.seconds = points * (areas ? 0.8e-6 : 0.6e-6);
   } else {
-    e.memory_bytes = points * 110;
-    e.output_bytes = points * 90;
+    // Streamed (sim/calibration/errormap_stream.h): block buffers, the PNG preview (<= 1024^2
+    // points), the statistics' selection (<= 34 MB); 49 B per point of uncompressed output.
+    e.memory_bytes = 250e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
+    e.output_bytes = points * 49;
     e.seconds = points * 1.0e-6;
   }
   return e;
+}
+
+double ShardPoints(double points, const std::string& shard) {
+  if (shard.empty()) return points;
+  int i = 0, n = 1;
+  ParseShard(shard, i, n);
+  return std::ceil(points / n);
 }
 
 double AvailableMemoryBytes() {

@@ -5,9 +5,10 @@
 //           bound as samples beyond max_off_axis are dropped; file: its rows once read)
 //   memory  simulate streams (sim/sweep_stream.h): one block, ~110 MB whatever the size, plus the
 //           sun vectors and times of the kinds generated whole (spin, file: 40 B per point); an
-//           error map still holds every point until its statistics (110 B per point)
-//   output  an upper bound: HDF5 uncompressed (232 B per point with areas, 152 B without; gzip
-//           makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
+//           error map streams too (sim/calibration/errormap_stream.h): ~250 MB with its PNG
+//           preview and the statistics' selection
+//   output  an upper bound: HDF5 uncompressed (232 B per point with areas, 152 B without, an
+//           error map 49 B; gzip makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
 //   time    points x the measured whole-command cost per point on 2 cores (simulate with the
 //           default gzip: 0.8 us with areas, 0.6 us without; bench/stream_bench; an error map
 //           1.0 us)
@@ -26,6 +27,10 @@ struct SweepEstimate {
   double points = 0, memory_bytes = 0, output_bytes = 0, seconds = 0;
   std::string Summary() const;  // "4e+06 points, ~1 GB of memory, <= 928 MB of output, ~12 s"
 };
+
+// The points of shard "i/N" of a set of `points` (about points / N; `points` for no shard): what
+// one run of a sharded sweep computes, and is estimated and refused by.
+double ShardPoints(double points, const std::string& shard);
 
 enum class SweepJob { kSimulate, kErrorMap };
 SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob job, bool areas,

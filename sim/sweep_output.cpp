@@ -54,45 +54,9 @@ void Write(H5::Group& g, const std::string& name, const std::vector<T, A>& data,
   }
 }
 
-std::vector<double> Column(const AttitudeSet& set, int which) {
-  std::vector<double> v(set.Size());
-  for (size_t k = 0; k < set.Size(); ++k)
-    v[k] = which == 0 ? AlphaX_deg(set.sun[k]) : AlphaY_deg(set.sun[k]);
-  return v;
-}
-
 }  // namespace
 
-void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& set,
-               const SweepResults& r) {
-  WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
-    WriteString(root, "config_toml", ScenarioToToml(sc));
-    const size_t n = r.n;
-    std::vector<double> sun(n * 3);
-    for (size_t k = 0; k < n; ++k)
-      for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
-    Write(root, "sun", sun, n, 3, "1", "sun_x,sun_y,sun_z");
-    Write(root, "t", set.t_s, n, 1, "s");
-    if (set.HasTemperature()) {
-      std::vector<double> T(n);
-      for (size_t k = 0; k < n; ++k) T[k] = set.At(k).T_C;
-      Write(root, "temp_C", T, n, 1, "degC");
-    }
-    Write(root, "alpha_x", Column(set, 0), n, 1, "deg");
-    Write(root, "alpha_y", Column(set, 1), n, 1, "deg");
-    if (!r.areas_mm2.empty())
-      Write(root, "areas", r.areas_mm2, n, kNumPieces, "mm^2",
-            "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
-    Write(root, "ideal", r.ideal_V, n, 4, "V", "A,B,C,D");
-    Write(root, "signals", r.signals_V, n, 4, "V", "A,B,C,D");
-    if (sc.sensor.electronics.adc.enabled)
-      Write(root, "counts", r.counts, n, 4, "count", "A,B,C,D");
-    Write(root, "spot_centre", r.spot_mm, n, 2, "mm", "x_D,y_D");
-    Write(root, "status", r.status, n, 1, "bits");
-    Write(root, "lit", r.lit, n, 1, "elements");
-    WriteSweepAxes(root, set);
-  });
-}
+// WriteHdf5 is in sweep_stream.cpp: it writes through the streamed sweep's dataset list.
 
 void WriteSweepAxes(H5::Group& root, const AttitudeSet& set) {
   {

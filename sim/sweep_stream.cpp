@@ -1,261 +1,340 @@
 #include "sim/sweep_stream.h"
 
 #include <H5Cpp.h>
-#include <libdeflate.h>
 #include <omp.h>
 
 #include <algorithm>
-#include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <set>
 
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
-#include "sim/sweep.h"
 #include "sim/sweep_output.h"
 
 namespace quadsun {
+namespace {
 
-Compression Compression::Parse(const std::string& text) {
-  const std::string bad = "--compression '" + text +
-                          "': expected none, gzip, gzip:N (N in 1-9), optionally followed by "
-                          "',shuffle'";
-  std::string t = text;
-  Compression c;
-  const size_t comma = t.find(',');
-  if (comma != std::string::npos) {
-    if (t.substr(comma) != ",shuffle") throw InputError(bad);
-    c.shuffle = true;
-    t = t.substr(0, comma);
+// The sweep file's per-point datasets: created (a new file) or opened (a resumed one), written
+// from a block's attitudes and results. The one list of them (WriteHdf5 writes through it too).
+class SweepFileLayout {
+ public:
+  SweepFileLayout(H5::Group& root, const Scenario& sc, size_t rows, bool temperature, bool areas,
+                  const Compression& c, bool open) {
+    using P = H5::PredType;
+    auto add = [&](std::unique_ptr<StreamedDataset>& d, const char* name, const P& t, size_t cols,
+                   const char* units, const char* columns = "") {
+      d = open ? std::make_unique<StreamedDataset>(root, name, c)
+               : std::make_unique<StreamedDataset>(root, name, t, rows, cols, units, columns, c);
+    };
+    add(sun_, "sun", P::NATIVE_DOUBLE, 3, "1", "sun_x,sun_y,sun_z");
+    add(t_, "t", P::NATIVE_DOUBLE, 1, "s");
+    if (temperature) add(temp_, "temp_C", P::NATIVE_DOUBLE, 1, "degC");
+    add(ax_, "alpha_x", P::NATIVE_DOUBLE, 1, "deg");
+    add(ay_, "alpha_y", P::NATIVE_DOUBLE, 1, "deg");
+    if (areas)
+      add(areas_, "areas", P::NATIVE_DOUBLE, kNumPieces, "mm^2",
+          "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
+    add(ideal_, "ideal", P::NATIVE_DOUBLE, 4, "V", "A,B,C,D");
+    add(signals_, "signals", P::NATIVE_DOUBLE, 4, "V", "A,B,C,D");
+    if (sc.sensor.electronics.adc.enabled)
+      add(counts_, "counts", P::NATIVE_INT32, 4, "count", "A,B,C,D");
+    add(spot_, "spot_centre", P::NATIVE_DOUBLE, 2, "mm", "x_D,y_D");
+    add(status_, "status", P::NATIVE_UINT32, 1, "bits");
+    add(lit_, "lit", P::NATIVE_INT32, 1, "elements");
   }
-  if (t == "none") {
-    if (c.shuffle) throw InputError(bad);
-    c.level = 0;
-    return c;
+
+  // Rows [row0, row0 + b.Size()) of the file.
+  void Write(size_t row0, const AttitudeSet& b, const SweepResults& r, int nt) {
+    const size_t m = b.Size();
+    col_.resize(m * 3);
+    for (size_t k = 0; k < m; ++k)
+      for (int i = 0; i < 3; ++i) col_[k * 3 + i] = b.sun[k][i];
+    sun_->Write(row0, m, col_.data(), nt);
+    t_->Write(row0, m, b.t_s.data(), nt);
+    col_.resize(m);
+    if (temp_) {
+      for (size_t k = 0; k < m; ++k) col_[k] = b.At(k).T_C;
+      temp_->Write(row0, m, col_.data(), nt);
+    }
+    for (size_t k = 0; k < m; ++k) col_[k] = AlphaX_deg(b.sun[k]);
+    ax_->Write(row0, m, col_.data(), nt);
+    for (size_t k = 0; k < m; ++k) col_[k] = AlphaY_deg(b.sun[k]);
+    ay_->Write(row0, m, col_.data(), nt);
+    if (areas_) areas_->Write(row0, m, r.areas_mm2.data(), nt);
+    ideal_->Write(row0, m, r.ideal_V.data(), nt);
+    signals_->Write(row0, m, r.signals_V.data(), nt);
+    if (counts_) counts_->Write(row0, m, r.counts.data(), nt);
+    spot_->Write(row0, m, r.spot_mm.data(), nt);
+    status_->Write(row0, m, r.status.data(), nt);
+    lit_->Write(row0, m, r.lit.data(), nt);
   }
-  if (t == "gzip") return c;
-  if (t.size() == 6 && t.rfind("gzip:", 0) == 0 && t[5] >= '1' && t[5] <= '9') {
-    c.level = t[5] - '0';
-    return c;
+
+  const StreamedDataset& status() const { return *status_; }
+
+ private:
+  std::unique_ptr<StreamedDataset> sun_, t_, temp_, ax_, ay_, areas_, ideal_, signals_, counts_,
+      spot_, status_, lit_;
+  std::vector<double> col_;
+};
+
+void Count(const uint32_t* status, size_t n, size_t& fine, size_t& sat) {
+  for (size_t k = 0; k < n; ++k) {
+    fine += (status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
+    sat += (status[k] & kStatusSaturated) != 0;
   }
-  throw InputError(bad);
+}
+
+std::string RunName(const Scenario& sc, const StreamOptions& o) {
+  return std::string("simulate areas=") + (o.store_areas ? "1" : "0") +
+         " compression=" + o.compression.Name() +
+         " adc=" + (sc.sensor.electronics.adc.enabled ? "1" : "0") +
+         (o.shard.empty() ? "" : " shard=" + o.shard);
+}
+
+}  // namespace
+
+void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& set,
+               const SweepResults& r) {
+  WriteHdf5File(path, [&](H5::H5File&, H5::Group& root) {
+    WriteString(root, "config_toml", ScenarioToToml(sc));
+    SweepFileLayout layout(root, sc, r.n, set.HasTemperature(), !r.areas_mm2.empty(), Compression{},
+                           false);
+    layout.Write(0, set, r, 0);
+    WriteSweepAxes(root, set);
+  });
+}
+
+StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
+                             const StreamOptions& opt) {
+  const AttitudeBlocks src(sc.attitudes);
+  if (src.size() == 0) throw InputError(sc.source + ": the attitude set is empty");
+  const bool h5 = IsHdf5Path(path);
+  if (!h5 && (opt.resume || !opt.shard.empty()))
+    throw InputError(path +
+                     ": --shard and --resume need an HDF5 output (.h5): a CSV keeps no "
+                     "record of the run it belongs to");
+  StreamSummary sum;
+  sum.shard = ShardRange(opt.shard, src.size());
+  const size_t n = sum.shard.count, first = sum.shard.first;
+  sum.points = n;
+  const size_t block =
+      std::max<size_t>(1, (opt.block_points + kChunkRows - 1) / kChunkRows) * kChunkRows;
+  const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const AttitudeSet head = src.Block(first, std::min(block, n));  // axes, temperature
+  const bool temperature = head.HasTemperature();
+  // Blocks [from, n) of the file: rows k0 - first.
+  auto run =
+      [&](size_t from,
+          const std::function<void(size_t row0, const AttitudeSet&, const SweepResults&)>& write) {
+        for (size_t r0 = from; r0 < n; r0 += block) {
+          const size_t m = std::min(block, n - r0);
+          const AttitudeSet b = r0 == 0 ? head : src.Block(first + r0, m);
+          const SweepResults r = RunSweep(sc.sensor, b, sc.seed, nt, opt.store_areas, first + r0);
+          write(r0, b, r);
+          Count(r.status.data(), r.n, sum.fine, sum.saturated);
+          if (opt.on_block) opt.on_block(first + r0, b, r);
+          if (opt.progress) opt.progress(r0 + m, n);
+          if (opt.stop && opt.stop->load() && r0 + m < n)
+            throw Interrupted("interrupted after " + std::to_string(r0 + m) + " of " +
+                              std::to_string(n) + " points; " + path +
+                              ".tmp kept (continue with --resume)");
+        }
+      };
+  if (!h5) {
+    WriteAtomically(path, [&](const std::string& tmp) {
+      std::ofstream out(tmp);
+      if (!out) throw InputError(path + ": cannot write");
+      WriteCsvHeader(out, sc, head, opt.store_areas);
+      run(0, [&](size_t, const AttitudeSet& b, const SweepResults& r) {
+        WriteCsvRows(out, b, r);
+        if (!out) throw InputError(path + ": write failed");
+      });
+      out.close();
+      if (!out) throw InputError(path + ": write failed");
+    });
+    return sum;
+  }
+  const std::string config = ScenarioToToml(sc), run_name = RunName(sc, opt);
+  auto check = [&](const H5::Group& root) { CheckSameRun(root, config, run_name, path + ".tmp"); };
+  WriteResumableHdf5File(
+      path, opt.resume, check,
+      [&](H5::H5File& f, H5::Group& root, bool resumed) {
+        if (!resumed) {
+          WriteString(root, "config_toml", config);
+          WriteRunAttribute(root, run_name);
+          WriteShardInfo(root, sum.shard);
+          WriteSweepAxes(root, head);
+        }
+        SweepFileLayout layout(root, sc, n, temperature, opt.store_areas, opt.compression, resumed);
+        const size_t done = resumed ? std::min<size_t>(RowsDone(root), n) : 0;
+        sum.resume.resumed_from = done;
+        for (size_t r0 = 0; r0 < done; r0 += block) {  // the counts of the rows already written
+          std::vector<uint32_t> st(std::min(block, done - r0));
+          layout.status().Read(r0, st.size(), st.data());
+          Count(st.data(), st.size(), sum.fine, sum.saturated);
+        }
+        run(done, [&](size_t r0, const AttitudeSet& b, const SweepResults& r) {
+          layout.Write(r0, b, r, nt);
+          MarkRowsDone(f, root, r0 + b.Size());
+        });
+        root.removeAttr("rows_done");
+      },
+      &sum.resume.restarted);
+  return sum;
+}
+
+std::string QuadsunFileKind(const std::string& path) {
+  try {
+    H5::Exception::dontPrint();
+    if (!H5::H5File::isHdf5(path)) throw InputError(path + ": not an HDF5 file");
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    H5::Group root = f.openGroup("/");
+    if (root.nameExists("design_index")) return "trade";
+    if (root.nameExists("calibration_toml") && root.nameExists("error")) return "errormap";
+    if (root.nameExists("signals") && root.nameExists("config_toml")) return "simulate";
+  } catch (const H5::Exception& e) {
+    throw InputError(path + ": cannot read (" + e.getDetailMsg() + ")");
+  }
+  throw InputError(path + ": not a file of quadsun simulate, errormap or trade");
 }
 
 namespace {
 
-constexpr size_t kChunkRows = 16384;
-
-// One zlib-format stream of `in` (what HDF5's deflate filter reads), by libdeflate: the same
-// format as zlib's compress2, 1.7x faster here at level 1 (docs/output.md).
-bool Deflate(const unsigned char* in, size_t n, unsigned char* out, size_t cap, int level,
-             size_t* size) {
-  libdeflate_compressor* d = libdeflate_alloc_compressor(level);
-  if (!d) return false;
-  *size = libdeflate_zlib_compress(d, in, n, out, cap);
-  libdeflate_free_compressor(d);
-  return *size > 0;
-}
-
-// One HDF5 dataset written block by block: chunked datasets by direct chunk writes of chunks
-// compressed in parallel; the small contiguous ones (<= 4096 values: a single block) at once.
-class StreamedDataset {
- public:
-  StreamedDataset(H5::Group& g, const std::string& name, const H5::PredType& type, size_t elem,
-                  size_t rows, size_t cols, const std::string& units, const std::string& columns,
-                  const Compression& c)
-      : type_(type), elem_(elem), rows_(rows), cols_(cols), c_(c) {
-    hsize_t dims[2] = {rows, cols};
-    H5::DataSpace space(cols == 1 ? 1 : 2, dims);
-    H5::DSetCreatPropList plist = NoTimesDataset();
-    chunked_ = rows * cols > 4096;
-    if (chunked_) {
-      chunk_rows_ = std::min(rows, kChunkRows);
-      hsize_t chunk[2] = {chunk_rows_, cols};
-      plist.setChunk(cols == 1 ? 1 : 2, chunk);
-      if (c.level > 0) {
-        if (c.shuffle) plist.setShuffle();
-        plist.setDeflate(c.level);
-      }
-    }
-    ds_ = g.createDataSet(name, type, space, plist);
+// Copies root attribute `name` of `from` to `to` (numeric arrays and strings).
+void CopyAttribute(const H5::Group& from, H5::Group& to, const std::string& name) {
+  H5::Attribute a = from.openAttribute(name);
+  H5::DataType t = a.getDataType();
+  if (t.getClass() == H5T_STRING) {
+    std::string s;
+    a.read(t, s);
     H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    ds_.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
-    if (!columns.empty())
-      ds_.createAttribute("columns", st, H5::DataSpace(H5S_SCALAR)).write(st, columns);
+    to.createAttribute(name, st, H5::DataSpace(H5S_SCALAR)).write(st, s);
+    return;
   }
-
-  // Rows [row0, row0 + n) from `data` (n x cols values of the dataset's type). row0 is a multiple
-  // of the chunk rows; n is too, except for the last block.
-  void Write(size_t row0, size_t n, const void* data, int threads) {
-    if (n == 0) return;
-    if (!chunked_) {
-      ds_.write(data, type_);  // a single block covers it
-      return;
-    }
-    const size_t chunk_bytes = chunk_rows_ * cols_ * elem_;
-    const size_t nchunks = (n + chunk_rows_ - 1) / chunk_rows_;
-    std::vector<std::vector<unsigned char>> out(nchunks);
-    const auto* src = static_cast<const unsigned char*>(data);
-    bool failed = false;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (long long ci = 0; ci < static_cast<long long>(nchunks); ++ci) {
-      const size_t r0 = static_cast<size_t>(ci) * chunk_rows_;
-      const size_t rows = std::min(chunk_rows_, n - r0);
-      std::vector<unsigned char> raw(chunk_bytes, 0);  // an edge chunk is padded with zeros
-      std::memcpy(raw.data(), src + r0 * cols_ * elem_, rows * cols_ * elem_);
-      if (c_.level == 0) {
-        out[ci] = std::move(raw);
-        continue;
-      }
-      std::vector<unsigned char> in(chunk_bytes);
-      if (c_.shuffle) {  // H5Z shuffle: byte j of element i goes to j * count + i
-        const size_t count = chunk_bytes / elem_;
-        for (size_t i = 0; i < count; ++i)
-          for (size_t j = 0; j < elem_; ++j) in[j * count + i] = raw[i * elem_ + j];
-      } else {
-        in.swap(raw);
-      }
-      out[ci].resize(libdeflate_zlib_compress_bound(nullptr, chunk_bytes));
-      size_t size = 0;
-      if (!Deflate(in.data(), chunk_bytes, out[ci].data(), out[ci].size(), c_.level, &size)) {
-#pragma omp atomic write
-        failed = true;
-      }
-      out[ci].resize(size);
-    }
-    if (failed) throw InputError("libdeflate: compression failed");
-    for (size_t ci = 0; ci < nchunks; ++ci) {  // in chunk order: the file is thread-independent
-      hsize_t offset[2] = {row0 + ci * chunk_rows_, 0};
-      if (H5Dwrite_chunk(ds_.getId(), H5P_DEFAULT, 0, offset, out[ci].size(), out[ci].data()) < 0)
-        throw H5::DataSetIException("H5Dwrite_chunk", "direct chunk write failed");
-    }
-  }
-
- private:
-  H5::DataSet ds_;
-  const H5::PredType& type_;
-  size_t elem_, rows_, cols_, chunk_rows_ = 0;
-  bool chunked_ = false;
-  Compression c_;
-};
-
-// The blocks of the sweep: generated one at a time, or sliced from the whole set.
-struct BlockSource {
-  const AttitudeSpec* spec;
-  AttitudeSet whole;  // kinds generated whole
-  size_t n = 0;
-  explicit BlockSource(const AttitudeSpec& s) : spec(&s) {
-    if (BlockwiseAttitudes(s)) {
-      n = static_cast<size_t>(AttitudeCount(s));
-    } else {
-      whole = GenerateAttitudes(s);
-      n = whole.Size();
-    }
-  }
-  AttitudeSet Block(size_t k0, size_t m) const {
-    return BlockwiseAttitudes(*spec) ? GenerateAttitudeBlock(*spec, k0, m)
-                                     : SliceAttitudes(whole, k0, m);
-  }
-};
+  std::vector<unsigned char> buf(a.getStorageSize());
+  a.read(t, buf.data());
+  to.createAttribute(name, t, a.getSpace()).write(t, buf.data());
+}
 
 }  // namespace
 
-size_t StreamSimulate(const std::string& path, const Scenario& sc, const StreamOptions& opt,
-                      size_t* fine, size_t* saturated) {
-  const BlockSource src(sc.attitudes);
-  const size_t n = src.n;
-  if (n == 0) throw InputError(sc.source + ": the attitude set is empty");
-  const size_t block =
-      std::max<size_t>(1, (opt.block_points + kChunkRows - 1) / kChunkRows) * kChunkRows;
-  const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
-  size_t n_fine = 0, n_sat = 0;
-  auto count = [&](const SweepResults& r) {
-    for (size_t k = 0; k < r.n; ++k) {
-      n_fine += (r.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
-      n_sat += (r.status[k] & kStatusSaturated) != 0;
-    }
+size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::string& out, int threads,
+                        const Compression& c, const std::vector<std::string>& replaced,
+                        const MergeFinish& finish) {
+  if (inputs.empty()) throw InputError("merge: no input files");
+  struct Shard {
+    std::string path;
+    std::unique_ptr<H5::H5File> file;
+    ShardInfo info;
   };
-  const AttitudeSet first = src.Block(0, std::min(block, n));  // axes, temperature, first block
-  const bool temperature = first.HasTemperature();
-  if (!IsHdf5Path(path)) {
-    WriteAtomically(path, [&](const std::string& tmp) {
-      std::ofstream out(tmp);
-      if (!out) throw InputError(path + ": cannot write");
-      WriteCsvHeader(out, sc, first, opt.store_areas);
-      for (size_t k0 = 0; k0 < n; k0 += block) {
-        const size_t m = std::min(block, n - k0);
-        const AttitudeSet b = k0 == 0 ? first : src.Block(k0, m);
-        const SweepResults r = RunSweep(sc.sensor, b, sc.seed, nt, opt.store_areas, k0);
-        WriteCsvRows(out, b, r);
-        count(r);
-        if (!out) throw InputError(path + ": write failed");
-        if (opt.progress) opt.progress(k0 + m, n);
+  std::map<int, Shard> shards;
+  std::string config, run, kind;
+  int count = 0;
+  uint64_t total = 0;
+  try {
+    H5::Exception::dontPrint();
+    for (const std::string& path : inputs) {
+      const std::string k = QuadsunFileKind(path);
+      Shard s{path, std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY), {}};
+      H5::Group root = s.file->openGroup("/");
+      if (!root.attrExists("complete"))
+        throw InputError(path + ": incomplete file (no 'complete' attribute)");
+      if (!root.attrExists("shards"))
+        throw InputError(path + ": not a shard (written without --shard i/N)");
+      s.info = ReadShardInfo(root, 0);
+      std::string r;
+      if (root.attrExists("run")) {
+        H5::Attribute a = root.openAttribute("run");
+        a.read(a.getDataType(), r);
       }
-      out.close();
-      if (!out) throw InputError(path + ": write failed");
-    });
-  } else {
-    WriteHdf5File(path, [&](H5::H5File&, H5::Group& root) {
-      WriteString(root, "config_toml", ScenarioToToml(sc));
-      const Compression& c = opt.compression;
-      using P = H5::PredType;
-      auto make = [&](const char* name, const P& t, size_t elem, size_t cols, const char* units,
-                      const char* columns = "") {
-        return std::make_unique<StreamedDataset>(root, name, t, elem, n, cols, units, columns, c);
-      };
-      auto sun = make("sun", P::NATIVE_DOUBLE, 8, 3, "1", "sun_x,sun_y,sun_z");
-      auto t = make("t", P::NATIVE_DOUBLE, 8, 1, "s");
-      auto temp = temperature ? make("temp_C", P::NATIVE_DOUBLE, 8, 1, "degC") : nullptr;
-      auto ax = make("alpha_x", P::NATIVE_DOUBLE, 8, 1, "deg");
-      auto ay = make("alpha_y", P::NATIVE_DOUBLE, 8, 1, "deg");
-      auto areas = opt.store_areas ? make("areas", P::NATIVE_DOUBLE, 8, kNumPieces, "mm^2",
-                                          "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside")
-                                   : nullptr;
-      auto ideal = make("ideal", P::NATIVE_DOUBLE, 8, 4, "V", "A,B,C,D");
-      auto signals = make("signals", P::NATIVE_DOUBLE, 8, 4, "V", "A,B,C,D");
-      auto counts = sc.sensor.electronics.adc.enabled
-                        ? make("counts", P::NATIVE_INT32, 4, 4, "count", "A,B,C,D")
-                        : nullptr;
-      auto spot = make("spot_centre", P::NATIVE_DOUBLE, 8, 2, "mm", "x_D,y_D");
-      auto status = make("status", P::NATIVE_UINT32, 4, 1, "bits");
-      auto lit = make("lit", P::NATIVE_INT32, 4, 1, "elements");
-      std::vector<double> col;
-      for (size_t k0 = 0; k0 < n; k0 += block) {
-        const size_t m = std::min(block, n - k0);
-        const AttitudeSet b = k0 == 0 ? first : src.Block(k0, m);
-        const SweepResults r = RunSweep(sc.sensor, b, sc.seed, nt, opt.store_areas, k0);
-        col.resize(m * 3);
-        for (size_t k = 0; k < m; ++k)
-          for (int i = 0; i < 3; ++i) col[k * 3 + i] = b.sun[k][i];
-        sun->Write(k0, m, col.data(), nt);
-        t->Write(k0, m, b.t_s.data(), nt);
-        if (temp) {
-          col.resize(m);
-          for (size_t k = 0; k < m; ++k) col[k] = b.At(k).T_C;
-          temp->Write(k0, m, col.data(), nt);
+      r = r.substr(0, r.find(" shard="));  // the rest of the run's options must agree
+      const std::string cfg =
+          ReadStringDataset(root, "config_toml") + ReadStringDataset(root, "calibration_toml");
+      if (shards.empty()) {
+        kind = k;
+        config = cfg;
+        run = r;
+        count = s.info.shards;
+        total = s.info.total;
+      } else if (k != kind || cfg != config || r != run || s.info.shards != count ||
+                 s.info.total != total) {
+        throw InputError(path + ": a shard of another run than " + inputs[0] +
+                         " (command, scenario, calibration, options or shard count differ)");
+      }
+      if (shards.count(s.info.shard))
+        throw InputError(path + ": shard " + std::to_string(s.info.shard) + " is also in " +
+                         shards[s.info.shard].path);
+      const int i = s.info.shard;
+      shards.emplace(i, std::move(s));
+    }
+    for (int i = 0; i < count; ++i)
+      if (!shards.count(i))
+        throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(count) +
+                         " is missing (" + std::to_string(shards.size()) + " of " +
+                         std::to_string(count) + " given)");
+    const Scenario sc =
+        ParseScenario(ReadStringDataset(shards[0].file->openGroup("/"), "config_toml"),
+                      inputs[0] + " (stored scenario)");
+    WriteHdf5File(out, [&](H5::H5File& f, H5::Group& root) {
+      H5::Group r0 = shards[0].file->openGroup("/");
+      const std::set<std::string> skip_attrs = {"created_utc",     "complete",     "rows_done",
+                                                "shard",           "shards",       "first_index",
+                                                "points_in_shard", "points_total", "run"};
+      const uint64_t rows0 = shards[0].info.count;
+      std::vector<std::string> tables;
+      for (hsize_t i = 0; i < r0.getNumObjs(); ++i) {
+        const std::string name = r0.getObjnameByIdx(i);
+        if (std::find(replaced.begin(), replaced.end(), name) != replaced.end()) continue;
+        bool table = false;
+        if (r0.childObjType(name) == H5O_TYPE_DATASET) {
+          H5::DataSpace sp = r0.openDataSet(name).getSpace();
+          hsize_t dims[2] = {0, 0};
+          table =
+              sp.getSimpleExtentNdims() >= 1 && (sp.getSimpleExtentDims(dims), dims[0]) == rows0;
         }
-        col.resize(m);
-        for (size_t k = 0; k < m; ++k) col[k] = AlphaX_deg(b.sun[k]);
-        ax->Write(k0, m, col.data(), nt);
-        for (size_t k = 0; k < m; ++k) col[k] = AlphaY_deg(b.sun[k]);
-        ay->Write(k0, m, col.data(), nt);
-        if (areas) areas->Write(k0, m, r.areas_mm2.data(), nt);
-        ideal->Write(k0, m, r.ideal_V.data(), nt);
-        signals->Write(k0, m, r.signals_V.data(), nt);
-        if (counts) counts->Write(k0, m, r.counts.data(), nt);
-        spot->Write(k0, m, r.spot_mm.data(), nt);
-        status->Write(k0, m, r.status.data(), nt);
-        lit->Write(k0, m, r.lit.data(), nt);
-        count(r);
-        if (opt.progress) opt.progress(k0 + m, n);
+        if (table) {
+          tables.push_back(name);
+        } else {  // the scenario, the axes ...: as they are
+          H5Ocopy(r0.getId(), name.c_str(), root.getId(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+        }
       }
-      WriteSweepAxes(root, first);
+      for (const std::string& name : tables) {
+        const StreamedDataset in0(r0, name, c);
+        H5::DataSet d0 = r0.openDataSet(name);
+        std::string units, columns;
+        H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+        if (d0.attrExists("units")) d0.openAttribute("units").read(st, units);
+        if (d0.attrExists("columns")) d0.openAttribute("columns").read(st, columns);
+        StreamedDataset dst(root, name, d0.getDataType(), total, in0.cols(), units, columns, c);
+        std::vector<unsigned char> buf;
+        for (int i = 0; i < count; ++i) {
+          H5::Group ri = shards[i].file->openGroup("/");
+          const StreamedDataset in(ri, name, c);
+          if (in.rows() != shards[i].info.count || in.cols() != in0.cols())
+            throw InputError(shards[i].path + ": dataset " + name + " has the wrong shape");
+          const size_t block = 16 * kChunkRows;
+          for (size_t k = 0; k < in.rows(); k += block) {
+            const size_t m = std::min<size_t>(block, in.rows() - k);
+            buf.resize(m * in.cols() * in.elem());
+            in.Read(k, m, buf.data());
+            dst.Write(shards[i].info.first + k, m, buf.data(), threads);
+          }
+        }
+      }
+      for (unsigned i = 0; i < static_cast<unsigned>(r0.getNumAttrs()); ++i) {
+        const std::string name = r0.openAttribute(i).getName();
+        if (!skip_attrs.count(name)) CopyAttribute(r0, root, name);
+      }
+      WriteRunAttribute(root, run);  // without the shard
+      if (finish) finish(f, root, sc);
     });
+  } catch (const H5::Exception& e) {
+    throw InputError("merge: cannot read the shards (" + e.getDetailMsg() + ")");
   }
-  if (fine) *fine = n_fine;
-  if (saturated) *saturated = n_sat;
-  return n;
+  return total;
 }
 
 }  // namespace quadsun

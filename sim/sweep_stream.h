@@ -1,49 +1,66 @@
 #pragma once
 // `quadsun simulate` in bounded memory: the attitude set is generated, simulated and written block
-// by block (kBlockPoints at a time, the batch engine in parallel within a block), so the memory a
+// by block (block_points at a time, the batch engine in parallel within a block), so the memory a
 // sweep holds does not grow with its size — except for the kinds generated whole (spin, file:
 // their sun vectors and times, 40 B per point, stay in memory).
-//   HDF5: every dataset is created at its full size before the first block, chunked by 16 384 rows
-//   (one chunk for smaller sets; contiguous below 4 096 values, as WriteHdf5); each block's chunks
-//   are (shuffled and) deflated in the worker threads (libdeflate's zlib format: what HDF5's own
-//   deflate filter reads)
-//   and written in chunk order with H5Dwrite_chunk, so stock readers (h5py, h5dump) read them and
-//   the file does not depend on the thread count. The datasets' values are WriteHdf5's, bit for
-//   bit, for any block size and thread count (tests/sim/sweep_stream_test.cpp).
+//   HDF5: the sweep file's datasets (SweepFileLayout: one list, also WriteHdf5's) pre-sized and
+//   written chunk by chunk (sim/io/hdf5_stream.h). The datasets' values are those of WriteHdf5 on
+//   the whole set, bit for bit, for any block size and thread count
+//   (tests/sim/sweep_stream_test.cpp).
 //   CSV: the header, then each block's rows appended — the same text as WriteCsv.
 // Both go to "<path>.tmp", renamed when complete (HDF5: `complete` = 1 written last).
+//
+// Shards (--shard i/N, HDF5): the points [first, first + count) of ShardRange, with the attributes
+// of WriteShardInfo; noise and attitudes are the whole set's (indexed by the global point index),
+// so `quadsun merge` of all N shards gives the unsharded file's datasets.
+// Resume (--resume, HDF5): after every block the file is flushed and `rows_done` set; a run
+// stopped (signal, kill, power) leaves "<path>.tmp", and --resume continues it from rows_done when
+// its stored scenario and run options equal this run's (else a one-line refusal).
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <string>
 
+#include "sim/io/hdf5_stream.h"
 #include "sim/scenario.h"
+#include "sim/sweep.h"
 
 namespace quadsun {
-
-// The default, gzip level 1 without shuffle, was the fastest of the standard filters on a
-// 2000 x 2000 sweep for its size (docs/output.md): level 1 313 MB in 3.2 s, level 4 293 MB in
-// 4.3 s; the shuffle filter made the file larger (369 MB) and slower here (the values are doubles
-// of smooth functions, not integers of few significant bytes).
-struct Compression {
-  int level = 1;         // zlib level 1-9; 0: none
-  bool shuffle = false;  // HDF5 shuffle filter before deflate (with level > 0)
-  // "none", "gzip" (level 1), "gzip:N" (N in 1-9), each gzip optionally ",shuffle". InputError
-  // otherwise.
-  static Compression Parse(const std::string& text);
-};
 
 struct StreamOptions {
   int threads = 0;
   bool store_areas = true;
   Compression compression;
-  size_t block_points = size_t{1} << 18;                    // rounded up to a multiple of 16 384
+  size_t block_points = size_t{1} << 18;    // rounded up to a multiple of kChunkRows
+  std::string shard;                        // "i/N"; empty: the whole set
+  bool resume = false;                      // continue "<path>.tmp" (HDF5)
+  const std::atomic<bool>* stop = nullptr;  // checked after each block: Interrupted, tmp kept
   std::function<void(size_t done, size_t total)> progress;  // after each block; may be empty
+  // Called with each block as it is simulated (k0: its first global index); may be empty.
+  std::function<void(size_t k0, const AttitudeSet&, const SweepResults&)> on_block;
 };
 
-// Simulates sc's attitude set into `path` (.h5/.hdf5 or .csv). Returns the point count; `fine`
-// and `saturated` (may be null) count the points without coarse/invalid status and with
-// saturation.
-size_t StreamSimulate(const std::string& path, const Scenario& sc, const StreamOptions& opt,
-                      size_t* fine = nullptr, size_t* saturated = nullptr);
+struct StreamSummary {
+  size_t points = 0, fine = 0, saturated = 0;  // in this file (the shard's points when sharded)
+  ResumeInfo resume;  // rows found done in the temporary file, or why it was not continued
+  ShardInfo shard;
+};
+
+// Simulates sc's attitude set (or its shard) into `path` (.h5/.hdf5 or .csv).
+StreamSummary StreamSimulate(const std::string& path, const Scenario& sc, const StreamOptions& opt);
+
+// Merges the shard files of one `quadsun simulate --shard` or `quadsun errormap --shard` run
+// into `out`: every per-point dataset concatenated in shard order (their values equal an
+// unsharded run's; re-chunked and compressed with `c`), the other datasets, groups and root
+// attributes copied from shard 0 except the datasets named in `replaced`, which `finish` writes
+// (the error map's statistics, errormap_stream.h). InputError names the file that is missing,
+// repeated, incomplete or of another run. Returns the merged point count.
+using MergeFinish = std::function<void(H5::H5File&, H5::Group& root, const Scenario& sc)>;
+size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::string& out, int threads,
+                        const Compression& c, const std::vector<std::string>& replaced = {},
+                        const MergeFinish& finish = {});
+
+// "simulate", "errormap" or "trade": what wrote the HDF5 file (InputError when none of them).
+std::string QuadsunFileKind(const std::string& path);
 
 }  // namespace quadsun

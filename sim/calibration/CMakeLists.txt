@@ -4,6 +4,8 @@ add_library(quadsun_sim_calibration
   calibration_file.cpp
   errormap.cpp
   errormap_output.cpp
+  errormap_stream.cpp
+  streamed_stats.cpp
   process_recording.cpp)
 target_link_libraries(quadsun_sim_calibration PUBLIC quadsun_sim_pipeline quadsun_processing
   nlohmann_json::nlohmann_json)

@@ -60,6 +60,8 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
     m.source_attitudes = sc.attitudes;
   }
   const size_t n = m.set.Size();
+  m.points = n;
+  m.shard.clear();
   // One fused pass: forward model, flight algorithm, error; only what the outputs need is kept.
   m.sweep.n = n;
   m.sweep.signals_V.resize(n * 4);
@@ -69,33 +71,9 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
   m.est_alpha_x.resize(n);
   m.est_alpha_y.resize(n);
   m.fine.resize(n);
-  const int nt = threads > 0 ? threads : omp_get_max_threads();
-  constexpr long long kChunk = 256;
-  const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static) num_threads(nt)
-  for (long long c = 0; c < chunks; ++c) {
-    const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
-    Sample samples[kChunk];
-    SimulateMany(sc.sensor, m.set.sun.data() + k0, cnt, sc.seed, k0, samples);
-    for (size_t j = 0; j < cnt; ++j) {
-      const size_t k = k0 + j;
-      const Sample& smp = samples[j];
-      for (int i = 0; i < 4; ++i) m.sweep.signals_V[k * 4 + i] = smp.volts[i];
-      m.sweep.status[k] = smp.status;
-      // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the
-      // calibration's lit threshold — where the flight algorithm is meant to return an angle.
-      int lit = 0;
-      for (int i = 0; i < 4; ++i) lit += smp.ideal_V[i] > cal.lit_threshold_V;
-      m.fine[k] = !(smp.status & kStatusInvalidSun) && lit >= 3;
-      const Estimate e = Process(cal, smp.volts);
-      m.est_flags[k] = e.flags;
-      m.error_deg[k] = m.est_alpha_x[k] = m.est_alpha_y[k] = NAN;
-      if (!e.valid) continue;
-      m.error_deg[k] = AngleBetween_deg(e.sun, m.set.sun[k]);
-      m.est_alpha_x[k] = AlphaX_deg(e.sun);
-      m.est_alpha_y[k] = AlphaY_deg(e.sun);
-    }
-  }
+  MapPoints(sc, cal, m.set.sun.data(), n, 0, threads,
+            {m.sweep.signals_V.data(), m.sweep.status.data(), m.error_deg.data(),
+             m.est_flags.data(), m.est_alpha_x.data(), m.est_alpha_y.data(), m.fine.data()});
   std::vector<double> fine_e, rad_e;
   size_t fine_fail = 0, rad_fail = 0;
   for (size_t k = 0; k < n; ++k) {
@@ -107,6 +85,42 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
   m.fine_stats = ComputeStats(fine_e, fine_fail);
   m.radius_stats = ComputeStats(rad_e, rad_fail);
   m.fov_at_accuracy_deg = FovAtAccuracy_deg(m, threshold_deg);
+}
+
+void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d* sun, size_t n,
+               uint64_t index0, int threads, const MapColumns& out) {
+  const int nt = threads > 0 ? threads : omp_get_max_threads();
+  constexpr long long kChunk = 256;
+  const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) num_threads(nt)
+  for (long long c = 0; c < chunks; ++c) {
+    const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
+    Sample samples[kChunk];
+    SimulateMany(sc.sensor, sun + k0, cnt, sc.seed, index0 + k0, samples);
+    for (size_t j = 0; j < cnt; ++j) {
+      const size_t k = k0 + j;
+      const Sample& smp = samples[j];
+      if (out.signals_V)
+        for (int i = 0; i < 4; ++i) out.signals_V[k * 4 + i] = smp.volts[i];
+      if (out.status) out.status[k] = smp.status;
+      // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the
+      // calibration's lit threshold — where the flight algorithm is meant to return an angle.
+      int lit = 0;
+      for (int i = 0; i < 4; ++i) lit += smp.ideal_V[i] > cal.lit_threshold_V;
+      if (out.fine) out.fine[k] = !(smp.status & kStatusInvalidSun) && lit >= 3;
+      const Estimate e = Process(cal, smp.volts);
+      if (out.est_flags) out.est_flags[k] = e.flags;
+      double err = NAN, ex = NAN, ey = NAN;
+      if (e.valid) {
+        err = AngleBetween_deg(e.sun, sun[k]);
+        ex = AlphaX_deg(e.sun);
+        ey = AlphaY_deg(e.sun);
+      }
+      if (out.error_deg) out.error_deg[k] = err;
+      if (out.est_alpha_x) out.est_alpha_x[k] = ex;
+      if (out.est_alpha_y) out.est_alpha_y[k] = ey;
+    }
+  }
 }
 
 double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg) {

@@ -33,6 +33,10 @@ struct ErrorMap {
   BigVector<uint8_t> fine;                     // forward model: 3-4 lit
   ErrorStats fine_stats, radius_stats;
   double radius_deg = 5.0, threshold_deg = 0.1, fov_at_accuracy_deg = 0;
+  // Points the statistics cover: set.Size() for a map in memory; the whole set (or shard) for a
+  // streamed map, whose arrays are only its preview (errormap_stream.h).
+  size_t points = 0;
+  std::string shard;              // "i/N" for a shard's map; empty otherwise
   AttitudeSpec source_attitudes;  // what `set` was generated from (reused while unchanged)
 };
 
@@ -42,14 +46,25 @@ ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radi
 void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads, ErrorMap& m);
 
+// The fused pass of a map over sun[0, n) with noise indices index0..: forward model, flight
+// algorithm, error; the columns receive n values each (signals 4 per point; any may be null).
+struct MapColumns {
+  double* signals_V = nullptr;
+  uint32_t* status = nullptr;
+  double* error_deg = nullptr;
+  uint32_t* est_flags = nullptr;
+  double *est_alpha_x = nullptr, *est_alpha_y = nullptr;
+  uint8_t* fine = nullptr;
+};
+void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d* sun, size_t n,
+               uint64_t index0, int threads, const MapColumns& out);
+
 // The largest off-axis radius inside which every point of `m` has an angle with error below
 // `threshold_deg` (the map's own fov_at_accuracy_deg, for another threshold).
 double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg);
 
-// HDF5 with the map, the estimates, flags and statistics (attributes), written atomically.
-void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
-                       const ErrorMap& m);
-// Statistics as JSON text.
+// Statistics as JSON text (the map's file is written by StreamErrorMap, errormap_stream.h).
+std::string ErrorMapStatsJson(const ErrorMap& m, const std::string& algorithm);
 std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal);
 // PNG heat map with gnuplot (axes and colour bar in degrees, fine-FOV boundary drawn); grid
 // attitude sets only. `field` is "error" or one of "A","B","C","D","x0","y0".

@@ -17,10 +17,11 @@
 
 namespace quadsun {
 
-std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
+std::string ErrorMapStatsJson(const ErrorMap& m, const std::string& algorithm) {
   nlohmann::ordered_json j;
-  j["algorithm"] = AlgorithmName(cal.algorithm);
-  j["points"] = m.set.Size();
+  j["algorithm"] = algorithm;
+  j["points"] = m.points;
+  if (!m.shard.empty()) j["shard"] = m.shard;
   j["fine_fov"] = StatsJson(m.fine_stats);
   j["within_radius"] = StatsJson(m.radius_stats);
   j["within_radius"]["radius_deg"] = m.radius_deg;
@@ -29,41 +30,8 @@ std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
   return j.dump(2);
 }
 
-void WriteErrorMapHdf5(const std::string& path, const Scenario& sc, const Calibration& cal,
-                       const ErrorMap& m) {
-  WriteHdf5File(path, [&](H5::H5File& f, H5::Group& root) {
-    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    WriteString(root, "config_toml", ScenarioToToml(sc));
-    WriteString(root, "calibration_toml", CalibrationToToml(cal));
-    WriteString(root, "stats_json", ErrorMapStatsJson(m, cal));
-    const hsize_t n = m.set.Size();
-    auto put = [&](const std::string& name, const auto& v, const H5::PredType& t,
-                   const std::string& units) {
-      H5::DataSet ds = root.createDataSet(name, t, H5::DataSpace(1, &n), NoTimesDataset());
-      ds.write(v.data(), t);
-      ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR)).write(st, units);
-    };
-    std::vector<double> ax(n), ay(n);
-    for (size_t k = 0; k < n; ++k) {
-      ax[k] = AlphaX_deg(m.set.sun[k]);
-      ay[k] = AlphaY_deg(m.set.sun[k]);
-    }
-    put("alpha_x", ax, H5::PredType::NATIVE_DOUBLE, "deg");
-    put("alpha_y", ay, H5::PredType::NATIVE_DOUBLE, "deg");
-    put("error", m.error_deg, H5::PredType::NATIVE_DOUBLE, "deg");
-    put("estimate_alpha_x", m.est_alpha_x, H5::PredType::NATIVE_DOUBLE, "deg");
-    put("estimate_alpha_y", m.est_alpha_y, H5::PredType::NATIVE_DOUBLE, "deg");
-    put("flags", m.est_flags, H5::PredType::NATIVE_UINT32, "bits");
-    put("status", m.sweep.status, H5::PredType::NATIVE_UINT32, "bits");
-    put("fine", m.fine, H5::PredType::NATIVE_UINT8, "1");
-    if (!m.set.axis1.empty()) {
-      const int32_t shape[2] = {static_cast<int32_t>(m.set.axis1.size()),
-                                static_cast<int32_t>(m.set.axis0.size())};
-      hsize_t two = 2;
-      root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
-          .write(H5::PredType::NATIVE_INT32, shape);
-    }
-  });
+std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
+  return ErrorMapStatsJson(m, AlgorithmName(cal.algorithm));
 }
 
 void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& field,

@@ -5,7 +5,8 @@ add_library(quadsun_sim_io
   csv_table.cpp
   recording.cpp
   files.cpp
-  row_filter.cpp)
+  row_filter.cpp
+  hdf5_stream.cpp)
 target_link_libraries(quadsun_sim_io PUBLIC quadsun_options Eigen3::Eigen tomlplusplus::tomlplusplus
-  ${HDF5_LIBRARIES} PRIVATE csv muparser::muparser)
+  ${HDF5_LIBRARIES} OpenMP::OpenMP_CXX PRIVATE csv muparser::muparser ${LIBDEFLATE_LIBRARY})
 target_include_directories(quadsun_sim_io PUBLIC ${HDF5_INCLUDE_DIRS})

@@ -13,4 +13,12 @@ class InputError : public std::runtime_error {
 
 inline constexpr int kExitBadInput = 2;
 
+// A run stopped on request (SIGINT, SIGTERM) between blocks: the temporary output is kept for
+// --resume (WriteAtomically does not remove it); the CLI prints the message and exits with 130.
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(const std::string& what) : std::runtime_error(what) {}
+};
+inline constexpr int kExitInterrupted = 130;
+
 }  // namespace quadsun

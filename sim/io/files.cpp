@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -58,6 +59,37 @@ bool IsHdf5Path(const std::string& path) {
 
 void WriteHdf5File(const std::string& path,
                    const std::function<void(H5::H5File&, H5::Group&)>& fill) {
+  WriteResumableHdf5File(path, false, {},
+                         [&](H5::H5File& f, H5::Group& root, bool) { fill(f, root); });
+}
+
+void WriteResumableHdf5File(const std::string& path, bool resume,
+                            const std::function<void(const H5::Group&)>& check,
+                            const std::function<void(H5::H5File&, H5::Group&, bool)>& fill,
+                            std::string* restarted) {
+  const std::string tmp = path + ".tmp";
+  bool resumed = resume && std::filesystem::exists(tmp);
+  if (resumed) {  // read first: a run that is not this one's is refused and left in place
+    H5::Exception::dontPrint();
+    std::string why;
+    try {
+      if (!H5::H5File::isHdf5(tmp)) {
+        why = "not an HDF5 file";
+      } else {
+        H5::H5File f(tmp, H5F_ACC_RDONLY);
+        const H5::Group root = f.openGroup("/");
+        if (!root.attrExists("rows_done")) why = "no block was finished";
+        if (check && why.empty()) check(root);
+      }
+    } catch (const H5::Exception& e) {
+      // Killed before its first flush: nothing in it can be used.
+      why = "unreadable: " + e.getDetailMsg();
+    }
+    if (!why.empty()) {
+      resumed = false;
+      if (restarted) *restarted = tmp + " could not be continued (" + why + "): started afresh";
+    }
+  }
   WriteAtomically(path, [&](const std::string& tmp) {
     try {
       H5::Exception::dontPrint();
@@ -65,21 +97,26 @@ void WriteHdf5File(const std::string& path,
       fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
       H5::FileCreatPropList fcpl;  // the root group without object times
       H5Pset_obj_track_times(fcpl.getId(), false);
-      H5::H5File f(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+      H5::H5File f = resumed ? H5::H5File(tmp, H5F_ACC_RDWR, H5::FileCreatPropList::DEFAULT, fapl)
+                             : H5::H5File(tmp, H5F_ACC_TRUNC, fcpl, fapl);
       H5::Group root = f.openGroup("/");
-      {
+      if (!resumed) {
         const std::string when = CreatedUtc();  // the file's one timestamp (fixed length)
         H5::StrType st(H5::PredType::C_S1, when.size());
         root.createAttribute("created_utc", st, H5::DataSpace(H5S_SCALAR)).write(st, when);
       }
-      fill(f, root);
+      fill(f, root, resumed);
       f.flush(H5F_SCOPE_GLOBAL);
       const int32_t one = 1;  // written last: the file is complete
       root.createAttribute("complete", H5::PredType::NATIVE_INT32, H5::DataSpace(H5S_SCALAR))
           .write(H5::PredType::NATIVE_INT32, &one);
       f.close();
     } catch (const H5::Exception& e) {
-      throw InputError(path + ": HDF5 write failed: " + e.getDetailMsg());
+      // A temporary file that cannot be continued is removed (WriteAtomically): the next run
+      // starts afresh.
+      throw InputError(resumed ? tmp + ": cannot resume (" + e.getDetailMsg() +
+                                     "); the temporary file was removed: run again"
+                               : path + ": HDF5 write failed: " + e.getDetailMsg());
     }
   });
 }

@@ -17,6 +17,18 @@ namespace quadsun {
 void WriteHdf5File(const std::string& path,
                    const std::function<void(H5::H5File&, H5::Group&)>& fill);
 
+// The same for a run that can be continued: with `resume` and "<path>.tmp" present, that
+// temporary file is first opened read-only for check(root) — which throws InputError when the
+// file belongs to another run; the file is then left in place — then opened for writing and
+// fill(f, root, true) continues it. A temporary file that cannot be read or holds no finished
+// block (root attribute rows_done; a run killed before its first flush) is started afresh, and
+// `restarted` (may be null) says why. Otherwise a new file is created and fill(f, root, false).
+// An Interrupted exception keeps the temporary file; other failures remove it.
+void WriteResumableHdf5File(const std::string& path, bool resume,
+                            const std::function<void(const H5::Group&)>& check,
+                            const std::function<void(H5::H5File&, H5::Group&, bool)>& fill,
+                            std::string* restarted = nullptr);
+
 // A scalar variable-length string dataset (the stored scenario, calibration, statistics ...).
 void WriteString(H5::Group& g, const std::string& name, const std::string& text);
 
@@ -38,12 +50,16 @@ void WriteAtomically(const std::string& path, F&& write);
 #include <cstdio>
 #include <filesystem>
 
+#include "sim/io/errors.h"
+
 namespace quadsun {
 template <class F>
 void WriteAtomically(const std::string& path, F&& write) {
   const std::string tmp = path + ".tmp";
   try {
     write(tmp);
+  } catch (const Interrupted&) {
+    throw;  // kept for --resume
   } catch (...) {
     std::remove(tmp.c_str());
     throw;

@@ -157,19 +157,6 @@ TradeAxis ParseTradeAxis(const std::string& name, const std::string& spec,
   return a;
 }
 
-void ParseShard(const std::string& s, int& shard, int& shards) {
-  const auto p = s.find('/');
-  char* e1 = nullptr;
-  char* e2 = nullptr;
-  const std::string a = p == std::string::npos ? "" : s.substr(0, p),
-                    b = p == std::string::npos ? "" : s.substr(p + 1);
-  const long i = std::strtol(a.c_str(), &e1, 10), n = std::strtol(b.c_str(), &e2, 10);
-  if (a.empty() || b.empty() || *e1 || *e2 || n < 1 || i < 0 || i >= n)
-    throw InputError("--shard '" + s + "': expected i/N with 0 <= i < N");
-  shard = static_cast<int>(i);
-  shards = static_cast<int>(n);
-}
-
 size_t TradeSpec::NumDesigns() const {
   size_t n = 1;
   for (const auto& a : axes) n *= a.values.size();

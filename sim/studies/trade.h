@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "models/processing/processor.h"
+#include "sim/io/hdf5_stream.h"  // ParseShard
 #include "sim/scenario.h"
 
 namespace quadsun {
@@ -61,8 +62,6 @@ struct TradeSpec {
   size_t NumDesigns() const;
   std::vector<double> DesignValues(size_t q) const;  // one value per axis
 };
-// "i/N" with 0 <= i < N; InputError otherwise.
-void ParseShard(const std::string& spec, int& shard, int& shards);
 
 struct DesignResult {
   size_t index = 0;

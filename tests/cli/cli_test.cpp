@@ -145,6 +145,18 @@ std::vector<BadCase> Cases() {
       {"trade_needs_grid", "trade " + h4 + " --set attitudes.kind=cone --out OUT",
        "trade studies need attitudes.kind"},
       {"merge_missing_shard", "merge OUT /no/such/shard.h5", "/no/such/shard.h5"},
+      {"simulate_bad_shard", "simulate " + h4 + " --shard 2/2 --out OUT.h5",
+       "--shard '2/2': expected i/N with 0 <= i < N"},
+      {"simulate_empty_shard", "simulate " + h4 + " --shard 0/5 --out OUT.h5",
+       "shard 0 is empty: the 3721 points make 1 chunks of 16384; use at most 1 shards"},
+      {"simulate_shard_csv", "simulate " + h4 + " --shard 0/1 --out OUT.csv",
+       "--shard and --resume need an HDF5 output"},
+      {"errormap_shard_needs_calibration", "errormap " + h4 + " --shard 0/2 --png none --out OUT",
+       "--shard needs --calibration"},
+      {"errormap_bad_compression", "errormap " + h4 + " --compression lzf --out OUT",
+       "--compression 'lzf': expected none, gzip"},
+      {"merge_not_a_shard", "merge OUT " + kSrc + "/tests/bad_inputs/rec_missing_dataset.h5",
+       "rec_missing_dataset.h5: not a file of quadsun simulate, errormap or trade"},
       {"geometry_negative_gap", "geometry --spot-x 0 --spot-y 0 --diameter 1 --gap -0.1",
        "--gap must be"},
   };
@@ -222,6 +234,44 @@ TEST(Cli, TestVectorsAreByteIdenticalWhenRegenerated) {
     EXPECT_GT(x.size(), 1000u) << f;
     EXPECT_TRUE(x == y) << f << " differs between runs";
   }
+}
+
+// Shards of simulate and errormap merged in any order are the unsharded run's file: h5diff
+// (hdf5-tools) finds no difference in any dataset or attribute; merge prints the map's statistics,
+// the unsharded run's exactly.
+TEST(Cli, ShardsMergeIntoTheUnshardedFile) {
+  const fs::path d = fs::temp_directory_path() / "quadsun_cli_shards";
+  fs::create_directories(d);
+  const std::string base = kSrc +
+                           "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=230 --set "
+                           "attitudes.alpha_y_deg.n=200 --quiet ";
+  setenv("SOURCE_DATE_EPOCH", "1700000000", 1);
+  const std::string cal = (d / "cal.toml").string();
+  ASSERT_EQ(Quadsun("calibrate " + kSrc + "/scenarios/horyu4.toml --out " + cal, "sh_cal").status,
+            0);
+  for (const std::string cmd : {"simulate", "errormap"}) {
+    const std::string args =
+        cmd + " " + base + (cmd == "errormap" ? "--png none --calibration " + cal + " " : "");
+    const std::string whole = (d / (cmd + "_whole.h5")).string();
+    const RunResult w = Quadsun(args + "--out " + whole, "sh_" + cmd);
+    ASSERT_EQ(w.status, 0) << w.err;
+    std::string parts;
+    for (int i : {2, 0, 1}) {
+      const std::string p = (d / (cmd + "_" + std::to_string(i) + ".h5")).string();
+      const RunResult r =
+          Quadsun(args + "--shard " + std::to_string(i) + "/3 --out " + p, "sh_" + cmd);
+      ASSERT_EQ(r.status, 0) << r.err;
+      parts += " " + p;
+    }
+    const std::string merged = (d / (cmd + "_merged.h5")).string();
+    const RunResult m = Quadsun("merge " + merged + parts, "sh_merge_" + cmd);
+    ASSERT_EQ(m.status, 0) << m.err;
+    EXPECT_EQ(std::system(("h5diff " + whole + " " + merged + " >/dev/null").c_str()), 0)
+        << cmd << ": the merged file differs from the unsharded one";
+    if (cmd == "errormap") EXPECT_EQ(m.out, w.out);  // the statistics JSON
+  }
+  unsetenv("SOURCE_DATE_EPOCH");
+  fs::remove_all(d);
 }
 
 TEST(Cli, GeometryPrintsJsonThatSumsToTheSpot) {

@@ -187,6 +187,48 @@ TEST_F(Reliability, SimulateKilledAtRandomMomentsLeavesNothingOrTheCompleteFile)
   EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
 }
 
+// simulate and errormap --resume after SIGKILL at random moments: each attempt continues the
+// previous one's temporary file from its last finished block; the final file has the
+// uninterrupted run's datasets and attributes (h5diff, hdf5-tools).
+TEST_F(Reliability, SweepsKilledRepeatedlyThenResumedEqualTheUninterruptedFile) {
+  const std::string cal = (kDir / "resume_cal.toml").string();  // the map's time is the map's
+  ASSERT_EQ(Quadsun("calibrate " + kSrc + "/scenarios/horyu4.toml --out " + cal), 0);
+  for (const std::string cmd : {"simulate", "errormap"}) {
+    const std::string args = cmd + " " + kSrc +
+                             "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=1201 --set "
+                             "attitudes.alpha_y_deg.n=1001 --quiet " +
+                             (cmd == "errormap" ? "--png none --calibration " + cal + " " : "") +
+                             "--out ";
+    const fs::path ref = kDir / (cmd + "_ref.h5"), out = kDir / (cmd + "_resumed.h5");
+    fs::remove(ref);
+    fs::remove(out);
+    fs::remove(out.string() + ".tmp");
+    const double t = Seconds(args + ref.string());
+    std::mt19937_64 rng(cmd == "simulate" ? 5 : 6);
+    int landed = 0, resumable = 0;
+    for (int i = 0; i < 6; ++i) {
+      const double at = std::uniform_real_distribution<double>(0.1 * t, 0.7 * t)(rng);
+      landed += RunKilledAfter(args + out.string() + " --resume", at);
+      if (fs::exists(out))  // only ever the complete file
+        EXPECT_EQ(std::system(("h5diff -q " + ref.string() + " " + out.string()).c_str()), 0)
+            << cmd << ": a kill at " << at << " s left an incomplete file at the output name";
+      resumable += fs::exists(out.string() + ".tmp");
+    }
+    EXPECT_GE(landed, 3) << cmd;
+    EXPECT_GE(resumable, 1) << cmd;
+    ASSERT_EQ(Quadsun(args + out.string() + " --resume"), 0) << cmd;
+    EXPECT_EQ(std::system(("h5diff " + ref.string() + " " + out.string() + " >" +
+                           (kDir / "h5diff.log").string() + " 2>&1")
+                              .c_str()),
+              0)
+        << cmd << ": the resumed file differs from the uninterrupted one (see "
+        << (kDir / "h5diff.log").string() << ")";
+    EXPECT_FALSE(fs::exists(out.string() + ".tmp"));
+    std::printf("%s: %d of 6 kills landed; the resumed file is %sbyte-identical\n", cmd.c_str(),
+                landed, Slurp(out) == Slurp(ref) ? "" : "not ");
+  }
+}
+
 TEST_F(Reliability, TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile) {
   const std::string args = "trade " + kSrc +
                            "/scenarios/horyu4.toml --grid 121 --diameter 0.6:1.4:10 --height "

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -51,6 +52,30 @@ std::map<std::string, std::vector<double>> Datasets(const std::string& path) {
   return out;
 }
 
+// The same names from the whole set's results, computed here (not through a writer).
+std::map<std::string, std::vector<double>> Expected(const Scenario& sc, const AttitudeSet& set,
+                                                    const SweepResults& r) {
+  std::map<std::string, std::vector<double>> e;
+  for (size_t k = 0; k < set.Size(); ++k) {
+    for (int i = 0; i < 3; ++i) e["sun"].push_back(set.sun[k][i]);
+    e["t"].push_back(set.t_s[k]);
+    if (set.HasTemperature()) e["temp_C"].push_back(set.At(k).T_C);
+    e["alpha_x"].push_back(AlphaX_deg(set.sun[k]));
+    e["alpha_y"].push_back(AlphaY_deg(set.sun[k]));
+    e["status"].push_back(r.status[k]);
+    e["lit"].push_back(r.lit[k]);
+  }
+  auto copy = [](const auto& v) { return std::vector<double>(v.begin(), v.end()); };
+  if (!r.areas_mm2.empty()) e["areas"] = copy(r.areas_mm2);
+  e["ideal"] = copy(r.ideal_V);
+  e["signals"] = copy(r.signals_V);
+  if (sc.sensor.electronics.adc.enabled) e["counts"] = copy(r.counts);
+  e["spot_centre"] = copy(r.spot_mm);
+  if (!set.axis0.empty()) e["axes/" + set.axis0_name] = set.axis0;
+  if (!set.axis1.empty()) e["axes/" + set.axis1_name] = set.axis1;
+  return e;
+}
+
 class Stream : public ::testing::Test {
  protected:
   void SetUp() override { setenv("SOURCE_DATE_EPOCH", "1700000000", 1); }
@@ -66,8 +91,10 @@ TEST_F(Stream, DatasetsEqualTheWholeSweepsForEveryBlockSizeThreadCountAndCompres
     const AttitudeSet set = GenerateAttitudes(sc.attitudes);
     ASSERT_GT(set.Size(), 16384u) << sets[0];
     const std::string whole = Temp("whole.h5");
-    WriteHdf5(whole, sc, set, RunSweep(sc.sensor, set, sc.seed, 2));
-    const auto expect = Datasets(whole);
+    const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 2);
+    WriteHdf5(whole, sc, set, r);
+    const auto expect = Expected(sc, set, r);
+    EXPECT_TRUE(Datasets(whole) == expect) << "WriteHdf5 " << sets[0];
     for (const char* comp : {"gzip", "none", "gzip:4,shuffle"})
       for (int threads : {1, 2}) {
         StreamOptions o;
@@ -75,9 +102,9 @@ TEST_F(Stream, DatasetsEqualTheWholeSweepsForEveryBlockSizeThreadCountAndCompres
         o.compression = Compression::Parse(comp);
         o.block_points = 16384;  // two blocks
         const std::string path = Temp("streamed.h5");
-        size_t fine = 0;
-        EXPECT_EQ(StreamSimulate(path, sc, o, &fine), set.Size());
-        EXPECT_GT(fine, 0u);
+        const StreamSummary sum = StreamSimulate(path, sc, o);
+        EXPECT_EQ(sum.points, set.Size());
+        EXPECT_GT(sum.fine, 0u);
         const auto got = Datasets(path);
         ASSERT_EQ(got.size(), expect.size()) << sets[0] << " " << comp;
         for (const auto& [name, v] : expect)
@@ -112,6 +139,134 @@ TEST_F(Stream, TheFileDoesNotDependOnTheThreadCountAndTheCsvIsWriteCsvs) {
   EXPECT_TRUE(Slurp(whole) == Slurp(streamed));
   fs::remove(whole);
   fs::remove(streamed);
+}
+
+TEST_F(Stream, ShardsMergeIntoTheUnshardedDatasets) {
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{"attitudes.alpha_x_deg.n=200", "attitudes.alpha_y_deg.n=170"},
+        std::vector<std::string>{"attitudes.kind=spin", "attitudes.duration_s=12000",
+                                 "attitudes.max_off_axis_deg=60"}}) {
+    const Scenario sc = LoadScenario(kScenarios + "horyu4.toml", sets);
+    const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+    ASSERT_GT(set.Size(), 2 * 16384u) << sets[0];  // three chunks
+    const auto expect = Expected(sc, set, RunSweep(sc.sensor, set, sc.seed, 2));
+    std::vector<std::string> parts;
+    size_t covered = 0;
+    for (int i : {2, 0, 1}) {  // any order
+      StreamOptions o;
+      o.shard = std::to_string(i) + "/3";
+      parts.push_back(Temp("shard" + std::to_string(i) + ".h5"));
+      const StreamSummary sum = StreamSimulate(parts.back(), sc, o);
+      EXPECT_EQ(sum.shard.first, i * 16384u);
+      covered += sum.points;
+    }
+    EXPECT_EQ(covered, set.Size());
+    const std::string merged = Temp("merged.h5");
+    EXPECT_EQ(MergeSweepShards(parts, merged, 2, Compression{}), set.Size());
+    EXPECT_TRUE(Datasets(merged) == expect) << sets[0];
+    EXPECT_EQ(QuadsunFileKind(merged), "simulate");
+    {
+      H5::H5File f(merged, H5F_ACC_RDONLY);
+      EXPECT_FALSE(f.openGroup("/").attrExists("shards"));  // a whole file again
+    }
+    auto err = [](auto f) {
+      try {
+        f();
+      } catch (const InputError& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    EXPECT_NE(err([&] {
+                MergeSweepShards({parts[0], parts[1]}, merged, 2, Compression{});
+              }).find("shard 1/3 is missing"),
+              std::string::npos);
+    EXPECT_NE(err([&] {
+                MergeSweepShards({parts[0], parts[0]}, merged, 2, Compression{});
+              }).find("is also in"),
+              std::string::npos);
+    EXPECT_NE(err([&] {
+                MergeSweepShards({parts[0], merged}, merged, 2, Compression{});
+              }).find("not a shard"),
+              std::string::npos);
+    for (const auto& p : parts) fs::remove(p);
+    fs::remove(merged);
+  }
+  const Scenario small =
+      LoadScenario(kScenarios + "horyu4.toml",
+                   {"attitudes.alpha_x_deg.n=41", "attitudes.alpha_y_deg.n=41"});  // one chunk
+  StreamOptions o;
+  o.shard = "0/2";
+  try {
+    StreamSimulate(Temp("empty_shard.h5"), small, o);
+    ADD_FAILURE() << "an empty shard was written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("shard 0 is empty"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(Temp("empty_shard.h5")));
+}
+
+TEST_F(Stream, AnInterruptedRunResumesToTheUninterruptedDatasets) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=230", "attitudes.alpha_y_deg.n=200"});
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);  // 46 000 points: three blocks
+  const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 2);
+  const auto expect = Expected(sc, set, r);
+  const std::string path = Temp("resume.h5");
+  std::atomic<bool> stop{true};
+  StreamOptions o;
+  o.block_points = 16384;
+  o.stop = &stop;
+  EXPECT_THROW(StreamSimulate(path, sc, o), Interrupted);
+  EXPECT_FALSE(fs::exists(path));
+  ASSERT_TRUE(fs::exists(path + ".tmp"));
+  {  // another run's options: refused, and the temporary file is kept
+    StreamOptions other = o;
+    other.stop = nullptr;
+    other.resume = true;
+    other.compression = Compression::Parse("none");
+    try {
+      StreamSimulate(path, sc, other);
+      ADD_FAILURE() << "resumed with another compression";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot resume"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(fs::exists(path + ".tmp"));
+    const Scenario changed =
+        LoadScenario(kScenarios + "horyu4.toml",
+                     {"attitudes.alpha_x_deg.n=230", "attitudes.alpha_y_deg.n=200", "seed=99"});
+    other.compression = o.compression;
+    EXPECT_THROW(StreamSimulate(path, changed, other), InputError);
+    EXPECT_TRUE(fs::exists(path + ".tmp"));
+  }
+  o.stop = nullptr;
+  o.resume = true;
+  o.block_points = 2 * 16384;  // the block size may differ
+  const StreamSummary sum = StreamSimulate(path, sc, o);
+  EXPECT_EQ(sum.resume.resumed_from, 16384u);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_TRUE(Datasets(path) == expect);
+  size_t fine = 0;
+  for (size_t k = 0; k < r.n; ++k) fine += (r.status[k] & (kStatusCoarse | kStatusInvalidSun)) == 0;
+  EXPECT_EQ(sum.fine, fine);  // the resumed rows' counts read back from the file
+  {
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    EXPECT_TRUE(f.openGroup("/").attrExists("complete"));
+    EXPECT_FALSE(f.openGroup("/").attrExists("rows_done"));
+  }
+  // --resume with nothing to resume runs from the start.
+  fs::remove(path);
+  EXPECT_EQ(StreamSimulate(path, sc, o).resume.resumed_from, 0u);
+  EXPECT_TRUE(Datasets(path) == expect);
+  // A temporary file killed before its first flush (here: garbage) is started afresh, with the
+  // reason.
+  std::ofstream(path + ".tmp") << "not HDF5";
+  const StreamSummary fresh = StreamSimulate(path, sc, o);
+  EXPECT_EQ(fresh.resume.resumed_from, 0u);
+  EXPECT_NE(fresh.resume.restarted.find("not an HDF5 file): started afresh"), std::string::npos)
+      << fresh.resume.restarted;
+  EXPECT_TRUE(Datasets(path) == expect);
+  fs::remove(path);
 }
 
 TEST(Compression, ParsesTheDocumentedFormsAndNamesTheRest) {
