@@ -2,7 +2,6 @@
 // MAP.png]
 #include "sim/calibration/errormap.h"
 
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -74,9 +73,13 @@ Action AddErrormap(CLI::App& app) {
       throw InputError("--shard needs --calibration: every shard must map the same calibration");
     if (!o->shard.empty() && (o->png != "none" || !o->maps.empty()))
       throw InputError("--shard maps a part of the set: use --png none (and no --maps)");
-    const SweepEstimate est =
+    SweepEstimate est =
         EstimateSweep(sc.attitudes, ShardPoints(AttitudeCount(sc.attitudes), o->shard),
                       SweepJob::kErrorMap, false, out_path);
+    if (o->calibration.empty()) {  // the calibration on the scenario's set holds that set
+      est.memory_bytes += kSelfCalibrationBytesPerPoint * est.points;
+      est.seconds += kSelfCalibrationSecondsPerPoint * est.points;
+    }
     CheckSweepResources(est, out_path, o->force);
     Calibration cal;
     if (!o->calibration.empty()) {
@@ -109,19 +112,9 @@ Action AddErrormap(CLI::App& app) {
     so.resume = o->resume;
     so.stop = &StopOnSignal();
     so.preview_max = png == "none" && maps.empty() ? 0 : kPreviewMax;
-    const auto t0 = std::chrono::steady_clock::now();
+    PointRate rate;
     so.progress = [&](const std::string& stage, size_t done, size_t total) {
-      if (stage != "map") {
-        line.Stage(stage);
-        return;
-      }
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double rate = done / std::max(s, 1e-9);
-      std::ostringstream msg;
-      msg.precision(3);
-      msg << "map " << done << "/" << total << " points, " << rate / 1e6 << " M points/s, ETA "
-          << (total - done) / std::max(rate, 1e-9) << " s";
-      line.Stage(msg.str());
+      line.Stage(stage == "map" ? "map " + rate(done, total) : stage);
     };
     ResumeInfo resumed;
     const ErrorMap m = StreamErrorMap(out, sc, cal, so, &resumed);

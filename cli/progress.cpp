@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <sstream>
 
 namespace quadsun::cli {
 
@@ -42,6 +44,23 @@ void ProgressLine::Loop() {
     std::fflush(stderr);
     printed_ = true;
   }
+}
+
+std::string PointRate::operator()(size_t done, size_t total) {
+  const auto now = std::chrono::steady_clock::now();
+  std::ostringstream m;
+  m.precision(3);
+  m << done << "/" << total << " points";
+  if (!started_) {
+    started_ = true;
+    done0_ = done;
+    t0_ = now;
+    return m.str();
+  }
+  const double s = std::chrono::duration<double>(now - t0_).count();
+  const double rate = (done - done0_) / std::max(s, 1e-9);
+  m << ", " << rate / 1e6 << " M points/s, ETA " << (total - done) / std::max(rate, 1e-9) << " s";
+  return m.str();
 }
 
 namespace {

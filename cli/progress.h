@@ -32,6 +32,18 @@ class ProgressLine {
   std::thread ticker_;
 };
 
+// "done/total points, R M points/s, ETA T s" for the streamed sweeps: the rate over the blocks
+// this run computed (a resumed run's first report is its origin).
+class PointRate {
+ public:
+  std::string operator()(size_t done, size_t total);
+
+ private:
+  bool started_ = false;
+  size_t done0_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 // Installs handlers for SIGINT and SIGTERM that set the returned flag (the long runs stop after
 // the block or design in progress and keep what they finished for --resume).
 const std::atomic<bool>& StopOnSignal();

@@ -64,15 +64,8 @@ Action AddSimulate(CLI::App& app) {
     so.shard = o->shard;
     so.resume = o->resume;
     so.stop = &StopOnSignal();
-    so.progress = [&](size_t done, size_t total) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double rate = done / std::max(s, 1e-9);
-      std::ostringstream m;
-      m.precision(3);
-      m << done << "/" << total << " points, " << rate / 1e6 << " M points/s, ETA "
-        << (total - done) / std::max(rate, 1e-9) << " s";
-      line.Stage(m.str());
-    };
+    PointRate rate;
+    so.progress = [&](size_t done, size_t total) { line.Stage(rate(done, total)); };
     const StreamSummary sum = StreamSimulate(o->out, sc, so);
     line.Done();
     if (!sum.resume.restarted.empty())

@@ -47,7 +47,7 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
     // points), the statistics' selection (<= 34 MB); 49 B per point of uncompressed output.
     e.memory_bytes = 250e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
     e.output_bytes = points * 49;
-    e.seconds = points * 1.0e-6;
+    e.seconds = points * 0.4e-6;  // 0.36 us at 4e6, 0.38 us at 1e8 and 4e8 (stream_bench)
   }
   return e;
 }

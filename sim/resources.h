@@ -11,7 +11,7 @@
 //           error map 49 B; gzip makes it 2-3x smaller on grids), CSV about 520 / 290 B per point
 //   time    points x the measured whole-command cost per point on 2 cores (simulate with the
 //           default gzip: 0.8 us with areas, 0.6 us without; bench/stream_bench; an error map
-//           1.0 us)
+//           0.4 us)
 // Refused unless `force`: more points than kMaxSweepPoints, more memory than the machine has
 // available (MemAvailable), or an output larger than the free space of its file system.
 #include <cstddef>
@@ -33,6 +33,9 @@ struct SweepEstimate {
 double ShardPoints(double points, const std::string& shard);
 
 enum class SweepJob { kSimulate, kErrorMap };
+// errormap without --calibration first calibrates on the scenario's own set, held in memory:
+// measured 892 MB and 24.7 s for 2000 x 2000 (poly), 234 MB and 4.0 s for 1000 x 1000.
+inline constexpr double kSelfCalibrationBytesPerPoint = 230, kSelfCalibrationSecondsPerPoint = 6e-6;
 SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob job, bool areas,
                             const std::string& out_path);
 

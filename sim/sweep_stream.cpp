@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -137,10 +138,15 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
           Count(r.status.data(), r.n, sum.fine, sum.saturated);
           if (opt.on_block) opt.on_block(first + r0, b, r);
           if (opt.progress) opt.progress(r0 + m, n);
-          if (opt.stop && opt.stop->load() && r0 + m < n)
-            throw Interrupted("interrupted after " + std::to_string(r0 + m) + " of " +
-                              std::to_string(n) + " points; " + path +
-                              ".tmp kept (continue with --resume)");
+          if (opt.stop && opt.stop->load() && r0 + m < n) {
+            const std::string done = "interrupted after " + std::to_string(r0 + m) + " of " +
+                                     std::to_string(n) + " points; ";
+            if (!h5) {  // a CSV cannot be continued: nothing is kept
+              std::remove((path + ".tmp").c_str());
+              throw Interrupted(done + "nothing written (a CSV output cannot be resumed)");
+            }
+            throw Interrupted(done + path + ".tmp kept (continue with --resume)");
+          }
         }
       };
   if (!h5) {

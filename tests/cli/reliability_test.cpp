@@ -216,6 +216,23 @@ TEST_F(Reliability, SweepsKilledRepeatedlyThenResumedEqualTheUninterruptedFile) 
     }
     EXPECT_GE(landed, 3) << cmd;
     EXPECT_GE(resumable, 1) << cmd;
+    {  // SIGINT: the run finishes its block, keeps the temporary file, exits with 130
+      fs::remove(out);
+      const pid_t pid = Spawn(args + out.string() + " --resume", (kDir / "sigint.log").string());
+      std::this_thread::sleep_for(std::chrono::duration<double>(0.3 * t));
+      kill(pid, SIGINT);
+      int st = 0;
+      waitpid(pid, &st, 0);
+      ASSERT_TRUE(WIFEXITED(st)) << cmd;
+      if (WEXITSTATUS(st) == 130) {
+        EXPECT_TRUE(fs::exists(out.string() + ".tmp")) << cmd;
+        EXPECT_FALSE(fs::exists(out)) << cmd;
+        EXPECT_NE(Slurp(kDir / "sigint.log").find("continue with --resume"), std::string::npos);
+      } else {
+        EXPECT_EQ(WEXITSTATUS(st), 0) << cmd << ": " << Slurp(kDir / "sigint.log");
+        std::printf("%s: the SIGINT came after the last block\n", cmd.c_str());
+      }
+    }
     ASSERT_EQ(Quadsun(args + out.string() + " --resume"), 0) << cmd;
     EXPECT_EQ(std::system(("h5diff " + ref.string() + " " + out.string() + " >" +
                            (kDir / "h5diff.log").string() + " 2>&1")

@@ -77,6 +77,18 @@ void ExpectSameStatistics(const ErrorMap& got, const ErrorMap& want) {
   EXPECT_EQ(got.points, want.points);
 }
 
+// The preview of a grid kept whole (what the PNGs draw): the map's errors, fine flags, signals.
+void ExpectPreviewIsTheMap(const ErrorMap& got, const ErrorMap& want) {
+  EXPECT_TRUE(Same({got.error_deg.begin(), got.error_deg.end()},
+                   {want.error_deg.begin(), want.error_deg.end()}));
+  EXPECT_TRUE(std::vector<uint8_t>(got.fine.begin(), got.fine.end()) ==
+              std::vector<uint8_t>(want.fine.begin(), want.fine.end()));
+  EXPECT_TRUE(Same({got.sweep.signals_V.begin(), got.sweep.signals_V.end()},
+                   {want.sweep.signals_V.begin(), want.sweep.signals_V.end()}));
+  EXPECT_EQ(got.set.axis0, want.set.axis0);
+  EXPECT_EQ(got.set.axis1, want.set.axis1);
+}
+
 class MapStream : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -103,11 +115,7 @@ TEST_F(MapStream, ColumnsStatisticsAndPreviewEqualTheMapInMemory) {
       ExpectFileIsTheMap(path, want_);
       ExpectSameStatistics(got, want_);
       // A grid within preview_max per axis is kept whole: the PNG's arrays are the map's.
-      EXPECT_TRUE(Same({got.error_deg.begin(), got.error_deg.end()},
-                       {want_.error_deg.begin(), want_.error_deg.end()}));
-      EXPECT_TRUE(Same({got.sweep.signals_V.begin(), got.sweep.signals_V.end()},
-                       {want_.sweep.signals_V.begin(), want_.sweep.signals_V.end()}));
-      EXPECT_EQ(got.set.axis0, want_.set.axis0);
+      ExpectPreviewIsTheMap(got, want_);
       fs::remove(path);
     }
   // A preview of at most 100 points per axis: every third column, every second row.
@@ -162,10 +170,7 @@ TEST_F(MapStream, ShardsMergeAndAResumedRunEqualTheWholeMap) {
   ExpectFileIsTheMap(path, want_);
   ExpectSameStatistics(got, want_);
   // The preview's points of the rows done before the interruption were computed again.
-  EXPECT_TRUE(Same({got.error_deg.begin(), got.error_deg.end()},
-                   {want_.error_deg.begin(), want_.error_deg.end()}));
-  EXPECT_TRUE(Same({got.sweep.signals_V.begin(), got.sweep.signals_V.end()},
-                   {want_.sweep.signals_V.begin(), want_.sweep.signals_V.end()}));
+  ExpectPreviewIsTheMap(got, want_);
   fs::remove(path);
 }
 
