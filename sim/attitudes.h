@@ -22,6 +22,7 @@
 
 #include "models/conditions.h"
 #include "sim/big_vector.h"
+#include "sim/io/sun_angles.h"
 
 namespace quadsun {
 
@@ -100,17 +101,5 @@ class AttitudeBlocks {
   AttitudeSet whole_;
   size_t n_ = 0;
 };
-
-// alpha_x, alpha_y [deg] of a sun vector: atan(sx/sz), atan(sy/sz).
-inline double AlphaX_deg(const Eigen::Vector3d& s) {
-  return std::atan2(s.x(), s.z()) * 180 / std::numbers::pi;
-}
-inline double AlphaY_deg(const Eigen::Vector3d& s) {
-  return std::atan2(s.y(), s.z()) * 180 / std::numbers::pi;
-}
-// Off-axis angle theta [deg] of a sun vector: acos(sz).
-inline double OffAxis_deg(const Eigen::Vector3d& s) {
-  return std::acos(std::clamp(s.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
-}
 
 }  // namespace quadsun

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "sim/io/errors.h"
+#include "sim/io/sun_angles.h"
 
 namespace quadsun {
 namespace {
@@ -44,14 +45,13 @@ Columns ColumnsOf(const Recording& rec) {
   }
   if (!rec.t_s.empty()) c.Add("t", rec.t_s);
   if (rec.has_sun) {
-    constexpr double kDeg = 180 / std::numbers::pi;
     std::vector<double> sx(n), sy(n), sz(n), ax(n), ay(n), th(n);
     for (size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d& s = rec.sun[k];
       sx[k] = s.x(), sy[k] = s.y(), sz[k] = s.z();
-      ax[k] = std::atan2(s.x(), s.z()) * kDeg;
-      ay[k] = std::atan2(s.y(), s.z()) * kDeg;
-      th[k] = std::atan2(std::hypot(s.x(), s.y()), s.z()) * kDeg;
+      ax[k] = AlphaX_deg(s);  // the files' own definitions (sun_angles.h)
+      ay[k] = AlphaY_deg(s);
+      th[k] = OffAxis_deg(s);
     }
     c.Add("sun_x", std::move(sx));
     c.Add("sun_y", std::move(sy));

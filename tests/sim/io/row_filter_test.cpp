@@ -6,8 +6,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "sim/io/errors.h"
+#include "sim/io/sun_angles.h"
 
 namespace quadsun {
 namespace {
@@ -53,6 +55,30 @@ TEST(RowFilter, WhereKeepsExactlyTheRowsTheExpressionAccepts) {
   // |ax| <= 2.5: 5 of 9 steps, 50 rows; t >= 1 drops rows 0-9 (line 0, steps -4..0), of which
   // steps -2, -1, 0 (6 rows) were in.
   EXPECT_EQ(m, 44u);
+}
+
+// The angle columns are the files' own (sim/io/sun_angles.h): a selection by theta_deg keeps
+// exactly the samples an error map's or process's radius keeps, even on the boundary.
+TEST(RowFilter, AngleColumnsAreTheFilesDefinitionsToTheLastBit) {
+  Recording r = Turntable(13, 17, 1);
+  const Recording all = r;
+  // A radius exactly at one sample's off-axis angle: that sample is on the boundary.
+  const double radius = OffAxis_deg(all.sun[40]);
+  std::ostringstream e;
+  e.precision(17);
+  e << "theta_deg <= " << radius;
+  SelectRows(r, {e.str(), ""}, SplitRole::kTrain);
+  std::vector<Eigen::Vector3d> want;
+  for (const auto& s : all.sun)
+    if (OffAxis_deg(s) <= radius) want.push_back(s);
+  ASSERT_EQ(r.sun.size(), want.size());
+  for (size_t k = 0; k < want.size(); ++k) EXPECT_EQ(r.sun[k], want[k]);
+  Recording x = all;
+  std::ostringstream ex;
+  ex.precision(17);
+  ex << "alpha_x_deg == " << AlphaX_deg(all.sun[5]);
+  SelectRows(x, {ex.str(), ""}, SplitRole::kTrain);
+  EXPECT_EQ(x.sun.size(), 13u);  // one alpha_x step on every line
 }
 
 TEST(RowFilter, SplitHalvesTheLinesOfAColumnAndEvenOddMeansTrainEvenTestOdd) {
