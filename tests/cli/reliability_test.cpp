@@ -280,7 +280,8 @@ TEST_F(Reliability, OutOfMemoryIsOneLineExitTwoAndNoOutputFile) {
 #endif
   const fs::path out = kDir / "oom.h5", log = kDir / "oom.log";
   fs::remove(out);
-  // An error map holds every point (simulate streams in bounded memory: it would not run out).
+  // An error map without --calibration calibrates on its own set, which it holds (the map itself
+  // streams in bounded memory and would not run out).
   const std::string cmd = "ulimit -v 1500000; " + kBin + " errormap " + kSrc +
                           "/scenarios/horyu4.toml --set attitudes.alpha_x_deg.n=4000 --set "
                           "attitudes.alpha_y_deg.n=4000 --force --png none --out " +
