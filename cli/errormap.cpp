@@ -15,10 +15,6 @@
 #include "sim/scenario.h"
 
 namespace quadsun::cli {
-namespace {
-// Grid points per axis kept for the PNGs: beyond the 900 x 760 picture's pixels.
-constexpr size_t kPreviewMax = 1024;
-}  // namespace
 
 void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& algorithm);
 
@@ -111,7 +107,7 @@ Action AddErrormap(CLI::App& app) {
     so.shard = o->shard;
     so.resume = o->resume;
     so.stop = &StopOnSignal();
-    so.preview_max = png == "none" && maps.empty() ? 0 : kPreviewMax;
+    so.preview_max = png == "none" && maps.empty() ? 0 : kPreviewMaxPerAxis;
     PointRate rate;
     so.progress = [&](const std::string& stage, size_t done, size_t total) {
       line.Stage(stage == "map" ? "map " + rate(done, total) : stage);
@@ -120,9 +116,7 @@ Action AddErrormap(CLI::App& app) {
     const ErrorMap m = StreamErrorMap(out, sc, cal, so, &resumed);
     line.Stage("figures");
     if (png != "none")
-      WriteMapPng(png, m, "error",
-                  sc.name + ": angle error, " + AlgorithmName(cal.algorithm) +
-                      " (fine FOV boundary in black)");
+      WriteMapPng(png, m, "error", ErrorMapPngTitle(sc.name, AlgorithmName(cal.algorithm)));
     const std::string stem = png != "none" ? png.substr(0, png.rfind('.')) : sc.name + "_errormap";
     for (const auto& which : maps) {
       const std::vector<std::string> fields = which == "signals"

@@ -136,7 +136,7 @@ Action AddTrade(CLI::App& app) {
 
 Action AddMerge(CLI::App& app) {
   struct Opts {
-    std::string out, compression = "gzip";
+    std::string out, compression = "gzip", png;
     std::vector<std::string> inputs;
     int threads = 0;
     bool quiet = false;
@@ -152,14 +152,18 @@ Action AddMerge(CLI::App& app) {
                   "Simulations and error maps: none, gzip (level 1), gzip:N, optional ,shuffle")
       ->default_val("gzip");
   sub->add_option("--threads", o->threads, "OpenMP threads for the compression (0: default)");
+  sub->add_option("--png", o->png, "Error maps on a grid: also the merged map's error PNG");
   sub->add_flag("--quiet", o->quiet, "No summary on stderr");
   return [o]() {
     const std::string kind = QuadsunFileKind(o->inputs.at(0));
     const Compression c = Compression::Parse(o->compression);
+    if (!o->png.empty() && kind != "errormap")
+      throw InputError("--png: only error-map shards have a picture to draw (" + o->inputs[0] +
+                       " is a " + kind + " file)");
     if (kind == "trade") {
       MergeTradeFiles(o->inputs, o->out);
     } else if (kind == "errormap") {
-      const ErrorMap m = MergeErrorMapShards(o->inputs, o->out, o->threads, c);
+      const ErrorMap m = MergeErrorMapShards(o->inputs, o->out, o->threads, c, o->png);
       std::cout << ReadStringDataset(H5::H5File(o->out, H5F_ACC_RDONLY).openGroup("/"),
                                      "stats_json")
                 << "\n";

@@ -66,6 +66,8 @@ double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg);
 // Statistics as JSON text (the map's file is written by StreamErrorMap, errormap_stream.h).
 std::string ErrorMapStatsJson(const ErrorMap& m, const std::string& algorithm);
 std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal);
+// The error PNG's title: "<scenario>: angle error, <algorithm> (fine FOV boundary in black)".
+std::string ErrorMapPngTitle(const std::string& scenario_name, const std::string& algorithm);
 // PNG heat map with gnuplot (axes and colour bar in degrees, fine-FOV boundary drawn); grid
 // attitude sets only. `field` is "error" or one of "A","B","C","D","x0","y0".
 void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& field,

@@ -34,6 +34,10 @@ std::string ErrorMapStatsJson(const ErrorMap& m, const Calibration& cal) {
   return ErrorMapStatsJson(m, AlgorithmName(cal.algorithm));
 }
 
+std::string ErrorMapPngTitle(const std::string& scenario_name, const std::string& algorithm) {
+  return scenario_name + ": angle error, " + algorithm + " (fine FOV boundary in black)";
+}
+
 void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& field,
                  const std::string& title) {
   const auto& s = m.set;

@@ -70,6 +70,35 @@ struct Preview {
   }
 };
 
+// The preview of a grid of `total` points whose axes `head` carries, set up in m (off for other
+// sets or preview_max 0).
+Preview StartPreview(const AttitudeSet& head, size_t total, size_t preview_max, ErrorMap& m) {
+  Preview pv;
+  if (preview_max == 0 || head.axis1.empty() || head.axis0.size() * head.axis1.size() != total)
+    return pv;
+  pv.on = true;
+  pv.nx = head.axis0.size();
+  pv.sx = (head.axis0.size() + preview_max - 1) / preview_max;
+  pv.sy = (head.axis1.size() + preview_max - 1) / preview_max;
+  m.set.axis0_name = head.axis0_name;
+  m.set.axis1_name = head.axis1_name;
+  for (size_t i = 0; i < head.axis0.size(); i += pv.sx) m.set.axis0.push_back(head.axis0[i]);
+  for (size_t j = 0; j < head.axis1.size(); j += pv.sy) m.set.axis1.push_back(head.axis1[j]);
+  pv.pnx = m.set.axis0.size();
+  const size_t np = m.set.axis0.size() * m.set.axis1.size();
+  m.set.sun.resize(np);
+  m.set.t_s.assign(np, 0.0);
+  m.error_deg.resize(np);
+  m.est_flags.resize(np);
+  m.est_alpha_x.resize(np);
+  m.est_alpha_y.resize(np);
+  m.fine.resize(np);
+  m.sweep.n = np;
+  m.sweep.status.resize(np);
+  m.sweep.signals_V.assign(np * 4, 0.0);
+  return pv;
+}
+
 void Store(ErrorMap& m, size_t p, const Eigen::Vector3d& sun, const MapBlock& b, size_t j) {
   m.set.sun[p] = sun;
   m.error_deg[p] = b.error[j];
@@ -141,30 +170,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
   m.points = n;
   m.shard = shard.Sharded() ? o.shard : "";
   m.source_attitudes = sc.attitudes;
-  Preview pv;
-  if (o.preview_max > 0 && !shard.Sharded() && !head.axis1.empty() &&
-      head.axis0.size() * head.axis1.size() == src.size()) {
-    pv.on = true;
-    pv.nx = head.axis0.size();
-    pv.sx = (head.axis0.size() + o.preview_max - 1) / o.preview_max;
-    pv.sy = (head.axis1.size() + o.preview_max - 1) / o.preview_max;
-    m.set.axis0_name = head.axis0_name;
-    m.set.axis1_name = head.axis1_name;
-    for (size_t i = 0; i < head.axis0.size(); i += pv.sx) m.set.axis0.push_back(head.axis0[i]);
-    for (size_t j = 0; j < head.axis1.size(); j += pv.sy) m.set.axis1.push_back(head.axis1[j]);
-    pv.pnx = m.set.axis0.size();
-    const size_t np = m.set.axis0.size() * m.set.axis1.size();
-    m.set.sun.resize(np);
-    m.set.t_s.assign(np, 0.0);
-    m.error_deg.resize(np);
-    m.est_flags.resize(np);
-    m.est_alpha_x.resize(np);
-    m.est_alpha_y.resize(np);
-    m.fine.resize(np);
-    m.sweep.n = np;
-    m.sweep.status.resize(np);
-    m.sweep.signals_V.resize(np * 4);
-  }
+  const Preview pv = shard.Sharded() ? Preview{} : StartPreview(head, src.size(), o.preview_max, m);
   const std::string config = ScenarioToToml(sc), cal_toml = CalibrationToToml(cal),
                     run_name = RunName(o);
   auto check = [&](const H5::Group& root) {
@@ -248,9 +254,47 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
   return m;
 }
 
+void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t preview_max,
+                    ErrorMap& m) {
+  if (!BlockwiseAttitudes(spec)) return;  // a grid only
+  const StreamedDataset error(root, "error", Compression{}), fine(root, "fine", Compression{}),
+      flags(root, "flags", Compression{}), status(root, "status", Compression{}),
+      ex(root, "estimate_alpha_x", Compression{}), ey(root, "estimate_alpha_y", Compression{});
+  const size_t n = error.rows();
+  const Preview pv = StartPreview(GenerateAttitudeBlock(spec, 0, 1), n, preview_max, m);
+  if (!pv.on) return;
+  MapBlock b;
+  const size_t block = 16 * kChunkRows;
+  for (size_t k = 0; k < n; k += block) {
+    const size_t mm = std::min(block, n - k);
+    b.Resize(mm);
+    error.Read(k, mm, b.error.data());
+    fine.Read(k, mm, b.fine.data());
+    flags.Read(k, mm, b.flags.data());
+    status.Read(k, mm, b.status.data());
+    ex.Read(k, mm, b.ex.data());
+    ey.Read(k, mm, b.ey.data());
+    std::fill(b.signals.begin(), b.signals.end(), 0.0);  // not in the file
+    const AttitudeSet s = GenerateAttitudeBlock(spec, k, mm);
+    for (size_t j = 0; j < mm; ++j) {
+      size_t p;
+      if (pv.Kept(k + j, &p)) Store(m, p, s.sun[j], b, j);
+    }
+  }
+}
+
 ErrorMap MergeErrorMapShards(const std::vector<std::string>& inputs, const std::string& out,
-                             int threads, const Compression& c) {
+                             int threads, const Compression& c, const std::string& png) {
   ErrorMap m;
+  std::string algorithm, name;
+  if (!png.empty()) {  // a grid, checked before merging
+    H5::H5File f(inputs.at(0), H5F_ACC_RDONLY);
+    const Scenario sc =
+        ParseScenario(ReadStringDataset(f.openGroup("/"), "config_toml"), inputs[0]);
+    if (sc.attitudes.kind != "grid")
+      throw InputError("--png: the map's attitude set is not a grid (attitudes.kind = \"" +
+                       sc.attitudes.kind + "\")");
+  }
   MergeSweepShards(
       inputs, out, threads, c, {"stats_json"},
       [&](H5::H5File&, H5::Group& root, const Scenario& sc) {
@@ -266,8 +310,12 @@ ErrorMap MergeErrorMapShards(const std::vector<std::string>& inputs, const std::
         // same in every shard: MergeSweepShards checked).
         H5::H5File s0(inputs[0], H5F_ACC_RDONLY);
         const auto j = nlohmann::json::parse(ReadStringDataset(s0.openGroup("/"), "stats_json"));
-        WriteString(root, "stats_json", ErrorMapStatsJson(m, j.value("algorithm", "")));
+        algorithm = j.value("algorithm", "");
+        name = sc.name;
+        WriteString(root, "stats_json", ErrorMapStatsJson(m, algorithm));
+        if (!png.empty()) ReadMapPreview(root, sc.attitudes, kPreviewMaxPerAxis, m);
       });
+  if (!png.empty()) WriteMapPng(png, m, "error", ErrorMapPngTitle(name, algorithm));
   return m;
 }
 

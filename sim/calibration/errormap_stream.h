@@ -24,6 +24,9 @@
 
 namespace quadsun {
 
+// Grid points per axis kept for the PNGs: beyond the 900 x 760 picture's pixels.
+inline constexpr size_t kPreviewMaxPerAxis = 1024;
+
 struct ErrorMapStreamOptions {
   double radius_deg = 5.0, threshold_deg = 0.1;
   int threads = 0;
@@ -32,7 +35,7 @@ struct ErrorMapStreamOptions {
   std::string shard;                      // "i/N"; empty: the whole set
   bool resume = false;
   const std::atomic<bool>* stop = nullptr;
-  size_t preview_max = 1024;  // per grid axis; 0: no preview
+  size_t preview_max = kPreviewMaxPerAxis;  // per grid axis; 0: no preview
   std::function<void(const std::string& stage, size_t done, size_t total)> progress;
 };
 
@@ -47,10 +50,16 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
 MapStats MapFileStats(const H5::Group& root, const AttitudeSpec& spec, const ShardInfo& shard,
                       double radius_deg, double threshold_deg, int* passes = nullptr);
 
+// The preview of a map file (grids; nothing otherwise): its error, fine, flags, status and
+// estimate columns at the kept points, as StreamErrorMap keeps them (the signals, not in the file,
+// are zero: PNGs of the error only).
+void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t preview_max,
+                    ErrorMap& m);
+
 // `quadsun merge` of error-map shards: the datasets concatenated (MergeSweepShards), the
-// statistics recomputed over the whole map and written as stats_json; returns them (preview
-// arrays empty).
+// statistics recomputed over the whole map and written as stats_json; returns them. With `png`,
+// also the error PNG of the merged map (grids), the unsharded run's picture.
 ErrorMap MergeErrorMapShards(const std::vector<std::string>& inputs, const std::string& out,
-                             int threads, const Compression& c);
+                             int threads, const Compression& c, const std::string& png = "");
 
 }  // namespace quadsun

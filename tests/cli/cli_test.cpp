@@ -41,6 +41,13 @@ RunResult Quadsun(const std::string& args, const std::string& tag) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(o), slurp(e)};
 }
 
+std::string Slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 std::string Temp(const std::string& name, const std::string& text) {
   const fs::path p = fs::temp_directory_path() / ("quadsun_cli_" + name);
   std::ofstream(p) << text;
@@ -238,7 +245,7 @@ TEST(Cli, TestVectorsAreByteIdenticalWhenRegenerated) {
 
 // Shards of simulate and errormap merged in any order are the unsharded run's file: h5diff
 // (hdf5-tools) finds no difference in any dataset or attribute; merge prints the map's statistics,
-// the unsharded run's exactly.
+// the unsharded run's exactly, and draws its PNG.
 TEST(Cli, ShardsMergeIntoTheUnshardedFile) {
   const fs::path d = fs::temp_directory_path() / "quadsun_cli_shards";
   fs::create_directories(d);
@@ -251,24 +258,45 @@ TEST(Cli, ShardsMergeIntoTheUnshardedFile) {
             0);
   for (const std::string cmd : {"simulate", "errormap"}) {
     const std::string args =
-        cmd + " " + base + (cmd == "errormap" ? "--png none --calibration " + cal + " " : "");
+        cmd + " " + base + (cmd == "errormap" ? "--calibration " + cal + " " : "");
+    const std::string no_png = cmd == "errormap" ? "--png none " : "";
     const std::string whole = (d / (cmd + "_whole.h5")).string();
-    const RunResult w = Quadsun(args + "--out " + whole, "sh_" + cmd);
+    const std::string whole_png = (d / "whole.png").string(),
+                      merged_png = (d / "merged.png").string();
+    const RunResult w =
+        Quadsun(args + (cmd == "errormap" ? "--png " + whole_png + " " : "") + "--out " + whole,
+                "sh_" + cmd);
     ASSERT_EQ(w.status, 0) << w.err;
     std::string parts;
     for (int i : {2, 0, 1}) {
       const std::string p = (d / (cmd + "_" + std::to_string(i) + ".h5")).string();
       const RunResult r =
-          Quadsun(args + "--shard " + std::to_string(i) + "/3 --out " + p, "sh_" + cmd);
+          Quadsun(args + no_png + "--shard " + std::to_string(i) + "/3 --out " + p, "sh_" + cmd);
       ASSERT_EQ(r.status, 0) << r.err;
       parts += " " + p;
     }
     const std::string merged = (d / (cmd + "_merged.h5")).string();
-    const RunResult m = Quadsun("merge " + merged + parts, "sh_merge_" + cmd);
+    const RunResult m =
+        Quadsun("merge " + merged + parts + (cmd == "errormap" ? " --png " + merged_png : ""),
+                "sh_merge_" + cmd);
     ASSERT_EQ(m.status, 0) << m.err;
+    if (cmd == "errormap") {  // the merged map's picture is the unsharded run's, byte for byte
+      EXPECT_FALSE(Slurp(whole_png).empty());
+      EXPECT_EQ(Slurp(merged_png), Slurp(whole_png));
+    }
     EXPECT_EQ(std::system(("h5diff " + whole + " " + merged + " >/dev/null").c_str()), 0)
         << cmd << ": the merged file differs from the unsharded one";
-    if (cmd == "errormap") EXPECT_EQ(m.out, w.out);  // the statistics JSON
+    if (cmd == "errormap") {
+      EXPECT_EQ(m.out, w.out);  // the statistics JSON
+    } else {                    // a simulation has no picture to draw
+      const RunResult bad =
+          Quadsun("merge " + (d / "bad.h5").string() + parts + " --png " + (d / "bad.png").string(),
+                  "sh_merge_bad");
+      EXPECT_EQ(bad.status, 2);
+      EXPECT_NE(bad.err.find("--png: only error-map shards have a picture"), std::string::npos)
+          << bad.err;
+      EXPECT_FALSE(fs::exists(d / "bad.h5"));
+    }
   }
   unsetenv("SOURCE_DATE_EPOCH");
   fs::remove_all(d);
