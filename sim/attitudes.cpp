@@ -147,14 +147,14 @@ AttitudeSet SliceAttitudes(const AttitudeSet& s, size_t k0, size_t m) {
 }
 
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec) {
-  AttitudeSet set;
+  if (BlockwiseAttitudes(spec))
+    return GenerateAttitudeBlock(spec, 0, static_cast<size_t>(AttitudeCount(spec)));
+  AttitudeSet set;  // spin, file
   set.temperature = spec.temperature;
   auto push = [&](const Eigen::Vector3d& s, double t) {
     set.sun.push_back(s);
     set.t_s.push_back(t);
   };
-  if (BlockwiseAttitudes(spec))
-    return GenerateAttitudeBlock(spec, 0, static_cast<size_t>(AttitudeCount(spec)));
   if (spec.kind == "spin") {
     const double tilt = spec.axis_tilt_deg * kDeg, eta = spec.sun_angle_deg * kDeg;
     const Eigen::Vector3d axis(std::sin(tilt), 0.0, std::cos(tilt));

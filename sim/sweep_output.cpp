@@ -8,74 +8,36 @@
 
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
+#include "sim/io/hdf5_stream.h"
 #include "sim/io/hdf5_util.h"
 
 namespace quadsun {
-namespace {
-
-void Units(H5::DataSet& ds, const std::string& units) {
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
-  a.write(st, units);
-}
-
-template <class T>
-const H5::PredType& H5TypeOf();
-template <>
-const H5::PredType& H5TypeOf<double>() {
-  return H5::PredType::NATIVE_DOUBLE;
-}
-template <>
-const H5::PredType& H5TypeOf<uint32_t>() {
-  return H5::PredType::NATIVE_UINT32;
-}
-template <>
-const H5::PredType& H5TypeOf<int32_t>() {
-  return H5::PredType::NATIVE_INT32;
-}
-
-template <class T, class A>
-void Write(H5::Group& g, const std::string& name, const std::vector<T, A>& data, size_t rows,
-           size_t cols, const std::string& units, const std::string& columns = "") {
-  hsize_t dims[2] = {rows, cols};
-  H5::DataSpace space(cols == 1 ? 1 : 2, dims);
-  H5::DSetCreatPropList plist = NoTimesDataset();
-  if (rows * cols > 4096) {
-    hsize_t chunk[2] = {std::min<hsize_t>(rows, 16384), cols};
-    plist.setChunk(cols == 1 ? 1 : 2, chunk);
-    plist.setDeflate(4);
-  }
-  H5::DataSet ds = g.createDataSet(name, H5TypeOf<T>(), space, plist);
-  if (rows * cols > 0) ds.write(data.data(), H5TypeOf<T>());
-  Units(ds, units);
-  if (!columns.empty()) {
-    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    ds.createAttribute("columns", st, H5::DataSpace(H5S_SCALAR)).write(st, columns);
-  }
-}
-
-}  // namespace
-
 // WriteHdf5 is in sweep_stream.cpp: it writes through the streamed sweep's dataset list.
 
+void WriteGridShape(H5::Group& root, const AttitudeSet& set) {
+  if (set.axis1.empty()) return;
+  const int32_t shape[2] = {static_cast<int32_t>(set.axis1.size()),
+                            static_cast<int32_t>(set.axis0.size())};
+  hsize_t two = 2;
+  root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
+      .write(H5::PredType::NATIVE_INT32, shape);
+}
+
 void WriteSweepAxes(H5::Group& root, const AttitudeSet& set) {
-  {
-    if (!set.axis0.empty()) {
-      H5::Group axes = CreateGroupNoTimes(root, "axes");
-      Write(axes, set.axis0_name, set.axis0, set.axis0.size(), 1, "deg");
-      if (!set.axis1.empty()) {
-        Write(axes, set.axis1_name, set.axis1, set.axis1.size(), 1, "deg");
-        const int32_t shape[2] = {static_cast<int32_t>(set.axis1.size()),
-                                  static_cast<int32_t>(set.axis0.size())};
-        hsize_t two = 2;
-        root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
-            .write(H5::PredType::NATIVE_INT32, shape);
-      }
-    }
-    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-    root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
-        .write(st, std::string("0.1.0"));
+  if (!set.axis0.empty()) {
+    H5::Group axes = CreateGroupNoTimes(root, "axes");
+    auto axis = [&](const std::string& name, const std::vector<double>& v) {
+      StreamedDataset(axes, name, H5::PredType::NATIVE_DOUBLE, v.size(), 1, "deg", "",
+                      Compression{})
+          .Write(0, v.size(), v.data(), 0);
+    };
+    axis(set.axis0_name, set.axis0);
+    if (!set.axis1.empty()) axis(set.axis1_name, set.axis1);
+    WriteGridShape(root, set);
   }
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
+      .write(st, std::string("0.1.0"));
 }
 
 void WriteCsvHeader(std::ostream& out, const Scenario& sc, const AttitudeSet& set, bool areas) {

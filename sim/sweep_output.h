@@ -28,8 +28,10 @@ void WriteHdf5(const std::string& path, const Scenario& sc, const AttitudeSet& s
                const SweepResults& r);
 void WriteCsv(const std::string& path, const Scenario& sc, const AttitudeSet& set,
               const SweepResults& r);
-// The grid axes group, grid_shape and quadsun_version of a sweep file (after the datasets).
+// The grid axes group, grid_shape and quadsun_version of a sweep file.
 void WriteSweepAxes(H5::Group& root, const AttitudeSet& set);
+// Root attribute grid_shape = [n_axis1, n_axis0] of a two-axis set (nothing otherwise).
+void WriteGridShape(H5::Group& root, const AttitudeSet& set);
 // The CSV in parts (the streamed sweep writes the header once, then the rows block by block).
 void WriteCsvHeader(std::ostream& out, const Scenario& sc, const AttitudeSet& set, bool areas);
 void WriteCsvRows(std::ostream& out, const AttitudeSet& set, const SweepResults& r);

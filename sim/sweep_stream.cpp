@@ -121,8 +121,7 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
   sum.shard = ShardRange(opt.shard, src.size());
   const size_t n = sum.shard.count, first = sum.shard.first;
   sum.points = n;
-  const size_t block =
-      std::max<size_t>(1, (opt.block_points + kChunkRows - 1) / kChunkRows) * kChunkRows;
+  const size_t block = BlockRows(opt.block_points);
   const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const AttitudeSet head = src.Block(first, std::min(block, n));  // axes, temperature
   const bool temperature = head.HasTemperature();
@@ -138,15 +137,7 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
           Count(r.status.data(), r.n, sum.fine, sum.saturated);
           if (opt.on_block) opt.on_block(first + r0, b, r);
           if (opt.progress) opt.progress(r0 + m, n);
-          if (opt.stop && opt.stop->load() && r0 + m < n) {
-            const std::string done = "interrupted after " + std::to_string(r0 + m) + " of " +
-                                     std::to_string(n) + " points; ";
-            if (!h5) {  // a CSV cannot be continued: nothing is kept
-              std::remove((path + ".tmp").c_str());
-              throw Interrupted(done + "nothing written (a CSV output cannot be resumed)");
-            }
-            throw Interrupted(done + path + ".tmp kept (continue with --resume)");
-          }
+          StopIfRequested(opt.stop, r0 + m, n, path, /*resumable=*/h5);
         }
       };
   if (!h5) {
@@ -186,7 +177,7 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
           layout.Write(r0, b, r, nt);
           MarkRowsDone(f, root, r0 + b.Size());
         });
-        root.removeAttr("rows_done");
+        ClearRowsDone(root);
       },
       &sum.resume.restarted);
   return sum;
@@ -251,12 +242,8 @@ size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::strin
       if (!root.attrExists("shards"))
         throw InputError(path + ": not a shard (written without --shard i/N)");
       s.info = ReadShardInfo(root, 0);
-      std::string r;
-      if (root.attrExists("run")) {
-        H5::Attribute a = root.openAttribute("run");
-        a.read(a.getDataType(), r);
-      }
-      r = r.substr(0, r.find(" shard="));  // the rest of the run's options must agree
+      // The run's options but its shard must agree.
+      const std::string run_i = ReadRunAttribute(root), r = run_i.substr(0, run_i.find(" shard="));
       const std::string cfg =
           ReadStringDataset(root, "config_toml") + ReadStringDataset(root, "calibration_toml");
       if (shards.empty()) {
@@ -321,9 +308,8 @@ size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::strin
           const StreamedDataset in(ri, name, c);
           if (in.rows() != shards[i].info.count || in.cols() != in0.cols())
             throw InputError(shards[i].path + ": dataset " + name + " has the wrong shape");
-          const size_t block = 16 * kChunkRows;
-          for (size_t k = 0; k < in.rows(); k += block) {
-            const size_t m = std::min<size_t>(block, in.rows() - k);
+          for (size_t k = 0; k < in.rows(); k += kReadRows) {
+            const size_t m = std::min<size_t>(kReadRows, in.rows() - k);
             buf.resize(m * in.cols() * in.elem());
             in.Read(k, m, buf.data());
             dst.Write(shards[i].info.first + k, m, buf.data(), threads);

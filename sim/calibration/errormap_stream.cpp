@@ -14,10 +14,29 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
+#include "sim/sweep_output.h"
 #include "sim/sweep_stream.h"
 
 namespace quadsun {
 namespace {
+
+// Block buffers of the fused pass.
+struct MapBlock {
+  std::vector<double> ax, ay, error, ex, ey, signals;
+  std::vector<uint32_t> flags, status;
+  std::vector<uint8_t> fine;
+  void Resize(size_t m) {
+    for (auto* v : {&ax, &ay, &error, &ex, &ey}) v->resize(m);
+    signals.resize(4 * m);
+    flags.resize(m);
+    status.resize(m);
+    fine.resize(m);
+  }
+  MapColumns Columns() {
+    return {signals.data(), status.data(), error.data(), flags.data(),
+            ex.data(),      ey.data(),     fine.data()};
+  }
+};
 
 // The map file's per-point datasets (the one list of them).
 struct MapFileLayout {
@@ -38,23 +57,15 @@ struct MapFileLayout {
     add(status, "status", P::NATIVE_UINT32, "bits");
     add(fine, "fine", P::NATIVE_UINT8, "1");
   }
-};
-
-// Block buffers of the fused pass.
-struct MapBlock {
-  std::vector<double> ax, ay, error, ex, ey, signals;
-  std::vector<uint32_t> flags, status;
-  std::vector<uint8_t> fine;
-  void Resize(size_t m) {
-    for (auto* v : {&ax, &ay, &error, &ex, &ey}) v->resize(m);
-    signals.resize(4 * m);
-    flags.resize(m);
-    status.resize(m);
-    fine.resize(m);
-  }
-  MapColumns Columns() {
-    return {signals.data(), status.data(), error.data(), flags.data(),
-            ex.data(),      ey.data(),     fine.data()};
+  void Write(size_t row0, size_t m, const MapBlock& b, int nt) {
+    ax->Write(row0, m, b.ax.data(), nt);
+    ay->Write(row0, m, b.ay.data(), nt);
+    error->Write(row0, m, b.error.data(), nt);
+    ex->Write(row0, m, b.ex.data(), nt);
+    ey->Write(row0, m, b.ey.data(), nt);
+    flags->Write(row0, m, b.flags.data(), nt);
+    status->Write(row0, m, b.status.data(), nt);
+    fine->Write(row0, m, b.fine.data(), nt);
   }
 };
 
@@ -71,11 +82,12 @@ struct Preview {
 };
 
 // The preview of a grid of `total` points whose axes `head` carries, set up in m (off for other
-// sets or preview_max 0).
+// kinds or preview_max 0).
 Preview StartPreview(const AttitudeSet& head, size_t total, size_t preview_max, ErrorMap& m) {
   Preview pv;
-  if (preview_max == 0 || head.axis1.empty() || head.axis0.size() * head.axis1.size() != total)
-    return pv;
+  if (preview_max == 0 || head.axis0_name != "alpha_x_deg" ||
+      head.axis0.size() * head.axis1.size() != total)
+    return pv;  // PNG maps are of grids (WriteMapPng)
   pv.on = true;
   pv.nx = head.axis0.size();
   pv.sx = (head.axis0.size() + preview_max - 1) / preview_max;
@@ -135,9 +147,8 @@ MapStats MapFileStats(const H5::Group& root, const AttitudeSpec& spec, const Sha
   std::vector<double> e, theta;
   std::vector<uint8_t> f;
   auto pass = [&](const MapBlockVisitor& visit) {
-    const size_t block = 16 * kChunkRows;
-    for (size_t k = 0; k < n; k += block) {
-      const size_t m = std::min(block, n - k);
+    for (size_t k = 0; k < n; k += kReadRows) {
+      const size_t m = std::min(kReadRows, n - k);
       e.resize(m);
       f.resize(m);
       theta.resize(m);
@@ -159,8 +170,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
   if (src.size() == 0) throw InputError(sc.source + ": the attitude set is empty");
   const ShardInfo shard = ShardRange(o.shard, src.size());
   const size_t n = shard.count, first = shard.first;
-  const size_t block =
-      std::max<size_t>(1, (o.block_points + kChunkRows - 1) / kChunkRows) * kChunkRows;
+  const size_t block = BlockRows(o.block_points);
   const int nt = o.threads > 0 ? o.threads : omp_get_max_threads();
   const AttitudeSet head = src.Block(first, std::min(block, n));
 
@@ -190,13 +200,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
           WriteShardInfo(root, shard);
           WriteAttr(root, "radius_deg", o.radius_deg);
           WriteAttr(root, "threshold_deg", o.threshold_deg);
-          if (!head.axis1.empty()) {
-            const int32_t shape[2] = {static_cast<int32_t>(head.axis1.size()),
-                                      static_cast<int32_t>(head.axis0.size())};
-            hsize_t two = 2;
-            root.createAttribute("grid_shape", H5::PredType::NATIVE_INT32, H5::DataSpace(1, &two))
-                .write(H5::PredType::NATIVE_INT32, shape);
-          }
+          WriteGridShape(root, head);
         }
         MapFileLayout file(root, n, o.compression, resumed);
         const size_t done = resumed ? std::min<size_t>(RowsDone(root), n) : 0;
@@ -221,14 +225,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
             b.ax[j] = AlphaX_deg(s.sun[j]);
             b.ay[j] = AlphaY_deg(s.sun[j]);
           }
-          file.ax->Write(r0, mm, b.ax.data(), nt);
-          file.ay->Write(r0, mm, b.ay.data(), nt);
-          file.error->Write(r0, mm, b.error.data(), nt);
-          file.ex->Write(r0, mm, b.ex.data(), nt);
-          file.ey->Write(r0, mm, b.ey.data(), nt);
-          file.flags->Write(r0, mm, b.flags.data(), nt);
-          file.status->Write(r0, mm, b.status.data(), nt);
-          file.fine->Write(r0, mm, b.fine.data(), nt);
+          file.Write(r0, mm, b, nt);
           if (pv.on)
             for (size_t j = 0; j < mm; ++j) {
               size_t p;
@@ -236,10 +233,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
             }
           MarkRowsDone(f, root, r0 + mm);
           if (o.progress) o.progress("map", r0 + mm, n);
-          if (o.stop && o.stop->load() && r0 + mm < n)
-            throw Interrupted("interrupted after " + std::to_string(r0 + mm) + " of " +
-                              std::to_string(n) + " points; " + path +
-                              ".tmp kept (continue with --resume)");
+          StopIfRequested(o.stop, r0 + mm, n, path, /*resumable=*/true);
         }
         if (o.progress) o.progress("statistics", 0, n);
         const MapStats st = MapFileStats(root, sc.attitudes, shard, o.radius_deg, o.threshold_deg);
@@ -247,7 +241,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
         m.radius_stats = st.radius;
         m.fov_at_accuracy_deg = st.fov_at_accuracy_deg;
         WriteString(root, "stats_json", ErrorMapStatsJson(m, cal));
-        root.removeAttr("rows_done");
+        ClearRowsDone(root);
       },
       &info.restarted);
   if (resume) *resume = info;
@@ -256,7 +250,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
 
 void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t preview_max,
                     ErrorMap& m) {
-  if (!BlockwiseAttitudes(spec)) return;  // a grid only
+  if (spec.kind != "grid") return;
   const StreamedDataset error(root, "error", Compression{}), fine(root, "fine", Compression{}),
       flags(root, "flags", Compression{}), status(root, "status", Compression{}),
       ex(root, "estimate_alpha_x", Compression{}), ey(root, "estimate_alpha_y", Compression{});
@@ -264,9 +258,8 @@ void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t prev
   const Preview pv = StartPreview(GenerateAttitudeBlock(spec, 0, 1), n, preview_max, m);
   if (!pv.on) return;
   MapBlock b;
-  const size_t block = 16 * kChunkRows;
-  for (size_t k = 0; k < n; k += block) {
-    const size_t mm = std::min(block, n - k);
+  for (size_t k = 0; k < n; k += kReadRows) {
+    const size_t mm = std::min(kReadRows, n - k);
     b.Resize(mm);
     error.Read(k, mm, b.error.data());
     fine.Read(k, mm, b.fine.data());

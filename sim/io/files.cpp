@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "sim/io/errors.h"
+#include "sim/io/hdf5_stream.h"  // RowsDone
 #include "sim/io/hdf5_util.h"
 
 namespace quadsun {
@@ -78,7 +79,7 @@ void WriteResumableHdf5File(const std::string& path, bool resume,
       } else {
         H5::H5File f(tmp, H5F_ACC_RDONLY);
         const H5::Group root = f.openGroup("/");
-        if (!root.attrExists("rows_done")) why = "no block was finished";
+        if (RowsDone(root) == 0) why = "no block was finished";
         if (check && why.empty()) check(root);
       }
     } catch (const H5::Exception& e) {

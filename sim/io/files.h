@@ -23,7 +23,8 @@ void WriteHdf5File(const std::string& path,
 // fill(f, root, true) continues it. A temporary file that cannot be read or holds no finished
 // block (root attribute rows_done; a run killed before its first flush) is started afresh, and
 // `restarted` (may be null) says why. Otherwise a new file is created and fill(f, root, false).
-// An Interrupted exception keeps the temporary file; other failures remove it.
+// An Interrupted exception that keeps its output keeps the temporary file; other failures remove
+// it.
 void WriteResumableHdf5File(const std::string& path, bool resume,
                             const std::function<void(const H5::Group&)>& check,
                             const std::function<void(H5::H5File&, H5::Group&, bool)>& fill,
@@ -58,8 +59,9 @@ void WriteAtomically(const std::string& path, F&& write) {
   const std::string tmp = path + ".tmp";
   try {
     write(tmp);
-  } catch (const Interrupted&) {
-    throw;  // kept for --resume
+  } catch (const Interrupted& e) {
+    if (!e.keep_output()) std::remove(tmp.c_str());  // else kept for --resume
+    throw;
   } catch (...) {
     std::remove(tmp.c_str());
     throw;

@@ -179,6 +179,19 @@ uint64_t RowsDone(const H5::Group& root) {
   return rows;
 }
 
+void ClearRowsDone(H5::Group& root) { root.removeAttr("rows_done"); }
+
+void StopIfRequested(const std::atomic<bool>* stop, size_t done, size_t total,
+                     const std::string& path, bool resumable) {
+  if (!stop || !stop->load() || done >= total) return;
+  const std::string head =
+      "interrupted after " + std::to_string(done) + " of " + std::to_string(total) + " points; ";
+  if (!resumable)
+    throw Interrupted(head + "nothing written (a CSV output cannot be resumed)",
+                      /*keep_output=*/false);
+  throw Interrupted(head + path + ".tmp kept (continue with --resume)");
+}
+
 void ParseShard(const std::string& s, int& shard, int& shards) {
   const auto p = s.find('/');
   char* e1 = nullptr;
@@ -243,13 +256,18 @@ void WriteRunAttribute(H5::Group& root, const std::string& run) {
   root.createAttribute("run", st, H5::DataSpace(H5S_SCALAR)).write(st, run);
 }
 
-void CheckSameRun(const H5::Group& root, const std::string& config_toml, const std::string& run,
-                  const std::string& file) {
-  std::string stored;
+std::string ReadRunAttribute(const H5::Group& root) {
+  std::string run;
   if (root.attrExists("run")) {
     H5::Attribute a = root.openAttribute("run");
-    a.read(a.getDataType(), stored);
+    a.read(a.getDataType(), run);
   }
+  return run;
+}
+
+void CheckSameRun(const H5::Group& root, const std::string& config_toml, const std::string& run,
+                  const std::string& file) {
+  const std::string stored = ReadRunAttribute(root);
   if (stored != run)
     throw InputError(file + ": cannot resume: it was started as '" + stored + "', this run is '" +
                      run + "' (remove it to start again)");

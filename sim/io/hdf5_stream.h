@@ -10,6 +10,7 @@
 // `rows_done`, written after the data of those rows has been flushed to disk.
 #include <H5Cpp.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -19,6 +20,12 @@ namespace quadsun {
 // Rows per chunk: 16 384 (128 KiB of doubles per column). Block and shard boundaries are
 // multiples of it, so every chunk is written once, whole.
 inline constexpr size_t kChunkRows = 16384;
+// Rows read at a time by the passes over a written file (statistics, preview, merge).
+inline constexpr size_t kReadRows = 16 * kChunkRows;
+// A requested block size rounded up to a whole number of chunks (at least one).
+inline size_t BlockRows(size_t requested) {
+  return (requested == 0 ? 1 : (requested + kChunkRows - 1) / kChunkRows) * kChunkRows;
+}
 
 // The default, gzip level 1 without shuffle, was the fastest of the standard filters on a
 // 2000 x 2000 sweep for its size (docs/output.md): level 1 313 MB in 3.2 s, level 4 293 MB in
@@ -67,6 +74,12 @@ class StreamedDataset {
 // when absent) and flushes again; RowsDone reads it (0 when absent).
 void MarkRowsDone(H5::H5File& f, H5::Group& root, uint64_t rows);
 uint64_t RowsDone(const H5::Group& root);
+void ClearRowsDone(H5::Group& root);  // once the run is complete
+
+// After a block: when `stop` is set and rows remain, throws Interrupted naming `done` of `total`
+// and what is kept — "<path>.tmp" for --resume when `resumable`, nothing otherwise (a CSV).
+void StopIfRequested(const std::atomic<bool>* stop, size_t done, size_t total,
+                     const std::string& path, bool resumable);
 
 // What --resume found: the rows done in the temporary file, or why it was started afresh.
 struct ResumeInfo {
@@ -93,6 +106,7 @@ ShardInfo ReadShardInfo(const H5::Group& root, uint64_t rows);  // rows: unshard
 // string attribute `run` (the command and the options that shape the file). CheckSameRun throws
 // InputError naming `file` and what differs.
 void WriteRunAttribute(H5::Group& root, const std::string& run);
+std::string ReadRunAttribute(const H5::Group& root);  // empty when absent
 void CheckSameRun(const H5::Group& root, const std::string& config_toml, const std::string& run,
                   const std::string& file);
 

@@ -217,6 +217,18 @@ TEST_F(Stream, AnInterruptedRunResumesToTheUninterruptedDatasets) {
   StreamOptions o;
   o.block_points = 16384;
   o.stop = &stop;
+  {  // a CSV cannot be continued: stopped, it leaves nothing
+    const std::string csv = Temp("stopped.csv");
+    try {
+      StreamSimulate(csv, sc, o);
+      ADD_FAILURE() << "the CSV run was not stopped";
+    } catch (const Interrupted& e) {
+      EXPECT_FALSE(e.keep_output());
+      EXPECT_NE(std::string(e.what()).find("nothing written"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(csv));
+    EXPECT_FALSE(fs::exists(csv + ".tmp"));
+  }
   EXPECT_THROW(StreamSimulate(path, sc, o), Interrupted);
   EXPECT_FALSE(fs::exists(path));
   ASSERT_TRUE(fs::exists(path + ".tmp"));
