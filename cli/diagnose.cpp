@@ -146,13 +146,8 @@ Action AddConceal(CLI::App& app) {
     double sum = 0;
     size_t used = 0;
     so.on_block = [&](size_t, const AttitudeSet& b, const SweepResults& r) {
-      for (size_t k = 0; k < r.n; ++k) {
-        const Estimate e = Process(cal, {r.signals_V[4 * k], r.signals_V[4 * k + 1],
-                                         r.signals_V[4 * k + 2], r.signals_V[4 * k + 3]});
-        if (!e.valid) continue;
-        sum += AngleBetween_deg(e.sun, b.sun[k]);
-        ++used;
-      }
+      const Recording recorded = AsRecording(b, r, o->out);
+      AddAngleErrors(cal, {recorded.sun, recorded.signals, o->out}, sum, used);
     };
     const StreamSummary written = StreamSimulate(o->out, truth, so);
     if (!o->truth.empty())

@@ -63,7 +63,7 @@ Action AddErrormap(CLI::App& app) {
     if (!(o->radius > 0) || !(o->threshold > 0))
       throw InputError("--radius and --threshold must be > 0");
     ProgressLine line("quadsun errormap", o->quiet);
-    const std::string out_path = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
+    const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
     const Compression compression = Compression::Parse(o->compression);
     if (!o->shard.empty() && o->calibration.empty())
       throw InputError("--shard needs --calibration: every shard must map the same calibration");
@@ -71,12 +71,12 @@ Action AddErrormap(CLI::App& app) {
       throw InputError("--shard maps a part of the set: use --png none (and no --maps)");
     SweepEstimate est =
         EstimateSweep(sc.attitudes, ShardPoints(AttitudeCount(sc.attitudes), o->shard),
-                      SweepJob::kErrorMap, false, out_path);
+                      SweepJob::kErrorMap, false, out);
     if (o->calibration.empty()) {  // the calibration on the scenario's set holds that set
       est.memory_bytes += kSelfCalibrationBytesPerPoint * est.points;
       est.seconds += kSelfCalibrationSecondsPerPoint * est.points;
     }
-    CheckSweepResources(est, out_path, o->force);
+    CheckSweepResources(est, out, o->force);
     Calibration cal;
     if (!o->calibration.empty()) {
       cal = ReadCalibration(o->calibration);
@@ -87,7 +87,6 @@ Action AddErrormap(CLI::App& app) {
       cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
                       o->cal);
     }
-    const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
     const std::string png = o->png.empty() ? sc.name + "_errormap.png" : o->png;
     std::vector<std::string> maps;
     std::stringstream ss(o->maps);

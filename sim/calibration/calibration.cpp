@@ -332,15 +332,19 @@ CalibrationSet SimulateCalibrationSet(const Scenario& sc, uint64_t seed, int thr
   return c;
 }
 
-double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set, size_t* used) {
-  double sum = 0;
-  size_t n = 0;
+void AddAngleErrors(const Calibration& cal, const CalibrationSet& set, double& sum, size_t& used) {
   for (size_t k = 0; k < set.sun.size(); ++k) {
     const Estimate e = Process(cal, set.signals[k]);
     if (!e.valid) continue;
     sum += AngleBetween_deg(e.sun, set.sun[k]);
-    ++n;
+    ++used;
   }
+}
+
+double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set, size_t* used) {
+  double sum = 0;
+  size_t n = 0;
+  AddAngleErrors(cal, set, sum, n);
   if (used) *used = n;
   return n ? sum / n : INFINITY;
 }

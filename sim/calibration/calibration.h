@@ -64,6 +64,9 @@ CalibrationSet SimulateCalibrationSet(const Scenario& sc, uint64_t seed, int thr
 // Mean angle error [deg] of `cal` over the fine-mode samples of `set` (diagnostic for fitting).
 double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set,
                           size_t* used = nullptr);
+// Its parts, for a set seen block by block: adds the angle errors of the samples that get an angle
+// to `sum` (in sample order) and their count to `used`; the mean is sum / used.
+void AddAngleErrors(const Calibration& cal, const CalibrationSet& set, double& sum, size_t& used);
 
 // ParseAlgorithm with its error as an InputError prefixed by `where` ("--algorithm: ",
 // "file:line: ").
