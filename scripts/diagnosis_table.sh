@@ -5,8 +5,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 Q=${1:-build}/quadsun
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+# REPORTS=dir keeps every recording and report there (e.g. to compare two builds' report.json).
+if [ -n "${REPORTS:-}" ]; then
+  T=$REPORTS
+  mkdir -p "$T"
+else
+  T=$(mktemp -d)
+  trap 'rm -rf "$T"' EXIT
+fi
 S=scenarios/diagnosis
 row() {  # name nominal effects [conceal options] -- [diagnose options]
   local name=$1 nominal=$2 effects=$3

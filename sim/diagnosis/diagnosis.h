@@ -179,6 +179,9 @@ struct Diagnosis {
   std::string pattern;  // what the unexplained residual looks like, in words (explained: empty)
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round
+  // The fits the result relies on (baseline, each named effect's, the final) that did not
+  // converge, with how they stopped (sim/diagnosis/solvers.h, FitSummary).
+  std::vector<std::string> fit_notes;
   std::vector<Region> regions, regions_after;
   ResidualMap map_before, map_after;
   AngleAccuracy accuracy;

@@ -5,8 +5,12 @@
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/problem.h"
+#include "sim/io/format.h"
 
 namespace quadsun::diagnosis {
+
+// The diagnosis' one number formatter for its words: `digits` significant digits.
+inline std::string Fmt(double v, int digits = 3) { return FormatSignificant(v, digits); }
 
 // Mean angle errors of the poly algorithm calibrated on the noise-free signals of the nominal
 // (`nominal_model`) and the fitted model at the recording's own sun vectors, applied to the

@@ -1,10 +1,16 @@
 #pragma once
-// The diagnosis' candidate effects: one row each, in the order they are tried. A row names the
-// scenario keys it fits (models/effects.h: the same keys as the scenario files and --set), their
-// plausible ranges and fit scale, the start values, and the example magnitude `quadsun conceal`
-// plants. Everything else (apply, read back, plant, whether the nominal model already has it) is
-// generic over the keys, so a new switch of the forward model becomes a candidate by adding a row.
+// The diagnosis' candidate effects: one row each, in the order they are tried (the rows:
+// sim/diagnosis/library.cpp). A row names the scenario keys it fits (models/effects.h: the same
+// keys as the scenario files and --set), their plausible ranges and fit scale, the start values,
+// the example magnitude `quadsun conceal` plants, and carries its own rules as optional hooks
+// (sim/diagnosis/library_rules.h): why it cannot be tried on a recording, a plausibility check on
+// the whole fitted effect, discrete alternatives (wiring). Everything else (apply, read back,
+// plant, whether the nominal model already has it: sim/diagnosis/candidate.cpp) is generic over
+// the keys, and the driver reads rows, never names: a new switch of the forward model becomes a
+// candidate by adding a row.
+#include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,38 +45,72 @@ struct PlantStep {
   double value;
 };
 
-// A plausibility condition on the whole fitted effect over the recording (beyond the parameters'
-// own ranges).
-enum class RowCheck {
-  kNone,
-  kPedestalNonNegative,  // stray light adds light: p(t) >= -2 sigma at every recorded time
-  kTransmission30,       // angular response: |T - 1| <= 0.3 at every recorded direction
+// What a row's rules may read of the recording and the run (the hooks of Candidate below).
+struct RecordingFacts {
+  bool has_temperature = false;  // a temp_C column
+  bool has_time = false;         // a t column
+  double t_span = 0;             // last minus first time stamp [s]
+  bool truthless = false;
+  bool inverted_given = false;  // the recording was inverted on reading (--invert)
+};
+
+// The whole fitted effect over the recording, for a row's plausibility check: the model with the
+// effect at its fitted values, and each used sample's conditions and direction (the truth, or the
+// solved direction in truthless mode).
+struct FittedEffect {
+  const SensorConfig& model;
+  const std::vector<Conditions>& at;
+  const std::vector<Eigen::Vector3d>& directions;
+  double sigma_V;  // noise per entry
+};
+
+// One discrete alternative of a wiring row (polarity, harness order).
+struct Alternative {
+  bool on = false;    // the row's switch is on in the model (the first alternative is off)
+  std::string label;  // shown after the candidate's name, e.g. "A=A,B=D,C=C,D=B" (may be empty)
+  std::vector<std::pair<std::string, std::string>> text;  // text keys set in the model
+  std::string setting;  // what the report says was found, e.g. effects.channel_swap.mapping = "..."
+  // The light behind recorded values y under this alternative, given the row's parameter values
+  // (truthless: start directions, and the samples' selection when `light_differs`).
+  std::function<void(Channels& y, const double* values)> to_light;
+  // The alternative changes which channels are lit (an inverted output: a dark channel reads the
+  // reference), so the samples must be selected again by their light once it is found.
+  bool light_differs = false;
 };
 
 struct Candidate {
   const char* name;
-  const char* physics;      // what it is, in words
-  const char* switch_key;   // "effects.<switch>.enabled", turned on when applied; nullptr: a design
-                            // value that is always in the model and is refined
-  const char* present_key;  // with a switch: also needs this value > 0 to be in the nominal model
-  bool moves_spot_only;     // absorbed by a free direction (not a truthless candidate)
-  std::vector<CandidateParam> params;
+  const char* physics;  // what it is, in words
+  // "effects.<switch>.enabled", turned on when applied; nullptr: a design value that is always in
+  // the model and is refined.
+  const char* switch_key = nullptr;
+  // With a switch: also needs this value > 0 to be in the nominal model.
+  const char* present_key = nullptr;
+  bool moves_spot_only = false;  // absorbed by a free direction (not a truthless candidate)
+  std::vector<CandidateParam> params = {};
   // An array fitted with its mean fixed at 1 (the overall level is G): the parameters are its first
   // elements, this key the last, = (n + 1) - sum of the others; start values normalised to mean 1.
   const char* dependent_key = nullptr;
-  bool start_at_largest_recorded = false;  // start (switch off) at the largest recorded value
-  std::vector<PlantStep> plant = {};       // the generator's example magnitude
-  std::vector<std::string> excludes = {};  // candidates it makes redundant
+  // Starts (switch off in the nominal model) at the largest recorded value: on a kink, where the
+  // gradient says nothing, so the early rejection by a Gauss-Newton step does not apply.
+  bool start_at_largest_recorded = false;
+  std::vector<PlantStep> plant = {};                                 // the generator's example
+  std::vector<std::pair<const char*, const char*>> plant_text = {};  // text keys it sets
+  std::vector<std::string> excludes = {};  // candidates it makes redundant once named
   const char* needs = nullptr;             // a candidate only once this one is in the model
-  bool needs_temperature = false;          // a candidate only with a temp_C column
-  // A candidate only when the time stamps span this many periods (effects.stray_light.period_s).
-  int needs_orbits = 0;
-  // Wiring (polarity, harness): tried as discrete alternatives before the continuous effects when
-  // the baseline misfit is gross (sim/diagnosis/diagnose.cpp, WiringStep), never in the rounds.
-  bool wiring = false;
-  RowCheck check = RowCheck::kNone;
-  std::vector<std::pair<const char*, const char*>> plant_text = {};  // text keys the generator sets
+  // Why it cannot be tried on this recording at all (empty: it can), e.g. a temperature effect
+  // without a temp_C column. Empty function: always tried.
+  std::function<std::string(const SensorConfig& nominal, const RecordingFacts&)> not_tried = {};
+  // Why the whole fitted effect is implausible (empty: plausible), beyond its parameters' ranges.
+  std::function<std::string(const FittedEffect&)> implausible = {};
+  // A wiring row: discrete alternatives, the first the switch off, tried before the continuous
+  // effects when the baseline misfit is gross (sim/diagnosis/wiring.cpp), never in the rounds.
+  // The argument: truthless (one alternative per class the data can tell apart).
+  std::function<std::vector<Alternative>(bool truthless)> alternatives = {};
 };
+
+// The scale of the signal, fitted in every model (the first parameter of every problem).
+inline constexpr const char* kSignalKey = "irradiance.G_V";
 
 const std::vector<Candidate>& Candidates();
 const Candidate* FindCandidate(const std::string& name);

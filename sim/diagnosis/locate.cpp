@@ -5,12 +5,12 @@
 #include <sstream>
 
 #include "sim/attitudes.h"
+#include "sim/diagnosis/internal.h"
 #include "sim/io/format.h"
 
 namespace quadsun::diagnosis {
 namespace {
 
-std::string Fmt(double v, int prec = 3) { return FormatSignificant(v, prec); }
 std::string Pct(double v) { return FormatPercent(v); }
 double AlphaX(const Eigen::Vector3d& s) { return AlphaX_deg(s); }
 double AlphaY(const Eigen::Vector3d& s) { return AlphaY_deg(s); }
@@ -50,7 +50,7 @@ void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
   for (int i = 0; i < 4; ++i) {
     std::vector<size_t> lit;
     for (size_t k = 0; k < N; ++k)
-      if (d.use[4 * k + i] && model[k][i] > 0.05 * G) lit.push_back(k);
+      if (d.use[4 * k + i] && model[k][i] > DarkLevel_V(G)) lit.push_back(k);
     if (lit.size() < 50) continue;
     // Bands of the model's level (noise-free: bands of the measured value would sort the noise,
     // biasing neighbouring bands by a fraction of sigma where many samples share a level), and

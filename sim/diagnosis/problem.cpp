@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/diagnosis/path.h"
 #include "sim/diagnosis/solvers.h"
 
 namespace quadsun::diagnosis {
@@ -33,13 +34,19 @@ SensorConfig Problem::Build(const std::vector<double>& v) const {
   return c;
 }
 
-void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store) const {
+double Problem::Dof() const {
+  const double nuis = double(NuisancePerSample()) * d->FreeSamples();
+  return std::max(1.0, double(d->M) - n() - nuis);
+}
+
+void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
+                        Nuisance* solved_out, size_t* unconverged) const {
   const SensorConfig c = Build(Natural(x));
   const size_t N = d->y.size();
   r.resize(4 * N);
   if (d->truthless) {
     const int np = NuisancePerSample();
-    std::vector<Eigen::Vector3d> solved(N);
+    Nuisance solved(N);
     r.setZero();
     // The samples that fix their own direction (coarse ones are placed on the path below), solved
     // in blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
@@ -49,7 +56,8 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
     constexpr size_t kBlock = 64;
     const long blocks = static_cast<long>((fine.size() + kBlock - 1) / kBlock);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads)
+    size_t stopped = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads) reduction(+ : stopped)
     for (long b = 0; b < blocks; ++b) {
       const size_t j0 = b * kBlock, m = std::min(kBlock, fine.size() - j0);
       const size_t* idx = fine.data() + j0;
@@ -58,7 +66,7 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
       std::vector<double> scale;
       std::vector<Conditions> at;
       std::vector<Channels> V;
-      for (size_t j = 0; j < m; ++j) q[j] = nuisance[idx[j]];
+      for (size_t j = 0; j < m; ++j) q[j] = warm[idx[j]];
       auto res = [&](const Eigen::Vector3d* qs, const size_t* ks, size_t n, Eigen::Vector4d* es) {
         sun.resize(n), scale.resize(n), at.resize(n), V.resize(n);
         for (size_t a = 0; a < n; ++a) {
@@ -73,15 +81,16 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
             es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
         }
       };
-      SolveSampleDirections(res, q.data(), m, np, e.data());
+      stopped += SolveSampleDirections(res, q.data(), m, np, e.data()).stopped;
       for (size_t j = 0; j < m; ++j) {
         const size_t k = idx[j];
         for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
         solved[k] = q[j];
-        if (store) nuisance[k] = q[j];
+        if (solved_out) (*solved_out)[k] = q[j];
       }
     }
-    if (!d->passes.empty()) CoarseResiduals(c, solved, r, store);
+    if (unconverged) *unconverged = stopped;
+    if (!d->passes.empty()) CoarseResiduals(c, solved, r, solved_out);
     return;
   }
   constexpr size_t kChunk = 256;
@@ -102,60 +111,14 @@ void Problem::Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store
   }
 }
 
-namespace {
-
-// The basis functions of a path at time t.
-void PathBasis(const Data::Pass& pass, const Data::PathModel& model, double t, double* f) {
-  if (model.omega > 0) {
-    const double w = model.omega * (t - pass.t_mid);
-    f[0] = 1, f[1] = std::cos(w), f[2] = std::sin(w);
-    return;
-  }
-  const double x = (t - pass.t_mid) / pass.t_half;
-  double p = 1;
-  for (int o = 0; o <= model.order; ++o, p *= x) f[o] = p;
-}
-
-}  // namespace
-
-bool PassPath(const Data& d, const Data::Pass& pass, const std::vector<Eigen::Vector3d>& q,
-              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef) {
-  const int m = model.Terms();
-  if (pass.fine.size() < size_t(m + 1)) return false;
-  Eigen::MatrixXd A(pass.fine.size(), m);
-  Eigen::MatrixXd B(pass.fine.size(), 4);
-  double f[8];
-  for (size_t j = 0; j < pass.fine.size(); ++j) {
-    const size_t k = pass.fine[j];
-    PathBasis(pass, model, d.t[k], f);
-    for (int o = 0; o < m; ++o) A(j, o) = f[o];
-    const Eigen::Vector3d s = SunFromTan(q[k][0], q[k][1]);
-    B.row(j) << s.x(), s.y(), s.z(), q[k][2];
-  }
-  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(B);
-  coef.assign(m, Eigen::Vector4d::Zero());
-  for (int o = 0; o < m; ++o) coef[o] = X.row(o).transpose();
-  return true;
-}
-
-Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
-                       const std::vector<Eigen::Vector4d>& coef, double t) {
-  double f[8];
-  PathBasis(pass, model, t, f);
-  Eigen::Vector4d v = Eigen::Vector4d::Zero();
-  for (size_t o = 0; o < coef.size(); ++o) v += f[o] * coef[o];
-  const double z = std::max(v[2], 1e-6);
-  return Eigen::Vector3d(v[0] / z, v[1] / z, v[3]);
-}
-
-void Problem::CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Vector3d>& solved,
-                              Eigen::VectorXd& r, bool store) const {
+void Problem::CoarseResiduals(const SensorConfig& c, const Nuisance& fine_solved,
+                              Eigen::VectorXd& r, Nuisance* solved) const {
   const long P = static_cast<long>(d->passes.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads)
   for (long pi = 0; pi < P; ++pi) {
     const Data::Pass& pass = d->passes[pi];
     std::vector<Eigen::Vector4d> coef;
-    if (!PassPath(*d, pass, solved, d->path, coef)) continue;  // not built so (BuildPasses)
+    if (!PassPath(*d, pass, fine_solved, d->path, coef)) continue;  // not built so (BuildPasses)
     for (size_t k : pass.coarse) {
       Eigen::Vector3d q = PathAt(pass, d->path, coef, d->t[k]);
       if (!d->intensity) q[2] = 1;
@@ -165,7 +128,7 @@ void Problem::CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Ve
                            ? (d->y[k][i] - Expect(V[i])) /
                                  (d->coarse_sigma.empty() ? d->sigma : d->coarse_sigma[4 * k + i])
                            : 0.0;
-      if (store) nuisance[k] = q;
+      if (solved) (*solved)[k] = q;
     }
   }
 }
@@ -177,7 +140,7 @@ Problem MakeProblem(const Data& d, const SensorConfig& base, double G,
   p.d = &d;
   p.base = base;
   p.active = active;
-  p.keys = {"irradiance.G_V"};
+  p.keys = {kSignalKey};
   p.v0 = {G};
   p.scale = {0.01 * G};
   p.lo = {1e-6};

@@ -16,6 +16,14 @@ namespace quadsun::diagnosis {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
+// A channel above this fraction of G is lit; below it, dark (the ADC clips its noise at 0, so
+// dark channels are left out of noise estimates and of level bands).
+inline constexpr double kLitFraction = 0.05;
+inline double DarkLevel_V(double G_V) { return kLitFraction * G_V; }
+
+// Truthless: each sample's nuisance (tan alpha_x, tan alpha_y, signal scale).
+using Nuisance = std::vector<Eigen::Vector3d>;
+
 struct Data {
   std::vector<Eigen::Vector3d> sun;  // truth (truth mode) or the start directions (truthless)
   std::vector<Channels> y;
@@ -83,25 +91,20 @@ inline Eigen::Vector3d SunFromTan(double u, double v) {
   return Eigen::Vector3d(u, v, 1).normalized();
 }
 
-// The path of a pass (Data::PathModel) fitted to the fine samples' q = (tan alpha_x, tan alpha_y,
-// scale): coefficients of s (and of the scale) per basis term. False with too few fine samples.
-bool PassPath(const Data& d, const Data::Pass& pass, const std::vector<Eigen::Vector3d>& q,
-              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef);
-// q on the path at time t.
-Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
-                       const std::vector<Eigen::Vector4d>& coef, double t);
-
 struct Problem {
   const Data* d = nullptr;
   SensorConfig base;  // nominal without noise and ADC, G given
   std::vector<const Candidate*> active;
   std::vector<double> v0, scale, lo, hi;  // natural units, G first
   std::vector<std::string> keys;          // scenario keys, irradiance.G_V first
-  // Truthless: per-sample nuisance (u, v, a), the state warm starts come from.
-  mutable std::vector<Eigen::Vector3d> nuisance;
+  // Truthless: each sample's nuisance (u, v, a) to start its direction solve from (an input; the
+  // solved values are an output of Residuals and of the solvers).
+  Nuisance nuisance;
 
   int n() const { return static_cast<int>(v0.size()); }
   int NuisancePerSample() const { return d->truthless ? (d->intensity ? 3 : 2) : 0; }
+  // Degrees of freedom of a fit: used entries minus parameters and nuisance (at least 1).
+  double Dof() const;
 
   // Natural values of scaled parameters x (clamped to the bounds).
   std::vector<double> Natural(const Eigen::VectorXd& x) const;
@@ -110,11 +113,17 @@ struct Problem {
   // The expected recorded value of a noiseless signal V (the ADC's clip when the nominal has one).
   double Expect(double V) const { return d->adc ? ClipMean(V, d->sigma, d->fs) : V; }
   // Weighted residuals at scaled parameters x (length 4 * samples; unused entries 0). Truthless:
-  // each sample's direction is solved first (warm-started from `nuisance`, stored when `store`).
-  void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r, bool store = false) const;
+  // each sample's direction is solved first, started from `warm` (the solved ones written to
+  // `solved` when given, which may be `warm` itself; `unconverged` counts the direction solves that
+  // stopped at their iteration limit).
+  void Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
+                 Nuisance* solved = nullptr, size_t* unconverged = nullptr) const;
+  void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r) const { Residuals(x, nuisance, r); }
+
+ private:
   // Truthless: the coarse samples' residuals on their passes' direction paths.
-  void CoarseResiduals(const SensorConfig& c, const std::vector<Eigen::Vector3d>& solved,
-                       Eigen::VectorXd& r, bool store) const;
+  void CoarseResiduals(const SensorConfig& c, const Nuisance& fine_solved, Eigen::VectorXd& r,
+                       Nuisance* solved) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).
@@ -122,7 +131,8 @@ Problem MakeProblem(const Data& d, const SensorConfig& base, double G,
                     const std::vector<const Candidate*>& active,
                     const std::vector<double>& values_or_empty, const SensorConfig& nominal);
 
-// The model's expected recorded values at natural values v.
+// The model's expected recorded values at natural values v (truthless: directions solved from
+// p.nuisance).
 std::vector<Channels> ModelValues(const Problem& p, const std::vector<double>& v);
 
 // Initial directions for truthless mode from the ratios of a round spot (gap ignored).

@@ -175,6 +175,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
   for (const auto& [name, why] : d.not_tried)
     not_tried.push_back({{"name", name}, {"reason", why}});
   j["not_tried"] = not_tried;
+  j["fit_notes"] = d.fit_notes;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
     figures[name] = why.empty() ? "written" : "skipped: " + why;
@@ -274,6 +275,10 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   if (!d.not_tried.empty()) {
     m << "\nNot tried on this recording:\n\n";
     for (const auto& [name, why] : d.not_tried) m << "- " << name << ": " << why << "\n";
+  }
+  if (!d.fit_notes.empty()) {
+    m << "\nFits that did not converge (their figures are where the solver stopped):\n\n";
+    for (const std::string& n : d.fit_notes) m << "- " << n << "\n";
   }
   if (!d.rounds.empty()) {
     m << "\nCandidates tried in the first round (delta BIC, higher is better):";

@@ -9,19 +9,20 @@
 namespace quadsun::diagnosis {
 namespace {
 
-// The residuals f0 at x (stored: the accepted point, warm starts come from here) and their
-// forward-difference Jacobian in scaled parameters.
-void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, Eigen::VectorXd& f0,
-                     Eigen::MatrixXd& J) {
+// The residuals f0 at x and their forward-difference Jacobian in scaled parameters. The directions
+// are solved from `warm` and stored back there at x (the accepted point: later evaluations start
+// from it, as the fit moves), then every column's evaluation starts from them.
+void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, double step, Nuisance& warm,
+                     Eigen::VectorXd& f0, Eigen::MatrixXd& J) {
   Eigen::VectorXd f1;
-  p.Residuals(x, f0, /*store=*/true);
+  p.Residuals(x, warm, f0, &warm);
   J.resize(f0.size(), x.size());
   for (int j = 0; j < x.size(); ++j) {
     Eigen::VectorXd xp = x;
-    double h = 1e-6;
+    double h = step;
     if (p.v0[j] + p.scale[j] * (x[j] + h) > p.hi[j]) h = -h;
     xp[j] += h;
-    p.Residuals(xp, f1);
+    p.Residuals(xp, warm, f1);
     J.col(j) = (f1 - f0) / h;
   }
 }
@@ -29,63 +30,107 @@ void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, Eigen::VectorXd
 struct LmFunctor {
   typedef double Scalar;
   const Problem* p;
+  const FitOptions* o;
+  Nuisance* warm;  // the working warm start, moved to each Jacobian's point
   int m_values;
   int values() const { return m_values; }
   int inputs() const { return p->n(); }
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
-    p->Residuals(x, f);
+    p->Residuals(x, *warm, f);
     return 0;
   }
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
     Eigen::VectorXd f0;
-    ForwardJacobian(*p, x, f0, J);
+    ForwardJacobian(*p, x, o->jacobian_step, *warm, f0, J);
     return 0;
   }
 };
 
+FitTermination Termination(Eigen::LevenbergMarquardtSpace::Status s) {
+  using namespace Eigen::LevenbergMarquardtSpace;
+  switch (s) {
+    case RelativeReductionTooSmall:
+    case RelativeErrorTooSmall:
+    case RelativeErrorAndReductionTooSmall:
+    case CosinusTooSmall:
+      return FitTermination::kConverged;
+    case TooManyFunctionEvaluation:
+      return FitTermination::kEvaluationLimit;
+    case FtolTooSmall:
+    case XtolTooSmall:
+    case GtolTooSmall:
+      return FitTermination::kNoFurtherGain;
+    default:
+      return FitTermination::kImproperInput;
+  }
+}
+
 }  // namespace
 
-FitOutcome Fit(Problem& p) {
+std::string FitSummary::Describe() const {
+  std::string s;
+  switch (termination) {
+    case FitTermination::kConverged:
+      s = "converged";
+      break;
+    case FitTermination::kNoFurtherGain:
+      s = "converged to machine precision";
+      break;
+    case FitTermination::kEvaluationLimit:
+      s = "stopped at the limit of " + std::to_string(evaluations) + " evaluations, still gaining";
+      break;
+    case FitTermination::kImproperInput:
+      s = "not run: improper input (no parameters, or more parameters than residuals)";
+      break;
+  }
+  s += " after " + std::to_string(iterations) + " iterations";
+  if (unconverged_directions > 0)
+    s += "; " + std::to_string(unconverged_directions) +
+         " sample directions stopped at their iteration limit";
+  return s;
+}
+
+FitOutcome Fit(const Problem& p, const FitOptions& options) {
   const Data& d = *p.d;
-  LmFunctor f{&p, static_cast<int>(4 * d.y.size())};
-  Eigen::LevenbergMarquardt<LmFunctor> lm(f);
-  lm.parameters.maxfev = 60;
-  lm.parameters.ftol = 1e-9;
-  lm.parameters.xtol = 1e-9;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
-  lm.minimize(x);
   FitOutcome out;
+  out.nuisance = p.nuisance;
+  LmFunctor f{&p, &options, &out.nuisance, static_cast<int>(4 * d.y.size())};
+  Eigen::LevenbergMarquardt<LmFunctor> lm(f);
+  lm.parameters.maxfev = options.max_evaluations;
+  lm.parameters.ftol = options.ftol;
+  lm.parameters.xtol = options.xtol;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
+  const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(x);
   Eigen::VectorXd r;
-  p.Residuals(x, r, /*store=*/true);
+  p.Residuals(x, out.nuisance, r, &out.nuisance, &out.summary.unconverged_directions);
   Eigen::MatrixXd J;
   f.df(x, J);
   out.v = p.Natural(x);
   out.chi2 = r.squaredNorm();
-  const double nuis = double(p.NuisancePerSample()) * d.FreeSamples();
-  const double dof = std::max(1.0, double(d.M) - p.n() - nuis);
-  out.q.n_params = p.n();
-  out.q.chi2_dof = out.chi2 / dof;
-  out.q.dof = dof;
-  out.q.rms_V = d.sigma * std::sqrt(out.chi2 / double(d.M));
-  out.q.bic = out.chi2 + p.n() * std::log(double(d.M));
+  out.summary.termination = Termination(status);
+  out.summary.iterations = static_cast<int>(lm.iter);
+  out.summary.evaluations = static_cast<int>(lm.nfev);
+  out.summary.jacobians = static_cast<int>(lm.njev);
+  out.summary.final_cost = out.chi2;
   // Covariance from the SVD of J (scaled units), inflated when the fit is worse than the noise.
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinV);
   const Eigen::VectorXd s = svd.singularValues();
   Eigen::VectorXd inv(s.size());
   for (int i = 0; i < s.size(); ++i) inv[i] = s[i] > 1e-9 * s[0] ? 1 / (s[i] * s[i]) : 1e30;
-  const Eigen::MatrixXd cs =
-      svd.matrixV() * inv.asDiagonal() * svd.matrixV().transpose() * std::max(1.0, out.q.chi2_dof);
+  const Eigen::MatrixXd cs = svd.matrixV() * inv.asDiagonal() * svd.matrixV().transpose() *
+                             std::max(1.0, out.chi2 / p.Dof());
   const Eigen::VectorXd sc = Eigen::Map<const Eigen::VectorXd>(p.scale.data(), p.n());
   out.cov = sc.asDiagonal() * cs * sc.asDiagonal();
   for (int j = 0; j < p.n(); ++j) out.sigma.push_back(std::sqrt(out.cov(j, j)));
-  out.nuisance = p.nuisance;
   return out;
 }
 
-double PredictedChi2(const Problem& p) {
+double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& options) {
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  ForwardJacobian(p, Eigen::VectorXd::Zero(p.n()), r, J);
+  Nuisance warm = p.nuisance;
+  ForwardJacobian(p, Eigen::VectorXd::Zero(p.n()), options.jacobian_step, warm, r, J);
+  if (solved) *solved = std::move(warm);
   const Eigen::VectorXd g = J.transpose() * r;
   const Eigen::VectorXd step = (J.transpose() * J).ldlt().solve(g);
   return r.squaredNorm() - g.dot(step);

@@ -1,5 +1,8 @@
 #pragma once
-// The two solvers of the diagnosis.
+// The two solvers of the diagnosis, each with a stated contract in the manner of Ceres'
+// tiny_solver: options in (tolerances, limits), a summary out (why it stopped, how far it went),
+// warm starts an explicit input and output. They minimise; choosing between models (the BIC) is
+// the caller's (sim/diagnosis/state.h).
 //  - Fit: Levenberg-Marquardt over the model parameters (Eigen's MINPACK port,
 //    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters;
 //    covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by max(1, chi^2/dof).
@@ -8,37 +11,85 @@
 #include <Eigen/Core>
 #include <Eigen/Dense>
 #include <algorithm>
+#include <string>
 #include <vector>
 
 #include "sim/diagnosis/problem.h"
 
 namespace quadsun::diagnosis {
 
-struct FitOutcome {
-  std::vector<double> v, sigma;
-  FitQuality q;
-  double chi2 = 0;
-  std::vector<Eigen::Vector3d> nuisance;
-  Eigen::MatrixXd cov;  // natural units
+struct FitOptions {
+  int max_evaluations = 60;     // residual evaluations (Jacobians not counted)
+  double ftol = 1e-9;           // relative reduction of chi^2 under which it stops
+  double xtol = 1e-9;           // relative step under which it stops
+  double jacobian_step = 1e-6;  // forward difference, in scaled parameters
 };
 
-FitOutcome Fit(Problem& p);
+enum class FitTermination {
+  kConverged,        // the relative reduction or step fell under its tolerance
+  kNoFurtherGain,    // a tolerance too small for the machine: no better point can be found
+  kEvaluationLimit,  // stopped at max_evaluations, still gaining
+  kImproperInput,    // no parameters, or more parameters than residuals
+};
+
+struct FitSummary {
+  FitTermination termination = FitTermination::kConverged;
+  int iterations = 0, evaluations = 0, jacobians = 0;
+  double final_cost = 0;  // chi^2
+  // Truthless: the sample direction solves of the final evaluation that stopped at their limit.
+  size_t unconverged_directions = 0;
+  bool Converged() const {
+    return termination == FitTermination::kConverged ||
+           termination == FitTermination::kNoFurtherGain;
+  }
+  // Why it stopped, in words ("stopped at the limit of 60 evaluations, still gaining").
+  std::string Describe() const;
+};
+
+struct FitOutcome {
+  std::vector<double> v, sigma;  // natural units, G first
+  double chi2 = 0;
+  Nuisance nuisance;    // truthless: the solved directions (the next fit's warm start)
+  Eigen::MatrixXd cov;  // natural units
+  FitSummary summary;
+};
+
+// Minimises chi^2 from p.v0 (and, truthless, p.nuisance as the warm start of the directions).
+FitOutcome Fit(const Problem& p, const FitOptions& options = {});
 
 // The chi^2 a Gauss-Newton step from p's start predicts, |r|^2 - r^T J (J^T J)^-1 J^T r, from one
 // forward-difference Jacobian (n + 1 residual evaluations, where a fit takes ~20): the early
-// rejection of candidates that cannot gain (sim/diagnosis/diagnose.cpp, SelectionRound).
-double PredictedChi2(const Problem& p);
+// rejection of candidates that cannot gain (sim/diagnosis/selection.cpp). `solved` (may be null)
+// receives the directions solved at the start.
+double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& options = {});
+
+struct DirectionSolveOptions {
+  int max_iterations = 40;  // Gauss-Newton steps per sample
+  int max_tries = 12;       // damping increases (x10) per step before the sample is converged
+  double step = 1e-7;       // forward difference in u, v, a
+  double lambda0 = 1e-3;    // initial Levenberg damping
+  double ftol = 1e-10;      // relative cost reduction under which a sample is converged
+  double xtol = 1e-10;      // step length under which a sample is converged
+};
+
+struct DirectionSolveSummary {
+  size_t converged = 0;  // by a tolerance, or no step that gains
+  size_t stopped = 0;    // at max_iterations, still gaining
+  int iterations = 0;    // the most any sample took
+};
 
 // Minimises |e_k(q_k)|^2 over the first `np` of each q_k's three components, for n samples at
 // once, from q[k]; res(qs, ks, m, es) writes the four residuals es[j] = e_{ks[j]}(qs[j]) of m
 // (sample, point) pairs in one call, so that the forward model runs its vectorised kernel over them.
 // Each sample takes its own damped Gauss-Newton steps (forward-difference Jacobian, Levenberg
-// damping, up to 40 iterations of up to 12 tries), in lockstep with the others only in when its
-// points are evaluated: its result is what it would be alone. e[k] holds the final residuals.
+// damping, up to max_iterations of up to max_tries tries), in lockstep with the others only in when
+// its points are evaluated: its result is what it would be alone. e[k] holds the final residuals.
 template <class Res>
-void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
-                           Eigen::Vector4d* e) {
-  std::vector<double> cost(n), lambda(n, 1e-3);
+DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
+                                            Eigen::Vector4d* e,
+                                            const DirectionSolveOptions& o = {}) {
+  DirectionSolveSummary summary;
+  std::vector<double> cost(n), lambda(n, o.lambda0);
   std::vector<uint8_t> active(n, 1), accepted(n);
   std::vector<Eigen::Matrix3d> JtJ(n);
   std::vector<Eigen::Vector3d> g(n), qn(n);
@@ -54,8 +105,8 @@ void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
   for (size_t k = 0; k < n; ++k) ks[k] = k;
   eval();
   for (size_t k = 0; k < n; ++k) e[k] = es[k], cost[k] = es[k].squaredNorm();
-  constexpr double h = 1e-7;
-  for (int it = 0; it < 40; ++it) {
+  const double h = o.step;
+  for (int it = 0; it < o.max_iterations; ++it) {
     // The Jacobians of the active samples.
     pts.clear(), ks.clear();
     for (size_t k = 0; k < n; ++k)
@@ -66,6 +117,7 @@ void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
           pts.push_back(qp), ks.push_back(k);
         }
     if (pts.empty()) break;
+    summary.iterations = it + 1;
     eval();
     for (size_t a = 0, k = 0; k < n; ++k) {
       if (!active[k]) continue;
@@ -75,7 +127,7 @@ void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
       g[k] = J.transpose() * e[k];
       accepted[k] = 0;
     }
-    for (int tries = 0; tries < 12; ++tries) {
+    for (int tries = 0; tries < o.max_tries; ++tries) {
       pts.clear(), ks.clear();
       for (size_t k = 0; k < n; ++k) {
         if (!active[k] || accepted[k]) continue;
@@ -94,7 +146,7 @@ void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
         const double cn = es[a].squaredNorm();
         if (cn <= cost[k]) {
           const double step = (qn[k] - q[k]).norm();
-          const bool done = cost[k] - cn < 1e-10 * (1 + cost[k]) || step < 1e-10;
+          const bool done = cost[k] - cn < o.ftol * (1 + cost[k]) || step < o.xtol;
           q[k] = qn[k];
           e[k] = es[a];
           cost[k] = cn;
@@ -109,6 +161,8 @@ void SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
     for (size_t k = 0; k < n; ++k)
       if (active[k] && !accepted[k]) active[k] = 0;  // no step gains: converged
   }
+  for (size_t k = 0; k < n; ++k) (active[k] ? summary.stopped : summary.converged) += 1;
+  return summary;
 }
 
 // The fitted parameters of effect `e`, whose first parameter is at `first` in p, with their

@@ -10,8 +10,6 @@
 namespace quadsun::diagnosis {
 namespace {
 
-std::string Fmt(double v, int prec = 3) { return FormatSignificant(v, prec); }
-
 // Least-squares slope of the residual against the model level, per channel, over the used entries
 // above 5 % of the largest level: (slope as a fraction of the level, its z).
 std::pair<double, double> LevelSlope(const Data& d, const std::vector<Channels>& model, int i) {
@@ -19,7 +17,7 @@ std::pair<double, double> LevelSlope(const Data& d, const std::vector<Channels>&
   for (size_t k = 0; k < d.y.size(); ++k) top = std::max(top, model[k][i]);
   double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
   for (size_t k = 0; k < d.y.size(); ++k) {
-    if (!d.use[4 * k + i] || model[k][i] < 0.05 * top) continue;
+    if (!d.use[4 * k + i] || model[k][i] < kLitFraction * top) continue;
     const double x = model[k][i], r = d.y[k][i] - model[k][i];
     sx += x, sy += r, sxx += x * x, sxy += x * r, ++n;
   }

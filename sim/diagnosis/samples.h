@@ -1,0 +1,37 @@
+#pragma once
+// The recording as the fit sees it: the refusals of recordings that cannot be diagnosed, and the
+// choice of the samples (and entries) the fit uses (sim/diagnosis/diagnosis.h).
+#include <functional>
+#include <string>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/diagnosis/problem.h"
+
+namespace quadsun::diagnosis {
+
+// " (n rows skipped; first: ...)" when the reader skipped rows, else empty.
+std::string SkippedNote(const Recording& rec);
+
+// Refuses (InputError) a recording that is dark (no channel above DarkLevel_V(G0) in any row) or
+// saturated throughout (over 95 % of the lit rows with a channel at the largest recorded value,
+// within 0.2 % and 2 lsb). Returns the largest recorded value.
+double CheckRecording(const Recording& rec, double G0, double lsb);
+
+// The noise sigma before quantisation that the sample selection needs: --noise when given; truth
+// mode, a provisional 2 mV (estimated from the data later); truthless, the nominal model's noise
+// switch (InputError without one).
+double ProvisionalSigma(const Scenario& nominal, const DiagnosisOptions& opt);
+
+// The light behind recorded values (identity unless a wiring fault was found: an inverted output).
+using LightOf = std::function<Channels(const Channels&)>;
+
+// Fills d with the samples the fit uses (truthless: those with at least three channels, four with
+// fit_intensity, above lit_V, and, with time stamps, the others with light placed on the direction
+// path of their pass, sim/diagnosis/path.h).
+void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit_V, Data& d,
+                   const LightOf& light = {});
+
+// At most n of the samples that fix their own direction, evenly spaced (settings kept).
+Data Subsample(const Data& d, size_t n);
+
+}  // namespace quadsun::diagnosis

@@ -1,0 +1,176 @@
+// The greedy selection by BIC (sim/diagnosis/diagnosis.h, step 3): which candidates a round tries,
+// the early rejection, the plausibility of a fitted effect, and the round itself.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "models/effects.h"
+#include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/state.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+// A candidate whose first Gauss-Newton step predicts under this share of the chi^2 gain naming
+// needs is not fitted (its predicted delta BIC is reported, marked screened).
+constexpr double kScreenFraction = 0.1;
+
+// Whether candidate e is tried in a round now.
+bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
+  const SensorConfig& nom = ctx.Nominal();
+  if (std::find(s.active.begin(), s.active.end(), &e) != s.active.end()) return false;
+  if (std::find(s.excluded.begin(), s.excluded.end(), e.name) != s.excluded.end()) return false;
+  if (ctx.opt->truthless && e.moves_spot_only) return false;
+  if (e.alternatives) return false;  // a wiring row: WiringStep
+  if (!NotTriedReason(ctx, e).empty()) return false;
+  if (e.params.empty() && InNominal(e, nom)) return false;  // a switch already on: nothing to fit
+  if (e.needs) {
+    const bool have = InNominal(*FindCandidate(e.needs), nom) ||
+                      std::any_of(s.active.begin(), s.active.end(), [&](const Candidate* a) {
+                        return std::string(a->name) == e.needs;
+                      });
+    if (!have) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string NotTriedReason(const Context& ctx, const Candidate& e) {
+  return e.not_tried ? e.not_tried(ctx.Nominal(), ctx.facts) : std::string();
+}
+
+std::string Implausible(const Context& ctx, const Problem& p, const FitOutcome& f, size_t first,
+                        const Candidate& e) {
+  const SensorConfig& nom = ctx.Nominal();
+  for (size_t j = 0; j < e.params.size(); ++j) {
+    const double v = f.v[first + j], lo = p.lo[first + j], hi = p.hi[first + j];
+    const auto [plo, phi] = PlausibleRange(e, j, nom, ctx.G0);
+    const std::string key = e.params[j].key;
+    double nominal_value = 0;
+    const bool has_nominal = GetSensorNumber(nom, key, &nominal_value);
+    const std::string nominal_note =
+        has_nominal && InNominal(e, nom) ? ", nominal " + Fmt(nominal_value, 4) : "";
+    const std::string needs = "needs " + key + " = " + Fmt(v, 4);
+    if (std::abs(v - lo) <= 1e-6 * std::max(1.0, std::abs(lo)) ||
+        std::abs(v - hi) <= 1e-6 * std::max(1.0, std::abs(hi)))
+      return needs + ", on its search bound [" + Fmt(lo, 4) + ", " + Fmt(hi, 4) + "]";
+    if (v < plo || v > phi)
+      return needs + " (plausible " + Fmt(plo, 4) + " to " + Fmt(phi, 4) + nominal_note + ")";
+  }
+  if (e.implausible) {
+    const Data& d = *p.d;
+    std::vector<Eigen::Vector3d> dirs = d.sun;
+    if (d.truthless)
+      for (size_t k = 0; k < dirs.size() && k < f.nuisance.size(); ++k)
+        dirs[k] = SunFromTan(f.nuisance[k][0], f.nuisance[k][1]);
+    const std::string why = e.implausible({p.Build(f.v), d.at, dirs, d.sigma});
+    if (!why.empty()) return why;
+  }
+  if (e.dependent_key) {  // the dependent element must be plausible too
+    const double v = DependentValue(e, f.v.data() + first);
+    const auto [plo, phi] = PlausibleRange(e, 0, nom, ctx.G0);
+    if (v < plo || v > phi)
+      return std::string("needs ") + e.dependent_key + " = " + Fmt(v, 4) + " (plausible " +
+             Fmt(plo, 4) + " to " + Fmt(phi, 4) + ")";
+  }
+  return "";
+}
+
+bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
+  const DiagnosisOptions& opt = *ctx.opt;
+  struct Trial {
+    const Candidate* e;
+    Fitted f;
+    Problem p;
+  };
+  std::vector<Trial> trials;
+  std::vector<CandidateScore> scores, screened;
+  const double lnM = std::log(double(s.d.M));
+  size_t tried = 0;
+  for (const Candidate* e : ctx.library) {
+    ++tried;
+    if (!Eligible(ctx, s, *e)) continue;
+    ctx.Say("round " + std::to_string(s.rounds.size() + 1) + ": " + e->name + " (" +
+            std::to_string(tried) + "/" + std::to_string(ctx.library.size()) + ")");
+    std::vector<const Candidate*> act = s.active;
+    act.push_back(e);
+    Problem trial = MakeProblem(s.d, s.base, s.cur.v[0], act, s.cur.v, ctx.Nominal());
+    trial.nuisance = s.p.nuisance;
+    // Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
+    // tenth of the chi^2 gain over the current model that naming needs is not fitted. Not for a
+    // start on a kink (saturation starts at the largest recorded value, where the gradient is zero
+    // whatever the data).
+    if (!e->params.empty() && !e->start_at_largest_recorded) {
+      const double k = double(e->params.size());
+      const double gain = s.cur.chi2 - PredictedChi2(trial, &trial.nuisance),
+                   needed = opt.significance_bic + k * lnM;
+      if (std::isfinite(gain) && gain < kScreenFraction * needed) {
+        CandidateScore sc{e->name, gain - k * lnM, s.cur.quality, {}};
+        sc.screened = true;
+        screened.push_back(sc);
+        continue;
+      }
+    }
+    Fitted f = FitAndAssess(trial);
+    scores.push_back({e->name, s.cur.quality.bic - f.quality.bic, f.quality,
+                      Params(trial, f, s.cur.v.size(), e)});
+    trials.push_back({e, std::move(f), std::move(trial)});
+  }
+  if (trials.empty()) {
+    if (!screened.empty()) s.rounds.push_back(screened);
+    return false;
+  }
+  std::vector<size_t> order(trials.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
+  std::vector<CandidateScore> sorted;
+  for (size_t i : order) sorted.push_back(scores[i]);
+  std::stable_sort(screened.begin(), screened.end(),
+                   [](const auto& a, const auto& b) { return a.delta_bic > b.delta_bic; });
+  sorted.insert(sorted.end(), screened.begin(), screened.end());
+  s.rounds.push_back(sorted);
+  // The candidates that may be named: significant, plausible, material.
+  std::vector<size_t> ok;
+  for (size_t i : order) {
+    if (!(scores[i].delta_bic > opt.significance_bic)) break;
+    const Trial& t = trials[i];
+    const double removed = Removed(s.cur.chi2, t.f.chi2, Excess(s.cur));
+    std::string why = Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e);
+    if (why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction)
+      why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (delta BIC " +
+            Fmt(scores[i].delta_bic, 3) + " on " + std::to_string(s.d.M) + " residuals)";
+    if (why.empty())
+      ok.push_back(i);
+    else
+      NoteRejected(s, scores[i], why, Removed(s.cur.chi2, t.f.chi2, baseline_excess));
+  }
+  const double named_bic = ok.empty() ? -1e300 : scores[ok[0]].delta_bic;
+  for (RejectedCandidate& r : s.rejected)
+    for (const CandidateScore& sc : sorted)
+      if (sc.name == r.name && sc.delta_bic == r.delta_bic && r.delta_bic > named_bic)
+        r.preferred = true;
+  if (ok.empty()) return false;
+  Trial& best = trials[ok[0]];
+  AddedEffect a = MakeAdded(*best.e, best.p, best.f, s.cur.v.size(), s, scores[ok[0]].delta_bic,
+                            baseline_excess);
+  for (size_t k = 1; k < ok.size(); ++k)
+    if (a.delta_bic - scores[ok[k]].delta_bic < opt.ambiguity_bic)
+      a.ambiguous_with.push_back(scores[ok[k]].name);
+  if (!a.ambiguous_with.empty()) {
+    std::vector<std::string> group{a.name};
+    group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
+    s.ambiguous.push_back(group);
+  }
+  std::erase_if(s.rejected, [&](const RejectedCandidate& r) { return r.name == a.name; });
+  for (const std::string& x : best.e->excludes) s.excluded.push_back(x);
+  s.active.push_back(best.e);
+  NoteFit(s, "the fit that named " + a.name, best.f.summary);
+  s.Adopt(std::move(best.p), std::move(best.f));
+  s.effects.push_back(a);
+  if (!s.d.passes.empty()) UpdatePath(s);  // the directions improved with the model
+  return true;
+}
+
+}  // namespace quadsun::diagnosis

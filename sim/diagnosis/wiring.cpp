@@ -1,0 +1,183 @@
+// Wiring: the polarity and harness faults are discrete alternatives (the library rows with
+// `alternatives`). When the baseline misfit is gross (RMS above kGrossMisfit of G) every
+// combination of the rows' alternatives -- e.g. the output inverted or not, times the 24 orders of
+// the channels -- is fitted with G (and each row's parameters) on a subsample, the best refitted on
+// all samples and put in the model when it is significant, plausible and removes most of the
+// mismatch, so that a wiring fault does not drag the continuous effects to their bounds first.
+#include <algorithm>
+#include <stdexcept>
+
+#include "models/effects.h"
+#include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/samples.h"
+#include "sim/diagnosis/state.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+constexpr double kGrossMisfit = 0.02;     // baseline RMS over G that calls for the wiring step
+constexpr size_t kWiringSubsample = 400;  // samples the alternatives are compared on
+constexpr double kWiringMaterial = 0.5;   // share of the mismatch a wiring fault must remove
+constexpr int kRefits = 3;                // refits of the best from where the last one stopped
+
+// The wiring rows tried, each with its alternatives; a combination picks one of each.
+struct Wiring {
+  std::vector<const Candidate*> rows;
+  std::vector<std::vector<Alternative>> alts;
+  using Pick = std::vector<size_t>;
+
+  // The combinations in order (the first row's alternative outermost), all-off left out.
+  std::vector<Pick> Combinations() const {
+    std::vector<Pick> out;
+    Pick pick(rows.size(), 0);
+    while (true) {
+      bool any_on = false;
+      for (size_t r = 0; r < rows.size(); ++r) any_on = any_on || alts[r][pick[r]].on;
+      if (any_on) out.push_back(pick);
+      size_t r = rows.size();
+      while (r > 0 && ++pick[r - 1] == alts[r - 1].size()) pick[--r] = 0;
+      if (r == 0) break;
+    }
+    return out;
+  }
+  const Alternative& At(const Pick& pick, size_t r) const { return alts[r][pick[r]]; }
+};
+
+// The light behind recorded values y under a combination, the rows' parameters in v at their
+// places in a problem (G first, then the rows switched on, in order).
+Channels LightUnder(const Wiring& w, const Wiring::Pick& pick, const std::vector<double>& v,
+                    Channels y) {
+  size_t o = 1;
+  for (size_t r = 0; r < w.rows.size(); ++r) {
+    const Alternative& a = w.At(pick, r);
+    a.to_light(y, a.on ? v.data() + o : nullptr);
+    if (a.on) o += w.rows[r]->params.size();
+  }
+  return y;
+}
+
+// The problem of a combination on data d (truthless: directions started from the light the
+// combination sees at the rows' start values).
+Problem WiredProblem(const Data& d, const Context& ctx, const State& s, const Wiring& w,
+                     const Wiring::Pick& pick) {
+  SensorConfig b = s.base;
+  std::vector<const Candidate*> active;
+  for (size_t r = 0; r < w.rows.size(); ++r) {
+    const Alternative& a = w.At(pick, r);
+    for (const auto& [key, text] : a.text)
+      if (!SetSensorText(b, key, text))
+        throw std::logic_error("diagnosis library: no text key " + key);
+    if (a.on) active.push_back(w.rows[r]);
+  }
+  Problem p = MakeProblem(d, b, ctx.G0, active, {}, ctx.Nominal());
+  if (d.truthless) {
+    p.nuisance.resize(d.y.size());
+    for (size_t k = 0; k < d.y.size(); ++k)
+      p.nuisance[k] = StartDirection(LightUnder(w, pick, p.v0, d.y[k]), ctx.Nominal());
+  }
+  return p;
+}
+
+}  // namespace
+
+bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
+  const DiagnosisOptions& opt = *ctx.opt;
+  Wiring w;
+  for (const Candidate& e : Candidates())  // in the library's order, whatever the run's
+    if (e.alternatives && std::count(ctx.library.begin(), ctx.library.end(), &e) &&
+        !InNominal(e, ctx.Nominal()) && NotTriedReason(ctx, e).empty()) {
+      w.rows.push_back(&e);
+      w.alts.push_back(e.alternatives(opt.truthless));
+    }
+  if (w.rows.empty() || !(s.cur.quality.rms_V > kGrossMisfit * ctx.G0)) return false;
+  ctx.Say("wiring: polarity and channel orders");
+  const Data sub = Subsample(s.d, kWiringSubsample);
+  const std::vector<Wiring::Pick> picks = w.Combinations();
+  if (picks.empty()) return false;
+  size_t best_i = 0;
+  double best_chi2 = 0;
+  for (size_t i = 0; i < picks.size(); ++i) {
+    const double chi2 = Fit(WiredProblem(sub, ctx, s, w, picks[i])).chi2;
+    if (i == 0 || chi2 < best_chi2) best_i = i, best_chi2 = chi2;
+  }
+  const Wiring::Pick& best = picks[best_i];
+  Problem P = WiredProblem(s.d, ctx, s, w, best);
+  Fitted f = FitAndAssess(P);
+  // From a start this far off (a gross misfit), one fit may stop short (truthless: the directions
+  // move with it): refit from where it stopped while that still gains.
+  for (int again = 0; again < kRefits; ++again) {
+    Problem R = P;
+    R.v0 = f.v;
+    R.nuisance = f.nuisance;
+    Fitted g = FitAndAssess(R);
+    const bool gained = g.chi2 < f.chi2 - 1e-6 * f.chi2;
+    if (g.chi2 < f.chi2) P = std::move(R), f = std::move(g);
+    if (!gained) break;
+  }
+  // The candidate's name: the first row switched on, with the labels of the alternatives.
+  const Candidate* first = nullptr;
+  std::string labels;
+  for (size_t r = 0; r < w.rows.size(); ++r) {
+    const Alternative& a = w.At(best, r);
+    if (!a.on) continue;
+    if (!first) first = w.rows[r];
+    if (!a.label.empty()) labels += (labels.empty() ? "" : ", ") + a.label;
+  }
+  const double dbic = s.cur.quality.bic - f.quality.bic;
+  const double removed = Removed(s.cur.chi2, f.chi2, Excess(s.cur));
+  std::string why;
+  size_t o = 1;
+  for (const Candidate* e : P.active) {
+    if (why.empty()) why = Implausible(ctx, P, f, o, *e);
+    o += e->params.size();
+  }
+  CandidateScore score{first->name + (labels.empty() ? "" : " (" + labels + ")"), dbic, f.quality,
+                       Params(P, f, 1, first)};
+  s.rounds.push_back({score});
+  if (why.empty() && !(dbic > opt.significance_bic)) why = "not significant";
+  if (why.empty() && removed < kWiringMaterial)
+    why = "removes only " + Fmt(100 * removed, 2) +
+          " % of the mismatch (a wiring fault explains all of it)";
+  if (!why.empty()) {
+    NoteRejected(s, score, why, Removed(s.cur.chi2, f.chi2, baseline_excess));
+    return false;
+  }
+  o = 1;
+  for (size_t r = 0; r < w.rows.size(); ++r) {
+    const Alternative& a = w.At(best, r);
+    if (!a.on) continue;
+    const Candidate* e = w.rows[r];
+    AddedEffect added = MakeAdded(*e, P, f, o, s, dbic, baseline_excess);
+    o += e->params.size();
+    added.setting = a.setting;
+    if (P.active.size() > 1) added.explanation += " (found together with the other wiring fault)";
+    s.effects.push_back(added);
+    s.active.push_back(e);
+  }
+  NoteFit(s, "the fit that found the wiring", f.summary);
+  s.base = P.base;
+  const std::vector<double> found = f.v;
+  s.Adopt(std::move(P), std::move(f));
+  bool light_differs = false;
+  for (size_t r = 0; r < w.rows.size(); ++r) light_differs |= w.At(best, r).light_differs;
+  if (opt.truthless && light_differs) {
+    // The samples were chosen by their recorded values, which the wiring changes (an inverted
+    // output: a dark channel reads the reference): choose them again by their light, and refit.
+    auto light = [&](const Channels& y) { return LightUnder(w, best, found, y); };
+    Data& d = s.d;
+    d.ClearSamples();
+    SelectSamples(*ctx.rec, opt, ctx.lit_V, d, light);
+    s.samples_used = d.M / 4;
+    s.untested = d.untested.size();
+    s.p.v0 = s.cur.v;
+    s.p.nuisance.resize(d.y.size());
+    for (size_t k = 0; k < d.y.size(); ++k)
+      s.p.nuisance[k] = StartDirection(light(d.y[k]), ctx.Nominal());
+    s.cur = FitAndAssess(s.p);
+    s.p.nuisance = s.cur.nuisance;
+  }
+  if (!s.d.passes.empty()) UpdatePath(s);
+  return true;
+}
+
+}  // namespace quadsun::diagnosis
