@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -60,8 +61,7 @@ Action AddErrormap(CLI::App& app) {
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
-    if (!(o->radius > 0) || !(o->threshold > 0))
-      throw InputError("--radius and --threshold must be > 0");
+    CheckMapLimits(o->radius, o->threshold, "--");
     ProgressLine line("quadsun errormap", o->quiet);
     const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
     const Compression compression = Compression::Parse(o->compression);
@@ -77,16 +77,15 @@ Action AddErrormap(CLI::App& app) {
       est.seconds += kSelfCalibrationSecondsPerPoint * est.points;
     }
     CheckSweepResources(est, out, o->force);
-    Calibration cal;
+    std::optional<Calibration> given;
     if (!o->calibration.empty()) {
-      cal = ReadCalibration(o->calibration);
-      CheckDesign(cal, Design::Of(sc.sensor), o->calibration);
+      given = ReadCalibration(o->calibration);
     } else {
       o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
       line.Stage("calibrating on seed + 1");
-      cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, o->threads), Design::Of(sc.sensor),
-                      o->cal);
     }
+    const Calibration cal =
+        MapCalibration(sc, given ? &*given : nullptr, o->calibration, o->cal, o->threads);
     const std::string png = o->png.empty() ? sc.name + "_errormap.png" : o->png;
     std::vector<std::string> maps;
     std::stringstream ss(o->maps);

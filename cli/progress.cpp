@@ -50,7 +50,7 @@ std::string PointRate::operator()(size_t done, size_t total) {
   const auto now = std::chrono::steady_clock::now();
   std::ostringstream m;
   m.precision(3);
-  m << done << "/" << total << " points";
+  m << done << "/" << total << " " << unit_;
   if (!started_) {
     started_ = true;
     done0_ = done;
@@ -59,7 +59,8 @@ std::string PointRate::operator()(size_t done, size_t total) {
   }
   const double s = std::chrono::duration<double>(now - t0_).count();
   const double rate = (done - done0_) / std::max(s, 1e-9);
-  m << ", " << rate / 1e6 << " M points/s, ETA " << (total - done) / std::max(rate, 1e-9) << " s";
+  m << ", " << rate / scale_ << " " << prefix_ << unit_ << "/s, ETA "
+    << (total - done) / std::max(rate, 1e-9) << " s";
   return m.str();
 }
 

@@ -32,13 +32,21 @@ class ProgressLine {
   std::thread ticker_;
 };
 
-// "done/total points, R M points/s, ETA T s" for the streamed sweeps: the rate over the blocks
-// this run computed (a resumed run's first report is its origin).
+// "done/total points, R M points/s, ETA T s" for the streamed sweeps (or "designs, R designs/s"
+// for a trade study): the rate over the blocks this run computed (a resumed run's first report is
+// its origin).
 class PointRate {
  public:
+  PointRate() = default;
+  // The unit counted, and the rate's scale and its prefix (1e6, "M " for points).
+  PointRate(std::string unit, double scale, std::string prefix)
+      : unit_(std::move(unit)), scale_(scale), prefix_(std::move(prefix)) {}
   std::string operator()(size_t done, size_t total);
 
  private:
+  std::string unit_ = "points";
+  double scale_ = 1e6;
+  std::string prefix_ = "M ";
   bool started_ = false;
   size_t done0_ = 0;
   std::chrono::steady_clock::time_point t0_;

@@ -95,26 +95,17 @@ Action AddTrade(CLI::App& app) {
     FILE* ck = std::fopen(partial.c_str(), "a");
     if (!ck) throw InputError(partial + ": cannot write the checkpoint");
     const std::atomic<bool>& g_stop = StopOnSignal();
-    const bool tty = isatty(STDERR_FILENO);
     const auto t0 = std::chrono::steady_clock::now();
-    size_t last_print = 0;
-    auto progress = [&](size_t d, size_t total) {
-      if (o->quiet) return;
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double rate = (d - done.size()) / std::max(s, 1e-9);
-      if (!tty && d != total && d - last_print < std::max<size_t>(1, total / 20)) return;
-      last_print = d;
-      std::fprintf(stderr, "%strade: %zu/%zu designs, %.1f designs/s, ETA %.0f s%s",
-                   tty ? "\r" : "", d, total, rate, rate > 0 ? (total - d) / rate : 0.0,
-                   tty ? "" : "\n");
-    };
+    ProgressLine line("quadsun trade", o->quiet);
+    PointRate rate("designs", 1, "");
+    auto progress = [&](size_t d, size_t total) { line.Stage(rate(d, total)); };
     auto on_design = [&](const DesignResult& d) {
       std::fputs(DesignToLine(d).c_str(), ck);
       std::fflush(ck);
     };
     const TradeResult r = RunTrade(base, spec, o->threads, done, progress, on_design, g_stop);
     std::fclose(ck);
-    if (!o->quiet && tty) std::fprintf(stderr, "\n");
+    line.Done();
     if (g_stop.load()) {
       std::cerr << "quadsun trade: interrupted; " << r.designs.size() << " designs kept in "
                 << partial << " (continue with --resume)\n";

@@ -2,11 +2,12 @@
 // The closed set of effect switches of the forward model, in chain order, and the scenario keys of
 // every parameter. This is the one list: the scenario reader and writer (sim/scenario.cpp), the
 // diagnosis library (sim/diagnosis/library.cpp, by key), the concealed-effect generator and the
-// closed-set test (tests/models/effects_test.cpp) all walk it, so a new effect is one parameter
+// closed-set test (tests/sim/effect_table_test.cpp) all walk it, so a new effect is one parameter
 // struct with its equation and `Fields`, and one line below.
 //
 // Each parameter struct declares its fields once, in the manner of Drake's Serialize(Archive*):
 //   static constexpr const char* kName = "<switch>";          // [effects.<switch>]
+//   static constexpr SpotRole kSpotRole = SpotRole::k...;      // models/spot_role.h
 //   template <class V> void Fields(V&& v) { v("key", member, "unit"); ... }
 // with members of type bool, int, double, Channels (four values A, B, C, D), std::vector<double>
 // (a list of at most a validator's length, e.g. harmonics) or std::string (e.g. a channel mapping).
@@ -25,9 +26,9 @@
 
 namespace quadsun {
 
-// Calls f(params) for every effect switch of `c`, in chain order.
-template <class F>
-void ForEachEffect(SensorConfig& c, F&& f) {
+// Calls f(params) for every effect switch of `c` (a SensorConfig, const or not), in chain order.
+template <class Config, class F>
+void ForEachEffect(Config& c, F&& f) {
   f(c.optics.detector_offset);
   f(c.optics.detector_rotation);
   f(c.optics.refraction);

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "models/conditions.h"
+#include "models/spot_role.h"
 
 namespace quadsun {
 
@@ -33,6 +34,7 @@ struct GainMismatchParams {  // switch gain_mismatch
   bool enabled = false;
   Channels gains{1, 1, 1, 1};  // dimensionless
   static constexpr const char* kName = "gain_mismatch";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -44,6 +46,7 @@ struct GainTemperatureParams {  // switch gain_temperature
   double tc_per_K = 0.0;  // relative gain change per kelvin, |tc| < 0.1
   double T_ref_C = 25.0;  // temperature of unit gain [deg C]
   static constexpr const char* kName = "gain_temperature";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -56,6 +59,7 @@ struct DarkOffsetParams {  // switch dark_offset
   bool enabled = false;
   Channels offsets_V{0, 0, 0, 0};
   static constexpr const char* kName = "dark_offset";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -68,6 +72,7 @@ struct DarkTemperatureParams {  // switch dark_temperature
   double T_ref_C = 25.0;           // [deg C]
   double doubling_K = 8.0;         // the dark current doubles every doubling_K kelvin, > 0
   static constexpr const char* kName = "dark_temperature";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -82,6 +87,7 @@ struct SaturationParams {  // switch saturation (crosstalk k on top of it)
   double U_sat_V = 1.7;      // reverse-bias limit of one element
   double crosstalk_k = 0.0;  // fraction of the excess leaked, k/2 into each neighbour, in [0, 1)
   static constexpr const char* kName = "saturation";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -93,6 +99,7 @@ struct InvertedOutputParams {  // switch inverted_output
   bool enabled = false;
   double reference_V = 3.3;  // V_recorded = reference_V - V, > 0
   static constexpr const char* kName = "inverted_output";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -103,6 +110,7 @@ struct ChannelSwapParams {  // switch channel_swap
   bool enabled = false;
   std::string mapping = "A=A,B=B,C=C,D=D";  // recorded=true, each channel once on each side
   static constexpr const char* kName = "channel_swap";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -120,6 +128,7 @@ struct NoiseParams {  // switch noise
   double sigma_V = 0.002;  // white, per channel
   double shot_V = 0.0;     // shot-like term: variance += shot_V * |V|
   static constexpr const char* kName = "noise";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
@@ -133,6 +142,7 @@ struct AdcParams {  // switch adc
   double full_scale_V = 3.3;
   double Lsb_V() const { return full_scale_V / (std::ldexp(1.0, bits) - 1); }
   static constexpr const char* kName = "adc";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");

@@ -26,10 +26,13 @@
 #include <string>
 #include <vector>
 
+#include "models/spot_role.h"
+
 namespace quadsun {
 
 struct CosineParams {  // switch cosine: projected-area factor of the aperture
   static constexpr const char* kName = "cosine";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   bool enabled = true;
   template <class V>
   void Fields(V&& v) {
@@ -39,6 +42,7 @@ struct CosineParams {  // switch cosine: projected-area factor of the aperture
 
 struct AngularResponseParams {  // switch angular_response
   static constexpr const char* kName = "angular_response";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   static constexpr int kMaxCoefficients = 9;  // up to the third order
   bool enabled = false;
   std::vector<double> coefficients;  // c_ij as above, at most 9
@@ -61,6 +65,7 @@ struct AngularResponseParams {  // switch angular_response
 
 struct StrayLightParams {  // switch stray_light
   static constexpr const char* kName = "stray_light";
+  static constexpr SpotRole kSpotRole = SpotRole::kNone;
   static constexpr int kMaxHarmonics = 8;
   bool enabled = false;
   double pedestal_V = 0.0;           // common to all channels

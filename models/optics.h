@@ -26,6 +26,7 @@
 
 #include "geometry/detector_layout.h"
 #include "geometry/spot_shape.h"
+#include "models/spot_role.h"
 
 namespace quadsun {
 
@@ -39,6 +40,7 @@ struct PinholeParams {
 
 struct DetectorOffsetParams {  // switch detector_offset
   static constexpr const char* kName = "detector_offset";
+  static constexpr SpotRole kSpotRole = SpotRole::kMovesSpot;
   bool enabled = false;
   double dx_mm = 0.0, dy_mm = 0.0;  // detector centre in the sensor frame
   template <class V>
@@ -51,6 +53,7 @@ struct DetectorOffsetParams {  // switch detector_offset
 
 struct DetectorRotationParams {  // switch detector_rotation (clocking)
   static constexpr const char* kName = "detector_rotation";
+  static constexpr SpotRole kSpotRole = SpotRole::kMovesSpot;
   bool enabled = false;
   double psi_deg = 0.0;  // detector axes rotated by psi about +z
   template <class V>
@@ -62,6 +65,7 @@ struct DetectorRotationParams {  // switch detector_rotation (clocking)
 
 struct RefractionParams {  // switch refraction
   static constexpr const char* kName = "refraction";
+  static constexpr SpotRole kSpotRole = SpotRole::kMovesSpot;
   bool enabled = false;
   double window_thickness_mm = 0.3;  // w, 0 <= w <= h
   double index = 1.5;                // n >= 1
@@ -75,6 +79,8 @@ struct RefractionParams {  // switch refraction
 
 struct MaskThicknessParams {  // switch mask_thickness
   static constexpr const char* kName = "mask_thickness";
+  static constexpr SpotRole kSpotRole = SpotRole::kShapesSpot;
+  bool ShapesSpot() const { return enabled && thickness_mm > 0; }
   bool enabled = false;
   double thickness_mm = 0.05;  // t >= 0
   template <class V>
@@ -91,6 +97,8 @@ struct SolarDiscParams {  // switch solar_disc
   int radial_points = 4;               // Gauss-Legendre nodes in phi
   int azimuth_points = 8;              // trapezoid nodes in azimuth
   static constexpr const char* kName = "solar_disc";
+  static constexpr SpotRole kSpotRole = SpotRole::kShapesSpot;
+  bool ShapesSpot() const { return enabled; }
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "geometry/disc_area_batch.h"
+#include "models/effects.h"
 #include "models/random.h"
 
 namespace quadsun {
@@ -42,10 +43,15 @@ bool ValidSun(const Eigen::Vector3d& s) {
   return s.allFinite() && s.z() > 0 && std::abs(s.norm() - 1) < kUnitNormTol;
 }
 
-// A thin round pinhole seen by a point sun: the case the batch area kernel serves.
-bool PlainDisc(const OpticsParams& o) {
-  return o.pinhole.shape == PinholeShape::kRound &&
-         !(o.mask_thickness.enabled && o.mask_thickness.thickness_mm > 0) && !o.solar_disc.enabled;
+// A round pinhole whose spot no switch reshapes (models/spot_role.h): the case the batch area
+// kernel serves, decided from the effect table.
+bool PlainDisc(const SensorConfig& cfg) {
+  bool plain = cfg.optics.pinhole.shape == PinholeShape::kRound;
+  ForEachEffect(cfg, [&](const auto& p) {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (P::kSpotRole == SpotRole::kShapesSpot) plain = plain && !p.ShapesSpot();
+  });
+  return plain;
 }
 
 // A plain disc's signal per mm^2 of spot in direction s: g = G_eff / A_hole, times the cosine
@@ -86,7 +92,7 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n,
   const Conditions default_conditions;
   constexpr size_t kChunk = 64;
   double normals[4 * kChunk], cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
-  const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg.optics);
+  const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg);
   const double hole = cfg.optics.HoleArea_mm2();
   const double scale = cfg.irradiance.EffectiveG_V(hole) / hole;
   for (size_t c0 = 0; c0 < n; c0 += kChunk) {
@@ -130,7 +136,7 @@ Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, dou
 
 void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, const double* scale,
                           const Conditions* at, size_t n, Channels* out) {
-  if (!PlainDisc(cfg.optics)) {
+  if (!PlainDisc(cfg)) {
     for (size_t k = 0; k < n; ++k) out[k] = NoiselessSignals(cfg, sun[k], scale[k], at[k]);
     return;
   }

@@ -368,19 +368,14 @@ py::dict ProcessRecordingPy(const Calibration& cal, const py::object& recording,
 py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& given,
                     const std::string& algorithm, double radius, double threshold, int threads) {
   const Scenario& sc = ps.Get();
-  if (!(radius > 0) || !(threshold > 0)) throw InputError("--radius and --threshold must be > 0");
+  CheckMapLimits(radius, threshold, "");
   Calibration cal;
   ErrorMap m;
   {
     py::gil_scoped_release release;
-    if (given) {
-      cal = *given;
-      CheckDesign(cal, Design::Of(sc.sensor), "calibration");
-    } else {
-      CalibrationOptions o;
-      o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
-      cal = Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, threads), Design::Of(sc.sensor), o);
-    }
+    CalibrationOptions o;
+    if (!given) o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
+    cal = MapCalibration(sc, given ? &*given : nullptr, "calibration", o, threads);
     m = ComputeErrorMap(sc, cal, radius, threshold, threads);
   }
   const auto n = static_cast<py::ssize_t>(m.set.Size());
@@ -428,14 +423,9 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
   std::string json;
   {
     py::gil_scoped_release release;
-    const Diagnosis d = Diagnose(sc, rec, o);
-    if (report.empty()) {
-      json = DiagnosisJson(d);
-    } else {  // the CLI's report directory; its report.json (figures included) is the result
-      WriteDiagnosisReport(report, d);
-      std::ifstream in(report + "/report.json");
-      json.assign(std::istreambuf_iterator<char>(in), {});
-    }
+    Diagnosis d = Diagnose(sc, rec, o);
+    if (!report.empty()) WriteDiagnosisReport(report, d);  // the CLI's directory; sets figures
+    json = DiagnosisJson(d);
   }
   return Json(json);
 }

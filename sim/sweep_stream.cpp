@@ -228,46 +228,37 @@ size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::strin
     ShardInfo info;
   };
   std::map<int, Shard> shards;
-  std::string config, run, kind;
+  std::string run;  // the run's options without the shard
   int count = 0;
   uint64_t total = 0;
   try {
     H5::Exception::dontPrint();
+    std::vector<Shard> files;
+    std::vector<ShardMember> members;
     for (const std::string& path : inputs) {
-      const std::string k = QuadsunFileKind(path);
+      const std::string kind = QuadsunFileKind(path);
       Shard s{path, std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY), {}};
       H5::Group root = s.file->openGroup("/");
-      if (!root.attrExists("complete"))
-        throw InputError(path + ": incomplete file (no 'complete' attribute)");
-      if (!root.attrExists("shards"))
-        throw InputError(path + ": not a shard (written without --shard i/N)");
-      s.info = ReadShardInfo(root, 0);
-      // The run's options but its shard must agree.
-      const std::string run_i = ReadRunAttribute(root), r = run_i.substr(0, run_i.find(" shard="));
-      const std::string cfg =
-          ReadStringDataset(root, "config_toml") + ReadStringDataset(root, "calibration_toml");
-      if (shards.empty()) {
-        kind = k;
-        config = cfg;
-        run = r;
-        count = s.info.shards;
-        total = s.info.total;
-      } else if (k != kind || cfg != config || r != run || s.info.shards != count ||
-                 s.info.total != total) {
-        throw InputError(path + ": a shard of another run than " + inputs[0] +
-                         " (command, scenario, calibration, options or shard count differ)");
+      ShardMember m{path, root.attrExists("complete"), 0, 0, ""};
+      if (root.attrExists("shards") && m.complete) {
+        s.info = ReadShardInfo(root, 0);
+        // The run's options but its shard must agree.
+        const std::string run = ReadRunAttribute(root);
+        m.shard = s.info.shard;
+        m.shards = s.info.shards;
+        m.run = kind + "\n" + run.substr(0, run.find(" shard=")) + "\n" +
+                std::to_string(s.info.total) + "\n" + ReadStringDataset(root, "config_toml") +
+                ReadStringDataset(root, "calibration_toml");
       }
-      if (shards.count(s.info.shard))
-        throw InputError(path + ": shard " + std::to_string(s.info.shard) + " is also in " +
-                         shards[s.info.shard].path);
-      const int i = s.info.shard;
-      shards.emplace(i, std::move(s));
+      members.push_back(m);
+      files.push_back(std::move(s));
     }
-    for (int i = 0; i < count; ++i)
-      if (!shards.count(i))
-        throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(count) +
-                         " is missing (" + std::to_string(shards.size()) + " of " +
-                         std::to_string(count) + " given)");
+    for (size_t i : CheckShardSet(members))
+      shards.emplace(files[i].info.shard, std::move(files[i]));
+    const std::string run0 = ReadRunAttribute(shards[0].file->openGroup("/"));
+    run = run0.substr(0, run0.find(" shard="));
+    count = shards[0].info.shards;
+    total = shards[0].info.total;
     const Scenario sc =
         ParseScenario(ReadStringDataset(shards[0].file->openGroup("/"), "config_toml"),
                       inputs[0] + " (stored scenario)");

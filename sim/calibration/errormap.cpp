@@ -44,6 +44,21 @@ ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
   return s;
 }
 
+void CheckMapLimits(double radius_deg, double threshold_deg, const std::string& prefix) {
+  if (!(radius_deg > 0) || !(threshold_deg > 0))
+    throw InputError(prefix + "radius and " + prefix + "threshold must be > 0");
+}
+
+Calibration MapCalibration(const Scenario& sc, const Calibration* given, const std::string& source,
+                           const CalibrationOptions& self_options, int threads) {
+  if (given) {
+    CheckDesign(*given, Design::Of(sc.sensor), source);
+    return *given;
+  }
+  return Calibrate(SimulateCalibrationSet(sc, sc.seed + 1, threads), Design::Of(sc.sensor),
+                   self_options);
+}
+
 ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads) {
   ErrorMap m;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "models/processing/processor.h"
+#include "sim/calibration/calibration.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
@@ -39,6 +40,16 @@ struct ErrorMap {
   std::string shard;              // "i/N" for a shard's map; empty otherwise
   AttitudeSpec source_attitudes;  // what `set` was generated from (reused while unchanged)
 };
+
+// The error map's policy, one for the CLI and the Python module:
+//  - the statistics' radius and threshold must be > 0 (`prefix` spells the parameters as the
+//    caller's user writes them: "--" for the CLI, "" for Python);
+//  - a given calibration must be of the scenario's design (CheckDesign; `source` names it);
+//  - without one, the map calibrates itself on the scenario's own attitude set with an independent
+//    noise seed (seed + 1), so the map is held out from its calibration.
+void CheckMapLimits(double radius_deg, double threshold_deg, const std::string& prefix);
+Calibration MapCalibration(const Scenario& sc, const Calibration* given, const std::string& source,
+                           const CalibrationOptions& self_options, int threads);
 
 ErrorMap ComputeErrorMap(const Scenario& sc, const Calibration& cal, double radius_deg,
                          double threshold_deg, int threads);

@@ -199,8 +199,9 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
 std::string DiagnosisJson(const Diagnosis& d);
 std::string DiagnosisMarkdown(const Diagnosis& d);
 // report.json, report.md, fitted.toml, residuals_before.png, residuals_after.png into `dir`
-// (created), each file written atomically.
-void WriteDiagnosisReport(const std::string& dir, const Diagnosis& d);
+// (created), each file written atomically; d.figures says which figures were written (report.json
+// is DiagnosisJson(d) afterwards).
+void WriteDiagnosisReport(const std::string& dir, Diagnosis& d);
 
 // The concealed-effect generator: the nominal scenario with `effects` planted at the library's
 // example magnitudes (values that leave the processed angles plausible, docs/diagnosis.md).

@@ -299,11 +299,11 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   return m.str();
 }
 
-void WriteDiagnosisReport(const std::string& dir, const Diagnosis& diag) {
+void WriteDiagnosisReport(const std::string& dir, Diagnosis& d) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the report directory (" + ec.message() + ")");
-  Diagnosis d = diag;
+  d.figures.clear();
   double cmax = 3;
   for (double v : d.map_before.value)
     if (std::isfinite(v)) cmax = std::max(cmax, v);

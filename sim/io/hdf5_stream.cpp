@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <vector>
 
 #include "sim/io/errors.h"
@@ -249,6 +250,34 @@ ShardInfo ReadShardInfo(const H5::Group& root, uint64_t rows) {
   root.openAttribute("points_in_shard").read(H5::PredType::NATIVE_UINT64, &s.count);
   root.openAttribute("points_total").read(H5::PredType::NATIVE_UINT64, &s.total);
   return s;
+}
+
+std::vector<size_t> CheckShardSet(const std::vector<ShardMember>& files) {
+  if (files.empty()) throw InputError("merge: no input files");
+  const ShardMember& first = files.front();
+  std::map<int, size_t> by_shard;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const ShardMember& f = files[i];
+    if (!f.complete) throw InputError(f.path + ": incomplete file (no 'complete' attribute)");
+    if (f.shards < 1) throw InputError(f.path + ": not a shard (written without --shard i/N)");
+    if (f.run != first.run || f.shards != first.shards)
+      throw InputError(f.path + ": a shard of another run than " + first.path +
+                       " (command, scenario, calibration, options or shard count differ)");
+    const auto [at, fresh] = by_shard.emplace(f.shard, i);
+    if (!fresh)
+      throw InputError(f.path + ": shard " + std::to_string(f.shard) + " is also in " +
+                       files[at->second].path);
+  }
+  std::vector<size_t> order;
+  for (int i = 0; i < first.shards; ++i) {
+    const auto at = by_shard.find(i);
+    if (at == by_shard.end())
+      throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(first.shards) +
+                       " is missing (" + std::to_string(files.size()) + " of " +
+                       std::to_string(first.shards) + " given)");
+    order.push_back(at->second);
+  }
+  return order;
 }
 
 void WriteRunAttribute(H5::Group& root, const std::string& run) {

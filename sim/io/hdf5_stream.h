@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace quadsun {
 
@@ -101,6 +102,20 @@ void ParseShard(const std::string& text, int& shard, int& shards);
 ShardInfo ShardRange(const std::string& text, uint64_t n);
 void WriteShardInfo(H5::Group& root, const ShardInfo& s);
 ShardInfo ReadShardInfo(const H5::Group& root, uint64_t rows);  // rows: unsharded files
+
+// One file of a set of shards as a merge reads it: whether it is complete, its shard i of N
+// (shards 0: the file is not a shard), and what must agree across the set (the kind of file, the
+// stored scenario, the command's options, the points in all).
+struct ShardMember {
+  std::string path;
+  bool complete = false;
+  int shard = 0, shards = 0;
+  std::string run;
+};
+// The one shard check of every merge (simulate, errormap, trade): refuses with an InputError
+// naming the file an incomplete file, a file that is not a shard, a shard of another run than the
+// first, a shard given twice, a shard missing. Returns the files' indices in shard order.
+std::vector<size_t> CheckShardSet(const std::vector<ShardMember>& files);
 
 // The run a resumable file belongs to: the stored scenario (dataset config_toml) and the root
 // string attribute `run` (the command and the options that shape the file). CheckSameRun throws

@@ -12,6 +12,7 @@
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
+#include "sim/io/hdf5_stream.h"
 #include "sim/io/hdf5_util.h"
 #include "sim/studies/trade.h"
 
@@ -182,34 +183,46 @@ void WriteTradePlots(const std::string& dir, const TradeResult& r) {
 }
 
 void MergeTradeFiles(const std::vector<std::string>& inputs, const std::string& out) {
-  if (inputs.empty()) throw InputError("merge: no input files");
-  std::string config, axis_names, algorithm;
+  std::vector<ShardMember> members;
+  for (const auto& path : inputs) {  // the set first: one shard check for every merge
+    try {
+      H5::Exception::dontPrint();
+      if (!H5::H5File::isHdf5(path)) throw InputError(path + ": not an HDF5 file");
+      H5::H5File f(path, H5F_ACC_RDONLY);
+      H5::Group root = f.openGroup("/");
+      ShardMember m{path, root.attrExists("complete"), 0, 0, ""};
+      if (m.complete) {
+        root.openAttribute("shard").read(H5::PredType::NATIVE_INT32, &m.shard);
+        root.openAttribute("shards").read(H5::PredType::NATIVE_INT32, &m.shards);
+        m.run = "trade\n" + ReadStringDataset(root, "config_toml") + "\n" +
+                ReadStringDataset(root, "axis_names") + "\n" + ReadStringDataset(root, "algorithm");
+      }
+      members.push_back(m);
+    } catch (const H5::Exception& e) {
+      throw InputError(path + ": cannot read trade file (" + e.getDetailMsg() + ")");
+    }
+  }
+  CheckShardSet(members);
+  std::string config;
   TradeResult all;
   std::map<size_t, DesignResult> designs;
-  int shards = 0;
   for (const auto& path : inputs) {
     try {
       H5::Exception::dontPrint();
       if (!H5::H5File::isHdf5(path)) throw InputError(path + ": not an HDF5 file");
       H5::H5File f(path, H5F_ACC_RDONLY);
       H5::Group root = f.openGroup("/");
-      if (!root.attrExists("complete"))
-        throw InputError(path + ": incomplete trade file (no 'complete' attribute)");
       H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
       auto str = [&](const std::string& name) {
         std::string s;
         f.openDataSet(name).read(s, st);
         return s;
       };
-      const std::string c = str("config_toml"), an = str("axis_names"), al = str("algorithm");
-      int n_sh = 0, grid = 0;
-      root.openAttribute("shards").read(H5::PredType::NATIVE_INT32, &n_sh);
+      const std::string an = str("axis_names"), al = str("algorithm");
+      int grid = 0;
       root.openAttribute("grid_n").read(H5::PredType::NATIVE_INT32, &grid);
       if (config.empty()) {
-        config = c;
-        axis_names = an;
-        algorithm = al;
-        shards = n_sh;
+        config = str("config_toml");
         all.spec.grid_n = grid;
         all.spec.algorithm = AlgorithmNamed(al, path + ": dataset algorithm: ");
         root.openAttribute("target_accuracy_deg")
@@ -223,10 +236,6 @@ void MergeTradeFiles(const std::vector<std::string>& inputs, const std::string& 
           ds.read(a.values.data(), H5::PredType::NATIVE_DOUBLE);
           all.spec.axes.push_back(a);
         }
-      } else if (c != config || an != axis_names || al != algorithm || n_sh != shards) {
-        throw InputError(path +
-                         ": a shard of a different trade study (scenario, axes, algorithm or shard "
-                         "count differ)");
       }
       H5::DataSet di = f.openDataSet("design_index");
       hsize_t nd;

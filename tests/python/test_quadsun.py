@@ -148,6 +148,14 @@ def test_errormap_equals_the_cli(tmp_path):
     assert m["calibration"].to_toml() == h["calibration_toml"].decode()
 
 
+def test_errormap_limits_are_named_as_python_spells_them():
+    # The CLI and the module share the error map's policy; the message names the keyword
+    # arguments, not the CLI's options.
+    with pytest.raises(quadsun.Error) as e:
+        quadsun.errormap(quadsun.Scenario.load(HORYU4), radius=-1)
+    assert str(e.value) == "radius and threshold must be > 0"
+
+
 def test_diagnose_returns_report_json(tmp_path):
     cli("diagnose", DEV_NULL / "nominal.toml", DEV_NULL / "recording.csv", "--report",
         tmp_path / "d")

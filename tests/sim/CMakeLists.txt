@@ -5,7 +5,7 @@ foreach(t scenario sweep sweep_stream recordings effect_table fuzz_regressions)
   target_compile_definitions(sim_${t}_test PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
-foreach(t io/recording_reader io/row_filter calibration/calibration calibration/process_recording calibration/errormap_stream studies/trade diagnosis/diagnosis diagnosis/library
+foreach(t io/recording_reader io/row_filter io/shard_set calibration/calibration calibration/process_recording calibration/errormap_stream studies/trade diagnosis/diagnosis diagnosis/library
     diagnosis/shapes diagnosis/honesty diagnosis/front_end diagnosis/problem diagnosis/solvers
     diagnosis/noise diagnosis/locate diagnosis/path)
   get_filename_component(name ${t} NAME)

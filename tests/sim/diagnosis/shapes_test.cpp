@@ -116,7 +116,7 @@ TEST_P(PathShape, PlantedOffsetIsFoundAndTheReportIsWritten) {
   const Shape& sh = GetParam();
   const Scenario nominal = LoadScenario(
       kScen + "grid.toml", sh.sun.empty() ? sh.overrides : FileAttitudes(sh.name, sh.sun));
-  const Diagnosis d = Diagnose(nominal, Record(ConcealEffects(nominal, {"detector_offset"})), {});
+  Diagnosis d = Diagnose(nominal, Record(ConcealEffects(nominal, {"detector_offset"})), {});
   std::printf("%s: %s\n", sh.name.c_str(), d.verdict.c_str());
   EXPECT_EQ(d.map_before.dims, sh.dims);
   ASSERT_FALSE(d.effects.empty()) << d.verdict;
@@ -139,7 +139,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, PathShape, ::testing::ValuesIn(Shapes()),
 TEST(PathShape, OneDirectionRepeatedIsDiagnosedAndTheFigureSkipIsSaid) {
   std::vector<Eigen::Vector3d> s(200, FromAlpha(1.0, -0.5));
   const Scenario nominal = LoadScenario(kScen + "grid.toml", FileAttitudes("one", s));
-  const Diagnosis d = Diagnose(nominal, Record(nominal), {});
+  Diagnosis d = Diagnose(nominal, Record(nominal), {});
   EXPECT_EQ(d.map_before.dims, 0);
   EXPECT_TRUE(d.explained) << d.verdict;
   const double expect = std::sqrt(4e-6 + std::pow(3.3 / 4095, 2) / 12);  // 2 mV + quantisation
