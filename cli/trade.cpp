@@ -88,12 +88,7 @@ Action AddTrade(CLI::App& app) {
     if (spec.NumDesigns() > 10000000) throw InputError("the design grid exceeds 1e7 designs");
     const std::string partial = o->out + ".partial";
     std::vector<DesignResult> done;
-    if (o->resume)
-      done = ReadCheckpoint(partial);
-    else
-      std::filesystem::remove(partial);
-    FILE* ck = std::fopen(partial.c_str(), "a");
-    if (!ck) throw InputError(partial + ": cannot write the checkpoint");
+    FILE* ck = OpenCheckpoint(partial, TradeRunIdentity(base, spec), o->resume, done);
     const std::atomic<bool>& g_stop = StopOnSignal();
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun trade", o->quiet);
@@ -106,11 +101,9 @@ Action AddTrade(CLI::App& app) {
     const TradeResult r = RunTrade(base, spec, o->threads, done, progress, on_design, g_stop);
     std::fclose(ck);
     line.Done();
-    if (g_stop.load()) {
-      std::cerr << "quadsun trade: interrupted; " << r.designs.size() << " designs kept in "
-                << partial << " (continue with --resume)\n";
-      return 130;
-    }
+    if (g_stop.load())  // as the streams stop: exit status 130, the checkpoint kept
+      throw Interrupted("trade interrupted; " + std::to_string(r.designs.size()) +
+                        " designs kept in " + partial + " (continue with --resume)");
     WriteTradeHdf5(o->out, base, r);
     if (!o->csv.empty()) WriteTradeCsv(o->csv, r);
     if (!o->plots.empty()) WriteTradePlots(o->plots, r);

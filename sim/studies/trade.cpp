@@ -217,11 +217,56 @@ std::string DesignToLine(const DesignResult& d) {
   return s.str();
 }
 
+std::string TradeRunIdentity(const Scenario& base, const TradeSpec& spec) {
+  // FNV-1a of the resolved scenario: a one-line digest of what the designs are made from.
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : ScenarioToToml(base)) h = (h ^ c) * 1099511628211ull;
+  std::ostringstream s;
+  s.precision(17);
+  s << "trade scenario=" << std::hex << h << std::dec
+    << " algorithm=" << AlgorithmName(spec.algorithm) << " grid=" << spec.grid_n
+    << " target=" << spec.target_accuracy_deg << " gap_gain=" << spec.gap_gain
+    << " shard=" << spec.shard << "/" << spec.shards;
+  for (const TradeAxis& a : spec.axes) {
+    s << " " << a.name << "=";
+    for (size_t i = 0; i < a.values.size(); ++i) s << (i ? ";" : "") << a.values[i];
+  }
+  return s.str();
+}
+
+FILE* OpenCheckpoint(const std::string& path, const std::string& run, bool resume,
+                     std::vector<DesignResult>& done) {
+  done.clear();
+  const std::string header = "# run " + run;
+  bool fresh = true;
+  if (resume) {
+    std::ifstream in(path);
+    std::string first;
+    const bool whole_line = std::getline(in, first) && !in.eof();
+    if (whole_line) {  // a first line a kill cut, or none: nothing was finished
+      if (first != header)
+        throw InputError(path + ": cannot resume: it was started as '" +
+                         (first.rfind("# run ", 0) == 0 ? first.substr(6) : first) +
+                         "', this run is '" + run + "' (remove it to start again)");
+      done = ReadCheckpoint(path);
+      fresh = false;
+    }
+  }
+  FILE* f = std::fopen(path.c_str(), fresh ? "w" : "a");
+  if (!f) throw InputError(path + ": cannot write the checkpoint");
+  if (fresh) {
+    std::fputs((header + "\n").c_str(), f);
+    std::fflush(f);
+  }
+  return f;
+}
+
 std::vector<DesignResult> ReadCheckpoint(const std::string& path) {
   std::vector<DesignResult> out;
   std::ifstream in(path);
   const size_t nm = TradeMetricNames().size();
   for (std::string line; std::getline(in, line);) {
+    if (line.rfind("# ", 0) == 0) continue;  // the run line
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string t; f.size() < 2 + nm && std::getline(ss, t, ',');) f.push_back(t);

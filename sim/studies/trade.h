@@ -19,6 +19,7 @@
 // Each design depends only on (scenario, design values, seed), so any slice of the grid (--shard)
 // and any resumed run reproduce the unsharded, uninterrupted result exactly.
 #include <atomic>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -84,9 +85,19 @@ TradeResult RunTrade(const Scenario& base, const TradeSpec& spec, int threads,
                      const std::function<void(const DesignResult&)>& on_design,
                      const std::atomic<bool>& stop);
 
-// Checkpoint lines: "index,valid,metric...,reason" (%.17g); read back for --resume.
+// The checkpoint of --resume (<out>.partial): a first line "# run <identity>", the run it belongs
+// to (the stored scenario's digest and the study's options, TradeRunIdentity), then one line per
+// finished design "index,valid,metric...,reason" (%.17g), appended as designs finish (they finish
+// out of order, so the streams' rows_done mark does not fit; the run check is theirs:
+// CheckSameRun's refusal).
+std::string TradeRunIdentity(const Scenario& base, const TradeSpec& spec);
 std::string DesignToLine(const DesignResult& d);
-std::vector<DesignResult> ReadCheckpoint(const std::string& path);
+// Opens the checkpoint for appending. With `resume`, the designs it holds are read into `done`;
+// a checkpoint of another run is refused (InputError naming the file), a missing one or one whose
+// first line a kill cut is started afresh. Without `resume`, it is started afresh.
+FILE* OpenCheckpoint(const std::string& path, const std::string& run, bool resume,
+                     std::vector<DesignResult>& done);
+std::vector<DesignResult> ReadCheckpoint(const std::string& path);  // the design lines
 
 void WriteTradeHdf5(const std::string& path, const Scenario& base, const TradeResult& r);
 void WriteTradeCsv(const std::string& path, const TradeResult& r);

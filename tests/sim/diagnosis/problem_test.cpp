@@ -8,19 +8,13 @@
 #include <cmath>
 
 #include "sim/diagnosis/library.h"
+#include "tests/sim/diagnosis/noiseless.h"
 
 namespace quadsun::diagnosis {
 namespace {
 
 // A noise-free model with G given, its signals at a 7 x 7 grid of directions within +-4 deg.
-SensorConfig Base(double G) {
-  SensorConfig c;
-  c.irradiance.derive_G = false;
-  c.irradiance.G_V = G;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
-  return c;
-}
+SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
 
 Data GridData(const SensorConfig& truth, double sigma) {
   Data d;

@@ -8,18 +8,12 @@
 #include <cmath>
 
 #include "sim/diagnosis/library.h"
+#include "tests/sim/diagnosis/noiseless.h"
 
 namespace quadsun::diagnosis {
 namespace {
 
-SensorConfig Base(double G) {
-  SensorConfig c;
-  c.irradiance.derive_G = false;
-  c.irradiance.G_V = G;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
-  return c;
-}
+SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
 
 // Data made by `truth` at a 9 x 9 grid within +-4 deg, plus a fixed +-0.5 mV pattern.
 Data MakeData(const SensorConfig& truth, double sigma, bool pattern) {

@@ -165,5 +165,41 @@ TEST(Trade, ResumeAfterAKillGivesTheSameFile) {
   ExpectSameMetrics(ref, out, 64);
 }
 
+// The checkpoint belongs to its run: --resume reads a checkpoint of the same run, refuses one of
+// another run naming the file (as the streams' CheckSameRun does), and starts afresh when a kill
+// cut its first line.
+TEST(Trade, CheckpointResumesOnlyItsOwnRun) {
+  const std::string path = (fs::temp_directory_path() / "quadsun_trade_ck.partial").string();
+  std::vector<DesignResult> done;
+  DesignResult d;
+  d.index = 7;
+  d.valid = true;
+  d.metrics.assign(TradeMetricNames().size(), 0.25);
+  FILE* f = OpenCheckpoint(path, "run A", false, done);
+  std::fputs(DesignToLine(d).c_str(), f);
+  std::fclose(f);
+  std::fclose(OpenCheckpoint(path, "run A", true, done));
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].index, 7u);
+  EXPECT_EQ(done[0].metrics, d.metrics);
+  std::string message;
+  try {
+    OpenCheckpoint(path, "run B", true, done);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_EQ(message, path +
+                         ": cannot resume: it was started as 'run A', this run is 'run B' "
+                         "(remove it to start again)");
+  std::ofstream(path) << "# run ru";  // a kill in the first line: nothing was finished
+  std::fclose(OpenCheckpoint(path, "run B", true, done));
+  EXPECT_TRUE(done.empty());
+  std::ifstream in(path);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "# run run B");
+  fs::remove(path);
+}
+
 }  // namespace
 }  // namespace quadsun
