@@ -15,6 +15,7 @@ add_library(quadsun_sim_diagnosis
   state.cpp
   wiring.cpp
   selection.cpp
+  signature.cpp
   diagnose.cpp
   accuracy.cpp
   report.cpp

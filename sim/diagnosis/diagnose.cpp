@@ -14,6 +14,7 @@
 #include "sim/diagnosis/noise.h"
 #include "sim/diagnosis/path.h"
 #include "sim/diagnosis/samples.h"
+#include "sim/diagnosis/signature.h"
 #include "sim/diagnosis/state.h"
 #include "sim/io/errors.h"
 
@@ -138,7 +139,14 @@ void BaselineAndNoise(const Context& ctx, State& s, Diagnosis& out) {
 // *baseline* residuals a large model error can leak into it; it is estimated again from the final
 // model's residuals and, if that differs by more than kNoiseChange, the selection reruns with it
 // from the baseline state, restored whole.
-void LocateAndName(const Context& ctx, State& s, Diagnosis& out) {
+// The nominal model as the last pass began (G refitted): what signatures are also sought in, so
+// that a partial library fit does not bend what is left.
+struct BaselineView {
+  std::vector<Channels> model;
+  std::vector<Eigen::Vector3d> directions;
+};
+
+void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& base) {
   const DiagnosisOptions& opt = *ctx.opt;
   const State baseline = s;
   for (const Candidate* e : ctx.library) {
@@ -151,8 +159,10 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out) {
     out.G_baseline = {kSignalKey, s.cur.v[0], s.cur.sigma[0]};
     NoteFit(s, "the baseline fit", s.cur.summary);
     ctx.Say(pass == 0 ? "locating the mismatch" : "noise re-estimated: selecting again");
-    out.regions = Locate(s.d, s.Directions(), ForLocate(s.d, ModelValues(s.p, s.cur.v)), s.cur.v[0],
-                         out.map_before);
+    base.model = ModelValues(s.p, s.cur.v);
+    base.directions = s.Directions();
+    out.regions =
+        Locate(s.d, base.directions, ForLocate(s.d, base.model), s.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(s.cur));
     WiringStep(ctx, s, baseline_excess);
     for (int round = 0; round < opt.max_effects; ++round)
@@ -219,6 +229,61 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
   return model;
 }
 
+// What a model leaves, modelled from the data (sim/diagnosis/signature.h).
+std::vector<Signature> Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
+                            const std::vector<Eigen::Vector3d>& directions, double& left) {
+  const Data& d = s.d;
+  SignatureData sd;
+  sd.y = d.y;
+  sd.model = model;
+  sd.use = d.use;
+  sd.sigma = d.sigma;
+  sd.t = d.t;
+  sd.threads = d.threads;
+  if (d.has_temperature)
+    for (const Conditions& c : d.at) sd.T.push_back(c.T_C);
+  for (const Eigen::Vector3d& u : directions) sd.tan.push_back({u.x() / u.z(), u.y() / u.z()});
+  ctx.Say("signatures of what is left");
+  std::vector<Signature> sigs = FindSignatures(sd);
+  double ss = 0, M = 0;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) ss += std::pow((d.y[k][i] - model[k][i]) / d.sigma, 2), ++M;
+  left = sigs.empty() ? ss / std::max(M, 1.0) : sigs.back().chi2_dof_held_out_after;
+  return sigs;
+}
+
+// The signatures reported: those of what the final model leaves, or, when they leave less on
+// held-out samples, those of what the nominal model leaves (the library's partial fits are then
+// not needed: `replaces_partial`).
+std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
+                                       const std::vector<Channels>& model, const BaselineView& base,
+                                       bool& replaces_partial) {
+  double left_final = 0, left_base = 1e300;
+  std::vector<Signature> sigs = Find(ctx, s, model, s.Directions(), left_final);
+  replaces_partial = false;
+  if (!s.active.empty() && base.model.size() == s.d.y.size()) {
+    std::vector<Signature> b = Find(ctx, s, base.model, base.directions, left_base);
+    if (!b.empty() && left_base < left_final) sigs = std::move(b), replaces_partial = true;
+  }
+  std::vector<SignatureFound> out;
+  for (const Signature& g : sigs) {
+    SignatureFound f;
+    f.variable = VariableName(g.variable);
+    f.form = FormName(g.form);
+    for (int i : g.channels) f.channels += char('A' + i);
+    f.common = g.common;
+    if (g.source >= 0) f.source = std::string(1, char('A' + g.source));
+    f.held_out_removed = g.held_out_removed;
+    f.chi2_dof_held_out_before = g.chi2_dof_held_out_before;
+    f.chi2_dof_held_out_after = g.chi2_dof_held_out_after;
+    f.size_V = g.size_V;
+    f.text = g.text;
+    out.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 }  // namespace diagnosis
 
@@ -242,7 +307,8 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   Prepare(nominal, rec, opt, ctx, s, out);
   ctx.Say("baseline fit and noise");
   BaselineAndNoise(ctx, s, out);
-  LocateAndName(ctx, s, out);
+  BaselineView base;
+  LocateAndName(ctx, s, out, base);
   ctx.Say("final model, maps, verdict");
   const std::vector<Channels> model = Finish(ctx, s, out);
   // Angle accuracy: the poly algorithm calibrated on each model's noise-free signals at the
@@ -254,7 +320,8 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     nb.irradiance.G_V = out.G_baseline.value;
     out.accuracy = ComputeAccuracy(s.d, rec.path, nb, s.p.Build(s.cur.v));
   }
-  Judge(s.d, model, opt, out);
+  Judge(s.d, model, opt, out,
+        [&] { return Signatures(ctx, s, model, base, out.signatures_replace_partial); });
   return out;
 }
 

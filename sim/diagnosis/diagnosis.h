@@ -116,6 +116,20 @@ struct RejectedCandidate {
   std::vector<FittedParameter> params;
 };
 
+// What the library leaves, modelled from the data (sim/diagnosis/signature.h): the residual as a
+// smooth function of one variable, chosen and scored on held-out samples.
+struct SignatureFound {
+  std::string variable;         // level | direction | time | temperature | rate | other_channel
+  std::string form;             // additive | multiplicative
+  std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
+  bool common = false;          // one function for all its channels (else one each)
+  std::string source;           // other_channel: the channel whose modelled signal it follows
+  double held_out_removed = 0;  // share of the held-out excess chi^2 it removes
+  double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0;
+  double size_V = 0;  // RMS of its values over its entries
+  std::string text;   // in words
+};
+
 struct Region {
   std::string kind;         // channel | level | attitude | time | temperature
   std::string text;         // in words and numbers
@@ -177,6 +191,13 @@ struct Diagnosis {
   // effect without a temp_C column, an orbit law on a recording shorter than the period, ...).
   std::vector<std::pair<std::string, std::string>> not_tried;
   std::string pattern;  // what the unexplained residual looks like, in words (explained: empty)
+  // Not explained: what is left, modelled from the data, best first (at most two; none when no
+  // smooth function of one variable gains on held-out samples). `pattern` then says the same.
+  std::vector<SignatureFound> signatures;
+  // The signatures are those of what the nominal model leaves, which they model better on held-out
+  // samples than the library's partial fits with signatures of their own: the verdict then drops
+  // the partial explanations (still listed in `partial`).
+  bool signatures_replace_partial = false;
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round
   // The fits the result relies on (baseline, each named effect's, the final) that did not

@@ -1,5 +1,6 @@
 #pragma once
 // Steps of the diagnosis that live in files of their own (sim/diagnosis/accuracy.cpp).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,9 @@ AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
 // (fits to the noise, no region left, plausible effects), what the unexplained residual looks like
 // (`model` the final model's values), and the verdict in words. Moves the effects to `partial`
 // when the recording is not explained.
+// `signatures` (may be empty) is called when the recording is not explained, for what is left
+// modelled from the data (its texts then make the pattern).
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           Diagnosis& out);
+           Diagnosis& out, const std::function<std::vector<SignatureFound>()>& signatures = {});
 
 }  // namespace quadsun::diagnosis

@@ -176,6 +176,23 @@ std::string DiagnosisJson(const Diagnosis& d) {
     not_tried.push_back({{"name", name}, {"reason", why}});
   j["not_tried"] = not_tried;
   j["fit_notes"] = d.fit_notes;
+  nlohmann::json signatures = nlohmann::json::array();
+  for (const SignatureFound& f : d.signatures) {
+    nlohmann::json channels = nlohmann::json::array();
+    for (char c : f.channels) channels.push_back(std::string(1, c));
+    signatures.push_back({{"variable", f.variable},
+                          {"channels", channels},
+                          {"form", f.form},
+                          {"common", f.common},
+                          {"source", f.source},
+                          {"held_out_removed", Num(f.held_out_removed)},
+                          {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
+                          {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
+                          {"size_V", Num(f.size_V)},
+                          {"text", f.text}});
+  }
+  j["signatures"] = signatures;
+  j["signatures_replace_partial"] = d.signatures_replace_partial;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
     figures[name] = why.empty() ? "written" : "skipped: " + why;
@@ -275,6 +292,15 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   if (!d.not_tried.empty()) {
     m << "\nNot tried on this recording:\n\n";
     for (const auto& [name, why] : d.not_tried) m << "- " << name << ": " << why << "\n";
+  }
+  if (!d.signatures.empty()) {
+    m << "\nWhat the library leaves, modelled from the data (chosen and scored on held-out "
+         "samples; docs/diagnosis.md, Signatures):\n\n";
+    for (const SignatureFound& f : d.signatures)
+      m << "- " << f.variable << ", " << f.form << ", channels " << f.channels << ": " << f.text
+        << " (removes " << F(100 * f.held_out_removed, 3) << " % of the held-out excess; chi2/dof "
+        << "held out " << F(f.chi2_dof_held_out_before, 4) << " -> "
+        << F(f.chi2_dof_held_out_after, 4) << ")\n";
   }
   if (!d.fit_notes.empty()) {
     m << "\nFits that did not converge (their figures are where the solver stopped):\n\n";

@@ -88,7 +88,7 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
 }  // namespace
 
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           Diagnosis& out) {
+           Diagnosis& out, const std::function<std::vector<SignatureFound>()>& signatures) {
   const double limit = 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
   const bool fits = out.final.chi2_dof <= limit && out.regions_after.empty();
   out.explained = fits;
@@ -124,7 +124,11 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
   } else {
     out.partial = std::move(out.effects);
     out.effects.clear();
-    out.pattern = Pattern(d, model, out.regions_after);
+    if (signatures) out.signatures = signatures();
+    out.pattern.clear();
+    for (const SignatureFound& f : out.signatures)
+      out.pattern += (out.pattern.empty() ? "" : "; and, in what it leaves, ") + f.text;
+    if (out.pattern.empty()) out.pattern = Pattern(d, model, out.regions_after);
     v << "Nothing in the library explains the recording: the best model leaves "
       << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof " << Fmt(out.final.chi2_dof)
       << ", the noise alone would give at most " << Fmt(limit) << "; the nominal model "
@@ -134,7 +138,12 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
         << (out.regions_after.size() > 1 ? "s" : "")
         << " above the noise (first: " << out.regions_after.front().text << ")";
     v << ". What the data look like: " << out.pattern << ".";
-    if (!out.partial.empty()) {
+    if (!out.partial.empty() && out.signatures_replace_partial) {
+      v << " The library's partial fits (";
+      for (size_t i = 0; i < out.partial.size(); ++i) v << (i ? ", " : "") << out.partial[i].name;
+      v << ") are not needed: the signature of what the nominal model leaves models it better on "
+           "held-out samples.";
+    } else if (!out.partial.empty()) {
       v << " Partial explanations (not found effects):";
       for (size_t i = 0; i < out.partial.size(); ++i)
         v << (i ? "," : "") << " " << out.partial[i].name << " removes "

@@ -1,0 +1,466 @@
+#include "sim/diagnosis/signature.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim/diagnosis/internal.h"
+#include "sim/io/sun_angles.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+constexpr int kFolds = 5;
+constexpr size_t kFoldBlock = 16;  // consecutive samples per fold block
+constexpr double kPenalty = 1e-4;  // second-difference penalty, relative to the mean diagonal
+constexpr int kComplexity1[] = {4, 6, 9, 14};  // B-spline coefficients, 1-D
+constexpr int kComplexity2[] = {4, 6, 9, 13};  // per axis, direction
+
+double MinGain(double M) { return 25 + 2 * std::sqrt(M); }
+
+// Uniform cubic B-spline basis of nb functions on [lo, hi] (nb - 3 segments; x clamped): the four
+// that are not zero at x, b[0..3] for functions j..j+3; returns j.
+int Bspline(double x, double lo, double hi, int nb, double* b) {
+  const int nseg = nb - 3;
+  double s = hi > lo ? (x - lo) / (hi - lo) * nseg : 0.0;
+  s = std::clamp(s, 0.0, double(nseg));
+  const int j = std::min(int(s), nseg - 1);
+  const double t = s - j, u = 1 - t;
+  b[0] = u * u * u / 6;
+  b[1] = (3 * t * t * t - 6 * t * t + 4) / 6;
+  b[2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6;
+  b[3] = t * t * t / 6;
+  return j;
+}
+
+// A basis row's nonzero entries: 4 in 1-D, 16 for direction.
+struct SparseRow {
+  int n = 0;
+  int idx[16];
+  double val[16];
+  double Dot(const Eigen::VectorXd& c) const {
+    double s = 0;
+    for (int a = 0; a < n; ++a) s += val[a] * c[idx[a]];
+    return s;
+  }
+};
+
+// The explanatory variable of every entry, prepared once.
+struct Prepared {
+  const SignatureData* d = nullptr;
+  size_t N = 0;
+  std::vector<double> time, rate;  // time per sample; rate per entry (4 per sample)
+  double range[6][2] = {};         // per variable: the range of x (direction: u)
+  double v_range[2] = {};          // direction: the range of v
+};
+
+double X(const Prepared& p, SignatureVariable v, size_t k, int i, int source) {
+  const SignatureData& d = *p.d;
+  switch (v) {
+    case SignatureVariable::kLevel:
+      return d.model[k][i];
+    case SignatureVariable::kTime:
+      return p.time[k];
+    case SignatureVariable::kTemperature:
+      return d.T[k];
+    case SignatureVariable::kRate:
+      return p.rate[4 * k + i];
+    case SignatureVariable::kOtherChannel:
+      return d.model[k][source];
+    case SignatureVariable::kDirection:
+      return d.tan[k][0];
+  }
+  return 0;
+}
+
+Prepared Prepare(const SignatureData& d) {
+  Prepared p;
+  p.d = &d;
+  p.N = d.y.size();
+  p.time.resize(p.N);
+  for (size_t k = 0; k < p.N; ++k) p.time[k] = d.t.empty() ? double(k) : d.t[k];
+  p.rate.assign(4 * p.N, 0.0);
+  if (!d.t.empty() && p.N >= 3)
+    for (size_t k = 0; k < p.N; ++k) {
+      const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == p.N ? k : k + 1;
+      const double dt = d.t[b] - d.t[a];
+      for (int i = 0; i < 4; ++i)
+        p.rate[4 * k + i] = dt > 0 ? (d.model[b][i] - d.model[a][i]) / dt : 0.0;
+    }
+  for (auto& r : p.range) r[0] = 1e300, r[1] = -1e300;
+  p.v_range[0] = 1e300, p.v_range[1] = -1e300;
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i) {
+      if (!d.use[4 * k + i]) continue;
+      for (int v = 0; v < 6; ++v) {
+        const auto var = SignatureVariable(v);
+        if (var == SignatureVariable::kTemperature && d.T.empty()) continue;
+        const double x = X(p, var, k, i, i);
+        p.range[v][0] = std::min(p.range[v][0], x);
+        p.range[v][1] = std::max(p.range[v][1], x);
+      }
+      p.v_range[0] = std::min(p.v_range[0], d.tan[k][1]);
+      p.v_range[1] = std::max(p.v_range[1], d.tan[k][1]);
+    }
+  return p;
+}
+
+// A candidate: variable, form, scope (common; one channel; each its own) and complexity.
+struct Trial {
+  SignatureVariable variable;
+  SignatureForm form;
+  int channel = -1;  // >= 0: that channel alone
+  bool common = false;
+  int source = -1;
+  int nb = 4;
+  int P() const { return variable == SignatureVariable::kDirection ? nb * nb : nb; }
+  int Functions() const { return common || channel >= 0 ? 1 : 4; }
+  bool InScope(int i) const { return channel < 0 || i == channel; }
+  int Function(int i) const { return common || channel >= 0 ? 0 : i; }
+};
+
+// The basis row of entry (k, i), multiplied by the model for a multiplicative form; the ranges of
+// x are the fitted signature's when given, else the data's.
+SparseRow Row(const Prepared& p, const Trial& t, const Signature* fit, size_t k, int i) {
+  const SignatureData& d = *p.d;
+  const int v = int(t.variable);
+  const double lo = fit ? fit->lo : p.range[v][0], hi = fit ? fit->hi : p.range[v][1];
+  SparseRow row;
+  if (t.variable == SignatureVariable::kDirection) {
+    double bu[4], bv[4];
+    const double lo2 = fit ? fit->lo2 : p.v_range[0], hi2 = fit ? fit->hi2 : p.v_range[1];
+    const int ju = Bspline(d.tan[k][0], lo, hi, t.nb, bu);
+    const int jv = Bspline(d.tan[k][1], lo2, hi2, t.nb, bv);
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 4; ++c) {
+        row.idx[row.n] = (ju + a) * t.nb + jv + c;
+        row.val[row.n++] = bu[a] * bv[c];
+      }
+  } else {
+    const int j = Bspline(X(p, t.variable, k, i, t.source), lo, hi, t.nb, row.val);
+    row.n = 4;
+    for (int a = 0; a < 4; ++a) row.idx[a] = j + a;
+  }
+  if (t.form == SignatureForm::kMultiplicative)
+    for (int a = 0; a < row.n; ++a) row.val[a] *= d.model[k][i];
+  return row;
+}
+
+void Accumulate(const SparseRow& row, double r, Eigen::MatrixXd& A, Eigen::VectorXd& b) {
+  for (int a = 0; a < row.n; ++a) {
+    b[row.idx[a]] += row.val[a] * r;
+    for (int c = 0; c < row.n; ++c) A(row.idx[a], row.idx[c]) += row.val[a] * row.val[c];
+  }
+}
+
+// The penalty: second differences of the coefficients (along both axes for direction).
+Eigen::MatrixXd Penalty(const Trial& t) {
+  const int P = t.P();
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(P, P);
+  auto add = [&](int a, int b, int c) {  // (x_a - 2 x_b + x_c)^2
+    const int idx[3] = {a, b, c};
+    const double w[3] = {1, -2, 1};
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) R(idx[p], idx[q]) += w[p] * w[q];
+  };
+  if (t.variable == SignatureVariable::kDirection) {
+    for (int a = 0; a < t.nb; ++a)
+      for (int c = 0; c + 2 < t.nb; ++c) {
+        add(a * t.nb + c, a * t.nb + c + 1, a * t.nb + c + 2);
+        add(c * t.nb + a, (c + 1) * t.nb + a, (c + 2) * t.nb + a);
+      }
+  } else {
+    for (int j = 0; j + 2 < P; ++j) add(j, j + 1, j + 2);
+  }
+  return R;
+}
+
+Eigen::VectorXd Solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                      const Eigen::MatrixXd& R) {
+  const double mean_diag = std::max(A.trace() / A.rows(), 1e-300);
+  Eigen::MatrixXd M = A + kPenalty * mean_diag * R;
+  M.diagonal().array() += 1e-10 * mean_diag;
+  return M.ldlt().solve(b);
+}
+
+struct Scored {
+  Trial t;
+  double gain = -1e300;
+};
+
+// The held-out gain of trial t on residuals r (4 per sample), in units of sigma^2.
+double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r) {
+  const SignatureData& d = *p.d;
+  const int P = t.P(), F = t.Functions();
+  std::vector<Eigen::MatrixXd> A(F * kFolds, Eigen::MatrixXd::Zero(P, P));
+  std::vector<Eigen::VectorXd> b(F * kFolds, Eigen::VectorXd::Zero(P));
+  for (size_t k = 0; k < p.N; ++k) {
+    const int fold = int((k / kFoldBlock) % kFolds);
+    for (int i = 0; i < 4; ++i) {
+      if (!d.use[4 * k + i] || !t.InScope(i)) continue;
+      const int g = t.Function(i) * kFolds + fold;
+      Accumulate(Row(p, t, nullptr, k, i), r[4 * k + i], A[g], b[g]);
+    }
+  }
+  const Eigen::MatrixXd R = Penalty(t);
+  double gain = 0;
+  for (int f = 0; f < F; ++f) {
+    Eigen::MatrixXd At = Eigen::MatrixXd::Zero(P, P);
+    Eigen::VectorXd bt = Eigen::VectorXd::Zero(P);
+    for (int q = 0; q < kFolds; ++q) {
+      At += A[f * kFolds + q];
+      bt += b[f * kFolds + q];
+    }
+    for (int q = 0; q < kFolds; ++q) {
+      const Eigen::MatrixXd& Aq = A[f * kFolds + q];
+      const Eigen::VectorXd& bq = b[f * kFolds + q];
+      const Eigen::VectorXd c = Solve(At - Aq, bt - bq, R);
+      gain += 2 * c.dot(bq) - c.dot(Aq * c);
+    }
+  }
+  return gain / (d.sigma * d.sigma);
+}
+
+// The trial fitted on all entries.
+Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r) {
+  const SignatureData& d = *p.d;
+  Signature s;
+  s.variable = t.variable;
+  s.form = t.form;
+  s.common = t.common;
+  s.source = t.source;
+  s.nb = t.nb;
+  s.lo = p.range[int(t.variable)][0], s.hi = p.range[int(t.variable)][1];
+  s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
+  for (int i = 0; i < 4; ++i)
+    if (t.InScope(i)) s.channels.push_back(i);
+  const int P = t.P(), F = t.Functions();
+  std::vector<Eigen::MatrixXd> A(F, Eigen::MatrixXd::Zero(P, P));
+  std::vector<Eigen::VectorXd> b(F, Eigen::VectorXd::Zero(P));
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i) {
+      if (!d.use[4 * k + i] || !t.InScope(i)) continue;
+      Accumulate(Row(p, t, &s, k, i), r[4 * k + i], A[t.Function(i)], b[t.Function(i)]);
+    }
+  const Eigen::MatrixXd R = Penalty(t);
+  for (int f = 0; f < F; ++f) s.coef.push_back(Solve(A[f], b[f], R));
+  return s;
+}
+
+Trial TrialOf(const Signature& s);
+
+// The signature's value at entry (k, i), prepared data p.
+double Value(const Prepared& p, const Signature& s, size_t k, int i) {
+  if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) return 0;
+  const Trial t = TrialOf(s);
+  return Row(p, t, &s, k, i).Dot(s.coef[t.Function(i)]);
+}
+
+Trial TrialOf(const Signature& s) {
+  Trial t{s.variable, s.form};
+  t.common = s.common;
+  t.source = s.source;
+  t.nb = s.nb;
+  if (!s.common && s.channels.size() == 1) t.channel = s.channels[0];
+  return t;
+}
+
+// Every trial the data offer.
+std::vector<Trial> Trials(const SignatureData& d) {
+  std::vector<Trial> out;
+  std::vector<SignatureVariable> vars = {SignatureVariable::kLevel, SignatureVariable::kDirection,
+                                         SignatureVariable::kTime};
+  if (!d.T.empty()) vars.push_back(SignatureVariable::kTemperature);
+  if (!d.t.empty()) vars.push_back(SignatureVariable::kRate);
+  for (SignatureVariable v : vars)
+    for (SignatureForm f : {SignatureForm::kAdditive, SignatureForm::kMultiplicative}) {
+      const bool two_d = v == SignatureVariable::kDirection;
+      const std::vector<int> nbs =
+          two_d ? std::vector<int>(std::begin(kComplexity2), std::end(kComplexity2))
+                : std::vector<int>(std::begin(kComplexity1), std::end(kComplexity1));
+      for (int nb : nbs)
+        for (int scope = -2; scope < 4; ++scope) {  // -2 common, -1 each, 0-3 one channel
+          Trial t{v, f};
+          t.nb = nb;
+          t.common = scope == -2;
+          t.channel = scope >= 0 ? scope : -1;
+          out.push_back(t);
+        }
+    }
+  for (SignatureForm f : {SignatureForm::kAdditive, SignatureForm::kMultiplicative})
+    for (int nb : kComplexity1)
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+          if (i != j) {
+            Trial t{SignatureVariable::kOtherChannel, f};
+            t.nb = nb;
+            t.channel = i;
+            t.source = j;
+            out.push_back(t);
+          }
+  return out;
+}
+
+const char* kCh = "ABCD";
+
+std::string ChannelsWords(const Signature& s) {
+  if (s.channels.size() == 4) return s.common ? "all channels alike" : "each channel its own";
+  std::string c = "channel ";
+  for (int i : s.channels) c += kCh[i];
+  return c;
+}
+
+// The words of a signature: form, channels, variable, size, where it is largest.
+std::string Words(const Signature& s, const Prepared& p) {
+  const SignatureData& d = *p.d;
+  // Where the signature is largest.
+  double big = 0;
+  size_t bk = 0;
+  int bi = 0;
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i : s.channels)
+      if (d.use[4 * k + i]) {
+        const double v = std::abs(Value(p, s, k, i));
+        if (v > big) big = v, bk = k, bi = i;
+      }
+  std::string where;
+  switch (s.variable) {
+    case SignatureVariable::kLevel:
+      where = "where the model gives " + Fmt(d.model[bk][bi], 3) + " V";
+      break;
+    case SignatureVariable::kDirection: {
+      const Eigen::Vector3d sun = Eigen::Vector3d(d.tan[bk][0], d.tan[bk][1], 1).normalized();
+      where =
+          "toward alpha = (" + Fmt(AlphaX_deg(sun), 3) + ", " + Fmt(AlphaY_deg(sun), 3) + ") deg";
+      break;
+    }
+    case SignatureVariable::kTime:
+      where = d.t.empty() ? "at sample " + std::to_string(bk) : "at t = " + Fmt(d.t[bk], 5) + " s";
+      break;
+    case SignatureVariable::kTemperature:
+      where = "at T = " + Fmt(d.T[bk], 3) + " deg C";
+      break;
+    case SignatureVariable::kRate:
+      where = "where the signal changes by " + Fmt(p.rate[4 * bk + bi], 3) + " V/s";
+      break;
+    case SignatureVariable::kOtherChannel:
+      where = std::string("where channel ") + kCh[s.source] + "'s model gives " +
+              Fmt(d.model[bk][s.source], 3) + " V";
+      break;
+  }
+  const std::string var =
+      s.variable == SignatureVariable::kOtherChannel
+          ? std::string("a function of channel ") + kCh[s.source] + "'s modelled signal"
+      : s.variable == SignatureVariable::kLevel
+          ? "a function of the channel's own signal level (a transfer curve)"
+      : s.variable == SignatureVariable::kDirection ? "a function of the sun direction"
+      : s.variable == SignatureVariable::kTime
+          ? (d.t.empty() ? "a function of the sample order" : "a function of time")
+      : s.variable == SignatureVariable::kTemperature ? "a function of the temperature"
+                                                      : "a function of the signal's rate of change";
+  std::string text;
+  // A level signature on one channel: its transfer curve, recorded against modelled level.
+  if (s.variable == SignatureVariable::kLevel && s.channels.size() == 1) {
+    const int i = s.channels[0];
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, lo = 1e300, hi = -1e300;
+    for (size_t k = 0; k < p.N; ++k) {
+      if (!d.use[4 * k + i]) continue;
+      const double x = d.model[k][i], y = x + Value(p, s, k, i);
+      sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    const double var_x = sxx - sx * sx / n;
+    const double slope = var_x > 0 ? (sxy - sx * sy / n) / var_x : 0;
+    if (std::abs(slope) < 0.1)
+      text = std::string("channel ") + kCh[i] +
+             "'s recorded level does not follow the light: slope " + FormatFixed(slope, 2) +
+             " against the model's " + Fmt(lo, 2) + "-" + Fmt(hi, 2) + " V, near " +
+             Fmt(sy / n, 4) + " V throughout";
+    else
+      text = std::string("channel ") + kCh[i] +
+             "'s recorded level follows the model's with slope " + FormatFixed(slope, 3) +
+             " over " + Fmt(lo, 2) + "-" + Fmt(hi, 2) + " V";
+    return text + "; " + Fmt(1e3 * s.size_V, 3) + " mV RMS, largest (" + Fmt(1e3 * big, 3) +
+           " mV) " + where;
+  }
+  return std::string(FormName(s.form)) + " on " + ChannelsWords(s) + ", " + var + ": " +
+         Fmt(1e3 * s.size_V, 3) + " mV RMS, largest (" + Fmt(1e3 * big, 3) + " mV) " + where;
+}
+
+}  // namespace
+
+const char* VariableName(SignatureVariable v) {
+  switch (v) {
+    case SignatureVariable::kLevel:
+      return "level";
+    case SignatureVariable::kDirection:
+      return "direction";
+    case SignatureVariable::kTime:
+      return "time";
+    case SignatureVariable::kTemperature:
+      return "temperature";
+    case SignatureVariable::kRate:
+      return "rate";
+    case SignatureVariable::kOtherChannel:
+      return "other_channel";
+  }
+  return "";
+}
+
+const char* FormName(SignatureForm f) {
+  return f == SignatureForm::kAdditive ? "additive" : "multiplicative";
+}
+
+std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d) {
+  const Prepared p = Prepare(d);
+  std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i) v[k][i] = Value(p, s, k, i);
+  return v;
+}
+
+std::vector<Signature> FindSignatures(const SignatureData& d) {
+  std::vector<Signature> out;
+  const Prepared p = Prepare(d);
+  if (p.N < 2 * kFolds * kFoldBlock || !(d.sigma > 0)) return out;
+  std::vector<double> r(4 * p.N, 0.0);
+  double M = 0;
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) r[4 * k + i] = d.y[k][i] - d.model[k][i], ++M;
+  const std::vector<Trial> trials = Trials(d);
+  for (int round = 0; round < 2; ++round) {
+    double before = 0;
+    for (double v : r) before += v * v;
+    before /= d.sigma * d.sigma;
+    // Every trial's held-out gain (in parallel; the winner then chosen in trial order, so the
+    // result does not depend on the thread count).
+    std::vector<double> gains(trials.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, d.threads))
+    for (long j = 0; j < long(trials.size()); ++j) gains[j] = HeldOutGain(p, trials[j], r);
+    Scored best;
+    for (size_t j = 0; j < trials.size(); ++j)
+      if (gains[j] > best.gain) best = {trials[j], gains[j]};
+    if (!(best.gain > MinGain(M))) break;
+    Signature s = FitAll(p, best.t, r);
+    s.gain = best.gain;
+    s.chi2_dof_held_out_before = before / M;
+    s.chi2_dof_held_out_after = (before - best.gain) / M;
+    s.held_out_removed = before > M ? best.gain / (before - M) : 0;
+    double ss = 0, n = 0;
+    for (size_t k = 0; k < p.N; ++k)
+      for (int i : s.channels)
+        if (d.use[4 * k + i]) {
+          const double v = Value(p, s, k, i);
+          ss += v * v, ++n;
+          r[4 * k + i] -= v;
+        }
+    s.size_V = n > 0 ? std::sqrt(ss / n) : 0;
+    s.text = Words(s, p);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace quadsun::diagnosis

@@ -1,0 +1,76 @@
+#pragma once
+// Signatures: when the library leaves a mismatch, what is left described as a smooth function of
+// one explanatory variable at a time, chosen on held-out samples (docs/diagnosis.md, "Signatures").
+//
+// For entry (sample k, channel i) with recorded value y_ki and the final model's expected value
+// m_ki, the residual r_ki = y_ki - m_ki is modelled as
+//   additive:        r_ki = f(x_ki)
+//   multiplicative:  r_ki = m_ki f(x_ki)
+// over one variable x:
+//   level          x = m_ki, the channel's own modelled signal (a transfer curve)
+//   direction      x = (tan alpha_x, tan alpha_y) of sample k (the sun in the sensor frame)
+//   time           x = t_k (the sample's order when there is no time)
+//   temperature    x = T_k (a temp_C column)
+//   rate           x = dm_ki/dt, the modelled signal's time derivative (central differences)
+//   other_channel  x = m_kj, another channel's modelled signal (one channel i explained by j)
+// in a scope: one function common to all channels, one channel alone, or each channel its own.
+// f is a cubic B-spline with nb coefficients on uniform knots over the range of x (direction: the
+// tensor product of two, nb per axis), fitted by least squares with a light second-difference
+// penalty. The complexity and the winner (variable, form, scope) are chosen by K-fold
+// cross-validation, never by the in-sample chi^2: the folds are blocks of kFoldBlock consecutive
+// samples dealt round-robin, and a candidate's score is the held-out chi^2 it removes,
+//   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
+// A signature is reported when its gain exceeds MinGain(M) = 25 + 2 sqrt(M) (M used entries: the
+// spread of the best of a few hundred candidates' gains on noise alone stays far under it); a
+// second one is sought on what the first leaves and reported when it gains as much again.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "models/sensor_model.h"
+
+namespace quadsun::diagnosis {
+
+enum class SignatureVariable { kLevel, kDirection, kTime, kTemperature, kRate, kOtherChannel };
+enum class SignatureForm { kAdditive, kMultiplicative };
+const char* VariableName(SignatureVariable v);  // "level", "direction", ...
+const char* FormName(SignatureForm f);          // "additive", "multiplicative"
+
+// What the signatures are sought in: the used samples and their final model.
+struct SignatureData {
+  std::vector<Channels> y, model;    // recorded values, the final model's expected values [V]
+  std::vector<uint8_t> use;          // 4 per sample
+  std::vector<Eigen::Vector2d> tan;  // (tan alpha_x, tan alpha_y) per sample
+  std::vector<double> t;             // [s]; empty: none (time is then the sample order)
+  std::vector<double> T;             // [deg C]; empty: no temperature
+  double sigma = 0;                  // noise per entry [V]
+  int threads = 1;                   // the search's (its result does not depend on them)
+};
+
+struct Signature {
+  SignatureVariable variable = SignatureVariable::kLevel;
+  SignatureForm form = SignatureForm::kAdditive;
+  // The channels it applies to (0-3 for A-D); `common`: one function shared by them all, else one
+  // function per channel listed. other_channel: `source` is the channel j whose signal is x.
+  std::vector<int> channels;
+  bool common = false;
+  int source = -1;
+  int nb = 0;                         // B-spline coefficients (per axis for direction)
+  double lo = 0, hi = 0;              // range of x (direction: alpha_x's tan)
+  double lo2 = 0, hi2 = 0;            // direction: alpha_y's tan
+  std::vector<Eigen::VectorXd> coef;  // per function (one when common)
+  // Held-out figures: chi^2 per held-out entry before and after, and the share of the held-out
+  // excess over the noise it removes; its size: the RMS of its values over the entries [V].
+  double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0, held_out_removed = 0;
+  double gain = 0;  // held-out chi^2 removed
+  double size_V = 0;
+  std::string text;  // in words
+};
+
+// The signatures of `data`, best first: none, one or two (see the header comment).
+std::vector<Signature> FindSignatures(const SignatureData& data);
+
+// The signature's values [V] at every entry of `data` (0 outside its channels).
+std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
+
+}  // namespace quadsun::diagnosis

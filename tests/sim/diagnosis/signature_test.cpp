@@ -1,0 +1,145 @@
+// Signatures (sim/diagnosis/signature.h) on recordings whose cause is outside the library, made by
+// generators written here (not by the forward model's switches): each must come back with its
+// variable, channels and form, remove most of the held-out excess, and leave the noise; noise
+// alone must give none.
+#include "sim/diagnosis/signature.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "tests/sim/diagnosis/noiseless.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+constexpr double kSigma = 0.002;
+
+// A 60 x 60 raster over +-5 deg, one sample a second, the detector's temperature swinging
+// 20 +- 10 deg C over 3000 s; the model HORYU-IV's noise-free signals; the recording the model
+// changed by `cause` (y from m, the sample's tan, t, T), plus white noise.
+using Cause = std::function<Channels(const Channels& m, size_t k, const Eigen::Vector2d& tan,
+                                     double t, double T)>;
+SignatureData Make(const Cause& cause, unsigned seed = 1) {
+  const SensorConfig c = testing_diagnosis::NoiselessBase(2.0);
+  SignatureData d;
+  d.sigma = kSigma;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, kSigma);
+  for (int j = 0; j < 60; ++j)
+    for (int i = 0; i < 60; ++i) {
+      const size_t k = d.y.size();
+      const double ax = (-5 + 10.0 * i / 59) * M_PI / 180, ay = (-5 + 10.0 * j / 59) * M_PI / 180;
+      const Eigen::Vector2d tan(std::tan(ax), std::tan(ay));
+      const double t = double(k), T = 20 + 10 * std::sin(2 * M_PI * t / 3000);
+      const Channels m = NoiselessSignals(c, Eigen::Vector3d(tan[0], tan[1], 1).normalized());
+      Channels y = cause(m, k, tan, t, T);
+      for (double& v : y) v += noise(rng);
+      d.y.push_back(y);
+      d.model.push_back(m);
+      d.tan.push_back(tan);
+      d.t.push_back(t);
+      d.T.push_back(T);
+      for (int q = 0; q < 4; ++q) d.use.push_back(1);
+    }
+  return d;
+}
+
+// chi^2 per entry of what is left after the signatures.
+double LeftChi2(const SignatureData& d, const std::vector<Signature>& sigs) {
+  std::vector<Channels> r(d.y.size());
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int i = 0; i < 4; ++i) r[k][i] = d.y[k][i] - d.model[k][i];
+  for (const Signature& s : sigs) {
+    const std::vector<Channels> v = SignatureValues(s, d);
+    for (size_t k = 0; k < r.size(); ++k)
+      for (int i = 0; i < 4; ++i) r[k][i] -= v[k][i];
+  }
+  double ss = 0;
+  for (const Channels& c : r)
+    for (double v : c) ss += v * v;
+  return ss / (kSigma * kSigma) / (4.0 * r.size());
+}
+
+void ExpectFound(const std::vector<Signature>& sigs, SignatureVariable v,
+                 const std::vector<int>& channels, const SignatureData& d) {
+  ASSERT_FALSE(sigs.empty());
+  const Signature& s = sigs[0];
+  EXPECT_EQ(s.variable, v) << s.text;
+  EXPECT_EQ(s.channels, channels) << s.text;
+  EXPECT_GT(s.held_out_removed, 0.8) << s.text;
+  EXPECT_LT(s.chi2_dof_held_out_after, s.chi2_dof_held_out_before) << s.text;
+  EXPECT_LT(LeftChi2(d, sigs), 1.1) << s.text;
+  std::printf("%s\n", s.text.c_str());
+}
+
+TEST(Signature, NoiseAloneGivesNone) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const SignatureData d =
+        Make([](const Channels& m, size_t, auto&, double, double) { return m; }, seed);
+    const std::vector<Signature> s = FindSignatures(d);
+    EXPECT_TRUE(s.empty()) << s.front().text;
+  }
+}
+
+// A channel that no longer follows the light: C reads 0.9 V whatever it receives.
+TEST(Signature, DeadChannelIsItsOwnLevel) {
+  const SignatureData d = Make([](Channels m, size_t, auto&, double, double) {
+    m[2] = 0.9;
+    return m;
+  });
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kLevel, {2}, d);
+  EXPECT_NE(s[0].text.find("does not follow the light"), std::string::npos) << s[0].text;
+}
+
+// A glint: extra light on every channel from one direction.
+TEST(Signature, GlintIsAFunctionOfTheDirection) {
+  const SignatureData d = Make([](Channels m, size_t, const Eigen::Vector2d& tan, double, double) {
+    const double du = tan[0] - 0.03, dv = tan[1] + 0.02;
+    for (double& v : m) v += 0.02 * std::exp(-(du * du + dv * dv) / (2 * 0.02 * 0.02));
+    return m;
+  });
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kDirection, {0, 1, 2, 3}, d);
+  EXPECT_EQ(s[0].form, SignatureForm::kAdditive);
+}
+
+// A gain that drifts with time, the same on every channel.
+TEST(Signature, GainDriftIsMultiplicativeInTime) {
+  const SignatureData d = Make([](Channels m, size_t, auto&, double t, double) {
+    for (double& v : m) v *= 1 + 0.03 * std::sin(2 * M_PI * t / 2000);
+    return m;
+  });
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kTime, {0, 1, 2, 3}, d);
+  EXPECT_EQ(s[0].form, SignatureForm::kMultiplicative);
+  EXPECT_TRUE(s[0].common);
+}
+
+// Electrical crosstalk of B into C, whatever the level (the library's needs saturation).
+TEST(Signature, LinearCrosstalkIsAnotherChannelsSignal) {
+  const SignatureData d = Make([](Channels m, size_t, auto&, double, double) {
+    m[2] += 0.08 * m[1];
+    return m;
+  });
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kOtherChannel, {2}, d);
+  EXPECT_EQ(s[0].source, 1);
+}
+
+// Offsets that grow with the square of the temperature, each channel its own.
+TEST(Signature, QuadraticThermalOffsetsAreAFunctionOfTemperature) {
+  const SignatureData d = Make([](Channels m, size_t, auto&, double, double T) {
+    for (int i = 0; i < 4; ++i) m[i] += 1e-4 * (i + 1) * (T - 20) * (T - 20);
+    return m;
+  });
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kTemperature, {0, 1, 2, 3}, d);
+  EXPECT_FALSE(s[0].common);
+}
+
+}  // namespace
+}  // namespace quadsun::diagnosis
