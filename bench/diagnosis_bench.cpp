@@ -11,6 +11,7 @@
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
+#include "sim/diagnosis/signature.h"
 #include "sim/sweep.h"
 
 namespace {
@@ -78,6 +79,33 @@ BENCHMARK(BM_Diagnose)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
+
+// The signature stage alone (sim/diagnosis/signature.h) on the 78 x 78 grid (6084 samples) with a
+// channel that no longer follows the light (C at 0.9 V), 2 threads: two rounds of the search (the
+// target: at most 1 s added to a 6000-sample diagnosis).
+void BM_SignatureSearch6000(benchmark::State& state) {
+  const Case k = MakeCase(2);
+  SensorConfig c = k.nominal.sensor;
+  c.electronics.noise.enabled = false;
+  c.electronics.adc.enabled = false;
+  diagnosis::SignatureData d;
+  d.sigma = 0.002;
+  d.threads = 2;
+  for (size_t j = 0; j < k.rec.sun.size(); ++j) {
+    const Eigen::Vector3d& s = k.rec.sun[j];
+    const Channels m = NoiselessSignals(c, s);
+    Channels y = k.rec.signals[j];
+    y[2] = 0.9 + (y[0] - m[0]);  // channel A's noise, on a dead channel C
+    d.model.push_back(m);
+    d.y.push_back(y);
+    d.tan.push_back({s.x() / s.z(), s.y() / s.z()});
+    for (int i = 0; i < 4; ++i) d.use.push_back(1);
+  }
+  size_t found = 0;
+  for (auto _ : state) found = diagnosis::FindSignatures(d).size();
+  state.counters["signatures"] = double(found);
+}
+BENCHMARK(BM_SignatureSearch6000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_ForwardModel6000(benchmark::State& state) {
   const Case k = MakeCase(1);
