@@ -183,7 +183,8 @@ struct Diagnosis {
   FittedParameter G_baseline, G_final;
   // explained: the final model fits to the noise (chi^2/dof within 1 + 5 sqrt(2/dof) + 0.05, no
   // region left) with plausible parameters. Then `effects` are the effects found; otherwise they
-  // are moved to `partial` (what the library explains of it) and `effects` is empty.
+  // are found only when each removes at least 90 % of the mismatch (a remainder is left, described
+  // by `signatures`); the others are moved to `partial` (what the library explains of it).
   bool explained = false;
   std::vector<AddedEffect> effects, partial;
   std::vector<RejectedCandidate> rejected;  // first reason per candidate

@@ -10,6 +10,9 @@
 namespace quadsun::diagnosis {
 namespace {
 
+// A named effect that removes this share of the mismatch is found, even with a remainder left.
+constexpr double kDecisive = 0.9;
+
 // Least-squares slope of the residual against the model level, per channel, over the used entries
 // above 5 % of the largest level: (slope as a fraction of the level, its z).
 std::pair<double, double> LevelSlope(const Data& d, const std::vector<Channels>& model, int i) {
@@ -122,17 +125,38 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
     }
     if (listed) v << ".";
   } else {
-    out.partial = std::move(out.effects);
+    // A named effect that removes most of the mismatch is found even though a remainder is left
+    // (the verdict's tiers), unless the nominal model's own signature models the recording better
+    // held out; the others are partial.
+    std::vector<AddedEffect> named = std::move(out.effects);
     out.effects.clear();
     if (signatures) out.signatures = signatures();
+    for (AddedEffect& e : named)
+      (e.mismatch_removed >= kDecisive && !out.signatures_replace_partial ? out.effects
+                                                                          : out.partial)
+          .push_back(std::move(e));
     out.pattern.clear();
     for (const SignatureFound& f : out.signatures)
       out.pattern += (out.pattern.empty() ? "" : "; and, in what it leaves, ") + f.text;
     if (out.pattern.empty()) out.pattern = Pattern(d, model, out.regions_after);
-    v << "Nothing in the library explains the recording: the best model leaves "
-      << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof " << Fmt(out.final.chi2_dof)
-      << ", the noise alone would give at most " << Fmt(limit) << "; the nominal model "
-      << Fmt(1e3 * out.baseline.rms_V) << " mV, chi2/dof " << Fmt(out.baseline.chi2_dof) << ")";
+    if (!out.effects.empty()) {
+      v << "The nominal model misses ";
+      for (size_t i = 0; i < out.effects.size(); ++i) {
+        const AddedEffect& e = out.effects[i];
+        v << (i ? (i + 1 == out.effects.size() ? " and " : ", ") : "") << e.name;
+        if (!e.setting.empty()) v << " (" << e.setting << ")";
+      }
+      double removed = 0;
+      for (const AddedEffect& e : out.effects) removed += e.mismatch_removed;
+      v << ": found, removing " << Fmt(100 * removed, 3)
+        << " % of the mismatch. The remainder is not explained by the library: ";
+    } else {
+      v << "Nothing in the library explains the recording: ";
+    }
+    v << "the best model leaves " << Fmt(1e3 * out.final.rms_V) << " mV (chi2/dof "
+      << Fmt(out.final.chi2_dof) << ", the noise alone would give at most " << Fmt(limit)
+      << "; the nominal model " << Fmt(1e3 * out.baseline.rms_V) << " mV, chi2/dof "
+      << Fmt(out.baseline.chi2_dof) << ")";
     if (!out.regions_after.empty())
       v << " and " << out.regions_after.size() << " region"
         << (out.regions_after.size() > 1 ? "s" : "")

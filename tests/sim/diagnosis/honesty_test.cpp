@@ -85,6 +85,30 @@ TEST(Honesty, DeadChannelIsNotExplainedByAnyWiring) {
     EXPECT_TRUE(e.name != "channel_swap" && e.name != "inverted_output") << d.verdict;
 }
 
+// The verdict's tiers: a library effect that removes most of the mismatch (an inverted front end)
+// is found although a remainder outside the library is left (a glint of 15 mV toward one
+// direction, added to the recorded values); the recording is not explained, and what is left is
+// described as a function of the direction.
+TEST(Honesty, DecisiveLibraryEffectIsFoundAndTheRemainderDescribed) {
+  const Scenario nominal = Grid();
+  Recording r = Record(ConcealEffects(nominal, {"inverted_output"}));
+  for (size_t k = 0; k < r.signals.size(); ++k) {
+    const Eigen::Vector3d& s = r.sun[k];
+    const double du = s.x() / s.z() - 0.05, dv = s.y() / s.z() + 0.04;
+    for (double& v : r.signals[k]) v += 0.015 * std::exp(-(du * du + dv * dv) / (2 * 0.03 * 0.03));
+  }
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("inverted + glint: %s\n", d.verdict.c_str());
+  EXPECT_FALSE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "inverted_output");
+  EXPECT_EQ(d.verdict.rfind("The nominal model misses inverted_output: found", 0), 0u) << d.verdict;
+  EXPECT_NE(d.verdict.find("The remainder is not explained by the library"), std::string::npos);
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  EXPECT_EQ(d.signatures[0].variable, "direction") << d.signatures[0].text;
+  EXPECT_EQ(d.signatures[0].channels, "ABCD") << d.signatures[0].text;
+}
+
 // Outside the whole library, on a recording that visits each direction seven times: every channel's
 // gain drifts by 3 % over the recording (not with the temperature). The repeats then differ by
 // the drift, so the noise comes from the neighbouring samples instead (before: the repeats gave
