@@ -253,6 +253,40 @@ std::vector<Signature> Find(const Context& ctx, const State& s, const std::vecto
   return sigs;
 }
 
+// The signature's function sampled for its figure (101 points; direction, 41 x 41).
+void SampleForFigure(const Signature& g, SignatureFound& f) {
+  constexpr int kPoints = 101, kGrid = 41;
+  if (g.variable == SignatureVariable::kDirection) {
+    ResidualMap& m = f.map;
+    m.dims = 2, m.nx = m.ny = kGrid;
+    m.ax0 = std::atan(g.lo) * 180 / kPi, m.ax1 = std::atan(g.hi) * 180 / kPi;
+    m.ay0 = std::atan(g.lo2) * 180 / kPi, m.ay1 = std::atan(g.hi2) * 180 / kPi;
+    for (int j = 0; j < kGrid; ++j)
+      for (int i = 0; i < kGrid; ++i) {
+        const double ax = m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / kGrid,
+                     ay = m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / kGrid;
+        m.value.push_back(
+            SignatureFunction(g, 0, std::tan(ax * kPi / 180), std::tan(ay * kPi / 180)));
+      }
+    return;
+  }
+  static const char* kLabels[] = {"level: the channel's modelled signal [V]",
+                                  "direction",
+                                  "time [s]",
+                                  "temperature [deg C]",
+                                  "rate: the modelled signal's change [V/s]",
+                                  "the other channel's modelled signal [V]"};
+  f.x_label = kLabels[int(g.variable)];
+  for (int q = 0; q < kPoints; ++q) f.x.push_back(g.lo + (g.hi - g.lo) * q / (kPoints - 1));
+  const size_t functions = g.coef.size();
+  for (size_t fn = 0; fn < functions; ++fn) {
+    std::string label = g.common ? "all channels" : std::string("channel ") + f.channels[fn];
+    std::vector<double> y;
+    for (double x : f.x) y.push_back(SignatureFunction(g, int(fn), x));
+    f.curves.push_back({label, y});
+  }
+}
+
 // The signatures reported: those of what the final model leaves, or, when they leave less on
 // held-out samples, those of what the nominal model leaves (the library's partial fits are then
 // not needed: `replaces_partial`).
@@ -279,6 +313,7 @@ std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
     f.chi2_dof_held_out_after = g.chi2_dof_held_out_after;
     f.size_V = g.size_V;
     f.text = g.text;
+    SampleForFigure(g, f);
     out.push_back(f);
   }
   return out;

@@ -116,20 +116,6 @@ struct RejectedCandidate {
   std::vector<FittedParameter> params;
 };
 
-// What the library leaves, modelled from the data (sim/diagnosis/signature.h): the residual as a
-// smooth function of one variable, chosen and scored on held-out samples.
-struct SignatureFound {
-  std::string variable;         // level | direction | time | temperature | rate | other_channel
-  std::string form;             // additive | multiplicative
-  std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
-  bool common = false;          // one function for all its channels (else one each)
-  std::string source;           // other_channel: the channel whose modelled signal it follows
-  double held_out_removed = 0;  // share of the held-out excess chi^2 it removes
-  double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0;
-  double size_V = 0;  // RMS of its values over its entries
-  std::string text;   // in words
-};
-
 struct Region {
   std::string kind;         // channel | level | attitude | time | temperature
   std::string text;         // in words and numbers
@@ -146,6 +132,27 @@ struct ResidualMap {
   int nx = 0, ny = 0;
   double ax0 = 0, ax1 = 0, ay0 = 0, ay1 = 0;  // [deg] extent (widened to 1 deg where it is ~0)
   std::vector<double> value;                  // ny x nx, NaN where empty
+};
+
+// What the library leaves, modelled from the data (sim/diagnosis/signature.h): the residual as a
+// smooth function of one variable, chosen and scored on held-out samples.
+struct SignatureFound {
+  std::string variable;         // level | direction | time | temperature | rate | other_channel
+  std::string form;             // additive | multiplicative
+  std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
+  bool common = false;          // one function for all its channels (else one each)
+  std::string source;           // other_channel: the channel whose modelled signal it follows
+  double held_out_removed = 0;  // share of the held-out excess chi^2 it removes
+  double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0;
+  double size_V = 0;  // RMS of its values over its entries
+  std::string text;   // in words
+  // The function itself, for its figure: 1-D, its x values and each function's values (V when
+  // additive, a fraction of the model when multiplicative), labelled by channel; direction, a map
+  // over (alpha_x, alpha_y) of the first function.
+  std::string x_label;
+  std::vector<double> x;
+  std::vector<std::pair<std::string, std::vector<double>>> curves;
+  ResidualMap map;
 };
 
 // Mean angle errors [deg] over the fine-mode samples of the poly algorithm, calibrated on a model's

@@ -301,6 +301,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
         << " (removes " << F(100 * f.held_out_removed, 3) << " % of the held-out excess; chi2/dof "
         << "held out " << F(f.chi2_dof_held_out_before, 4) << " -> "
         << F(f.chi2_dof_held_out_after, 4) << ")\n";
+    m << Figure(d, "signature.png", "the winning signature");
   }
   if (!d.fit_notes.empty()) {
     m << "\nFits that did not converge (their figures are where the solver stopped):\n\n";
@@ -325,16 +326,63 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   return m.str();
 }
 
+// The winning signature's function: a curve per function over its variable, or a map over the
+// direction; in mV when additive, in % of the model when multiplicative.
+void WriteSignaturePng(const std::string& path, const SignatureFound& f) {
+  const bool rel = f.form == "multiplicative";
+  const double unit = rel ? 100 : 1e3;
+  const std::string what = std::string(rel ? "relative residual [%]" : "residual [mV]");
+  const std::string base = path + ".gp";
+  std::ostringstream g;
+  g << "set terminal pngcairo size 800,600 noenhanced\n"
+    << "set output '" << path << ".tmp'\n"
+    << "set title '" << f.form << " on " << f.channels << ", a function of " << f.variable
+    << " (held out: removes " << F(100 * f.held_out_removed, 3) << " % of the excess)'\n";
+  {
+    std::ofstream d(base + ".dat");
+    if (f.map.dims == 2) {
+      const ResidualMap& m = f.map;
+      double a = 1e-9;  // a colour scale centred on 0: white where nothing is left
+      for (double v : m.value) a = std::max(a, std::abs(unit * v));
+      g << "set cbrange [" << -a << ":" << a << "]\n";
+      for (int j = 0; j < m.ny; ++j) {
+        for (int i = 0; i < m.nx; ++i)
+          d << m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / m.nx << " "
+            << m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / m.ny << " "
+            << F(unit * m.value[j * m.nx + i], 6) << "\n";
+        d << "\n";
+      }
+      g << "set xlabel 'alpha_x [deg]'\nset ylabel 'alpha_y [deg]'\nset cblabel '" << what
+        << "'\nset view map\nset palette defined (-1 'blue', 0 'white', 1 'red')\n"
+        << "set xrange [" << m.ax0 << ":" << m.ax1 << "]\nset yrange [" << m.ay0 << ":" << m.ay1
+        << "]\nplot '" << base << ".dat' using 1:2:3 with image notitle\n";
+    } else {
+      for (size_t q = 0; q < f.x.size(); ++q) {
+        d << F(f.x[q], 8);
+        for (const auto& [label, y] : f.curves) d << " " << F(unit * y[q], 6);
+        d << "\n";
+      }
+      g << "set xlabel '" << f.x_label << "'\nset ylabel '" << what << "'\nset grid\nplot";
+      for (size_t c = 0; c < f.curves.size(); ++c)
+        g << (c ? "," : "") << " '" << base << ".dat' using 1:" << c + 2
+          << " with lines lw 2 title '" << f.curves[c].first << "'";
+      g << "\n";
+    }
+  }
+  RunGnuplot(g.str(), path, {base + ".dat"});
+}
+
 void WriteDiagnosisReport(const std::string& dir, Diagnosis& d) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the report directory (" + ec.message() + ")");
   d.figures.clear();
-  double cmax = 3;
-  for (double v : d.map_before.value)
-    if (std::isfinite(v)) cmax = std::max(cmax, v);
-  // A figure that cannot be drawn never loses the diagnosis: the report says which and why.
+  // A figure that cannot be drawn never loses the diagnosis: the report says which and why. Each
+  // map has its own colour scale (a shared one left the after-map of a gross misfit blank).
   auto figure = [&](const std::string& name, const ResidualMap& m, const std::string& title) {
+    double cmax = 3;
+    for (double v : m.value)
+      if (std::isfinite(v)) cmax = std::max(cmax, v);
     try {
       WriteResidualPng(dir + "/" + name, m, title, cmax);
       d.figures.push_back({name, ""});
@@ -344,6 +392,14 @@ void WriteDiagnosisReport(const std::string& dir, Diagnosis& d) {
   };
   figure("residuals_before.png", d.map_before, "residual RMS / sigma, nominal model");
   figure("residuals_after.png", d.map_after, "residual RMS / sigma, fitted model");
+  if (!d.signatures.empty()) {
+    try {
+      WriteSignaturePng(dir + "/signature.png", d.signatures[0]);
+      d.figures.push_back({"signature.png", ""});
+    } catch (const InputError& e) {
+      d.figures.push_back({"signature.png", e.what()});
+    }
+  }
   Scenario fitted = d.fitted;
   WriteText(dir + "/fitted.toml",
             "# Fitted by quadsun diagnose from " + d.recording + "\n" + ScenarioToToml(fitted));

@@ -412,6 +412,22 @@ const char* FormName(SignatureForm f) {
   return f == SignatureForm::kAdditive ? "additive" : "multiplicative";
 }
 
+double SignatureFunction(const Signature& s, int f, double x, double x2) {
+  const Eigen::VectorXd& c = s.coef[std::min<size_t>(f, s.coef.size() - 1)];
+  double bu[4], bv[4];
+  const int ju = Bspline(x, s.lo, s.hi, s.nb, bu);
+  if (s.variable != SignatureVariable::kDirection) {
+    double v = 0;
+    for (int a = 0; a < 4; ++a) v += bu[a] * c[ju + a];
+    return v;
+  }
+  const int jv = Bspline(x2, s.lo2, s.hi2, s.nb, bv);
+  double v = 0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) v += bu[a] * bv[b] * c[(ju + a) * s.nb + jv + b];
+  return v;
+}
+
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d) {
   const Prepared p = Prepare(d);
   std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});

@@ -70,6 +70,10 @@ struct Signature {
 // The signatures of `data`, best first: none, one or two (see the header comment).
 std::vector<Signature> FindSignatures(const SignatureData& data);
 
+// Function `f` of the signature (0 when common; else the index in `channels`) at x (direction: at
+// (x, x2) in tan alpha): volts when additive, a fraction of the model when multiplicative.
+double SignatureFunction(const Signature& s, int f, double x, double x2 = 0);
+
 // The signature's values [V] at every entry of `data` (0 outside its channels).
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
 
