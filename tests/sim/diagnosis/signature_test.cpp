@@ -141,5 +141,37 @@ TEST(Signature, QuadraticThermalOffsetsAreAFunctionOfTemperature) {
   EXPECT_FALSE(s[0].common);
 }
 
+// A front end that lags: each channel records the light of 0.4 s before, y(t) = m(t - tau), on a
+// spinning sensor (the sun sweeping across the field at 1.2 deg/s, sampled at 5 Hz) -- to first
+// order m - tau dm/dt, a function of the signal's rate of change.
+TEST(Signature, LaggingFrontEndIsAFunctionOfTheRate) {
+  const SensorConfig c = testing_diagnosis::NoiselessBase(2.0);
+  auto sun_at = [](double t) {
+    const double w = 1.2 * M_PI / 180, a = 4.5 * M_PI / 180;
+    return Eigen::Vector3d(std::tan(a * std::sin(w * t)), std::tan(0.6 * a * std::cos(0.7 * w * t)),
+                           1)
+        .normalized();
+  };
+  SignatureData d;
+  d.sigma = kSigma;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0, kSigma);
+  for (int k = 0; k < 4000; ++k) {
+    const double t = 0.2 * k;
+    const Eigen::Vector3d s = sun_at(t);
+    const Channels m = NoiselessSignals(c, s);
+    Channels y = NoiselessSignals(c, sun_at(t - 0.4));
+    for (double& v : y) v += noise(rng);
+    d.y.push_back(y);
+    d.model.push_back(m);
+    d.tan.push_back({s.x() / s.z(), s.y() / s.z()});
+    d.t.push_back(t);
+    for (int q = 0; q < 4; ++q) d.use.push_back(1);
+  }
+  const std::vector<Signature> s = FindSignatures(d);
+  ExpectFound(s, SignatureVariable::kRate, {0, 1, 2, 3}, d);
+  EXPECT_EQ(s[0].form, SignatureForm::kAdditive);
+}
+
 }  // namespace
 }  // namespace quadsun::diagnosis
