@@ -10,6 +10,9 @@
 #include <functional>
 #include <random>
 
+#include "sim/diagnosis/diagnosis.h"
+#include "sim/diagnosis/problem.h"
+#include "tests/sim/diagnosis/concealed.h"
 #include "tests/sim/diagnosis/noiseless.h"
 
 namespace quadsun::diagnosis {
@@ -171,6 +174,38 @@ TEST(Signature, LaggingFrontEndIsAFunctionOfTheRate) {
   const std::vector<Signature> s = FindSignatures(d);
   ExpectFound(s, SignatureVariable::kRate, {0, 1, 2, 3}, d);
   EXPECT_EQ(s[0].form, SignatureForm::kAdditive);
+}
+
+// No false signatures: where the library explains a recording, what its fitted model leaves holds
+// none either -- the cross-validation decides, not only the verdict (which seeks signatures only
+// when a recording is not explained). The fitted model's expected recorded values as the
+// diagnosis computes them (the ADC's clip expectation on the noise-free chain).
+TEST(Signature, NoneWhereTheLibraryExplainsTheRecording) {
+  const Scenario nominal =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/diagnosis/grid.toml",
+                   {"attitudes.alpha_x_deg.n=41", "attitudes.alpha_y_deg.n=41"});
+  for (const char* effect : {"detector_offset", "gain_mismatch", "dark_offset", "saturation"}) {
+    const Recording rec = testing_diagnosis::Record(ConcealEffects(nominal, {effect}));
+    const Diagnosis diag = Diagnose(nominal, rec, {});
+    ASSERT_TRUE(diag.explained) << effect << ": " << diag.verdict;
+    SensorConfig fitted = diag.fitted.sensor;
+    fitted.electronics.noise.enabled = false;
+    fitted.electronics.adc.enabled = false;
+    const double fs = nominal.sensor.electronics.adc.full_scale_V;
+    SignatureData d;
+    d.sigma = diag.noise_sigma_V;
+    for (size_t k = 0; k < rec.sun.size(); ++k) {
+      Channels m = NoiselessSignals(fitted, rec.sun[k]);
+      for (double& v : m) v = ClipMean(v, d.sigma, fs);
+      d.model.push_back(m);
+      d.y.push_back(rec.signals[k]);
+      const Eigen::Vector3d& s = rec.sun[k];
+      d.tan.push_back({s.x() / s.z(), s.y() / s.z()});
+      for (int q = 0; q < 4; ++q) d.use.push_back(1);
+    }
+    const std::vector<Signature> s = FindSignatures(d);
+    EXPECT_TRUE(s.empty()) << effect << ": " << s.front().text;
+  }
 }
 
 }  // namespace
