@@ -235,28 +235,31 @@ size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::strin
     H5::Exception::dontPrint();
     std::vector<Shard> files;
     std::vector<ShardMember> members;
+    std::vector<std::string> runs;  // each file's run without its shard
     for (const std::string& path : inputs) {
       const std::string kind = QuadsunFileKind(path);
       Shard s{path, std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY), {}};
       H5::Group root = s.file->openGroup("/");
       ShardMember m{path, root.attrExists("complete"), 0, 0, ""};
+      std::string r;
       if (root.attrExists("shards") && m.complete) {
         s.info = ReadShardInfo(root, 0);
         // The run's options but its shard must agree.
-        const std::string run = ReadRunAttribute(root);
+        const std::string full = ReadRunAttribute(root);
+        r = full.substr(0, full.find(" shard="));
         m.shard = s.info.shard;
         m.shards = s.info.shards;
-        m.run = kind + "\n" + run.substr(0, run.find(" shard=")) + "\n" +
-                std::to_string(s.info.total) + "\n" + ReadStringDataset(root, "config_toml") +
+        m.run = kind + "\n" + r + "\n" + std::to_string(s.info.total) + "\n" +
+                ReadStringDataset(root, "config_toml") +
                 ReadStringDataset(root, "calibration_toml");
       }
       members.push_back(m);
+      runs.push_back(r);
       files.push_back(std::move(s));
     }
-    for (size_t i : CheckShardSet(members))
-      shards.emplace(files[i].info.shard, std::move(files[i]));
-    const std::string run0 = ReadRunAttribute(shards[0].file->openGroup("/"));
-    run = run0.substr(0, run0.find(" shard="));
+    const std::vector<size_t> order = CheckShardSet(members);
+    run = runs[order[0]];
+    for (size_t i : order) shards.emplace(files[i].info.shard, std::move(files[i]));
     count = shards[0].info.shards;
     total = shards[0].info.total;
     const Scenario sc =

@@ -189,42 +189,57 @@ struct Scored {
   double gain = -1e300;
 };
 
-// The held-out gain of trial t on residuals r (4 per sample), in units of sigma^2.
-double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r) {
+// The normal equations of trial t on residuals r (4 per sample), per function and fold: index
+// function * kFolds + fold. Every entry's basis row uses the data's ranges of x, which the fitted
+// signature keeps.
+struct NormalEquations {
+  std::vector<Eigen::MatrixXd> A;
+  std::vector<Eigen::VectorXd> b;
+};
+NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vector<double>& r) {
   const SignatureData& d = *p.d;
   const int P = t.P(), F = t.Functions();
-  std::vector<Eigen::MatrixXd> A(F * kFolds, Eigen::MatrixXd::Zero(P, P));
-  std::vector<Eigen::VectorXd> b(F * kFolds, Eigen::VectorXd::Zero(P));
+  NormalEquations n{std::vector<Eigen::MatrixXd>(F * kFolds, Eigen::MatrixXd::Zero(P, P)),
+                    std::vector<Eigen::VectorXd>(F * kFolds, Eigen::VectorXd::Zero(P))};
   for (size_t k = 0; k < p.N; ++k) {
     const int fold = int((k / kFoldBlock) % kFolds);
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i] || !t.InScope(i)) continue;
       const int g = t.Function(i) * kFolds + fold;
-      Accumulate(Row(p, t, nullptr, k, i), r[4 * k + i], A[g], b[g]);
+      Accumulate(Row(p, t, nullptr, k, i), r[4 * k + i], n.A[g], n.b[g]);
     }
   }
+  return n;
+}
+
+// The held-out gain of trial t, in units of sigma^2, and (when `coef` is given) each function's
+// coefficients fitted on all entries.
+double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                   std::vector<Eigen::VectorXd>* coef = nullptr) {
+  const NormalEquations n = Accumulations(p, t, r);
+  const int P = t.P(), F = t.Functions();
   const Eigen::MatrixXd R = Penalty(t);
   double gain = 0;
   for (int f = 0; f < F; ++f) {
     Eigen::MatrixXd At = Eigen::MatrixXd::Zero(P, P);
     Eigen::VectorXd bt = Eigen::VectorXd::Zero(P);
     for (int q = 0; q < kFolds; ++q) {
-      At += A[f * kFolds + q];
-      bt += b[f * kFolds + q];
+      At += n.A[f * kFolds + q];
+      bt += n.b[f * kFolds + q];
     }
     for (int q = 0; q < kFolds; ++q) {
-      const Eigen::MatrixXd& Aq = A[f * kFolds + q];
-      const Eigen::VectorXd& bq = b[f * kFolds + q];
+      const Eigen::MatrixXd& Aq = n.A[f * kFolds + q];
+      const Eigen::VectorXd& bq = n.b[f * kFolds + q];
       const Eigen::VectorXd c = Solve(At - Aq, bt - bq, R);
       gain += 2 * c.dot(bq) - c.dot(Aq * c);
     }
+    if (coef) coef->push_back(Solve(At, bt, R));
   }
-  return gain / (d.sigma * d.sigma);
+  return gain / (p.d->sigma * p.d->sigma);
 }
 
 // The trial fitted on all entries.
 Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r) {
-  const SignatureData& d = *p.d;
   Signature s;
   s.variable = t.variable;
   s.form = t.form;
@@ -235,16 +250,7 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
-  const int P = t.P(), F = t.Functions();
-  std::vector<Eigen::MatrixXd> A(F, Eigen::MatrixXd::Zero(P, P));
-  std::vector<Eigen::VectorXd> b(F, Eigen::VectorXd::Zero(P));
-  for (size_t k = 0; k < p.N; ++k)
-    for (int i = 0; i < 4; ++i) {
-      if (!d.use[4 * k + i] || !t.InScope(i)) continue;
-      Accumulate(Row(p, t, &s, k, i), r[4 * k + i], A[t.Function(i)], b[t.Function(i)]);
-    }
-  const Eigen::MatrixXd R = Penalty(t);
-  for (int f = 0; f < F; ++f) s.coef.push_back(Solve(A[f], b[f], R));
+  HeldOutGain(p, t, r, &s.coef);
   return s;
 }
 

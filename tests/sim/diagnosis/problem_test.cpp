@@ -17,18 +17,7 @@ namespace {
 SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
 
 Data GridData(const SensorConfig& truth, double sigma) {
-  Data d;
-  for (int i = -3; i <= 3; ++i)
-    for (int j = -3; j <= 3; ++j) {
-      const Eigen::Vector3d s = SunFromTan(std::tan(i * 0.0233), std::tan(j * 0.0233));
-      d.sun.push_back(s);
-      d.y.push_back(NoiselessSignals(truth, s));
-      d.at.push_back({});
-      for (int c = 0; c < 4; ++c) d.use.push_back(1);
-    }
-  d.M = d.use.size();
-  d.sigma = sigma;
-  return d;
+  return testing_diagnosis::GridData(truth, sigma, 3, 0.0233);
 }
 
 TEST(DiagnosisProblem, ClipMeanIsTheExpectedClippedValue) {

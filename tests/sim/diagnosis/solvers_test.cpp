@@ -17,21 +17,11 @@ SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
 
 // Data made by `truth` at a 9 x 9 grid within +-4 deg, plus a fixed +-0.5 mV pattern.
 Data MakeData(const SensorConfig& truth, double sigma, bool pattern) {
-  Data d;
+  Data d = testing_diagnosis::GridData(truth, sigma, 4, 0.0175);
   int n = 0;
-  for (int i = -4; i <= 4; ++i)
-    for (int j = -4; j <= 4; ++j) {
-      const Eigen::Vector3d s = SunFromTan(std::tan(i * 0.0175), std::tan(j * 0.0175));
-      Channels y = NoiselessSignals(truth, s);
-      if (pattern)
-        for (double& v : y) v += ((n++ % 3) - 1) * 0.0005;
-      d.sun.push_back(s);
-      d.y.push_back(y);
-      d.at.push_back({});
-      for (int c = 0; c < 4; ++c) d.use.push_back(1);
-    }
-  d.M = d.use.size();
-  d.sigma = sigma;
+  if (pattern)
+    for (Channels& y : d.y)
+      for (double& v : y) v += ((n++ % 3) - 1) * 0.0005;
   return d;
 }
 
