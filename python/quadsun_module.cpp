@@ -436,6 +436,12 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
 PYBIND11_MODULE(quadsun, m) {
   using namespace quadsun;
   using py::arg;
+  // numpy's C API set up once, here, under the import's GIL: pybind11 2.10 does it lazily in a
+  // function-local static on the first array, which deadlocks when two threads reach it at once
+  // with numpy not yet imported (one waits on the static's guard holding the GIL, the other
+  // imports numpy and needs the GIL).
+  py::module_::import("numpy");
+  py::detail::npy_api::get();
   m.doc() =
       "quadsun: physics-based simulator of pinhole sun sensors on a quadrant photodiode "
       "(HORYU-IV; Faizullin et al. 2017). docs/python.md";

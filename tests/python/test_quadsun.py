@@ -148,6 +148,22 @@ def test_errormap_equals_the_cli(tmp_path):
     assert m["calibration"].to_toml() == h["calibration_toml"].decode()
 
 
+def test_two_threads_without_numpy_imported_first_do_not_deadlock():
+    # A fresh interpreter that imports quadsun before numpy, then calls it from two threads at
+    # once (it hung in __cxa_guard_acquire before numpy's set-up moved to the import).
+    code = ("import sys, threading; sys.path.insert(0, %r); import quadsun\n"
+            "s = quadsun.Scenario.load(%r)\n"
+            "out = {}\n"
+            "def run(i): out[i] = quadsun.errormap(s)['stats']\n"
+            "ts = [threading.Thread(target=run, args=(i,)) for i in range(2)]\n"
+            "[t.start() for t in ts]; [t.join() for t in ts]\n"
+            "assert out[0] == out[1]; print('ok')\n") % (str(Path(quadsun.__file__).parent),
+                                                         str(HORYU4))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                       cwd="/")
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
+
+
 def test_errormap_limits_are_named_as_python_spells_them():
     # The CLI and the module share the error map's policy; the message names the keyword
     # arguments, not the CLI's options.
