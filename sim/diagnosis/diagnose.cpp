@@ -270,12 +270,13 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
       }
     return;
   }
-  static const char* kLabels[] = {"level: the channel's modelled signal [V]",
+  // (no apostrophes: the labels go into single-quoted gnuplot strings)
+  static const char* kLabels[] = {"level: the modelled signal of the channel [V]",
                                   "direction",
                                   "time [s]",
                                   "temperature [deg C]",
-                                  "rate: the modelled signal's change [V/s]",
-                                  "the other channel's modelled signal [V]"};
+                                  "rate: the change of the modelled signal [V/s]",
+                                  "the modelled signal of the other channel [V]"};
   f.x_label = kLabels[int(g.variable)];
   for (int q = 0; q < kPoints; ++q) f.x.push_back(g.lo + (g.hi - g.lo) * q / (kPoints - 1));
   const size_t functions = g.coef.size();

@@ -340,7 +340,7 @@ void WriteSignaturePng(const std::string& path, const SignatureFound& f) {
     << " (held out: removes " << F(100 * f.held_out_removed, 3) << " % of the excess)'\n";
   {
     std::ofstream d(base + ".dat");
-    if (f.map.dims == 2) {
+    if (!f.map.value.empty()) {  // a direction signature (a ResidualMap's dims is 2 by default)
       const ResidualMap& m = f.map;
       double a = 1e-9;  // a colour scale centred on 0: white where nothing is left
       for (double v : m.value) a = std::max(a, std::abs(unit * v));

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/sweep.h"
@@ -36,10 +37,19 @@ TEST(Honesty, ConverterNonlinearityIsNotExplained) {
   Recording r = Record(nominal);
   for (Channels& s : r.signals)
     for (double& v : s) v += 0.06 * v * v;
-  const Diagnosis d = Diagnose(nominal, r, {});
+  Diagnosis d = Diagnose(nominal, r, {});
   std::printf("nonlinearity: %s\n", d.verdict.c_str());
   ExpectUnexplained(d);
   EXPECT_NE(d.pattern.find("signal level"), std::string::npos) << d.pattern;
+  // The signature's figure is drawn: a transfer curve over the level (a 1-D signature).
+  const std::string dir = (std::filesystem::temp_directory_path() / "quadsun_honesty_nl").string();
+  std::filesystem::remove_all(dir);
+  WriteDiagnosisReport(dir, d);
+  bool drawn = false;
+  for (const auto& [name, why] : d.figures) drawn |= name == "signature.png" && why.empty();
+  EXPECT_TRUE(drawn) << d.figures.back().second;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/signature.png"));
+  std::filesystem::remove_all(dir);
 }
 
 // The library without its wiring rows (inverted_output, channel_swap): what the diagnosis said of
