@@ -142,7 +142,7 @@ struct SignatureFound {
   std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
   bool common = false;          // one function for all its channels (else one each)
   std::string source;           // other_channel: the channel whose modelled signal it follows
-  double held_out_removed = 0;  // share of the held-out excess chi^2 it removes
+  double held_out_removed = 0;  // share of the recording's held-out excess chi^2 it removes
   double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0;
   double size_V = 0;  // RMS of its values over its entries
   std::string text;   // in words

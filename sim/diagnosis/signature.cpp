@@ -452,10 +452,13 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     for (int i = 0; i < 4; ++i)
       if (d.use[4 * k + i]) r[4 * k + i] = d.y[k][i] - d.model[k][i], ++M;
   const std::vector<Trial> trials = Trials(d);
+  // The held-out chi^2 before the first signature (no parameters: the in-sample one), and after
+  // each: the previous one less its gain. A signature's share is of the recording's excess.
+  double held_out = 0;
+  for (double v : r) held_out += v * v;
+  held_out /= d.sigma * d.sigma;
+  const double excess = held_out - M;
   for (int round = 0; round < 2; ++round) {
-    double before = 0;
-    for (double v : r) before += v * v;
-    before /= d.sigma * d.sigma;
     // Every trial's held-out gain (in parallel; the winner then chosen in trial order, so the
     // result does not depend on the thread count).
     std::vector<double> gains(trials.size());
@@ -467,9 +470,10 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     if (!(best.gain > MinGain(M))) break;
     Signature s = FitAll(p, best.t, r);
     s.gain = best.gain;
-    s.chi2_dof_held_out_before = before / M;
-    s.chi2_dof_held_out_after = (before - best.gain) / M;
-    s.held_out_removed = before > M ? best.gain / (before - M) : 0;
+    s.chi2_dof_held_out_before = held_out / M;
+    held_out -= best.gain;
+    s.chi2_dof_held_out_after = held_out / M;
+    s.held_out_removed = excess > 0 ? best.gain / excess : 0;
     double ss = 0, n = 0;
     for (size_t k = 0; k < p.N; ++k)
       for (int i : s.channels)

@@ -59,8 +59,9 @@ struct Signature {
   double lo = 0, hi = 0;              // range of x (direction: alpha_x's tan)
   double lo2 = 0, hi2 = 0;            // direction: alpha_y's tan
   std::vector<Eigen::VectorXd> coef;  // per function (one when common)
-  // Held-out figures: chi^2 per held-out entry before and after, and the share of the held-out
-  // excess over the noise it removes; its size: the RMS of its values over the entries [V].
+  // Held-out figures: chi^2 per held-out entry before and after (a second signature's before is
+  // the first's after), and the share of the recording's held-out excess over the noise it
+  // removes; its size: the RMS of its values over the entries [V].
   double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0, held_out_removed = 0;
   double gain = 0;  // held-out chi^2 removed
   double size_V = 0;
