@@ -6,6 +6,7 @@ add_library(quadsun_models
   quadrature.cpp
   irradiance.cpp
   electronics.cpp
+  empirical.cpp
   random.cpp
   sensor_model.cpp
   effects.cpp)

@@ -15,7 +15,7 @@
 // Chain order (models/sensor_model.h): optics (detector_offset, detector_rotation, refraction,
 // mask_thickness, solar_disc) -> irradiance (cosine, angular_response, stray_light) -> electronics
 // (gain_mismatch, gain_temperature, dark_offset, dark_temperature, saturation with crosstalk,
-// inverted_output, channel_swap, noise, adc).
+// inverted_output, channel_swap, empirical, noise, adc).
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -44,6 +44,7 @@ void ForEachEffect(Config& c, F&& f) {
   f(c.electronics.saturation);
   f(c.electronics.inverted_output);
   f(c.electronics.channel_swap);
+  f(c.electronics.empirical);
   f(c.electronics.noise);
   f(c.electronics.adc);
 }

@@ -44,6 +44,8 @@ std::string ElectronicsParams::Validate() const {
              !(std::isfinite(inverted_output.reference_V) && inverted_output.reference_V > 0)) {
     m << "effects.inverted_output.reference_V must be finite and > 0 (got "
       << inverted_output.reference_V << ")";
+  } else if (const std::string e = ValidateEmpirical(empirical); !e.empty()) {
+    m << e;
   } else if (!mapping_error.empty()) {
     m << "effects.channel_swap.mapping " << mapping_error;
   } else if (saturation.enabled && !(std::isfinite(saturation.U_sat_V) && saturation.U_sat_V > 0)) {
@@ -150,10 +152,11 @@ bool ApplySaturation(const SaturationParams& p, Channels& V) {
 }
 
 bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V,
-                    double T_C) {
-  V = ApplyGainOffset(p, U, pedestal_V, T_C);
+                    const SampleInputs& in) {
+  V = ApplyGainOffset(p, U, pedestal_V, in.at.T_C);
   const bool saturated = ApplySaturation(p.saturation, V);
   ApplyWiring(p, V);
+  ApplyEmpirical(p.empirical, in, V);
   return saturated;
 }
 
@@ -188,19 +191,19 @@ void ApplyAdc(const AdcParams& p, ElectronicsOutput& out) {
 }
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 const double* normals4, double T_C) {
+                                 const double* normals4, const SampleInputs& in) {
   ElectronicsOutput out;
-  out.saturated = ApplyNoiseless(p, U, pedestal_V, out.volts, T_C);
+  out.saturated = ApplyNoiseless(p, U, pedestal_V, out.volts, in);
   if (normals4) ApplyNoise(p.noise, normals4, out.volts);
   ApplyAdc(p.adc, out);
   return out;
 }
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 uint64_t seed, uint64_t index, double T_C) {
+                                 uint64_t seed, uint64_t index, const SampleInputs& in) {
   double n[4];
   if (p.noise.enabled) CounterNormals(seed, index, 1, n);
-  return RunElectronics(p, U, pedestal_V, p.noise.enabled ? n : nullptr, T_C);
+  return RunElectronics(p, U, pedestal_V, p.noise.enabled ? n : nullptr, in);
 }
 
 }  // namespace quadsun

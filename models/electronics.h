@@ -14,6 +14,8 @@
 //   2b. inverted_output: V_i'' = reference_V - V_i' (an inverting transimpedance stage sitting on a
 //      reference voltage); channel_swap: recorded channel i carries true channel m(i) (a harness
 //      fault; m a permutation of A..D written "A=A,B=D,C=C,D=B", recorded=true).
+//   2c. empirical: one or two signatures modelled from a recording's residual, a function of the
+//      level, the sun direction, time, temperature, rate or another channel (models/empirical.h).
 //   3. noise: white Gaussian, independent per sample and channel, sigma_i^2 = sigma^2 + q |V_i'|
 //      (q the optional shot-like term [V]); drawn from (seed, sample index, channel),
 //      models/random.h.
@@ -24,11 +26,10 @@
 #include <string>
 
 #include "models/conditions.h"
+#include "models/empirical.h"
 #include "models/spot_role.h"
 
 namespace quadsun {
-
-using Channels = std::array<double, 4>;  // A, B, C, D
 
 struct GainMismatchParams {  // switch gain_mismatch
   bool enabled = false;
@@ -159,6 +160,7 @@ struct ElectronicsParams {
   SaturationParams saturation;
   InvertedOutputParams inverted_output;
   ChannelSwapParams channel_swap;
+  EmpiricalParams empirical;
   NoiseParams noise;
   AdcParams adc;
   std::string Validate() const;
@@ -178,10 +180,11 @@ Channels ApplyGainOffset(const ElectronicsParams& p, const Channels& U, double p
 bool ApplySaturation(const SaturationParams& p, Channels& V);
 // Stage 2b: polarity and harness.
 void ApplyWiring(const ElectronicsParams& p, Channels& V);
-// Stages 1, 2 and 2b: the noiseless recorded signals V of ideal signals U (what every path of the
-// forward model runs before the noise). Returns whether any channel saturated.
+// Stages 1, 2, 2b and 2c: the noiseless recorded signals V of ideal signals U (what every path of
+// the forward model runs before the noise) for a sample with inputs `in` (its temperature, time,
+// sun direction). Returns whether any channel saturated.
 bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedestal_V, Channels& V,
-                    double T_C = kDefaultTemperature_C);
+                    const SampleInputs& in = SampleInputs{});
 // Stage 3, with the point's four standard normals (models/random.h) ...
 void ApplyNoise(const NoiseParams& p, const double* normals4, Channels& V);
 // ... or drawing them from (seed, index).
@@ -190,9 +193,10 @@ void ApplyNoise(const NoiseParams& p, uint64_t seed, uint64_t index, Channels& V
 void ApplyAdc(const AdcParams& p, ElectronicsOutput& out);
 
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 uint64_t seed, uint64_t index, double T_C = kDefaultTemperature_C);
+                                 uint64_t seed, uint64_t index,
+                                 const SampleInputs& in = SampleInputs{});
 // The same with the point's normals already drawn (nullptr when noise is off).
 ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, double pedestal_V,
-                                 const double* normals4, double T_C = kDefaultTemperature_C);
+                                 const double* normals4, const SampleInputs& in = SampleInputs{});
 
 }  // namespace quadsun

@@ -73,12 +73,18 @@ void PlainDiscAreas(const SensorConfig& cfg, const Eigen::Vector3d* sun, const b
   DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
 }
 
-void Finish(const SensorConfig& cfg, const double* normals4, const Conditions& at, Sample& out) {
+// The electronics' inputs of a sample: its conditions and its sun direction.
+SampleInputs Inputs(const Eigen::Vector3d& s, const Conditions& at) {
+  return {at, s.x() / s.z(), s.y() / s.z()};
+}
+
+void Finish(const SensorConfig& cfg, const double* normals4, const Eigen::Vector3d& s,
+            const Conditions& at, Sample& out) {
   for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
   if (out.lit_elements == 0) out.status |= kStatusSpotOff;
   if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const ElectronicsOutput e = RunElectronics(cfg.electronics, out.ideal_V,
-                                             Pedestal_V(cfg.irradiance, at.t_s), normals4, at.T_C);
+  const ElectronicsOutput e = RunElectronics(
+      cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance, at.t_s), normals4, Inputs(s, at));
   out.volts = e.volts;
   out.counts = e.counts;
   if (e.saturated) out.status |= kStatusSaturated;
@@ -120,7 +126,8 @@ void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n,
         o.ideal_V = IdealSignals(cfg, s, &o.pieces);
         o.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
       }
-      Finish(cfg, noise ? normals + 4 * k : nullptr, cond ? cond[c0 + k] : default_conditions, o);
+      Finish(cfg, noise ? normals + 4 * k : nullptr, s, cond ? cond[c0 + k] : default_conditions,
+             o);
     }
   }
 }
@@ -130,7 +137,7 @@ Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, dou
   Channels U = IdealSignals(cfg, s);
   for (double& u : U) u *= scale;
   Channels V;
-  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, at.t_s), V, at.T_C);
+  ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, at.t_s), V, Inputs(s, at));
   return V;
 }
 
@@ -155,7 +162,8 @@ void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, c
       Channels U;
       for (int i = 0; i < 4; ++i) U[i] = f * pieces.Element(i);
       const Conditions& a = at[c0 + k];
-      ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, a.t_s), out[c0 + k], a.T_C);
+      ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, a.t_s), out[c0 + k],
+                     Inputs(s, a));
     }
   }
 }

@@ -19,6 +19,9 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
   r.status.resize(n);
   r.lit.resize(n);
   const int nt = threads > 0 ? threads : omp_get_max_threads();
+  const std::vector<Channels> rates = EmpiricalUsesRate(cfg.electronics.empirical)
+                                          ? SignalRates(cfg, set, nt)
+                                          : std::vector<Channels>{};
   constexpr long long kChunk = 256;  // points per task; results do not depend on it
   const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
@@ -26,7 +29,10 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
     const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
     Sample samples[kChunk];
     Conditions at[kChunk];
-    for (size_t j = 0; j < m; ++j) at[j] = set.At(k0 + j);
+    for (size_t j = 0; j < m; ++j) {
+      at[j] = set.At(k0 + j);
+      if (!rates.empty()) at[j].rate_V_s = rates[k0 + j];
+    }
     SimulateMany(cfg, set.sun.data() + k0, m, seed, index0 + k0, samples, at);
     for (size_t j = 0; j < m; ++j) {
       const size_t k = k0 + j;
@@ -45,6 +51,31 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
     }
   }
   return r;
+}
+
+std::vector<Channels> SignalRates(const SensorConfig& cfg, const AttitudeSet& set, int threads) {
+  const size_t n = set.Size();
+  std::vector<Channels> rate(n, Channels{0, 0, 0, 0});
+  if (set.t_s.size() != n || n < 3) return rate;
+  SensorConfig before = cfg;
+  before.electronics.empirical.enabled = false;
+  std::vector<Channels> V(n);
+  constexpr long long kChunk = 256;
+  const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
+  for (long long c = 0; c < chunks; ++c) {
+    const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
+    Conditions at[kChunk];
+    double scale[kChunk];
+    for (size_t j = 0; j < m; ++j) at[j] = set.At(k0 + j), scale[j] = 1;
+    NoiselessSignalsMany(before, set.sun.data() + k0, scale, at, m, V.data() + k0);
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+    const double dt = set.t_s[b] - set.t_s[a];
+    for (int i = 0; i < 4; ++i) rate[k][i] = dt > 0 ? (V[b][i] - V[a][i]) / dt : 0.0;
+  }
+  return rate;
 }
 
 Recording AsRecording(const AttitudeSet& set, const SweepResults& r, const std::string& path) {

@@ -25,9 +25,16 @@ struct SweepResults {
 
 // threads <= 0: OpenMP's default. `store_areas` false skips the per-point areas. `index0`: the
 // index of the set's first point in a larger sweep (its noise is drawn from (seed, index0 + k)),
-// so a sweep run block by block equals the sweep run whole.
+// so a sweep run block by block equals the sweep run whole, except with an empirical rate term
+// (models/empirical.h), whose rates are differences along the set given: such a sweep must be run
+// whole (the streamed sweep does so).
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
                       bool store_areas = true, size_t index0 = 0);
+
+// The time derivative of every sample's noiseless signals before the empirical stage [V/s]:
+// central differences along the set's time stamps, one-sided at its ends, 0 where the times do not
+// advance or the set has none (what the empirical rate term reads, Conditions::rate_V_s).
+std::vector<Channels> SignalRates(const SensorConfig& cfg, const AttitudeSet& set, int threads);
 
 // A sweep as a recording (sun vectors, times, recorded signals): what `quadsun conceal` writes and
 // the diagnosis tests read back without a file. `path` names it in messages.

@@ -121,7 +121,13 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
   sum.shard = ShardRange(opt.shard, src.size());
   const size_t n = sum.shard.count, first = sum.shard.first;
   sum.points = n;
-  const size_t block = BlockRows(opt.block_points);
+  // An empirical rate term differentiates along the whole set: one block, and no shards.
+  const bool whole = EmpiricalUsesRate(sc.sensor.electronics.empirical);
+  if (whole && n != src.size())
+    throw InputError(sc.source +
+                     ": effects.empirical has a rate term, whose rates are differences along the "
+                     "whole time series: --shard cannot split it");
+  const size_t block = whole ? std::max<size_t>(n, 1) : BlockRows(opt.block_points);
   const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const AttitudeSet head = src.Block(first, std::min(block, n));  // axes, temperature
   const bool temperature = head.HasTemperature();

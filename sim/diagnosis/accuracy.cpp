@@ -5,13 +5,29 @@
 namespace quadsun::diagnosis {
 
 AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
-                              const SensorConfig& nb, const SensorConfig& fb) {
+                              const SensorConfig& nb, const SensorConfig& fb,
+                              const SensorConfig* eb) {
   AngleAccuracy acc;
   try {
     CalibrationSet rs{d.sun, d.y, recording_path};
     auto signals_of = [&](const SensorConfig& c) {
       Data noiseless = d;
       noiseless.adc = false;
+      if (EmpiricalUsesRate(c.electronics.empirical) && !d.t.empty() && d.y.size() >= 3) {
+        // The rate term's rates along the recording's time stamps, as the sweep fills them
+        // (sim/sweep.h SignalRates): the model before the empirical stage, differenced.
+        SensorConfig before = c;
+        before.electronics.empirical.enabled = false;
+        Problem pb = MakeProblem(noiseless, before, c.irradiance.G_V, {}, {}, before);
+        const std::vector<Channels> m = ModelValues(pb, {c.irradiance.G_V});
+        const size_t n = m.size();
+        for (size_t k = 0; k < n; ++k) {
+          const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+          const double dt = d.t[b] - d.t[a];
+          for (int i = 0; i < 4; ++i)
+            noiseless.at[k].rate_V_s[i] = dt > 0 ? (m[b][i] - m[a][i]) / dt : 0.0;
+        }
+      }
       Problem pr = MakeProblem(noiseless, c, c.irradiance.G_V, {}, {}, c);
       return CalibrationSet{d.sun, ModelValues(pr, {c.irradiance.G_V}), "model"};
     };
@@ -35,6 +51,11 @@ AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
     acc.recording_nominal = MeanAngleError_deg(nominal_cal, rs, &acc.n);
     acc.fitted_predicted = MeanAngleError_deg(nominal_cal, fitted_set);
     acc.recording_recalibrated = MeanAngleError_deg(cal_for(fitted_set, fb), rs);
+    if (eb) {
+      const CalibrationSet empirical_set = signals_of(*eb);
+      acc.empirical_predicted = MeanAngleError_deg(nominal_cal, empirical_set);
+      acc.recording_empirical = MeanAngleError_deg(cal_for(empirical_set, *eb), rs);
+    }
     acc.computed = true;
   } catch (const InputError& e) {
     acc.note = std::string("not computed: ") + e.what();

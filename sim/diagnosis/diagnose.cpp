@@ -42,6 +42,11 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
     ctx.library.push_back(FindCandidate(name));
   if (rec.signals.size() != rec.sun.size())
     throw InputError(rec.path + ": the recording has no signals");
+  if (EmpiricalUsesRate(nom.electronics.empirical))
+    throw InputError(nominal.source +
+                     ": effects.empirical has a rate term, which the diagnosis cannot evaluate "
+                     "sample by sample: diagnose with the nominal model before it (switch "
+                     "effects.empirical off)");
   if (rec.sun.empty()) throw InputError(rec.path + ": no usable rows" + SkippedNote(rec));
   if (!rec.has_sun && !opt.truthless)
     throw InputError(rec.path +
@@ -144,6 +149,7 @@ void BaselineAndNoise(const Context& ctx, State& s, Diagnosis& out) {
 struct BaselineView {
   std::vector<Channels> model;
   std::vector<Eigen::Vector3d> directions;
+  SensorConfig config;  // its model (G included)
 };
 
 void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& base) {
@@ -161,6 +167,8 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
     ctx.Say(pass == 0 ? "locating the mismatch" : "noise re-estimated: selecting again");
     base.model = ModelValues(s.p, s.cur.v);
     base.directions = s.Directions();
+    base.config = s.p.Build(s.cur.v);
+    base.config.irradiance.G_V = s.cur.v[0];
     out.regions =
         Locate(s.d, base.directions, ForLocate(s.d, base.model), s.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(s.cur));
@@ -230,8 +238,10 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
 }
 
 // What a model leaves, modelled from the data (sim/diagnosis/signature.h).
+// `values`: the model plus the signatures' values (the empirical model at the samples).
 std::vector<Signature> Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
-                            const std::vector<Eigen::Vector3d>& directions, double& left) {
+                            const std::vector<Eigen::Vector3d>& directions, double& left,
+                            std::vector<Channels>& values) {
   const Data& d = s.d;
   SignatureData sd;
   sd.y = d.y;
@@ -250,6 +260,12 @@ std::vector<Signature> Find(const Context& ctx, const State& s, const std::vecto
     for (int i = 0; i < 4; ++i)
       if (d.use[4 * k + i]) ss += std::pow((d.y[k][i] - model[k][i]) / d.sigma, 2), ++M;
   left = sigs.empty() ? ss / std::max(M, 1.0) : sigs.back().chi2_dof_held_out_after;
+  values = model;
+  for (const Signature& g : sigs) {
+    const std::vector<Channels> v = SignatureValues(g, sd);
+    for (size_t k = 0; k < values.size(); ++k)
+      for (int i = 0; i < 4; ++i) values[k][i] += v[k][i];
+  }
   return sigs;
 }
 
@@ -291,16 +307,33 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
 // The signatures reported: those of what the final model leaves, or, when they leave less on
 // held-out samples, those of what the nominal model leaves (the library's partial fits are then
 // not needed: `replaces_partial`).
+// `empirical`: the model they were found on with them as its empirical effect; `map`: the
+// residuals that model leaves.
 std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
                                        const std::vector<Channels>& model, const BaselineView& base,
-                                       bool& replaces_partial) {
+                                       bool& replaces_partial, SensorConfig& empirical,
+                                       ResidualMap& map) {
   double left_final = 0, left_base = 1e300;
-  std::vector<Signature> sigs = Find(ctx, s, model, s.Directions(), left_final);
+  std::vector<Channels> values, base_values;
+  std::vector<Signature> sigs = Find(ctx, s, model, s.Directions(), left_final, values);
   replaces_partial = false;
   if (!s.active.empty() && base.model.size() == s.d.y.size()) {
-    std::vector<Signature> b = Find(ctx, s, base.model, base.directions, left_base);
-    if (!b.empty() && left_base < left_final) sigs = std::move(b), replaces_partial = true;
+    std::vector<Signature> b = Find(ctx, s, base.model, base.directions, left_base, base_values);
+    if (!b.empty() && left_base < left_final) {
+      sigs = std::move(b), replaces_partial = true;
+      values = std::move(base_values);
+    }
   }
+  if (!sigs.empty())
+    Locate(s.d, replaces_partial ? base.directions : s.Directions(), ForLocate(s.d, values),
+           replaces_partial ? base.config.irradiance.G_V : s.cur.v[0], map);
+  if (replaces_partial) {
+    empirical = base.config;
+  } else {
+    empirical = s.p.Build(s.cur.v);
+    empirical.irradiance.G_V = s.cur.v[0];
+  }
+  empirical.electronics.empirical = EmpiricalEffect(sigs);
   std::vector<SignatureFound> out;
   for (const Signature& g : sigs) {
     SignatureFound f;
@@ -347,6 +380,20 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   LocateAndName(ctx, s, out, base);
   ctx.Say("final model, maps, verdict");
   const std::vector<Channels> model = Finish(ctx, s, out);
+  SensorConfig empirical;
+  Judge(s.d, model, opt, out, [&] {
+    return Signatures(ctx, s, model, base, out.signatures_replace_partial, empirical,
+                      out.map_signature);
+  });
+  // With signatures, fitted.toml is the model they were found on with them as its empirical
+  // effect, the noise and ADC as the fitted scenario has them.
+  const bool signatures = empirical.electronics.empirical.enabled;
+  if (signatures) {
+    SensorConfig f = empirical;
+    f.electronics.noise = out.fitted.sensor.electronics.noise;
+    f.electronics.adc = out.fitted.sensor.electronics.adc;
+    out.fitted.sensor = f;
+  }
   // Angle accuracy: the poly algorithm calibrated on each model's noise-free signals at the
   // recording's own sun vectors, applied to the recording.
   if (opt.truthless) {
@@ -354,10 +401,9 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   } else {
     SensorConfig nb = s.base;
     nb.irradiance.G_V = out.G_baseline.value;
-    out.accuracy = ComputeAccuracy(s.d, rec.path, nb, s.p.Build(s.cur.v));
+    out.accuracy =
+        ComputeAccuracy(s.d, rec.path, nb, s.p.Build(s.cur.v), signatures ? &empirical : nullptr);
   }
-  Judge(s.d, model, opt, out,
-        [&] { return Signatures(ctx, s, model, base, out.signatures_replace_partial); });
   return out;
 }
 

@@ -164,6 +164,9 @@ struct AngleAccuracy {
   double recording_nominal = NAN;       // nominal calibration on the recording (what the user gets)
   double fitted_predicted = NAN;        // nominal calibration on the fitted model's signals
   double recording_recalibrated = NAN;  // calibration on the fitted model, on the recording
+  // With signatures: the fitted model with them as its empirical effect (models/empirical.h).
+  double empirical_predicted = NAN;  // nominal calibration on the empirical model's signals
+  double recording_empirical = NAN;  // calibration on the empirical model, on the recording
   size_t n = 0;
 };
 
@@ -213,6 +216,7 @@ struct Diagnosis {
   std::vector<std::string> fit_notes;
   std::vector<Region> regions, regions_after;
   ResidualMap map_before, map_after;
+  ResidualMap map_signature;  // with signatures: what the model with them leaves (else empty)
   AngleAccuracy accuracy;
   Scenario fitted;
   std::string verdict;

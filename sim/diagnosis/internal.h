@@ -15,9 +15,11 @@ inline std::string Fmt(double v, int digits = 3) { return FormatSignificant(v, d
 
 // Mean angle errors of the poly algorithm calibrated on the noise-free signals of the nominal
 // (`nominal_model`) and the fitted model at the recording's own sun vectors, applied to the
-// recording (d.y) and to each model's signals. Truth mode only.
+// recording (d.y) and to each model's signals; with `empirical_model` (the fitted model with the
+// signatures as its empirical effect) the same for it. Truth mode only.
 AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
-                              const SensorConfig& nominal_model, const SensorConfig& fitted_model);
+                              const SensorConfig& nominal_model, const SensorConfig& fitted_model,
+                              const SensorConfig* empirical_model = nullptr);
 
 // The honest verdict (sim/diagnosis/verdict.cpp): whether the final model explains the recording
 // (fits to the noise, no region left, plausible effects), what the unexplained residual looks like

@@ -377,6 +377,9 @@ const std::vector<std::pair<std::string, std::string>>& ExcludedSwitches() {
       {"adc",
        "quantisation and clipping are taken from the nominal model: the fit predicts the expected "
        "clipped value of each sample"},
+      {"empirical",
+       "what the signature stage models from the data when the library leaves a mismatch "
+       "(signature.h): fitted after the library search, not one of its candidates"},
   };
   return x;
 }

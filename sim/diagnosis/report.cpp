@@ -105,7 +105,13 @@ std::string AccuracySection(const Diagnosis& d) {
       << "| nominal model | fitted model (does the fit explain it?) | "
       << F(d.accuracy.fitted_predicted) << " |\n"
       << "| fitted model | the recording (recalibrated) | " << F(d.accuracy.recording_recalibrated)
-      << " |\n\n"
+      << " |\n";
+    if (std::isfinite(d.accuracy.recording_empirical))
+      m << "| nominal model | empirical model (fitted model with the signatures) | "
+        << F(d.accuracy.empirical_predicted) << " |\n"
+        << "| empirical model | the recording (recalibrated on it) | "
+        << F(d.accuracy.recording_empirical) << " |\n";
+    m << "\n"
       << "The polynomial has no constant term, so offsets and rotations that the fit finds are not "
          "removed by recalibration alone; the flight software has to subtract them.\n";
     if (!d.accuracy.note.empty()) m << "Note: " << d.accuracy.note << ".\n";
@@ -223,6 +229,8 @@ std::string DiagnosisJson(const Diagnosis& d) {
       {"recording_with_nominal_calibration_deg", Num(d.accuracy.recording_nominal)},
       {"fitted_model_predicts_deg", Num(d.accuracy.fitted_predicted)},
       {"recording_recalibrated_on_fitted_model_deg", Num(d.accuracy.recording_recalibrated)},
+      {"empirical_model_predicts_deg", Num(d.accuracy.empirical_predicted)},
+      {"recording_recalibrated_on_empirical_model_deg", Num(d.accuracy.recording_empirical)},
       {"fine_samples", d.accuracy.n}};
   j["verdict"] = d.verdict;
   return j.dump(2) + "\n";
@@ -320,9 +328,14 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   if (d.regions_after.empty()) m << "No region has residuals above the noise any more.\n";
   for (const Region& r : d.regions_after) m << "- " << r.text << "\n";
   m << Figure(d, "residuals_after.png", "residuals after");
+  if (!d.signatures.empty()) {
+    m << "\nWith the signatures as an empirical effect (`[effects.empirical]` in fitted.toml):\n";
+    m << Figure(d, "residuals_signature.png", "residuals with the signatures");
+  }
   m << AccuracySection(d);
   m << "\nThe fitted model is `fitted.toml`; `quadsun simulate fitted.toml` reproduces the "
-       "recording's samples with it.\n";
+       "recording's samples with it"
+    << (d.signatures.empty() ? "" : ", the signatures included as `[effects.empirical]`") << ".\n";
   return m.str();
 }
 
@@ -393,6 +406,8 @@ void WriteDiagnosisReport(const std::string& dir, Diagnosis& d) {
   figure("residuals_before.png", d.map_before, "residual RMS / sigma, nominal model");
   figure("residuals_after.png", d.map_after, "residual RMS / sigma, fitted model");
   if (!d.signatures.empty()) {
+    figure("residuals_signature.png", d.map_signature,
+           "residual RMS / sigma, with the signatures (empirical model)");
     try {
       WriteSignaturePng(dir + "/signature.png", d.signatures[0]);
       d.figures.push_back({"signature.png", ""});

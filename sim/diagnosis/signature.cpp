@@ -19,19 +19,9 @@ constexpr int kComplexity2[] = {4, 6, 9, 13};  // per axis, direction
 
 double MinGain(double M) { return 25 + 2 * std::sqrt(M); }
 
-// Uniform cubic B-spline basis of nb functions on [lo, hi] (nb - 3 segments; x clamped): the four
-// that are not zero at x, b[0..3] for functions j..j+3; returns j.
+// The basis: models/empirical.h (the forward model's empirical effect evaluates the same).
 int Bspline(double x, double lo, double hi, int nb, double* b) {
-  const int nseg = nb - 3;
-  double s = hi > lo ? (x - lo) / (hi - lo) * nseg : 0.0;
-  s = std::clamp(s, 0.0, double(nseg));
-  const int j = std::min(int(s), nseg - 1);
-  const double t = s - j, u = 1 - t;
-  b[0] = u * u * u / 6;
-  b[1] = (3 * t * t * t - 6 * t * t + 4) / 6;
-  b[2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6;
-  b[3] = t * t * t / 6;
-  return j;
+  return CubicBsplineBasis(x, lo, hi, nb, b);
 }
 
 // A basis row's nonzero entries: 4 in 1-D, 16 for direction.
@@ -440,6 +430,28 @@ std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d
   for (size_t k = 0; k < p.N; ++k)
     for (int i = 0; i < 4; ++i) v[k][i] = Value(p, s, k, i);
   return v;
+}
+
+EmpiricalParams EmpiricalEffect(const std::vector<Signature>& signatures) {
+  EmpiricalParams e;
+  e.enabled = !signatures.empty();
+  e.second = UnusedEmpiricalTerm();
+  for (size_t n = 0; n < signatures.size() && n < 2; ++n) {
+    const Signature& g = signatures[n];
+    EmpiricalTerm& t = n == 0 ? e.first : e.second;
+    t.variable = VariableName(g.variable);
+    t.form = FormName(g.form);
+    t.channels.clear();
+    for (int i : g.channels) t.channels += char('A' + i);
+    t.common = g.common;
+    t.source = g.source >= 0 ? std::string(1, char('A' + g.source)) : std::string();
+    t.range = {g.lo, g.hi};
+    if (g.variable == SignatureVariable::kDirection) t.range.insert(t.range.end(), {g.lo2, g.hi2});
+    t.values.clear();
+    for (const Eigen::VectorXd& c : g.coef)
+      t.values.insert(t.values.end(), c.data(), c.data() + c.size());
+  }
+  return e;
 }
 
 std::vector<Signature> FindSignatures(const SignatureData& d) {

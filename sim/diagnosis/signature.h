@@ -78,4 +78,8 @@ double SignatureFunction(const Signature& s, int f, double x, double x2 = 0);
 // The signature's values [V] at every entry of `data` (0 outside its channels).
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
 
+// The signatures (one or two, best first) as the forward model's empirical effect, switched on
+// (models/empirical.h): what diagnose writes into fitted.toml.
+EmpiricalParams EmpiricalEffect(const std::vector<Signature>& signatures);
+
 }  // namespace quadsun::diagnosis

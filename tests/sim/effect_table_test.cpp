@@ -52,6 +52,7 @@ TEST(EffectTable, ListsTheSwitchesInChainOrder) {
                                              "saturation",
                                              "inverted_output",
                                              "channel_swap",
+                                             "empirical",
                                              "noise",
                                              "adc"};
   EXPECT_EQ(EffectSwitchNames(), expected);
@@ -157,7 +158,7 @@ TEST(EffectTable, NonFiniteParameterOfEverySwitchIsRefusedNamingIt) {
         << key << " = " << value << " gave '" << message << "'";
     ++cases;
   }
-  EXPECT_EQ(cases, 26);  // every real, four-channel or list parameter of the switches
+  EXPECT_EQ(cases, 30);  // every real, four-channel or list parameter of the switches
 }
 
 }  // namespace

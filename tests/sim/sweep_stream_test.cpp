@@ -281,6 +281,44 @@ TEST_F(Stream, AnInterruptedRunResumesToTheUninterruptedDatasets) {
   fs::remove(path);
 }
 
+// An empirical rate term (models/empirical.h) differentiates along the whole time series: the
+// streamed sweep runs it as one block, so its file equals the whole sweep's whatever the block
+// size asked for, and a shard, which would cut the differences, is refused naming the switch.
+TEST_F(Stream, AnEmpiricalRateTermIsSimulatedWholeAndNotSharded) {
+  const Scenario sc = LoadScenario(
+      kScenarios + "horyu4.toml",
+      {"attitudes.kind=spin", "attitudes.duration_s=6000", "attitudes.max_off_axis_deg=60",
+       "effects.empirical.enabled=true", "effects.empirical.variable=rate",
+       "effects.empirical.channels=ABCD", "effects.empirical.common=true",
+       "effects.empirical.range=[-0.5, 0.5]", "effects.empirical.values=[0.05, 0.0, 0.0, -0.05]"});
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  ASSERT_GT(set.Size(), 16384u);
+  const SweepResults r = RunSweep(sc.sensor, set, sc.seed, 2);
+  SensorConfig off = sc.sensor;
+  off.electronics.empirical.enabled = false;
+  const SweepResults r0 = RunSweep(off, set, sc.seed, 2);
+  double change = 0;
+  for (size_t e = 0; e < r.signals_V.size(); ++e)
+    change = std::max(change, std::abs(r.signals_V[e] - r0.signals_V[e]));
+  EXPECT_GT(change, 1e-3) << "the rate term must change the signals";
+  StreamOptions o;
+  o.block_points = 16384;
+  const std::string path = Temp("rate.h5");
+  StreamSimulate(path, sc, o);
+  const auto got = Datasets(path), expect = Expected(sc, set, r);
+  for (const auto& [name, v] : expect) EXPECT_TRUE(got.at(name) == v) << name;
+  fs::remove(path);
+  o.shard = "1/2";
+  std::string message;
+  try {
+    StreamSimulate(Temp("rate_shard.h5"), sc, o);
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("effects.empirical"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(Temp("rate_shard.h5")));
+}
+
 TEST(Compression, ParsesTheDocumentedFormsAndNamesTheRest) {
   EXPECT_EQ(Compression::Parse("none").level, 0);
   EXPECT_EQ(Compression::Parse("gzip").level, 1);

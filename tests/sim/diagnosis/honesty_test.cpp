@@ -119,6 +119,61 @@ TEST(Honesty, DecisiveLibraryEffectIsFoundAndTheRemainderDescribed) {
   EXPECT_EQ(d.signatures[0].channels, "ABCD") << d.signatures[0].text;
 }
 
+// What is not explained is still modelled: fitted.toml carries the signatures as its empirical
+// effect, and the forward model run from that file (read back, noise and ADC off) at the
+// recording's sun vectors fits the recording to the noise, where the same model without them does
+// not; the angle-accuracy table gains the empirical model's rows. Two recordings: a dead channel
+// (nothing found, the signature on the nominal model) and an inverted front end with a glint
+// (inverted_output found, the signature on what it leaves).
+TEST(Honesty, FittedScenarioWithTheSignaturesReproducesTheRecording) {
+  const Scenario nominal = Grid();
+  Recording dead = Record(nominal);
+  for (Channels& s : dead.signals) s[2] = 0.3;
+  Recording glint = Record(ConcealEffects(nominal, {"inverted_output"}));
+  for (size_t k = 0; k < glint.signals.size(); ++k) {
+    const Eigen::Vector3d& s = glint.sun[k];
+    const double du = s.x() / s.z() - 0.05, dv = s.y() / s.z() + 0.04;
+    for (double& v : glint.signals[k])
+      v += 0.015 * std::exp(-(du * du + dv * dv) / (2 * 0.03 * 0.03));
+  }
+  for (const Recording* r : {&dead, &glint}) {
+    Diagnosis d = Diagnose(nominal, *r, {});
+    ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / "quadsun_honesty_fitted").string();
+    std::filesystem::remove_all(dir);
+    WriteDiagnosisReport(dir, d);
+    // (its attitude set is the recording's file, which this test keeps in memory)
+    SensorConfig with = LoadScenario(dir + "/fitted.toml", {"attitudes.kind=grid"}).sensor;
+    std::filesystem::remove_all(dir);
+    ASSERT_TRUE(with.electronics.empirical.enabled);
+    with.electronics.noise.enabled = with.electronics.adc.enabled = false;
+    SensorConfig without = with;
+    without.electronics.empirical.enabled = false;
+    AttitudeSet set;
+    for (const Eigen::Vector3d& s : r->sun) set.sun.push_back(s);
+    auto chi2_dof = [&](const SensorConfig& c) {
+      const SweepResults m = RunSweep(c, set, 1, 2, false);
+      double ss = 0;
+      for (size_t k = 0; k < r->signals.size(); ++k)
+        for (int i = 0; i < 4; ++i)
+          ss += std::pow((r->signals[k][i] - m.signals_V[4 * k + i]) / d.noise_sigma_V, 2);
+      return ss / (4.0 * r->signals.size());
+    };
+    const double a = chi2_dof(with), b = chi2_dof(without);
+    std::printf(
+        "%s: chi2/dof %.3g without the signatures, %.3g with (held out %.3g); angle "
+        "error recalibrated on the fitted model %.4f deg, on the empirical one %.4f deg\n",
+        d.effects.empty() ? "dead channel" : "inverted + glint", b, a,
+        d.signatures.back().chi2_dof_held_out_after, d.accuracy.recording_recalibrated,
+        d.accuracy.recording_empirical);
+    EXPECT_GT(b, 2);  // the glint: 15 mV over a small part of the field
+    EXPECT_LT(a, 1.5) << d.signatures[0].text;
+    EXPECT_TRUE(std::isfinite(d.accuracy.recording_empirical)) << d.accuracy.note;
+    EXPECT_FALSE(d.map_signature.value.empty());
+  }
+}
+
 // Outside the whole library, on a recording that visits each direction seven times: every channel's
 // gain drifts by 3 % over the recording (not with the temperature). The repeats then differ by
 // the drift, so the noise comes from the neighbouring samples instead (before: the repeats gave

@@ -12,6 +12,7 @@
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/problem.h"
+#include "sim/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 #include "tests/sim/diagnosis/noiseless.h"
 
@@ -144,6 +145,74 @@ TEST(Signature, QuadraticThermalOffsetsAreAFunctionOfTemperature) {
   EXPECT_FALSE(s[0].common);
 }
 
+// The signatures as the forward model's empirical effect (models/empirical.h, what diagnose writes
+// into fitted.toml) reproduce the diagnosis' own model plus signature values, sample by sample,
+// for every variable: the sweep over the same sun vectors, times and temperatures (its rates from
+// the same central differences), the base model's noise-free signals being the data's model.
+void ExpectTheForwardModelReproduces(const SignatureData& d, const std::vector<Signature>& sigs) {
+  ASSERT_FALSE(sigs.empty());
+  SensorConfig c = testing_diagnosis::NoiselessBase(2.0);
+  c.electronics.empirical = EmpiricalEffect(sigs);
+  ASSERT_EQ(c.Validate(), "");
+  AttitudeSet set;
+  for (size_t k = 0; k < d.y.size(); ++k) {
+    set.sun.push_back(Eigen::Vector3d(d.tan[k][0], d.tan[k][1], 1).normalized());
+    set.t_s.push_back(d.t[k]);
+    if (!d.T.empty()) set.temp_C.push_back(d.T[k]);
+  }
+  const SweepResults r = RunSweep(c, set, 1, 2, false);
+  std::vector<Channels> want = d.model;
+  for (const Signature& g : sigs) {
+    const std::vector<Channels> v = SignatureValues(g, d);
+    for (size_t k = 0; k < want.size(); ++k)
+      for (int i = 0; i < 4; ++i) want[k][i] += v[k][i];
+  }
+  double worst = 0, size = 0;
+  for (size_t k = 0; k < want.size(); ++k)
+    for (int i = 0; i < 4; ++i) {
+      worst = std::max(worst, std::abs(r.signals_V[4 * k + i] - want[k][i]));
+      size = std::max(size, std::abs(want[k][i] - d.model[k][i]));
+    }
+  EXPECT_LT(worst, 1e-12) << sigs[0].text;
+  EXPECT_GT(size, kSigma)
+      << "the signature must exceed the noise for the comparison to mean anything";
+}
+
+TEST(Signature, EmpiricalEffectReproducesEveryVariableInTheForwardModel) {
+  const std::vector<Cause> causes = {
+      [](Channels m, size_t, auto&, double, double) {  // level
+        m[2] = 0.9;
+        return m;
+      },
+      [](Channels m, size_t, const Eigen::Vector2d& tan, double, double) {  // direction
+        const double du = tan[0] - 0.03, dv = tan[1] + 0.02;
+        for (double& v : m) v += 0.02 * std::exp(-(du * du + dv * dv) / (2 * 0.02 * 0.02));
+        return m;
+      },
+      [](Channels m, size_t, auto&, double t, double) {  // time, multiplicative
+        for (double& v : m) v *= 1 + 0.03 * std::sin(2 * M_PI * t / 2000);
+        return m;
+      },
+      [](Channels m, size_t, auto&, double, double) {  // other channel
+        m[2] += 0.08 * m[1];
+        return m;
+      },
+      [](Channels m, size_t, auto&, double, double T) {  // temperature, each channel
+        for (int i = 0; i < 4; ++i) m[i] += 1e-4 * (i + 1) * (T - 20) * (T - 20);
+        return m;
+      },
+      [](Channels m, size_t, auto&, double t, double) {  // two: a drift and a dead channel
+        for (double& v : m) v *= 1 + 0.03 * std::sin(2 * M_PI * t / 2000);
+        m[0] = 0.6;
+        return m;
+      }};
+  for (size_t n = 0; n < causes.size(); ++n) {
+    SCOPED_TRACE(n);
+    const SignatureData d = Make(causes[n]);
+    ExpectTheForwardModelReproduces(d, FindSignatures(d));
+  }
+}
+
 // A front end that lags: each channel records the light of 0.4 s before, y(t) = m(t - tau), on a
 // spinning sensor (the sun sweeping across the field at 1.2 deg/s, sampled at 5 Hz) -- to first
 // order m - tau dm/dt, a function of the signal's rate of change.
@@ -174,6 +243,7 @@ TEST(Signature, LaggingFrontEndIsAFunctionOfTheRate) {
   const std::vector<Signature> s = FindSignatures(d);
   ExpectFound(s, SignatureVariable::kRate, {0, 1, 2, 3}, d);
   EXPECT_EQ(s[0].form, SignatureForm::kAdditive);
+  ExpectTheForwardModelReproduces(d, s);
 }
 
 // No false signatures: where the library explains a recording, what its fitted model leaves holds
