@@ -109,6 +109,8 @@ int CubicBsplineBasis(double x, double lo, double hi, int nb, double* b) {
 
 std::string ValidateEmpirical(const EmpiricalParams& p) {
   if (!p.enabled) return "";
+  if (!(std::isfinite(p.scale) && p.scale > -1))
+    return "effects.empirical.scale must be finite and > -1 (got " + std::to_string(p.scale) + ")";
   std::string m = ValidateTerm(p.first, "");
   if (m.empty()) m = ValidateTerm(p.second, "_2");
   if (m.empty() && p.first.variable.empty())
@@ -141,6 +143,7 @@ double EmpiricalTermFunction(const EmpiricalTerm& t, int f, double x, double x2)
 void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V) {
   if (!p.enabled) return;
   const Channels before = V;
+  for (int i = 0; i < 4; ++i) V[i] += p.scale * before[i];
   for (const EmpiricalTerm* t : {&p.first, &p.second}) {
     const Variable var = VariableOf(t->variable);
     if (var == Variable::kNone || var == Variable::kBad) continue;

@@ -4,7 +4,8 @@
 // so that `quadsun simulate fitted.toml` reproduces the improved model.
 //
 // Stage 2c of the electronics (models/electronics.h), after the wiring and before the noise: with
-// V_i the recorded signal of channel i so far (noiseless), each term adds
+// V_i the recorded signal of channel i so far (noiseless), every channel gets the common relative
+// gain the signatures were fitted with, V_i += scale V_i, and each term adds
 //   additive:        V_i += f_i(x_i)            [V]
 //   multiplicative:  V_i += V_i f_i(x_i)        (f a fraction of the signal)
 // where x is evaluated on the signals before any term (so two terms add, as the diagnosis fitted
@@ -52,6 +53,7 @@ inline EmpiricalTerm UnusedEmpiricalTerm() {
 
 struct EmpiricalParams {  // switch empirical
   bool enabled = false;
+  double scale = 0;  // common relative gain, > -1 (the diagnosis refits G with each signature)
   EmpiricalTerm first;
   EmpiricalTerm second = UnusedEmpiricalTerm();  // a second signature (keys with the suffix _2)
   static constexpr const char* kName = "empirical";
@@ -59,6 +61,7 @@ struct EmpiricalParams {  // switch empirical
   template <class V>
   void Fields(V&& v) {
     v("enabled", enabled, "");
+    v("scale", scale, "");
     TermFields(v, first, kKeys[0]);
     TermFields(v, second, kKeys[1]);
   }

@@ -166,12 +166,12 @@ Eigen::MatrixXd Penalty(const Trial& t) {
   return R;
 }
 
-Eigen::VectorXd Solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                      const Eigen::MatrixXd& R) {
+// The penalised system of one function, factorised once for its right-hand sides.
+Eigen::LDLT<Eigen::MatrixXd> Factor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& R) {
   const double mean_diag = std::max(A.trace() / A.rows(), 1e-300);
   Eigen::MatrixXd M = A + kPenalty * mean_diag * R;
   M.diagonal().array() += 1e-10 * mean_diag;
-  return M.ldlt().solve(b);
+  return M.ldlt();
 }
 
 struct Scored {
@@ -180,50 +180,97 @@ struct Scored {
 };
 
 // The normal equations of trial t on residuals r (4 per sample), per function and fold: index
-// function * kFolds + fold. Every entry's basis row uses the data's ranges of x, which the fitted
-// signature keeps.
+// function * kFolds + fold. Besides the functions' coefficients every trial fits one common
+// relative gain a (the column m_ki on every used entry, in scope or not: the baseline's G was
+// pulled by the very mismatch the signature models, e.g. a dead channel's): c couples it to a
+// function's coefficients, g = sum m^2 and h = sum m r per fold. Every entry's basis row uses the
+// data's ranges of x, which the fitted signature keeps.
 struct NormalEquations {
   std::vector<Eigen::MatrixXd> A;
-  std::vector<Eigen::VectorXd> b;
+  std::vector<Eigen::VectorXd> b, c;
+  double g[kFolds] = {}, h[kFolds] = {};
 };
 NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vector<double>& r) {
   const SignatureData& d = *p.d;
   const int P = t.P(), F = t.Functions();
   NormalEquations n{std::vector<Eigen::MatrixXd>(F * kFolds, Eigen::MatrixXd::Zero(P, P)),
+                    std::vector<Eigen::VectorXd>(F * kFolds, Eigen::VectorXd::Zero(P)),
                     std::vector<Eigen::VectorXd>(F * kFolds, Eigen::VectorXd::Zero(P))};
   for (size_t k = 0; k < p.N; ++k) {
     const int fold = int((k / kFoldBlock) % kFolds);
     for (int i = 0; i < 4; ++i) {
-      if (!d.use[4 * k + i] || !t.InScope(i)) continue;
-      const int g = t.Function(i) * kFolds + fold;
-      Accumulate(Row(p, t, nullptr, k, i), r[4 * k + i], n.A[g], n.b[g]);
+      if (!d.use[4 * k + i]) continue;
+      const double m = d.model[k][i], e = r[4 * k + i];
+      n.g[fold] += m * m;
+      n.h[fold] += m * e;
+      if (!t.InScope(i)) continue;
+      const int q = t.Function(i) * kFolds + fold;
+      const SparseRow row = Row(p, t, nullptr, k, i);
+      Accumulate(row, e, n.A[q], n.b[q]);
+      for (int a = 0; a < row.n; ++a) n.c[q][row.idx[a]] += row.val[a] * m;
     }
   }
   return n;
 }
 
-// The held-out gain of trial t, in units of sigma^2, and (when `coef` is given) each function's
-// coefficients fitted on all entries.
-double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
-                   std::vector<Eigen::VectorXd>* coef = nullptr) {
-  const NormalEquations n = Accumulations(p, t, r);
+// The trial's least-squares solution on the folds other than `skip` (-1: on all): each function's
+// coefficients and the common gain, by the Schur complement of the block-arrow system
+//   [A_f  c_f] [beta_f]   [b_f]
+//   [c_f'  g ] [  a   ] = [ h ]   (the last row summed over the functions).
+void SolveFolds(const NormalEquations& n, const Trial& t, const Eigen::MatrixXd& R, int skip,
+                std::vector<Eigen::VectorXd>& beta, double& a) {
   const int P = t.P(), F = t.Functions();
+  double g = 0, h = 0;
+  for (int q = 0; q < kFolds; ++q)
+    if (q != skip) g += n.g[q], h += n.h[q];
+  std::vector<Eigen::VectorXd> u(F), w(F);
+  double num = h, den = g;
+  for (int f = 0; f < F; ++f) {
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(P, P);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(P), c = Eigen::VectorXd::Zero(P);
+    for (int q = 0; q < kFolds; ++q) {
+      if (q == skip) continue;
+      A += n.A[f * kFolds + q];
+      b += n.b[f * kFolds + q];
+      c += n.c[f * kFolds + q];
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> L = Factor(A, R);
+    u[f] = L.solve(b);
+    w[f] = L.solve(c);
+    num -= c.dot(u[f]);
+    den -= c.dot(w[f]);
+  }
+  // A form that can itself be a constant gain (multiplicative, common) makes the system singular:
+  // the small ridge then gives the gain to the function.
+  a = num / std::max(den + 1e-6 * g, 1e-300);
+  beta.resize(F);
+  for (int f = 0; f < F; ++f) beta[f] = u[f] - a * w[f];
+}
+
+// The held-out gain of trial t, in units of sigma^2, and (when `coef` is given) each function's
+// coefficients and the common gain fitted on all entries.
+double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                   std::vector<Eigen::VectorXd>* coef = nullptr, double* scale = nullptr) {
+  const NormalEquations n = Accumulations(p, t, r);
+  const int F = t.Functions();
   const Eigen::MatrixXd R = Penalty(t);
   double gain = 0;
-  for (int f = 0; f < F; ++f) {
-    Eigen::MatrixXd At = Eigen::MatrixXd::Zero(P, P);
-    Eigen::VectorXd bt = Eigen::VectorXd::Zero(P);
-    for (int q = 0; q < kFolds; ++q) {
-      At += n.A[f * kFolds + q];
-      bt += n.b[f * kFolds + q];
-    }
-    for (int q = 0; q < kFolds; ++q) {
+  std::vector<Eigen::VectorXd> beta;
+  double a = 0;
+  for (int q = 0; q < kFolds; ++q) {
+    SolveFolds(n, t, R, q, beta, a);
+    // sum over the fold's entries of 2 pred r - pred^2, pred = row . beta_f + a m
+    double fit = a * n.h[q], sq = a * a * n.g[q];
+    for (int f = 0; f < F; ++f) {
       const Eigen::MatrixXd& Aq = n.A[f * kFolds + q];
-      const Eigen::VectorXd& bq = n.b[f * kFolds + q];
-      const Eigen::VectorXd c = Solve(At - Aq, bt - bq, R);
-      gain += 2 * c.dot(bq) - c.dot(Aq * c);
+      fit += beta[f].dot(n.b[f * kFolds + q]);
+      sq += beta[f].dot(Aq * beta[f]) + 2 * a * beta[f].dot(n.c[f * kFolds + q]);
     }
-    if (coef) coef->push_back(Solve(At, bt, R));
+    gain += 2 * fit - sq;
+  }
+  if (coef) {
+    SolveFolds(n, t, R, -1, *coef, a);
+    if (scale) *scale = a;
   }
   return gain / (p.d->sigma * p.d->sigma);
 }
@@ -240,7 +287,7 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
-  HeldOutGain(p, t, r, &s.coef);
+  HeldOutGain(p, t, r, &s.coef, &s.scale);
   return s;
 }
 
@@ -362,7 +409,7 @@ std::string Words(const Signature& s, const Prepared& p) {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, lo = 1e300, hi = -1e300;
     for (size_t k = 0; k < p.N; ++k) {
       if (!d.use[4 * k + i]) continue;
-      const double x = d.model[k][i], y = x + Value(p, s, k, i);
+      const double x = d.model[k][i], y = (1 + s.scale) * x + Value(p, s, k, i);
       sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
@@ -428,7 +475,7 @@ std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d
   const Prepared p = Prepare(d);
   std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});
   for (size_t k = 0; k < p.N; ++k)
-    for (int i = 0; i < 4; ++i) v[k][i] = Value(p, s, k, i);
+    for (int i = 0; i < 4; ++i) v[k][i] = s.scale * d.model[k][i] + Value(p, s, k, i);
   return v;
 }
 
@@ -436,6 +483,7 @@ EmpiricalParams EmpiricalEffect(const std::vector<Signature>& signatures) {
   EmpiricalParams e;
   e.enabled = !signatures.empty();
   e.second = UnusedEmpiricalTerm();
+  for (const Signature& g : signatures) e.scale += g.scale;
   for (size_t n = 0; n < signatures.size() && n < 2; ++n) {
     const Signature& g = signatures[n];
     EmpiricalTerm& t = n == 0 ? e.first : e.second;
@@ -488,12 +536,14 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     s.held_out_removed = excess > 0 ? best.gain / excess : 0;
     double ss = 0, n = 0;
     for (size_t k = 0; k < p.N; ++k)
-      for (int i : s.channels)
-        if (d.use[4 * k + i]) {
-          const double v = Value(p, s, k, i);
-          ss += v * v, ++n;
-          r[4 * k + i] -= v;
-        }
+      for (int i = 0; i < 4; ++i) {
+        if (!d.use[4 * k + i]) continue;
+        r[4 * k + i] -= s.scale * d.model[k][i];
+        if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) continue;
+        const double v = Value(p, s, k, i);
+        ss += v * v, ++n;
+        r[4 * k + i] -= v;
+      }
     s.size_V = n > 0 ? std::sqrt(ss / n) : 0;
     s.text = Words(s, p);
     out.push_back(std::move(s));

@@ -16,7 +16,9 @@
 // in a scope: one function common to all channels, one channel alone, or each channel its own.
 // f is a cubic B-spline with nb coefficients on uniform knots over the range of x (direction: the
 // tensor product of two, nb per axis), fitted by least squares with a light second-difference
-// penalty. The complexity and the winner (variable, form, scope) are chosen by K-fold
+// penalty, together with one common relative gain a (r_ki += a m_ki on every entry: the G the
+// library fitted was pulled by the mismatch itself, so a dead channel would otherwise read as
+// every channel's fault). The complexity and the winner (variable, form, scope) are chosen by K-fold
 // cross-validation, never by the in-sample chi^2: the folds are blocks of kFoldBlock consecutive
 // samples dealt round-robin, and a candidate's score is the held-out chi^2 it removes,
 //   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
@@ -59,6 +61,9 @@ struct Signature {
   double lo = 0, hi = 0;              // range of x (direction: alpha_x's tan)
   double lo2 = 0, hi2 = 0;            // direction: alpha_y's tan
   std::vector<Eigen::VectorXd> coef;  // per function (one when common)
+  // The common relative gain fitted with it on every used entry, in its channels or not: the
+  // residual model is scale * m_ki + f(x_ki) (the baseline's G was fitted against the mismatch).
+  double scale = 0;
   // Held-out figures: chi^2 per held-out entry before and after (a second signature's before is
   // the first's after), and the share of the recording's held-out excess over the noise it
   // removes; its size: the RMS of its values over the entries [V].
@@ -75,7 +80,7 @@ std::vector<Signature> FindSignatures(const SignatureData& data);
 // (x, x2) in tan alpha): volts when additive, a fraction of the model when multiplicative.
 double SignatureFunction(const Signature& s, int f, double x, double x2 = 0);
 
-// The signature's values [V] at every entry of `data` (0 outside its channels).
+// The signature's values [V] at every entry of `data`: scale * m, plus f on its channels.
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
 
 // The signatures (one or two, best first) as the forward model's empirical effect, switched on

@@ -40,6 +40,15 @@ TEST(Empirical, LevelTermAddsTheSplineByHand) {
   EXPECT_NEAR(W[2], 3.0 + 0.03, 1e-15);
 }
 
+TEST(Empirical, TheCommonGainScalesEveryChannelBeforeTheTerms) {
+  EmpiricalParams p = LinearLevelTerm("additive");
+  p.scale = 0.1;
+  Channels V{0.3, 0.4, 0.5, 0.6};
+  ApplyEmpirical(p, SampleInputs{}, V);
+  EXPECT_NEAR(V[0], 0.33, 1e-15);
+  EXPECT_NEAR(V[2], 0.55 + 0.015, 1e-15);  // the term's x: the signal before the stage
+}
+
 TEST(Empirical, MultiplicativeTermScalesTheSignal) {
   const EmpiricalParams p = LinearLevelTerm("multiplicative");
   Channels V{0.3, 0.4, 0.5, 0.6};
@@ -149,6 +158,7 @@ TEST(Empirical, ValidatorNamesTheBrokenKey) {
        },
        "effects.empirical.form_2 "},
       {[](EmpiricalParams& p) { p.second.range = {NAN}; }, "effects.empirical.range_2 "},
+      {[](EmpiricalParams& p) { p.scale = -1; }, "effects.empirical.scale "},
   };
   for (const Case& c : cases) {
     EmpiricalParams p = LinearLevelTerm("additive");

@@ -158,7 +158,7 @@ TEST(EffectTable, NonFiniteParameterOfEverySwitchIsRefusedNamingIt) {
         << key << " = " << value << " gave '" << message << "'";
     ++cases;
   }
-  EXPECT_EQ(cases, 30);  // every real, four-channel or list parameter of the switches
+  EXPECT_EQ(cases, 31);  // every real, four-channel or list parameter of the switches
 }
 
 }  // namespace

@@ -93,6 +93,11 @@ TEST(Honesty, DeadChannelIsNotExplainedByAnyWiring) {
   ExpectUnexplained(d);
   for (const AddedEffect& e : d.partial)
     EXPECT_TRUE(e.name != "channel_swap" && e.name != "inverted_output") << d.verdict;
+  // Channel C alone, though the baseline G was fitted against it (the signature refits a common
+  // gain with its function: without, "each channel its own, a function of the level").
+  EXPECT_NE(d.pattern.find("channel C's recorded level does not follow the light"),
+            std::string::npos)
+      << d.pattern;
 }
 
 // The verdict's tiers: a library effect that removes most of the mismatch (an inverted front end)
