@@ -60,13 +60,22 @@ void CheckShape(const Array& a, py::ssize_t m, const char* what) {
                      ")");
 }
 
+// A path argument: str or any os.PathLike (pathlib.Path ...), through os.fspath.
+std::string FsPath(const py::object& p) {
+  const py::object s = py::module_::import("os").attr("fspath")(p);
+  if (!py::isinstance<py::str>(s))
+    throw py::type_error("path: expected str or os.PathLike of str, got " +
+                         py::str(p.get_type()).cast<std::string>());
+  return s.cast<std::string>();
+}
+
 // ---------------------------------------------------------------------------------------------
 // Scenarios: the TOML (a file or text) and the --set overrides; every set() reloads and validates.
 class PyScenario {
  public:
-  static PyScenario Load(const std::string& path, const std::vector<std::string>& sets) {
+  static PyScenario Load(const py::object& path, const std::vector<std::string>& sets) {
     PyScenario s;
-    s.path_ = path;
+    s.path_ = FsPath(path);
     s.sets_ = sets;
     s.Reload();
     return s;
@@ -219,7 +228,7 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
     ChannelMap map = channels.empty() ? ChannelMap{} : ParseChannelMap(channels);
     map.invert = invert;
     map.reference_V = reference_V;
-    r = ReadRecording(py::str(rec).cast<std::string>(), true, map, skip_nan_rows, require_sun);
+    r = ReadRecording(FsPath(rec), true, map, skip_nan_rows, require_sun);
   } else if (py::isinstance<py::dict>(rec)) {
     const py::dict d = rec.cast<py::dict>();
     if (!d.contains("signals")) throw InputError("recording: the dict needs 'signals' (n, 4)");
@@ -433,7 +442,7 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
 }  // namespace
 }  // namespace quadsun
 
-PYBIND11_MODULE(quadsun, m) {
+PYBIND11_MODULE(_quadsun, m) {
   using namespace quadsun;
   using py::arg;
   // numpy's C API set up once, here, under the import's GIL: pybind11 2.10 does it lazily in a
@@ -453,6 +462,7 @@ PYBIND11_MODULE(quadsun, m) {
       PyErr_SetString(error.ptr(), e.what());
     }
   });
+  m.attr("__version__") = QUADSUN_VERSION;
   py::list pieces;
   for (int i = 0; i < 10; ++i) pieces.append(PieceName(Piece(i)));
   m.attr("PIECES") = py::tuple(pieces);
@@ -483,7 +493,9 @@ PYBIND11_MODULE(quadsun, m) {
            "alpha_y, signals, ideal, counts, areas, spot_centre, x0, y0, lit, status).");
 
   py::class_<Calibration>(m, "Calibration", "The flight algorithm's calibrated constants.")
-      .def_static("load", &ReadCalibration, arg("path"), "Read a calibration file.")
+      .def_static(
+          "load", [](const py::object& path) { return ReadCalibration(FsPath(path)); }, arg("path"),
+          "Read a calibration file (str or os.PathLike).")
       .def("to_toml", &CalibrationToToml, "The calibration file's text.")
       .def_property_readonly("algorithm",
                              [](const Calibration& c) { return AlgorithmName(c.algorithm); })

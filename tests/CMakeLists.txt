@@ -20,8 +20,16 @@ add_subdirectory(flight)
 # script included. One ctest entry per pytest test file.
 if(QUADSUN_BUILD_PYTHON)
   add_test(NAME python_module
-    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${PROJECT_SOURCE_DIR}/tests/python/test_quadsun.py
+      ${PROJECT_SOURCE_DIR}/tests/python/test_package.py)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QUADSUN_BINARY=$<TARGET_FILE:quadsun>;MPLBACKEND=Agg"
     TIMEOUT 300)
+  # The install routes (cmake --install, pip --target) from this build tree.
+  add_test(NAME python_install
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      ${PROJECT_SOURCE_DIR}/tests/python/test_install.py)
+  set_tests_properties(python_install PROPERTIES ENVIRONMENT
+    "QUADSUN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
 endif()

@@ -1,0 +1,73 @@
+"""The two install routes of docs/python.md, each into a fresh folder, then `import quadsun` from
+there in a Python started outside the source tree: `cmake --install` into a prefix (the CLI, the
+package, the scenarios, the docs) and `pip install --no-build-isolation --target` (offline, with
+Debian's pip and setuptools). Both reuse this build tree's compiled targets (QUADSUN_BUILD_DIR),
+so they test the install rules and the packaging, not a second compilation."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SOURCE = Path(__file__).resolve().parents[2]
+BUILD = Path(os.environ.get("QUADSUN_BUILD_DIR", SOURCE / "build"))
+
+PROBE = """
+import sys, quadsun
+print(quadsun.__file__)
+print(quadsun.__version__)
+s = quadsun.Scenario.load(sys.argv[1], ["attitudes.alpha_x_deg.n=5", "attitudes.alpha_y_deg.n=5"])
+print(s.simulate()["signals"].shape)
+"""
+
+
+def probe(pythonpath, scenario, cwd):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(pythonpath)
+    out = subprocess.run([sys.executable, "-c", PROBE, str(scenario)], cwd=cwd, env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.split("\n")
+
+
+def version():
+    for line in (SOURCE / "CMakeLists.txt").read_text().splitlines():
+        if line.startswith("project(quadsun VERSION"):
+            return line.split()[2]
+    raise AssertionError("no project version in CMakeLists.txt")
+
+
+def test_cmake_install_into_a_prefix(tmp_path):
+    prefix = tmp_path / "prefix"
+    subprocess.run(["cmake", "--install", str(BUILD), "--prefix", str(prefix)], check=True,
+                   capture_output=True, timeout=120)
+    cli = prefix / "bin" / "quadsun"
+    scenario = prefix / "share" / "quadsun" / "scenarios" / "horyu4.toml"
+    assert (prefix / "share" / "doc" / "quadsun" / "python.md").exists()
+    assert (prefix / "lib/python3/dist-packages/quadsun/py.typed").exists()
+    assert (prefix / "lib/python3/dist-packages/quadsun/_quadsun.pyi").exists()
+    run = subprocess.run([str(cli), "simulate", str(scenario), "--set",
+                          "attitudes.alpha_x_deg.n=3", "--set", "attitudes.alpha_y_deg.n=3",
+                          "--out", str(tmp_path / "x.csv")], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    lines = probe(prefix / "lib/python3/dist-packages", scenario, tmp_path)
+    assert lines[0].startswith(str(prefix)), lines
+    assert lines[1] == version()
+    assert lines[2] == "(25, 4)"
+
+
+def test_pip_install_into_a_target_folder(tmp_path):
+    target = tmp_path / "site"
+    env = dict(os.environ, QUADSUN_CMAKE_BUILD_DIR=str(BUILD))
+    run = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--no-build-isolation", "--no-index",
+         "--no-deps", "--disable-pip-version-check", "--target", str(target), str(SOURCE)],
+        env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert (target / "quadsun" / "py.typed").exists()
+    lines = probe(target, SOURCE / "scenarios" / "horyu4.toml", tmp_path)
+    assert lines[0].startswith(str(target)), lines
+    assert lines[1] == version()
+    assert lines[2] == "(25, 4)"
