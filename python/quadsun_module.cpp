@@ -107,6 +107,8 @@ class PyScenario {
     sc_ = path_.empty() ? ParseScenario(text_, name_, sets_) : LoadScenario(path_, sets_);
   }
   static std::string TomlLiteral(const py::object& v) {
+    // numpy scalars and arrays (np.int64, np.float32, np.bool_, ndarray): their Python values.
+    if (py::hasattr(v, "dtype") && py::hasattr(v, "tolist")) return TomlLiteral(v.attr("tolist")());
     if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
     if (py::isinstance<py::int_>(v)) return py::str(v).cast<std::string>();
     if (py::isinstance<py::float_>(v)) return py::repr(v).cast<std::string>();
@@ -270,7 +272,19 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
     for (const auto& [key, val] : d) {
       const std::string k = py::str(key).cast<std::string>();
       if (k == "signals" || k == "sun") continue;
-      const std::vector<double> v = Broadcast(val.cast<Array>(), n, k.c_str());
+      const Array a = val.cast<Array>();
+      if (a.ndim() == 2 && static_cast<size_t>(a.shape(0)) == n) {
+        // A column block, as Scenario.simulate returns them (ideal, areas, spot_centre ...):
+        // columns key_A..key_D for four, else key_0, key_1 ... (the CSV writer's names for four).
+        for (py::ssize_t j = 0; j < a.shape(1); ++j) {
+          std::vector<double> col(n);
+          for (size_t q = 0; q < n; ++q) col[q] = a.at(q, j);
+          r.aux[k + "_" + (a.shape(1) == 4 ? std::string(1, char('A' + j)) : std::to_string(j))] =
+              col;
+        }
+        continue;
+      }
+      const std::vector<double> v = Broadcast(a, n, k.c_str());
       if (k == "t")
         r.t_s = v;
       else
@@ -337,21 +351,33 @@ py::dict EstimatesDict(const std::vector<Estimate>& est) {
   return d;
 }
 
-py::dict ProcessSignals(const Calibration& cal, const Array& signals, int threads) {
+// One sample may be given as shape (4,): its results then come without the sample axis.
+py::dict ProcessSignals(const Calibration& cal, const Array& given, int threads) {
+  const bool single = given.ndim() == 1 && given.shape(0) == 4;
+  const Array signals = single ? Array(Array(given).reshape({1, 4})) : given;
   CheckShape(signals, 4, "signals");
   Recording rec;
   rec.path = "<arrays>";
   rec.has_sun = false;
   const size_t n = static_cast<size_t>(signals.shape(0));
-  for (size_t k = 0; k < n; ++k)
-    rec.signals.push_back({signals.at(k, 0), signals.at(k, 1), signals.at(k, 2), signals.at(k, 3)});
+  for (size_t k = 0; k < n; ++k) {
+    const Channels c{signals.at(k, 0), signals.at(k, 1), signals.at(k, 2), signals.at(k, 3)};
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(c[i]))
+        throw InputError("signals row " + std::to_string(k) + " column " + std::to_string(i) +
+                         ": not finite (" + std::to_string(c[i]) + ")");
+    rec.signals.push_back(c);
+  }
   rec.sun.assign(n, Eigen::Vector3d::UnitZ());
   ProcessedRecording p;
   {
     py::gil_scoped_release release;
     p = ProcessRecording(cal, rec, 5.0, 0.1, threads);
   }
-  return EstimatesDict(p.estimates);
+  py::dict out = EstimatesDict(p.estimates);
+  if (single)
+    for (const auto& [key, val] : out) out[key] = val[py::int_(0)];
+  return out;
 }
 
 py::object Json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }

@@ -157,7 +157,7 @@ def test_two_threads_without_numpy_imported_first_do_not_deadlock():
             "def run(i): out[i] = quadsun.errormap(s)['stats']\n"
             "ts = [threading.Thread(target=run, args=(i,)) for i in range(2)]\n"
             "[t.start() for t in ts]; [t.join() for t in ts]\n"
-            "assert out[0] == out[1]; print('ok')\n") % (str(Path(quadsun.__file__).parent),
+            "assert out[0] == out[1]; print('ok')\n") % (str(Path(quadsun.__file__).parent.parent),
                                                          str(HORYU4))
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                        cwd="/")
@@ -262,3 +262,42 @@ def test_the_example_runs(tmp_path):
     png = tmp_path / "error_map.png"
     assert png.stat().st_size > 10000
     assert "mean error over the fine FOV" in r.stdout
+
+
+# --- what numpy code passes (issue 23) ---------------------------------------------------------
+
+def test_calibrate_accepts_simulates_own_output():
+    s = quadsun.Scenario.load(HORYU4,
+                              ["attitudes.alpha_x_deg.n=21", "attitudes.alpha_y_deg.n=21"])
+    out = s.simulate()
+    from_dict = quadsun.calibrate(s, out)
+    assert from_dict.algorithm == "poly"
+    # the same as from its two essential arrays alone
+    alone = quadsun.calibrate(s, {"sun": out["sun"], "signals": out["signals"]})
+    assert from_dict.to_toml() == alone.to_toml()
+
+
+def test_set_accepts_numpy_scalars_and_arrays():
+    s = quadsun.Scenario.load(HORYU4)
+    s.set("attitudes.alpha_x_deg.n", np.int64(7)).set("sensor.height_mm", np.float32(6.5))
+    s.set("effects.gain_mismatch.enabled", np.bool_(True))
+    s.set("effects.gain_mismatch.gains", np.array([1.0, 1.01, 0.99, 1.0], dtype=np.float32))
+    text = s.to_toml()
+    assert "n = 7" in text and "height_mm = 6.5" in text
+    assert s.simulate()["signals"].shape[0] == 7 * 61
+
+
+def test_process_takes_one_sample_and_refuses_non_finite_signals():
+    s = quadsun.Scenario.load(HORYU4,
+                              ["attitudes.alpha_x_deg.n=21", "attitudes.alpha_y_deg.n=21"])
+    cal = quadsun.calibrate(s)
+    sig = s.simulate()["signals"]
+    k = len(sig) // 2  # the boresight: inside the fine field
+    many = cal.process(sig[k - 1:k + 2])
+    one = cal.process(sig[k])
+    assert np.ndim(one["alpha_x"]) == 0 and one["sun"].shape == (3,)
+    assert np.isfinite(one["alpha_x"]) and one["alpha_x"] == many["alpha_x"][1]
+    bad = sig[:3].copy()
+    bad[1, 2] = np.nan
+    with pytest.raises(quadsun.Error, match="signals row 1 column 2: not finite"):
+        cal.process(bad)
