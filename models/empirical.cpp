@@ -94,6 +94,19 @@ double X(const EmpiricalTerm& t, Variable var, const SampleInputs& in, const Cha
 
 }  // namespace
 
+std::vector<Channels> SignalRatesAlong(const std::vector<Channels>& V,
+                                       const std::vector<double>& t) {
+  const size_t n = V.size();
+  std::vector<Channels> rate(n, Channels{0, 0, 0, 0});
+  if (t.size() != n || n < 3) return rate;
+  for (size_t k = 0; k < n; ++k) {
+    const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
+    const double dt = t[b] - t[a];
+    for (int i = 0; i < 4; ++i) rate[k][i] = dt > 0 ? (V[b][i] - V[a][i]) / dt : 0.0;
+  }
+  return rate;
+}
+
 int CubicBsplineBasis(double x, double lo, double hi, int nb, double* b) {
   const int nseg = nb - 3;
   double s = hi > lo ? (x - lo) / (hi - lo) * nseg : 0.0;

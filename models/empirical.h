@@ -93,6 +93,11 @@ bool EmpiricalUsesRate(const EmpiricalParams& p);
 void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V);
 // Function f (index into the term's functions) of a valid term at x (direction: at (x, x2)).
 double EmpiricalTermFunction(const EmpiricalTerm& t, int f, double x, double x2 = 0);
+// The rate term's definition: the time derivative of signals V along time stamps t (n each) by
+// central differences, one-sided at the ends, 0 where the times do not advance; all 0 when t is
+// empty or n < 3. The sweep (sim/sweep.h), the diagnosis' signatures and its accuracy use it.
+std::vector<Channels> SignalRatesAlong(const std::vector<Channels>& V,
+                                       const std::vector<double>& t);
 // The uniform cubic B-spline basis of nb >= 4 functions on [lo, hi], x clamped: the four functions
 // j..j+3 not zero at x in b[0..3]; returns j. (The diagnosis' signature fits use the same basis.)
 int CubicBsplineBasis(double x, double lo, double hi, int nb, double* b);

@@ -55,8 +55,7 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
 
 std::vector<Channels> SignalRates(const SensorConfig& cfg, const AttitudeSet& set, int threads) {
   const size_t n = set.Size();
-  std::vector<Channels> rate(n, Channels{0, 0, 0, 0});
-  if (set.t_s.size() != n || n < 3) return rate;
+  if (set.t_s.size() != n || n < 3) return std::vector<Channels>(n, Channels{0, 0, 0, 0});
   SensorConfig before = cfg;
   before.electronics.empirical.enabled = false;
   std::vector<Channels> V(n);
@@ -70,12 +69,7 @@ std::vector<Channels> SignalRates(const SensorConfig& cfg, const AttitudeSet& se
     for (size_t j = 0; j < m; ++j) at[j] = set.At(k0 + j), scale[j] = 1;
     NoiselessSignalsMany(before, set.sun.data() + k0, scale, at, m, V.data() + k0);
   }
-  for (size_t k = 0; k < n; ++k) {
-    const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
-    const double dt = set.t_s[b] - set.t_s[a];
-    for (int i = 0; i < 4; ++i) rate[k][i] = dt > 0 ? (V[b][i] - V[a][i]) / dt : 0.0;
-  }
-  return rate;
+  return SignalRatesAlong(V, std::vector<double>(set.t_s.begin(), set.t_s.end()));
 }
 
 Recording AsRecording(const AttitudeSet& set, const SweepResults& r, const std::string& path) {

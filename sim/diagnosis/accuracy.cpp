@@ -19,14 +19,9 @@ AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
         SensorConfig before = c;
         before.electronics.empirical.enabled = false;
         Problem pb = MakeProblem(noiseless, before, c.irradiance.G_V, {}, {}, before);
-        const std::vector<Channels> m = ModelValues(pb, {c.irradiance.G_V});
-        const size_t n = m.size();
-        for (size_t k = 0; k < n; ++k) {
-          const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? k : k + 1;
-          const double dt = d.t[b] - d.t[a];
-          for (int i = 0; i < 4; ++i)
-            noiseless.at[k].rate_V_s[i] = dt > 0 ? (m[b][i] - m[a][i]) / dt : 0.0;
-        }
+        const std::vector<Channels> rate =
+            SignalRatesAlong(ModelValues(pb, {c.irradiance.G_V}), d.t);
+        for (size_t k = 0; k < rate.size(); ++k) noiseless.at[k].rate_V_s = rate[k];
       }
       Problem pr = MakeProblem(noiseless, c, c.irradiance.G_V, {}, {}, c);
       return CalibrationSet{d.sun, ModelValues(pr, {c.irradiance.G_V}), "model"};

@@ -71,13 +71,9 @@ Prepared Prepare(const SignatureData& d) {
   p.time.resize(p.N);
   for (size_t k = 0; k < p.N; ++k) p.time[k] = d.t.empty() ? double(k) : d.t[k];
   p.rate.assign(4 * p.N, 0.0);
-  if (!d.t.empty() && p.N >= 3)
-    for (size_t k = 0; k < p.N; ++k) {
-      const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == p.N ? k : k + 1;
-      const double dt = d.t[b] - d.t[a];
-      for (int i = 0; i < 4; ++i)
-        p.rate[4 * k + i] = dt > 0 ? (d.model[b][i] - d.model[a][i]) / dt : 0.0;
-    }
+  const std::vector<Channels> rate = SignalRatesAlong(d.model, d.t);  // models/empirical.h
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i) p.rate[4 * k + i] = rate[k][i];
   for (auto& r : p.range) r[0] = 1e300, r[1] = -1e300;
   p.v_range[0] = 1e300, p.v_range[1] = -1e300;
   for (size_t k = 0; k < p.N; ++k)
