@@ -168,7 +168,6 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
     base.model = ModelValues(s.p, s.cur.v);
     base.directions = s.Directions();
     base.config = s.p.Build(s.cur.v);
-    base.config.irradiance.G_V = s.cur.v[0];
     out.regions =
         Locate(s.d, base.directions, ForLocate(s.d, base.model), s.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(s.cur));
@@ -226,7 +225,6 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
   out.fitted.sensor.electronics.noise.sigma_V =
       std::sqrt(std::max(0.0, s.d.sigma * s.d.sigma - ctx.lsb * ctx.lsb / 12));
   out.fitted.sensor.electronics.adc = nom.electronics.adc;
-  out.fitted.sensor.irradiance.G_V = s.cur.v[0];
   if (!ctx.opt->truthless) {
     out.fitted.attitudes = AttitudeSpec{};
     out.fitted.attitudes.kind = "file";
@@ -270,8 +268,10 @@ std::vector<Signature> Find(const Context& ctx, const State& s, const std::vecto
 }
 
 // The signature's function sampled for its figure (101 points; direction, 41 x 41).
+// The function is evaluated as the forward model's empirical effect evaluates it (its term).
 void SampleForFigure(const Signature& g, SignatureFound& f) {
   constexpr int kPoints = 101, kGrid = 41;
+  const EmpiricalTerm term = EmpiricalEffect({g}).first;
   if (g.variable == SignatureVariable::kDirection) {
     ResidualMap& m = f.map;
     m.dims = 2, m.nx = m.ny = kGrid;
@@ -282,7 +282,7 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
         const double ax = m.ax0 + (i + 0.5) * (m.ax1 - m.ax0) / kGrid,
                      ay = m.ay0 + (j + 0.5) * (m.ay1 - m.ay0) / kGrid;
         m.value.push_back(
-            SignatureFunction(g, 0, std::tan(ax * kPi / 180), std::tan(ay * kPi / 180)));
+            EmpiricalTermFunction(term, 0, std::tan(ax * kPi / 180), std::tan(ay * kPi / 180)));
       }
     return;
   }
@@ -299,7 +299,7 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
   for (size_t fn = 0; fn < functions; ++fn) {
     std::string label = g.common ? "all channels" : std::string("channel ") + f.channels[fn];
     std::vector<double> y;
-    for (double x : f.x) y.push_back(SignatureFunction(g, int(fn), x));
+    for (double x : f.x) y.push_back(EmpiricalTermFunction(term, int(fn), x));
     f.curves.push_back({label, y});
   }
 }
@@ -327,12 +327,7 @@ std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
   if (!sigs.empty())
     Locate(s.d, replaces_partial ? base.directions : s.Directions(), ForLocate(s.d, values),
            replaces_partial ? base.config.irradiance.G_V : s.cur.v[0], map);
-  if (replaces_partial) {
-    empirical = base.config;
-  } else {
-    empirical = s.p.Build(s.cur.v);
-    empirical.irradiance.G_V = s.cur.v[0];
-  }
+  empirical = replaces_partial ? base.config : s.p.Build(s.cur.v);
   empirical.electronics.empirical = EmpiricalEffect(sigs);
   std::vector<SignatureFound> out;
   for (const Signature& g : sigs) {

@@ -19,11 +19,6 @@ constexpr int kComplexity2[] = {4, 6, 9, 13};  // per axis, direction
 
 double MinGain(double M) { return 25 + 2 * std::sqrt(M); }
 
-// The basis: models/empirical.h (the forward model's empirical effect evaluates the same).
-int Bspline(double x, double lo, double hi, int nb, double* b) {
-  return CubicBsplineBasis(x, lo, hi, nb, b);
-}
-
 // A basis row's nonzero entries: 4 in 1-D, 16 for direction.
 struct SparseRow {
   int n = 0;
@@ -116,15 +111,15 @@ SparseRow Row(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
   if (t.variable == SignatureVariable::kDirection) {
     double bu[4], bv[4];
     const double lo2 = fit ? fit->lo2 : p.v_range[0], hi2 = fit ? fit->hi2 : p.v_range[1];
-    const int ju = Bspline(d.tan[k][0], lo, hi, t.nb, bu);
-    const int jv = Bspline(d.tan[k][1], lo2, hi2, t.nb, bv);
+    const int ju = CubicBsplineBasis(d.tan[k][0], lo, hi, t.nb, bu);
+    const int jv = CubicBsplineBasis(d.tan[k][1], lo2, hi2, t.nb, bv);
     for (int a = 0; a < 4; ++a)
       for (int c = 0; c < 4; ++c) {
         row.idx[row.n] = (ju + a) * t.nb + jv + c;
         row.val[row.n++] = bu[a] * bv[c];
       }
   } else {
-    const int j = Bspline(X(p, t.variable, k, i, t.source), lo, hi, t.nb, row.val);
+    const int j = CubicBsplineBasis(X(p, t.variable, k, i, t.source), lo, hi, t.nb, row.val);
     row.n = 4;
     for (int a = 0; a < 4; ++a) row.idx[a] = j + a;
   }
@@ -449,22 +444,6 @@ const char* VariableName(SignatureVariable v) {
 
 const char* FormName(SignatureForm f) {
   return f == SignatureForm::kAdditive ? "additive" : "multiplicative";
-}
-
-double SignatureFunction(const Signature& s, int f, double x, double x2) {
-  const Eigen::VectorXd& c = s.coef[std::min<size_t>(f, s.coef.size() - 1)];
-  double bu[4], bv[4];
-  const int ju = Bspline(x, s.lo, s.hi, s.nb, bu);
-  if (s.variable != SignatureVariable::kDirection) {
-    double v = 0;
-    for (int a = 0; a < 4; ++a) v += bu[a] * c[ju + a];
-    return v;
-  }
-  const int jv = Bspline(x2, s.lo2, s.hi2, s.nb, bv);
-  double v = 0;
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b) v += bu[a] * bv[b] * c[(ju + a) * s.nb + jv + b];
-  return v;
 }
 
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d) {

@@ -14,7 +14,8 @@
 //   rate           x = dm_ki/dt, the modelled signal's time derivative (central differences)
 //   other_channel  x = m_kj, another channel's modelled signal (one channel i explained by j)
 // in a scope: one function common to all channels, one channel alone, or each channel its own.
-// f is a cubic B-spline with nb coefficients on uniform knots over the range of x (direction: the
+// f is a cubic B-spline (models/empirical.h, CubicBsplineBasis: the forward model evaluates the
+// same) with nb coefficients on uniform knots over the range of x (direction: the
 // tensor product of two, nb per axis), fitted by least squares with a light second-difference
 // penalty, together with one common relative gain a (r_ki += a m_ki on every entry: the G the
 // library fitted was pulled by the mismatch itself, so a dead channel would otherwise read as
@@ -75,10 +76,6 @@ struct Signature {
 
 // The signatures of `data`, best first: none, one or two (see the header comment).
 std::vector<Signature> FindSignatures(const SignatureData& data);
-
-// Function `f` of the signature (0 when common; else the index in `channels`) at x (direction: at
-// (x, x2) in tan alpha): volts when additive, a fraction of the model when multiplicative.
-double SignatureFunction(const Signature& s, int f, double x, double x2 = 0);
 
 // The signature's values [V] at every entry of `data`: scale * m, plus f on its channels.
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
