@@ -500,13 +500,16 @@ PYBIND11_MODULE(_quadsun, m) {
         "batch kernel of the forward model).");
 
   py::class_<PyScenario>(m, "Scenario", "A scenario: sensor, effect switches, attitude set, seed.")
-      .def_static("load", &PyScenario::Load, arg("path"), arg("sets") = std::vector<std::string>{},
-                  "Load a scenario TOML file (sets: ['dotted.key=value', ...] as --set).")
+      .def_static(
+          "load", &PyScenario::Load, arg("path"), arg("sets") = std::vector<std::string>{},
+          "Load a scenario TOML file (path: str or os.PathLike; sets: ['dotted.key=value', ...] "
+          "as --set).")
       .def_static("from_toml", &PyScenario::FromToml, arg("text"), arg("name") = "<string>",
                   arg("sets") = std::vector<std::string>{}, "A scenario from TOML text.")
       .def("set", &PyScenario::Set, arg("key"), arg("value"),
            py::return_value_policy::reference_internal,
-           "Override a key (as --set key=value); validated at once; returns the scenario.")
+           "Override a key (as --set key=value; numpy scalars and arrays as their Python values); "
+           "validated at once; returns the scenario.")
       .def(
           "to_toml", [](const PyScenario& s) { return ScenarioToToml(s.Get()); },
           "The resolved scenario (every key) as TOML text.")
@@ -529,8 +532,10 @@ PYBIND11_MODULE(_quadsun, m) {
       .def_readonly("warnings", &Calibration::warnings)
       .def_property_readonly("fit_rms_mm", [](const Calibration& c) { return c.fit.rms_mm; })
       .def("process", &ProcessSignals, arg("signals"), arg("threads") = 0,
-           "The flight algorithm on (n, 4) signals [V]: a dict (sun, alpha_x, alpha_y, "
-           "spot_centre, valid, flags, lit); NaN where no angle.")
+           "The flight algorithm on (n, 4) signals [V], or one sample of shape (4,) (its results "
+           "then without the sample axis): a dict (sun, alpha_x, alpha_y, spot_centre, valid, "
+           "flags, lit); NaN where no angle. NaN or inf signals are refused (quadsun.Error naming "
+           "row and column).")
       .def("process_recording", &ProcessRecordingPy, arg("recording"), arg("radius") = 5.0,
            arg("threshold") = 0.1, arg("channels") = "", arg("invert") = false,
            arg("reference_V") = 0.0, arg("where") = "", arg("split") = "", arg("threads") = 0,
@@ -544,7 +549,8 @@ PYBIND11_MODULE(_quadsun, m) {
         arg("invert") = false, arg("reference_V") = 0.0, arg("where") = "", arg("split") = "",
         arg("threads") = 0,
         "quadsun calibrate: from the scenario's simulated attitude set, or from a recording (a "
-        "path, or a dict with 'sun' (n, 3) and 'signals' (n, 4)).");
+        "path, or a dict with 'sun' (n, 3) and 'signals' (n, 4), e.g. Scenario.simulate()'s own "
+        "output).");
   m.def("errormap", &ErrorMapPy, arg("scenario"), arg("calibration") = py::none(),
         arg("algorithm") = "poly", arg("radius") = 5.0, arg("threshold") = 0.1, arg("threads") = 0,
         "quadsun errormap: the angle error over the attitude set (calibrated on seed + 1 when no "
