@@ -99,6 +99,10 @@ struct Trial {
   int Functions() const { return common || channel >= 0 ? 1 : 4; }
   bool InScope(int i) const { return channel < 0 || i == channel; }
   int Function(int i) const { return common || channel >= 0 ? 0 : i; }
+  // The common gain is fitted with a one-channel function only: the channels outside it anchor
+  // the gain. With every channel in scope it has no anchor (each channel's function can take any
+  // part of it, a direction or level function each a whole), and the library fitted G there.
+  bool FitsGain() const { return channel >= 0; }
 };
 
 // The basis row of entry (k, i), multiplied by the model for a multiplicative form; the ranges of
@@ -171,10 +175,11 @@ struct Scored {
 };
 
 // The normal equations of trial t on residuals r (4 per sample), per function and fold: index
-// function * kFolds + fold. Besides the functions' coefficients every trial fits one common
-// relative gain a (the column m_ki on every used entry, in scope or not: the baseline's G was
-// pulled by the very mismatch the signature models, e.g. a dead channel's): c couples it to a
-// function's coefficients, g = sum m^2 and h = sum m r per fold. Every entry's basis row uses the
+// function * kFolds + fold. Besides the functions' coefficients a one-channel trial fits one
+// common relative gain a (the column m_ki on every used entry, in scope or not: the baseline's G
+// was pulled by the very mismatch the signature models, e.g. a dead channel's; Trial::FitsGain):
+// c couples it to a function's coefficients, g = sum m^2 and h = sum m r per fold (all 0 without
+// the gain, which is then 0). Every entry's basis row uses the
 // data's ranges of x, which the fitted signature keeps.
 struct NormalEquations {
   std::vector<Eigen::MatrixXd> A;
@@ -191,7 +196,7 @@ NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vect
     const int fold = int((k / kFoldBlock) % kFolds);
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i]) continue;
-      const double m = d.model[k][i], e = r[4 * k + i];
+      const double m = t.FitsGain() ? d.model[k][i] : 0.0, e = r[4 * k + i];
       n.g[fold] += m * m;
       n.h[fold] += m * e;
       if (!t.InScope(i)) continue;
@@ -233,7 +238,7 @@ void SolveFolds(const NormalEquations& n, const Trial& t, const Eigen::MatrixXd&
   }
   // A form that can itself be a constant gain (multiplicative, common) makes the system singular:
   // the small ridge then gives the gain to the function.
-  a = num / std::max(den + 1e-6 * g, 1e-300);
+  a = g > 0 ? num / std::max(den + 1e-6 * g, 1e-300) : 0.0;
   beta.resize(F);
   for (int f = 0; f < F; ++f) beta[f] = u[f] - a * w[f];
 }

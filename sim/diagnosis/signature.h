@@ -17,9 +17,10 @@
 // f is a cubic B-spline (models/empirical.h, CubicBsplineBasis: the forward model evaluates the
 // same) with nb coefficients on uniform knots over the range of x (direction: the
 // tensor product of two, nb per axis), fitted by least squares with a light second-difference
-// penalty, together with one common relative gain a (r_ki += a m_ki on every entry: the G the
-// library fitted was pulled by the mismatch itself, so a dead channel would otherwise read as
-// every channel's fault). The complexity and the winner (variable, form, scope) are chosen by K-fold
+// penalty; a one-channel f together with one common relative gain a (r_ki += a m_ki on every
+// entry: the G the library fitted was pulled by the mismatch itself, so a dead channel would
+// otherwise read as every channel's fault; with every channel in scope the gain has no anchor
+// and is not fitted). The complexity and the winner (variable, form, scope) are chosen by K-fold
 // cross-validation, never by the in-sample chi^2: the folds are blocks of kFoldBlock consecutive
 // samples dealt round-robin, and a candidate's score is the held-out chi^2 it removes,
 //   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
@@ -62,8 +63,9 @@ struct Signature {
   double lo = 0, hi = 0;              // range of x (direction: alpha_x's tan)
   double lo2 = 0, hi2 = 0;            // direction: alpha_y's tan
   std::vector<Eigen::VectorXd> coef;  // per function (one when common)
-  // The common relative gain fitted with it on every used entry, in its channels or not: the
-  // residual model is scale * m_ki + f(x_ki) (the baseline's G was fitted against the mismatch).
+  // The common relative gain fitted with a one-channel function on every used entry, in its
+  // channel or not: the residual model is scale * m_ki + f(x_ki) (the baseline's G was fitted
+  // against the mismatch); 0 for a signature on every channel.
   double scale = 0;
   // Held-out figures: chi^2 per held-out entry before and after (a second signature's before is
   // the first's after), and the share of the recording's held-out excess over the noise it

@@ -76,6 +76,13 @@ void ExpectFound(const std::vector<Signature>& sigs, SignatureVariable v,
   EXPECT_GT(s.held_out_removed, 0.8) << s.text;
   EXPECT_LT(s.chi2_dof_held_out_after, s.chi2_dof_held_out_before) << s.text;
   EXPECT_LT(LeftChi2(d, sigs), 1.1) << s.text;
+  // Its size is of what it models: not above the residual on its channels (a common gain that
+  // every channel's function could take part of would leave the split, and the size, arbitrary).
+  double ss = 0, n = 0;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int i : s.channels) ss += std::pow(d.y[k][i] - d.model[k][i], 2), ++n;
+  EXPECT_LE(s.size_V, 1.05 * std::sqrt(ss / n)) << s.text;
+  if (s.channels.size() > 1) EXPECT_EQ(s.scale, 0.0) << s.text;
   std::printf("%s\n", s.text.c_str());
 }
 
