@@ -86,9 +86,16 @@ Action AddCalibrate(CLI::App& app) {
     line.Done();
     if (o->quiet) return 0;
     std::cerr << "quadsun calibrate: " << AlgorithmName(cal.algorithm) << " from " << set.sun.size()
-              << " samples (" << cal.fit.samples << " in the fit): residual RMS "
-              << cal.fit.rms_mm * 1e3 << " um, condition number " << cal.fit.condition
-              << ", mean angle error " << err << " deg over " << used << " samples";
+              << " samples (" << cal.fit.samples << " in the "
+              << (cal.algorithm == Algorithm::kLut ? "table" : "fit") << "): ";
+    if (cal.algorithm == Algorithm::kLut)
+      std::cerr << "a look-up table of " << cal.lut.xs.size() << " x " << cal.lut.ys.size()
+                << " nodes (no fit residual)";
+    else
+      std::cerr << "residual RMS " << cal.fit.rms_mm * 1e3 << " um, condition number "
+                << cal.fit.condition;
+    std::cerr << ", mean angle error " << err << " deg over " << used << " samples";
+    if (used < set.sun.size()) std::cerr << " (" << set.sun.size() - used << " got no angle)";
     if (cal.algorithm == Algorithm::kPolyGap) std::cerr << ", k_G " << cal.k_G;
     if (cal.compensation.enabled)
       std::cerr << ", U_max " << cal.compensation.U_max_V << " V, U_sat "

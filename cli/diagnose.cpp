@@ -95,6 +95,7 @@ Action AddDiagnose(CLI::App& app) {
     SelectRows(rec, o->rec.rows, SplitRole::kTrain);
     o->d.library = SplitList(o->effects);
     o->d.inverted_given = o->rec.invert;
+    o->d.selection = o->rec.rows.Describe();
     Diagnosis d = [&] {
       ProgressLine line("quadsun diagnose", o->quiet);
       o->d.progress = [&](const std::string& s) { line.Stage(s); };

@@ -23,6 +23,9 @@ void AddRecordingOptions(CLI::App* sub, RecordingOptions& o, SplitRole role) {
                       (role == SplitRole::kTrain ? "here: the even lines, the training half"
                                                  : "here: the odd lines, the held-out half") +
                       ")");
+  sub->add_flag("--average-repeats", o.rows.average_repeats,
+                "After the selection, average each run of consecutive samples on one direction "
+                "(a turntable's repeats) into one sample");
 }
 
 }  // namespace quadsun::cli

@@ -6,8 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "geometry/disc_area.h"
 #include "models/golden_section.h"
 #include "sim/io/errors.h"
+#include "sim/io/sun_angles.h"
 #include "sim/io/toml_reader.h"
 #include "sim/sweep.h"
 
@@ -213,29 +215,98 @@ void CheckCentreOffset(Calibration& cal, const CalibrationSet& set, const Prepar
 }
 
 // Inverted outputs (signal = reference - photocurrent voltage) still give ratios that move with the
-// spot, so every algorithm fits them — badly, and with every sample "lit". The light the design
-// lets through at each true position (the element areas times cos theta: `expected`, per fine
-// sample, computed once for U_full) then anti-correlates with the recorded sum: warned when the
-// correlation over the fine samples is below -0.5.
+// spot, so every algorithm fits them — badly, and with every sample "lit". Two signs give them
+// away, both tested at significance rather than by a correlation's size (on a restricted field —
+// the spot well inside the detector, the sum varying only with cos theta and the gaps — the
+// correlation of an inverted recording is weak: -0.41 on a real turntable's |alpha| <= 20 deg, yet
+// tens of standard errors):
+//  - the light the design lets through at each true position (the element areas times cos theta:
+//    `expected`, per fine sample, computed once for U_full) predicts the recorded sum with a
+//    negative slope: t = r sqrt(n - 2) / sqrt(1 - r^2) < -5;
+//  - the ratios move against the spot: x0 against the true spot x and y0 against y, each with
+//    t < -5 (raw_i = ref - V_i flips the numerators' sign; a pinhole or height unlike the design's
+//    can turn the sum's slope negative — a 2 mm pinhole on the 1 mm design does — but not these).
+// Warned when both hold; the warning says the field the fine samples covered. With the ratios
+// against the spot and the sum undecided (|t| < 5: a field of +-1 deg, where the design's light
+// varies by less than the noise), inverted outputs and a detector turned 180 deg read alike: the
+// warning names both.
 void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& p,
                    const std::vector<double>& expected) {
-  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
-  const double n = static_cast<double>(p.fine.size());
+  struct Pearson {
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, n = 0;
+    void Add(double a, double b) {
+      sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b, ++n;
+    }
+    double R() const {
+      const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+      if (!(va > 0 && vb > 0)) return 0;
+      return std::clamp((sab / n - (sa / n) * (sb / n)) / std::sqrt(va * vb), -1.0, 1.0);
+    }
+    double T() const {
+      const double r = R();
+      return n > 2 ? r * std::sqrt(n - 2) / std::sqrt(std::max(1 - r * r, 1e-300)) : 0;
+    }
+  } sum, rx, ry;
+  double ax_lo = INFINITY, ax_hi = -INFINITY, ay_lo = INFINITY, ay_hi = -INFINITY;
   for (size_t i = 0; i < p.fine.size(); ++i) {
-    const auto& s = set.signals[p.fine[i]];
-    const double a = s[0] + s[1] + s[2] + s[3], b = expected[i];
-    sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+    const size_t k = p.fine[i];
+    const auto& s = set.signals[k];
+    sum.Add(s[0] + s[1] + s[2] + s[3], expected[i]);
+    const Ratios q = ComputeRatios(s);
+    if (q.valid) rx.Add(q.x0, p.xt[k]), ry.Add(q.y0, p.yt[k]);
+    const double ax = AlphaX_deg(set.sun[k]), ay = AlphaY_deg(set.sun[k]);
+    ax_lo = std::min(ax_lo, ax), ax_hi = std::max(ax_hi, ax);
+    ay_lo = std::min(ay_lo, ay), ay_hi = std::max(ay_hi, ay);
   }
-  const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-  if (!(va > 0 && vb > 0)) return;
-  const double r = (sab / n - (sa / n) * (sb / n)) / std::sqrt(va * vb);
-  if (r > -0.5) return;
+  if (!(rx.T() < -5 && ry.T() < -5) || sum.T() >= 5) return;
   std::ostringstream w;
   w.precision(3);
+  if (sum.T() > -5) {
+    w << "the ratios move against the spot (correlation of x0 with the true spot x " << rx.R()
+      << ", of y0 with y " << ry.R() << ", over the " << p.fine.size() << " fine samples, alpha_x "
+      << ax_lo << ".." << ax_hi << " deg, alpha_y " << ay_lo << ".." << ay_hi
+      << " deg): the outputs are inverted (--invert --reference-V V) or the detector is turned "
+         "180 deg (--channels A=C,B=D,C=A,D=B); the recorded sum cannot tell which on this field "
+         "(its slope against the design's light is "
+      << sum.T() << " standard errors): calibrate on a wider field to decide";
+    cal.warnings.push_back(w.str());
+    return;
+  }
   w << "the recorded sum of the four signals falls where the design lets more light through "
-       "(correlation "
-    << r << " over " << p.fine.size()
-    << " samples): the outputs look inverted; calibrate with --invert --reference-V V";
+       "(slope against the design's light negative at "
+    << -sum.T() << " standard errors, correlation " << sum.R()
+    << ") and the ratios move against the spot (correlation of x0 with the true spot x " << rx.R()
+    << ", of y0 with y " << ry.R() << "), over the " << p.fine.size() << " fine samples, alpha_x "
+    << ax_lo << ".." << ax_hi << " deg, alpha_y " << ay_lo << ".." << ay_hi
+    << " deg: the outputs look inverted; calibrate with --invert --reference-V V";
+  cal.warnings.push_back(w.str());
+}
+
+// The design says which training samples should light 3-4 elements (its spot, at the true
+// position, with U_full and the calibration's lit threshold: the samples it can give an angle);
+// when fewer than 80 % of those get one from the calibration (a recording whose spot is not the
+// design's: another pinhole or height, an offset die), every figure of the calibration leaves the
+// rest out — said here with the counts. (A field wider than the fine FOV leaves samples without an
+// angle by design: those are not counted.)
+void CheckCoverage(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
+  size_t expected = 0, got = 0;
+  const double r = 0.5 * cal.pinhole_diameter_mm, full = DiscArea(r);
+  for (size_t k = 0; k < set.sun.size(); ++k) {
+    const GapPieceAreas a = AreasAt(cal.layout, p.xt[k], p.yt[k], r);
+    int lit = 0;
+    for (int i = 0; i < 4; ++i)
+      lit += cal.compensation.U_full_V * set.sun[k].z() * a.el[i] / full > cal.lit_threshold_V;
+    if (lit < 3) continue;
+    ++expected;
+    got += Process(cal, set.signals[k]).valid;
+  }
+  if (!(got < 0.8 * expected)) return;
+  std::ostringstream w;
+  w << "the design lights 3-4 elements on " << expected << " of the " << set.sun.size()
+    << " training samples, but only " << got << " get an angle from the calibrated "
+    << AlgorithmName(cal.algorithm)
+    << " map, and every figure of it leaves the others out: the recording's spot is not the "
+       "design's (pinhole, height, die offset; quadsun diagnose the recording)";
   cal.warnings.push_back(w.str());
 }
 
@@ -438,6 +509,7 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   }
 
   CheckPolarity(cal, set, p, expected);
+  CheckCoverage(cal, set, p);
   if (opt.algorithm == Algorithm::kPoly || opt.algorithm == Algorithm::kPolyGap)
     CheckCentreOffset(cal, set, p, opt);
   if (opt.compensate) {

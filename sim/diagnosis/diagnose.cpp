@@ -364,6 +364,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   using namespace diagnosis;
   Diagnosis out;
   out.recording = rec.path;
+  out.selection = opt.selection;
   out.model = nominal.source;
   out.truthless = opt.truthless;
   Context ctx;

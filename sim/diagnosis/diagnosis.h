@@ -63,6 +63,9 @@ struct DiagnosisOptions {
   // The recording was inverted on reading (--invert / --reference-V): inverted_output is then in
   // the nominal model and not a candidate.
   bool inverted_given = false;
+  // The row selection the recording was read with (RowSelection::Describe: "--where '...'
+  // --split ..."; empty: every row), recorded in the report and fitted.toml.
+  std::string selection;
   int threads = 0;  // 0: OpenMP default
   // Called with the current stage ("round 2: fitting detector_offset (3/14)") from the calling
   // thread, for a progress line; may be empty.
@@ -180,6 +183,7 @@ enum class NoiseMethod {
 
 struct Diagnosis {
   std::string recording, model;
+  std::string selection;  // DiagnosisOptions::selection
   bool truthless = false;
   double noise_sigma_V = 0;
   NoiseMethod noise_source = NoiseMethod::kGiven;

@@ -133,6 +133,7 @@ std::string Figure(const Diagnosis& d, const std::string& file, const std::strin
 std::string DiagnosisJson(const Diagnosis& d) {
   nlohmann::json j;
   j["recording"] = d.recording;
+  j["selection"] = d.selection;
   j["model"] = d.model;
   j["truthless"] = d.truthless;
   j["noise_sigma"] = Num(d.noise_sigma_V);
@@ -239,8 +240,8 @@ std::string DiagnosisJson(const Diagnosis& d) {
 std::string DiagnosisMarkdown(const Diagnosis& d) {
   std::ostringstream m;
   m << "# Diagnosis of " << d.recording << "\n\n"
-    << "Nominal model: " << d.model << (d.truthless ? " (truthless mode: no sun vectors used)" : "")
-    << "\n\n## Verdict\n\n"
+    << (d.selection.empty() ? "" : "Rows: " + d.selection + "\n\n") << "Nominal model: " << d.model
+    << (d.truthless ? " (truthless mode: no sun vectors used)" : "") << "\n\n## Verdict\n\n"
     << d.verdict << "\n\n";
   m << "## Data and noise\n\n"
     << d.samples_used << " samples used of " << d.samples_total << "; " << d.samples_skipped
@@ -416,8 +417,9 @@ void WriteDiagnosisReport(const std::string& dir, Diagnosis& d) {
     }
   }
   Scenario fitted = d.fitted;
-  WriteText(dir + "/fitted.toml",
-            "# Fitted by quadsun diagnose from " + d.recording + "\n" + ScenarioToToml(fitted));
+  WriteText(dir + "/fitted.toml", "# Fitted by quadsun diagnose from " + d.recording +
+                                      (d.selection.empty() ? "" : ", rows " + d.selection) + "\n" +
+                                      ScenarioToToml(fitted));
   WriteText(dir + "/report.md", DiagnosisMarkdown(d));
   WriteText(dir + "/report.json", DiagnosisJson(d));  // last: its presence means complete
 }

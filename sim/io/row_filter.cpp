@@ -3,6 +3,7 @@
 #include <muParser.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <numbers>
 
@@ -32,6 +33,35 @@ struct Columns {
   }
 };
 
+// Significant digits of the shortest decimal that reads back as v (the digits a file wrote it with;
+// 17 for a computed double).
+int SignificantDigits(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
+  int digits = 0;
+  for (const char* c = buf; c < res.ptr && *c != 'e'; ++c) digits += *c >= '0' && *c <= '9';
+  return std::max(digits, 1);
+}
+
+}  // namespace
+
+double SunAngleResolution_deg(const std::vector<Eigen::Vector3d>& sun) {
+  int p = 1;
+  const size_t stride = std::max<size_t>(1, sun.size() / 2000);
+  for (size_t k = 0; k < sun.size(); k += stride)
+    for (int i = 0; i < 3; ++i)
+      if (sun[k][i] != 0) p = std::max(p, SignificantDigits(sun[k][i]));
+  const double step = std::pow(10.0, -p) * 180 / std::numbers::pi;  // 1 unit of the last digit
+  return std::pow(10.0, std::ceil(std::log10(step)));
+}
+
+namespace {
+
+// v to the nearest multiple of step, unless step is below v's own precision (17-digit data).
+double RoundTo(double v, double step) {
+  return step > 1e-15 * std::abs(v) ? std::round(v / step) * step : v;
+}
+
 Columns ColumnsOf(const Recording& rec) {
   const size_t n = rec.sun.size();
   Columns c;
@@ -46,12 +76,13 @@ Columns ColumnsOf(const Recording& rec) {
   if (!rec.t_s.empty()) c.Add("t", rec.t_s);
   if (rec.has_sun) {
     std::vector<double> sx(n), sy(n), sz(n), ax(n), ay(n), th(n);
+    const double step = SunAngleResolution_deg(rec.sun);
     for (size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d& s = rec.sun[k];
       sx[k] = s.x(), sy[k] = s.y(), sz[k] = s.z();
-      ax[k] = AlphaX_deg(s);  // the files' own definitions (sun_angles.h)
-      ay[k] = AlphaY_deg(s);
-      th[k] = OffAxis_deg(s);
+      ax[k] = RoundTo(AlphaX_deg(s), step);  // the files' own definitions (sun_angles.h), at the
+      ay[k] = RoundTo(AlphaY_deg(s), step);  // resolution the sun vectors carry
+      th[k] = RoundTo(OffAxis_deg(s), step);
     }
     c.Add("sun_x", std::move(sx));
     c.Add("sun_y", std::move(sy));
@@ -129,8 +160,60 @@ void ApplySplit(const std::string& spec, SplitRole role, const Columns& cols,
 
 }  // namespace
 
+// Runs of consecutive samples on one direction (every sun component within 1e-9 of the run's
+// first) become one sample: signals, t and the other columns averaged, the first sample's line.
+void AverageRepeats(Recording& rec) {
+  if (!rec.has_sun)
+    throw InputError(rec.path +
+                     ": --average-repeats needs the sun vectors (repeats are samples "
+                     "on one direction)");
+  const size_t n = rec.sun.size();
+  size_t m = 0;
+  for (size_t k = 0; k < n;) {
+    size_t e = k + 1;
+    while (e < n && (rec.sun[e] - rec.sun[k]).cwiseAbs().maxCoeff() <= 1e-9) ++e;
+    const double w = 1.0 / static_cast<double>(e - k);
+    auto mean = [&](const std::vector<double>& v) {
+      double a = 0;
+      for (size_t j = k; j < e; ++j) a += v[j];
+      return a * w;
+    };
+    if (!rec.signals.empty()) {
+      Channels c{0, 0, 0, 0};
+      for (size_t j = k; j < e; ++j)
+        for (int i = 0; i < 4; ++i) c[i] += rec.signals[j][i];
+      for (double& v : c) v *= w;
+      rec.signals[m] = c;
+    }
+    if (!rec.t_s.empty()) rec.t_s[m] = mean(rec.t_s);
+    for (auto& [name, v] : rec.aux)
+      if (v.size() == n) v[m] = mean(v);
+    rec.sun[m] = rec.sun[k];
+    if (rec.line.size() == n) rec.line[m] = rec.line[k];
+    ++m;
+    k = e;
+  }
+  if (!rec.signals.empty()) rec.signals.resize(m);
+  rec.sun.resize(m);
+  if (!rec.t_s.empty()) rec.t_s.resize(m);
+  if (rec.line.size() == n) rec.line.resize(m);
+  for (auto& [name, v] : rec.aux)
+    if (v.size() == n) v.resize(m);
+}
+
+std::string RowSelection::Describe() const {
+  std::string d;
+  if (!where.empty()) d += "--where '" + where + "'";
+  if (!split.empty()) d += std::string(d.empty() ? "" : " ") + "--split " + split;
+  if (average_repeats) d += std::string(d.empty() ? "" : " ") + "--average-repeats";
+  return d;
+}
+
 void SelectRows(Recording& rec, const RowSelection& sel, SplitRole role) {
-  if (sel.Empty()) return;
+  if (sel.where.empty() && sel.split.empty()) {
+    if (sel.average_repeats) AverageRepeats(rec);
+    return;
+  }
   const size_t n = rec.sun.size();
   const Columns cols = ColumnsOf(rec);
   std::vector<bool> keep(n, true);
@@ -158,6 +241,7 @@ void SelectRows(Recording& rec, const RowSelection& sel, SplitRole role) {
   if (rec.line.size() == n) rec.line.resize(m);
   for (auto& [name, v] : rec.aux)
     if (v.size() == n) v.resize(m);
+  if (sel.average_repeats) AverageRepeats(rec);
 }
 
 }  // namespace quadsun

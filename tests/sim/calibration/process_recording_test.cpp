@@ -221,3 +221,76 @@ TEST(Calibration, InvertedOutputsAreAWarningAndTheirInversionSilencesIt) {
 
 }  // namespace
 }  // namespace quadsun
+
+namespace quadsun {
+namespace {
+
+std::string Warning(const Calibration& c, const std::string& what) {
+  for (const auto& w : c.warnings)
+    if (w.find(what) != std::string::npos) return w;
+  return "";
+}
+
+// The polarity check is decided by signs at significance, not by a correlation's size: on a
+// restricted field (a user calibrating |alpha| <= 3 deg, where the design's light varies little)
+// an inverted sensor that is not the design (die offset, unequal gains) is still named, with the
+// field it was judged on; the same sensor uninverted, on every field, and a sensor whose pinhole is
+// twice the design's (its sum falls where the design's rises) are not; on +-1 deg, where the sum
+// cannot decide, the warning names both readings of ratios that move against the spot.
+TEST(Calibration, PolarityIsDecidedOnARestrictedFieldAndNotByADesignMismatch) {
+  const Scenario design = LoadScenario(kScenarios + "horyu4.toml");
+  const std::vector<std::string> sensor = {
+      "effects.detector_offset.enabled=true", "effects.detector_offset.dx_mm=0.025",
+      "effects.detector_offset.dy_mm=-0.015", "effects.gain_mismatch.enabled=true",
+      "effects.gain_mismatch.gains=[1.03, 0.98, 1.0, 0.96]"};
+  auto field = [&](double lim, int n, std::vector<std::string> sets) {
+    sets.push_back("attitudes.alpha_x_deg={min=" + std::to_string(-lim) +
+                   ", max=" + std::to_string(lim) + ", n=" + std::to_string(n) + "}");
+    sets.push_back("attitudes.alpha_y_deg={min=" + std::to_string(-lim) +
+                   ", max=" + std::to_string(lim) + ", n=" + std::to_string(n) + "}");
+    return LoadScenario(kScenarios + "horyu4.toml", sets);
+  };
+  std::vector<std::string> inverted = sensor;
+  inverted.push_back("effects.inverted_output.enabled=true");
+  inverted.push_back("effects.inverted_output.reference_V=2.5");
+  for (uint64_t seed : {3u, 4u}) {
+    const std::string w =
+        Warning(Fit(design, AsSet(Record(field(3, 31, inverted), seed)), Algorithm::kPoly2D),
+                "the outputs look inverted");
+    EXPECT_NE(w.find("alpha_x -3..3 deg, alpha_y -3..3 deg"), std::string::npos) << w;
+  }
+  for (double lim : {1.0, 3.0, 5.0, 15.0})
+    for (Algorithm a : {Algorithm::kPoly, Algorithm::kPoly2D}) {
+      const Calibration c = Fit(design, AsSet(Record(field(lim, 31, sensor), 7)), a);
+      EXPECT_EQ(Warning(c, "inverted"), "") << lim;
+    }
+  const Calibration wide =
+      Fit(design, AsSet(Record(field(15, 61, {"sensor.pinhole_diameter_mm=2.0"}), 7)),
+          Algorithm::kPoly2D);
+  EXPECT_EQ(Warning(wide, "inverted"), "");
+  const std::string narrow =
+      Warning(Fit(design, AsSet(Record(field(1, 21, inverted), 3)), Algorithm::kPoly2D),
+              "the ratios move against the spot");
+  EXPECT_NE(narrow.find("or the detector is turned 180 deg"), std::string::npos) << narrow;
+}
+
+// A calibration that leaves many of its own training samples without an angle says so: a
+// recording of a sensor with a 0.6 mm pinhole calibrated with poly_gap on the 1 mm design.
+TEST(Calibration, TrainingSamplesWithoutAnAngleAreAWarningWithTheCount) {
+  const Scenario design = LoadScenario(kScenarios + "horyu4.toml");
+  const Scenario small =
+      LoadScenario(kScenarios + "horyu4.toml", {"sensor.pinhole_diameter_mm=0.6"});
+  const Calibration c = Fit(design, AsSet(Record(small, 5)), Algorithm::kPolyGap);
+  const std::string w = Warning(c, "get an angle from the calibrated poly_gap map");
+  ASSERT_NE(w, "");
+  const CalibrationSet set = AsSet(Record(small, 5));
+  size_t used = 0;
+  MeanAngleError_deg(c, set, &used);
+  EXPECT_GT(set.sun.size() - used, 0.05 * set.sun.size());
+  // The design's own recording: every training sample gets an angle, no warning.
+  EXPECT_EQ(Warning(Fit(design, AsSet(Record(design, 5)), Algorithm::kPolyGap), "get an angle"),
+            "");
+}
+
+}  // namespace
+}  // namespace quadsun

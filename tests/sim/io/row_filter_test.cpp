@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <sstream>
 
@@ -79,6 +81,93 @@ TEST(RowFilter, AngleColumnsAreTheFilesDefinitionsToTheLastBit) {
   ex << "alpha_x_deg == " << AlphaX_deg(all.sun[5]);
   SelectRows(x, {ex.str(), ""}, SplitRole::kTrain);
   EXPECT_EQ(x.sun.size(), 13u);  // one alpha_x step on every line
+}
+
+// A recording's sun vectors carry the digits its file wrote: at 9 significant digits the sample
+// meant at alpha_x = 20 deg computes to 20.00000002 deg, and `abs(alpha_x_deg) <= 20` must keep it
+// (the angles are rounded to the vectors' resolution, 1e-7 deg at 9 digits).
+TEST(RowFilter, WhereAnglesAreRoundedToTheResolutionTheSunVectorsCarry) {
+  auto with_digits = [](const Recording& full, int digits) {
+    Recording r = full;
+    for (auto& s : r.sun)
+      for (int i = 0; i < 3; ++i) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.*g", digits, s[i]);
+        s[i] = std::strtod(buf, nullptr);
+      }
+    return r;
+  };
+  Recording full;
+  full.path = "nine_digits.csv";
+  constexpr double kRad = std::numbers::pi / 180;
+  for (int j = 0; j <= 40; ++j)
+    for (int i = 0; i <= 40; ++i) {
+      const double ax = -20 + i, ay = -20 + j;
+      full.sun.push_back(Eigen::Vector3d(std::tan(ax * kRad), std::tan(ay * kRad), 1).normalized());
+      full.signals.push_back({1, 1, 1, 1});
+    }
+  EXPECT_LE(SunAngleResolution_deg(full.sun), 1e-14);
+  const Recording nine = with_digits(full, 9), six = with_digits(full, 6);
+  EXPECT_EQ(SunAngleResolution_deg(nine.sun), 1e-7);
+  EXPECT_EQ(SunAngleResolution_deg(six.sun), 1e-4);
+  // Without the rounding the edge columns fall out: some |alpha| computes above 20 at 9 digits.
+  size_t above = 0;
+  for (const auto& s : nine.sun) above += std::abs(AlphaX_deg(s)) > 20;
+  ASSERT_GT(above, 0u);
+  for (const Recording& rec : {nine, six}) {
+    Recording r = rec;
+    SelectRows(r, {"abs(alpha_x_deg) <= 20 && abs(alpha_y_deg) <= 20", ""}, SplitRole::kTrain);
+    EXPECT_EQ(r.sun.size(), full.sun.size());
+    r = rec;
+    SelectRows(r, {"abs(alpha_x_deg) <= 19 && alpha_y_deg == -20", ""}, SplitRole::kTrain);
+    EXPECT_EQ(r.sun.size(), 39u);  // columns -19..19 of the bottom row, exactly
+  }
+}
+
+// --average-repeats: each run of consecutive samples on one direction is one sample, its columns
+// the run's means; the same direction met again later is another run; after --where.
+TEST(RowFilter, AverageRepeatsMakesEachRunOnOneDirectionOneSample) {
+  Recording r = Turntable(3, 4, 5);
+  const Recording all = r;
+  RowSelection sel;
+  sel.average_repeats = true;
+  SelectRows(r, sel, SplitRole::kTrain);
+  ASSERT_EQ(r.sun.size(), 12u);
+  for (size_t g = 0; g < 12; ++g) {
+    EXPECT_EQ(r.sun[g], all.sun[5 * g]);
+    EXPECT_DOUBLE_EQ(r.signals[g][0], 5.0 * g + 2);  // rows 5g..5g+4
+    EXPECT_DOUBLE_EQ(r.t_s[g], 0.1 * (5.0 * g + 2));
+    EXPECT_EQ(r.line[g], all.line[5 * g]);
+    EXPECT_DOUBLE_EQ(r.aux["beta"][g], all.aux.at("beta")[5 * g]);
+  }
+  // Two visits of one direction, apart: two samples.
+  Recording twice = Turntable(1, 2, 2);
+  twice.sun.push_back(twice.sun[0]);
+  twice.signals.push_back({10, 1, 2, 3});
+  twice.t_s.push_back(9);
+  twice.line.push_back(99);
+  twice.aux["beta"].push_back(twice.aux["beta"][0]);
+  SelectRows(twice, sel, SplitRole::kTrain);
+  ASSERT_EQ(twice.sun.size(), 3u);
+  EXPECT_EQ(twice.signals[2][0], 10);
+  // After --where: the repeats of the kept directions only.
+  Recording w = all;
+  sel.where = "t >= 1.05";  // drops rows 0..10: the third run keeps 4 of its 5
+  SelectRows(w, sel, SplitRole::kTrain);
+  ASSERT_EQ(w.sun.size(), 10u);
+  EXPECT_DOUBLE_EQ(w.signals[0][0], (11 + 12 + 13 + 14) / 4.0);
+  EXPECT_EQ(sel.Describe(), "--where 't >= 1.05' --average-repeats");
+  // Telemetry without sun vectors has no directions to group by.
+  Recording tl = Turntable(1, 2, 2);
+  tl.has_sun = false;
+  sel.where.clear();
+  try {
+    SelectRows(tl, sel, SplitRole::kTrain);
+    ADD_FAILURE() << "averaged repeats without sun vectors";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--average-repeats needs the sun vectors"),
+              std::string::npos);
+  }
 }
 
 TEST(RowFilter, SplitHalvesTheLinesOfAColumnAndEvenOddMeansTrainEvenTestOdd) {
