@@ -50,10 +50,10 @@ setup(
     description="Physics-based simulator of pinhole sun sensors on a quadrant photodiode",
     packages=["quadsun"],
     package_dir={"": "python"},
-    package_data={"quadsun": ["py.typed", "_quadsun.pyi"]},
+    package_data={"quadsun": ["py.typed"]},
     ext_modules=[Extension("quadsun._quadsun", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
     options={"build": {"build_base": "build/setuptools"}, "egg_info": {"egg_base": "build"}},
-    python_requires=">=3.9",
+    python_requires=">=3.11",  # tomllib
     zip_safe=False,
 )

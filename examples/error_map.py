@@ -16,7 +16,7 @@ import quadsun
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 src = Path(__file__).resolve().parents[1]
 
-sensor = quadsun.Scenario.load(str(src / "scenarios" / "horyu4.toml"))
+sensor = quadsun.Scenario.load(src / "scenarios" / "horyu4.toml")
 sensor.set("sensor.height_mm", 3.16).set("attitudes.alpha_x_deg.n", 121)
 sensor.set("attitudes.alpha_y_deg.n", 121)
 
@@ -32,12 +32,12 @@ fine = m["stats"]["fine_fov"]
 print(f"k_G = {calibration.k_G:.4f}; mean error over the fine FOV {fine['mean_deg']:.4f} deg "
       f"(P99.7 {fine['p99_7_deg']:.4f} deg over {fine['n']} points)")
 
-ny, nx = m["grid_shape"]  # row-major over (alpha_y, alpha_x)
-ax_deg, ay_deg = m["alpha_x"].reshape(ny, nx)[0], m["alpha_y"].reshape(ny, nx)[:, 0]
+# On the grid: rows alpha_y, columns alpha_x (m.grid_shape; m.to_xarray() gives the same with
+# named axes).
+ax_deg, ay_deg = m.grid("alpha_x")[0], m.grid("alpha_y")[:, 0]
 fig, ax = plt.subplots(figsize=(7, 6))
-im = ax.pcolormesh(ax_deg, ay_deg, m["error"].reshape(ny, nx), shading="nearest",
-                   cmap="viridis", vmax=0.2)
-ax.contour(ax_deg, ay_deg, m["fine"].reshape(ny, nx).astype(float), levels=[0.5], colors="w")
+im = ax.pcolormesh(ax_deg, ay_deg, m.grid("error"), shading="nearest", cmap="viridis", vmax=0.2)
+ax.contour(ax_deg, ay_deg, m.grid("fine").astype(float), levels=[0.5], colors="w")
 ax.set(xlabel="alpha_x [deg]", ylabel="alpha_y [deg]", aspect="equal",
        title=f"HORYU-IV, {calibration.algorithm}: angle error (fine FOV in white)")
 fig.colorbar(im, label="angle error [deg]")

@@ -1,5 +1,5 @@
 # The Python package `quadsun` for Debian's python3 (numpy from python3-numpy): the extension
-# quadsun._quadsun and the pure-Python files of python/quadsun/ (__init__.py, the type stubs,
+# quadsun._quadsun and the pure-Python files of python/quadsun/ (__init__.py, _api.py — the API —,
 # py.typed) laid out together in build/python/quadsun/, so that
 #   PYTHONPATH=build/python /usr/bin/python3 -c "import quadsun"
 # works from the build tree, `cmake --install` installs the package into
@@ -16,7 +16,7 @@ set_target_properties(quadsun_python PROPERTIES OUTPUT_NAME _quadsun
   LIBRARY_OUTPUT_DIRECTORY ${_quadsun_package_dir})
 target_compile_definitions(quadsun_python PRIVATE QUADSUN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(quadsun_python PRIVATE quadsun_sim)
-set(_quadsun_package_files __init__.py _quadsun.pyi py.typed)
+set(_quadsun_package_files __init__.py _api.py py.typed)
 foreach(f ${_quadsun_package_files})
   configure_file(quadsun/${f} ${_quadsun_package_dir}/${f} COPYONLY)
 endforeach()

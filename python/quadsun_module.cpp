@@ -1,22 +1,31 @@
-// The Python module: `import quadsun` (Debian's /usr/bin/python3, pybind11, numpy). Every function
-// is the library call the CLI makes, with numpy arrays in and out; the GIL is released around the
-// C++ work (OpenMP threads as in the CLI: `threads` = 0 is OpenMP's default); an InputError
-// becomes quadsun.Error with the CLI's one-line message. Reference: docs/python.md.
+// The compiled part of the Python package, quadsun._quadsun (Debian's /usr/bin/python3, pybind11,
+// numpy). Every function is the library call the CLI makes, with numpy arrays in and out; the GIL
+// is released around the C++ work (OpenMP threads as in the CLI: `threads` = 0 is OpenMP's
+// default), which long calls run on a worker thread so that Ctrl-C is honoured (Interruptible); an
+// InputError becomes _quadsun.Error with the CLI's one-line message, which the package
+// (python/quadsun/_api.py: signatures, numpydoc, exceptions by kind, result types) wraps.
+// Reference: docs/python.md.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <iterator>
 #include <sstream>
+#include <thread>
 
 #include "geometry/disc_area.h"
 #include "geometry/disc_area_batch.h"
+#include "models/effects.h"
 #include "models/processing/ratios.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/calibration/process_recording.h"
+#include "sim/cancel.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
@@ -60,6 +69,48 @@ void CheckShape(const Array& a, py::ssize_t m, const char* what) {
                      ")");
 }
 
+// Runs f (C++ only: no Python object may be touched) with the GIL released. interruptible: on a
+// worker thread, while this thread polls Python's signal handlers every 50 ms; a Ctrl-C (the
+// handler raising KeyboardInterrupt) requests a cancel (sim/cancel.h), waits for the worker to
+// stop at its next checkpoint, and raises the KeyboardInterrupt here. f's exceptions are rethrown
+// here either way. (A worker thread costs ~50 us: short calls run directly.)
+void Released(bool interruptible, const std::function<void()>& f) {
+  if (!interruptible) {
+    py::gil_scoped_release release;
+    f();
+    return;
+  }
+  std::exception_ptr error;
+  std::promise<void> finished;
+  std::future<void> done = finished.get_future();
+  bool interrupted = false;
+  std::thread worker([&] {
+    try {
+      f();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    finished.set_value();
+  });
+  {
+    py::gil_scoped_release release;
+    while (done.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+      if (interrupted) continue;
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        RequestCancel();
+      }
+    }
+  }
+  worker.join();
+  if (interrupted) {
+    ClearCancel();
+    throw py::error_already_set();
+  }
+  if (error) std::rethrow_exception(error);
+}
+
 // A path argument: str or any os.PathLike (pathlib.Path ...), through os.fspath.
 std::string FsPath(const py::object& p) {
   const py::object s = py::module_::import("os").attr("fspath")(p);
@@ -101,6 +152,18 @@ class PyScenario {
     return *this;
   }
   const Scenario& Get() const { return sc_; }
+  // What rebuilds it (pickle, copy): the file or the text, and the overrides in order.
+  py::tuple State() const { return py::make_tuple(path_, text_, name_, sets_); }
+  static PyScenario FromState(const py::tuple& t) {
+    if (t.size() != 4) throw InputError("Scenario state: expected (path, text, name, sets)");
+    PyScenario s;
+    s.path_ = t[0].cast<std::string>();
+    s.text_ = t[1].cast<std::string>();
+    s.name_ = t[2].cast<std::string>();
+    s.sets_ = t[3].cast<std::vector<std::string>>();
+    s.Reload();
+    return s;
+  }
 
  private:
   void Reload() {
@@ -150,10 +213,7 @@ py::array_t<double> Areas(const Array& cx, const Array& cy, double diameter, dou
       throw InputError("spot " + std::to_string(k) + ": centre not finite");
   py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{10}});
   double* o = out.mutable_data();
-  {
-    py::gil_scoped_release release;
-    DiscPiecesBatch(n, x.data(), y.data(), 0.5 * diameter, L, o);
-  }
+  Released(n > 1000000, [&] { DiscPiecesBatch(n, x.data(), y.data(), 0.5 * diameter, L, o); });
   return out;
 }
 
@@ -189,6 +249,8 @@ py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas) {
   d["y0"] = NewArray<double>({n}, y0.data());
   d["lit"] = NewArray<int32_t>({n}, r.lit.data());
   d["status"] = NewArray<uint32_t>({n}, r.status.data());
+  if (!set.axis1.empty() && set.axis0.size() * set.axis1.size() == set.Size())
+    d["grid_shape"] = py::make_tuple(set.axis1.size(), set.axis0.size());
   return d;
 }
 
@@ -214,17 +276,14 @@ py::dict SimulatePy(const PyScenario& ps, const std::optional<Array>& sun, int t
   const AttitudeSet set = sun ? SetFromSun(sc, *sun) : GenerateAttitudes(sc.attitudes);
   if (set.Size() == 0) throw InputError(sc.source + ": the attitude set is empty");
   SweepResults r;
-  {
-    py::gil_scoped_release release;
-    r = RunSweep(sc.sensor, set, sc.seed, threads, areas);
-  }
+  Released(true, [&] { r = RunSweep(sc.sensor, set, sc.seed, threads, areas); });
   return SweepDict(set, r, areas);
 }
 
 // A recording from a path (with the CLI's channel and row options) or from arrays.
 Recording RecordingOf(const py::object& rec, const std::string& channels, bool invert,
-                      double reference_V, const std::string& where, const std::string& split,
-                      SplitRole role, bool require_sun, bool skip_nan_rows) {
+                      double reference_V, const RowSelection& rows, SplitRole role,
+                      bool require_sun, bool skip_nan_rows) {
   Recording r;
   if (py::isinstance<py::str>(rec) || py::hasattr(rec, "__fspath__")) {
     ChannelMap map = channels.empty() ? ChannelMap{} : ParseChannelMap(channels);
@@ -293,7 +352,7 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
   } else {
     throw InputError("recording: expected a path or a dict of arrays (signals, sun, t ...)");
   }
-  SelectRows(r, {where, split}, role);
+  SelectRows(r, rows, role);
   return r;
 }
 
@@ -301,7 +360,7 @@ Calibration CalibrateFrom(const PyScenario& ps, const py::object& recording,
                           const std::string& algorithm, int order, int order_2d, bool compensate,
                           bool gap_aware_sum, double saturation_level, double k, double k_G,
                           const std::string& channels, bool invert, double reference_V,
-                          const std::string& where, const std::string& split, int threads) {
+                          const RowSelection& rows, int threads) {
   const Scenario& sc = ps.Get();
   CalibrationOptions o;
   o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
@@ -314,13 +373,16 @@ Calibration CalibrateFrom(const PyScenario& ps, const py::object& recording,
   o.k_G = k_G;
   CalibrationSet set;
   if (!recording.is_none()) {
-    const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
-                                      SplitRole::kTrain, true, false);
+    const Recording rec =
+        RecordingOf(recording, channels, invert, reference_V, rows, SplitRole::kTrain, true, false);
     set = {rec.sun, rec.signals, rec.path};
   }
-  py::gil_scoped_release release;
-  if (recording.is_none()) set = SimulateCalibrationSet(sc, sc.seed, threads);
-  return Calibrate(set, Design::Of(sc.sensor), o);
+  Calibration cal;
+  Released(true, [&] {
+    if (recording.is_none()) set = SimulateCalibrationSet(sc, sc.seed, threads);
+    cal = Calibrate(set, Design::Of(sc.sensor), o);
+  });
+  return cal;
 }
 
 py::dict EstimatesDict(const std::vector<Estimate>& est) {
@@ -369,11 +431,9 @@ py::dict ProcessSignals(const Calibration& cal, const Array& given, int threads)
     rec.signals.push_back(c);
   }
   rec.sun.assign(n, Eigen::Vector3d::UnitZ());
+  if (n == 0) return EstimatesDict({});  // empty in, empty out
   ProcessedRecording p;
-  {
-    py::gil_scoped_release release;
-    p = ProcessRecording(cal, rec, 5.0, 0.1, threads);
-  }
+  Released(n > 100000, [&] { p = ProcessRecording(cal, rec, 5.0, 0.1, threads); });
   py::dict out = EstimatesDict(p.estimates);
   if (single)
     for (const auto& [key, val] : out) out[key] = val[py::int_(0)];
@@ -384,15 +444,11 @@ py::object Json(const std::string& text) { return py::module_::import("json").at
 
 py::dict ProcessRecordingPy(const Calibration& cal, const py::object& recording, double radius,
                             double threshold, const std::string& channels, bool invert,
-                            double reference_V, const std::string& where, const std::string& split,
-                            int threads) {
-  const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
-                                    SplitRole::kTest, false, false);
+                            double reference_V, const RowSelection& rows, int threads) {
+  const Recording rec =
+      RecordingOf(recording, channels, invert, reference_V, rows, SplitRole::kTest, false, false);
   ProcessedRecording p;
-  {
-    py::gil_scoped_release release;
-    p = ProcessRecording(cal, rec, radius, threshold, threads);
-  }
+  Released(true, [&] { p = ProcessRecording(cal, rec, radius, threshold, threads); });
   py::dict d = EstimatesDict(p.estimates);
   const auto n = static_cast<py::ssize_t>(p.error_deg.size());
   d["error"] = NewArray<double>({n}, p.error_deg.data());
@@ -406,13 +462,12 @@ py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& give
   CheckMapLimits(radius, threshold, "");
   Calibration cal;
   ErrorMap m;
-  {
-    py::gil_scoped_release release;
+  Released(true, [&] {
     CalibrationOptions o;
     if (!given) o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
     cal = MapCalibration(sc, given ? &*given : nullptr, "calibration", o, threads);
     m = ComputeErrorMap(sc, cal, radius, threshold, threads);
-  }
+  });
   const auto n = static_cast<py::ssize_t>(m.set.Size());
   std::vector<double> ax(m.set.Size()), ay(m.set.Size());
   for (size_t k = 0; k < m.set.Size(); ++k) {
@@ -439,8 +494,8 @@ py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& give
 py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool truthless,
                       bool fit_intensity, const std::vector<std::string>& effects, double noise,
                       int max_effects, double significance, const std::string& channels,
-                      bool invert, double reference_V, const std::string& where,
-                      const std::string& split, const std::string& report, int threads) {
+                      bool invert, double reference_V, const RowSelection& rows,
+                      const std::string& report, int threads) {
   PyScenario nominal = ps;  // truthless: the nominal attitude set is not used (as the CLI does)
   if (truthless) nominal.Set("attitudes.kind", py::str("grid"));
   const Scenario& sc = nominal.Get();
@@ -452,114 +507,115 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
   o.max_effects = max_effects;
   o.significance_bic = significance;
   o.inverted_given = invert;
+  o.selection = rows.Describe();
   o.threads = threads;
-  const Recording rec = RecordingOf(recording, channels, invert, reference_V, where, split,
+  const Recording rec = RecordingOf(recording, channels, invert, reference_V, rows,
                                     SplitRole::kTrain, !truthless, true);
   std::string json;
-  {
-    py::gil_scoped_release release;
+  Released(true, [&] {
     Diagnosis d = Diagnose(sc, rec, o);
     if (!report.empty()) WriteDiagnosisReport(report, d);  // the CLI's directory; sets figures
     json = DiagnosisJson(d);
-  }
+  });
   return Json(json);
+}
+
+RowSelection Rows(const std::string& where, const std::string& split, bool average_repeats) {
+  RowSelection r;
+  r.where = where;
+  r.split = split;
+  r.average_repeats = average_repeats;
+  return r;
 }
 
 }  // namespace
 }  // namespace quadsun
 
+// The bindings are positional and undocumented on purpose: the package's Python layer
+// (python/quadsun/_api.py) is the API, with its signatures, defaults and numpydoc docstrings.
 PYBIND11_MODULE(_quadsun, m) {
   using namespace quadsun;
-  using py::arg;
   // numpy's C API set up once, here, under the import's GIL: pybind11 2.10 does it lazily in a
   // function-local static on the first array, which deadlocks when two threads reach it at once
   // with numpy not yet imported (one waits on the static's guard holding the GIL, the other
   // imports numpy and needs the GIL).
   py::module_::import("numpy");
   py::detail::npy_api::get();
-  m.doc() =
-      "quadsun: physics-based simulator of pinhole sun sensors on a quadrant photodiode "
-      "(HORYU-IV; Faizullin et al. 2017). docs/python.md";
+  m.doc() = "quadsun's compiled core; the API is the package quadsun (docs/python.md).";
   static py::exception<InputError> error(m, "Error", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
       PyErr_SetString(error.ptr(), e.what());
+    } catch (const Cancelled&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);  // another thread's Ctrl-C (sim/cancel.h)
     }
   });
   m.attr("__version__") = QUADSUN_VERSION;
   py::list pieces;
   for (int i = 0; i < 10; ++i) pieces.append(PieceName(Piece(i)));
   m.attr("PIECES") = py::tuple(pieces);
+  // The bits of `status` (models/sensor_model.h) and `flags` (models/processing/processor.h).
+  py::dict status, flags;
+  status["INVALID_SUN"] = uint32_t{kStatusInvalidSun};
+  status["SPOT_OFF"] = uint32_t{kStatusSpotOff};
+  status["COARSE"] = uint32_t{kStatusCoarse};
+  status["SATURATED"] = uint32_t{kStatusSaturated};
+  status["ADC_CLIPPED"] = uint32_t{kStatusAdcClipped};
+  flags["DARK"] = uint32_t{kEstDark};
+  flags["COARSE"] = uint32_t{kEstCoarse};
+  flags["SATURATED"] = uint32_t{kEstSaturated};
+  flags["COMPENSATED"] = uint32_t{kEstCompensated};
+  flags["COMPENSATION_FAILED"] = uint32_t{kEstCompensationFailed};
+  flags["NOT_CONVERGED"] = uint32_t{kEstNotConverged};
+  m.attr("STATUS_BITS") = status;
+  m.attr("FLAG_BITS") = flags;
 
-  m.def("areas", &Areas, arg("cx"), arg("cy"), arg("diameter"), arg("element_size") = 1.45,
-        arg("gap") = 0.1,
-        "Exact areas [mm^2] of round spots (centres cx, cy [mm], arrays or scalars; diameter "
-        "[mm]) on the quadrant detector: an (n, 10) array in the order of quadsun.PIECES (the "
-        "batch kernel of the forward model).");
+  m.def("areas", &Areas);
+  // The forward model's keys with their units and defaults: [(dotted key, unit, default)], the
+  // design keys first, then every effect switch's in chain order (models/effects.h).
+  m.def("sensor_fields", [] {
+    py::list out;
+    SensorConfig c;
+    ForEachSensorField(c, [&](const std::string& key, auto& member, const char* unit) {
+      using T = std::decay_t<decltype(member)>;
+      py::object v;
+      if constexpr (std::is_same_v<T, Channels>)
+        v = py::cast(std::vector<double>(member.begin(), member.end()));
+      else
+        v = py::cast(member);
+      out.append(py::make_tuple(key, unit, v));
+    });
+    return out;
+  });
+  m.def("diagnosis_library", [] { return EffectLibrary(); });
 
-  py::class_<PyScenario>(m, "Scenario", "A scenario: sensor, effect switches, attitude set, seed.")
-      .def_static(
-          "load", &PyScenario::Load, arg("path"), arg("sets") = std::vector<std::string>{},
-          "Load a scenario TOML file (path: str or os.PathLike; sets: ['dotted.key=value', ...] "
-          "as --set).")
-      .def_static("from_toml", &PyScenario::FromToml, arg("text"), arg("name") = "<string>",
-                  arg("sets") = std::vector<std::string>{}, "A scenario from TOML text.")
-      .def("set", &PyScenario::Set, arg("key"), arg("value"),
-           py::return_value_policy::reference_internal,
-           "Override a key (as --set key=value; numpy scalars and arrays as their Python values); "
-           "validated at once; returns the scenario.")
-      .def(
-          "to_toml", [](const PyScenario& s) { return ScenarioToToml(s.Get()); },
-          "The resolved scenario (every key) as TOML text.")
-      .def_property_readonly("name", [](const PyScenario& s) { return s.Get().name; })
-      .def_property_readonly("seed", [](const PyScenario& s) { return s.Get().seed; })
-      .def("simulate", &SimulatePy, arg("sun") = py::none(), arg("threads") = 0,
-           arg("areas") = true,
-           "Run the forward model over the attitude set, or over `sun` (n, 3 unit vectors, sensor "
-           "frame): a dict of arrays named as in quadsun simulate's HDF5 (sun, t, alpha_x, "
-           "alpha_y, signals, ideal, counts, areas, spot_centre, x0, y0, lit, status).");
+  py::class_<PyScenario>(m, "Scenario")
+      .def_static("load", &PyScenario::Load)
+      .def_static("from_toml", &PyScenario::FromToml)
+      .def_static("from_state", &PyScenario::FromState)
+      .def("state", &PyScenario::State)
+      .def("set", &PyScenario::Set, py::return_value_policy::reference_internal)
+      .def("to_toml", [](const PyScenario& s) { return ScenarioToToml(s.Get()); })
+      .def("name", [](const PyScenario& s) { return s.Get().name; })
+      .def("seed", [](const PyScenario& s) { return s.Get().seed; })
+      .def("source", [](const PyScenario& s) { return s.Get().source; })
+      .def("simulate", &SimulatePy);
 
-  py::class_<Calibration>(m, "Calibration", "The flight algorithm's calibrated constants.")
-      .def_static(
-          "load", [](const py::object& path) { return ReadCalibration(FsPath(path)); }, arg("path"),
-          "Read a calibration file (str or os.PathLike).")
-      .def("to_toml", &CalibrationToToml, "The calibration file's text.")
-      .def_property_readonly("algorithm",
-                             [](const Calibration& c) { return AlgorithmName(c.algorithm); })
-      .def_readonly("k_G", &Calibration::k_G)
-      .def_readonly("warnings", &Calibration::warnings)
-      .def_property_readonly("fit_rms_mm", [](const Calibration& c) { return c.fit.rms_mm; })
-      .def("process", &ProcessSignals, arg("signals"), arg("threads") = 0,
-           "The flight algorithm on (n, 4) signals [V], or one sample of shape (4,) (its results "
-           "then without the sample axis): a dict (sun, alpha_x, alpha_y, spot_centre, valid, "
-           "flags, lit); NaN where no angle. NaN or inf signals are refused (quadsun.Error naming "
-           "row and column).")
-      .def("process_recording", &ProcessRecordingPy, arg("recording"), arg("radius") = 5.0,
-           arg("threshold") = 0.1, arg("channels") = "", arg("invert") = false,
-           arg("reference_V") = 0.0, arg("where") = "", arg("split") = "", arg("threads") = 0,
-           "quadsun process: the estimates plus error (deg, per sample) and stats (the JSON of "
-           "the CLI) when the recording has sun vectors; split even-odd keeps the odd lines.");
+  py::class_<Calibration>(m, "Calibration")
+      .def_static("load", [](const py::object& path) { return ReadCalibration(FsPath(path)); })
+      .def_static("from_toml", &ParseCalibration)
+      .def("to_toml", &CalibrationToToml)
+      .def("algorithm", [](const Calibration& c) { return AlgorithmName(c.algorithm); })
+      .def("k_G", [](const Calibration& c) { return c.k_G; })
+      .def("warnings", [](const Calibration& c) { return c.warnings; })
+      .def("fit_rms_mm", [](const Calibration& c) { return c.fit.rms_mm; })
+      .def("process", &ProcessSignals)
+      .def("process_recording", &ProcessRecordingPy);
 
-  m.def("calibrate", &CalibrateFrom, arg("scenario"), arg("recording") = py::none(),
-        arg("algorithm") = "poly", arg("order") = 7, arg("order_2d") = 5,
-        arg("compensate_saturation") = false, arg("gap_aware_sum") = false,
-        arg("saturation_level") = 0.0, arg("k") = -1.0, arg("k_G") = -1.0, arg("channels") = "",
-        arg("invert") = false, arg("reference_V") = 0.0, arg("where") = "", arg("split") = "",
-        arg("threads") = 0,
-        "quadsun calibrate: from the scenario's simulated attitude set, or from a recording (a "
-        "path, or a dict with 'sun' (n, 3) and 'signals' (n, 4), e.g. Scenario.simulate()'s own "
-        "output).");
-  m.def("errormap", &ErrorMapPy, arg("scenario"), arg("calibration") = py::none(),
-        arg("algorithm") = "poly", arg("radius") = 5.0, arg("threshold") = 0.1, arg("threads") = 0,
-        "quadsun errormap: the angle error over the attitude set (calibrated on seed + 1 when no "
-        "calibration is given): arrays as in the HDF5, stats, grid_shape, calibration.");
-  m.def("diagnose", &DiagnosePy, arg("scenario"), arg("recording"), arg("truthless") = false,
-        arg("fit_intensity") = false, arg("effects") = std::vector<std::string>{},
-        arg("noise") = 0.0, arg("max_effects") = 4, arg("significance") = 10.0,
-        arg("channels") = "", arg("invert") = false, arg("reference_V") = 0.0, arg("where") = "",
-        arg("split") = "", arg("report") = "", arg("threads") = 0,
-        "quadsun diagnose: the report (report.json's content) as a dict; with report = DIR also "
-        "the CLI's report directory (report.md, figures, fitted.toml), figures then listed.");
+  py::class_<RowSelection>(m, "Rows").def(py::init(&Rows));
+  m.def("calibrate", &CalibrateFrom);
+  m.def("errormap", &ErrorMapPy);
+  m.def("diagnose", &DiagnosePy);
 }

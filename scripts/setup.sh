@@ -7,7 +7,7 @@ PKGS=(cmake g++ make pkg-config
       libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
       libhdf5-dev hdf5-tools libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libcsv-dev
       libmuparser-dev libdeflate-dev pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py
-      python3-pip python3-setuptools python3-wheel
+      python3-pip python3-setuptools python3-wheel python3-xarray
       python3-matplotlib libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
 [ "${1:-}" = "--fuzz" ] && PKGS+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 missing=()

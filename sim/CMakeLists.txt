@@ -12,7 +12,8 @@ add_library(quadsun_sim_pipeline
   sweep.cpp
   sweep_output.cpp
   resources.cpp
-  sweep_stream.cpp)
+  sweep_stream.cpp
+  cancel.cpp)
 target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX PRIVATE ${LIBDEFLATE_LIBRARY})
 
 add_subdirectory(calibration)

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "sim/cancel.h"
+
 namespace quadsun {
 
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
@@ -26,6 +28,7 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
   const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (long long c = 0; c < chunks; ++c) {
+    if (CancelRequested()) continue;  // sim/cancel.h: thrown after the loop
     const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
     Sample samples[kChunk];
     Conditions at[kChunk];
@@ -50,6 +53,7 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
       r.lit[k] = s.lit_elements;
     }
   }
+  ThrowIfCancelled();
   return r;
 }
 

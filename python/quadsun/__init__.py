@@ -9,16 +9,42 @@ Examples
 >>> import quadsun
 >>> s = quadsun.Scenario.load("scenarios/horyu4.toml")  # doctest: +SKIP
 >>> out = s.simulate()                                   # doctest: +SKIP
->>> out["signals"].shape                                 # doctest: +SKIP
-(3721, 4)
+>>> out["signals"].shape, out.units["signals"]           # doctest: +SKIP
+((3721, 4), 'V')
 """
-from ._quadsun import *  # noqa: F401,F403  (the extension: Scenario, Calibration, areas, ...)
+from ._api import (  # noqa: F401
+    PIECES,
+    UNITS,
+    BadKeyError,
+    BadTypeError,
+    BadValueError,
+    Calibration,
+    Error,
+    Flags,
+    MissingFileError,
+    Results,
+    Scenario,
+    Status,
+    areas,
+    calibrate,
+    diagnose,
+    effects,
+    errormap,
+)
 from ._quadsun import __version__  # noqa: F401
 
+__all__ = [
+    "Error", "BadValueError", "BadTypeError", "BadKeyError", "MissingFileError", "Status",
+    "Flags", "Results", "Scenario", "Calibration", "PIECES", "UNITS", "areas", "calibrate",
+    "errormap", "diagnose", "effects", "__version__",
+]
+
 # The public names belong to the package (reprs, messages and pickling say quadsun.X).
-for _name in ("Error", "Scenario", "Calibration", "areas", "calibrate", "errormap", "diagnose"):
-    try:
-        globals()[_name].__module__ = __name__
-    except (AttributeError, TypeError):  # a builtin that does not allow it
-        pass
-del _name
+for _name in __all__:
+    _obj = globals()[_name]
+    if isinstance(_obj, type) or callable(_obj):
+        try:
+            _obj.__module__ = __name__
+        except (AttributeError, TypeError):
+            pass
+del _name, _obj

@@ -74,6 +74,8 @@ Algorithm AlgorithmNamed(const std::string& name, const std::string& where);
 
 std::string CalibrationToToml(const Calibration& cal);
 Calibration ReadCalibration(const std::string& path);
+// The same from the file's text (`name` stands for the file in messages).
+Calibration ParseCalibration(const std::string& text, const std::string& name);
 // InputError when the calibration was made for another design than `design`.
 void CheckDesign(const Calibration& cal, const Design& design, const std::string& cal_path);
 

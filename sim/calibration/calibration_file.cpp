@@ -68,8 +68,22 @@ std::string CalibrationToToml(const Calibration& c) {
   return out.str();
 }
 
+namespace {
+Calibration CalibrationFromTable(toml::table& root, const std::string& path);
+}
+
 Calibration ReadCalibration(const std::string& path) {
   toml::table root = ParseTomlFile(path);
+  return CalibrationFromTable(root, path);
+}
+
+Calibration ParseCalibration(const std::string& text, const std::string& name) {
+  toml::table root = ParseTomlText(text, name);
+  return CalibrationFromTable(root, name);
+}
+
+namespace {
+Calibration CalibrationFromTable(toml::table& root, const std::string& path) {
   TomlSection top(&root, "", std::make_shared<const std::string>(path));
   Calibration c;
   TomlSection& cs = top.Sub("calibration");
@@ -158,6 +172,7 @@ Calibration ReadCalibration(const std::string& path) {
   top.CheckAllUsed();
   return c;
 }
+}  // namespace
 
 void CheckDesign(const Calibration& cal, const Design& d, const std::string& cal_path) {
   auto differs = [](double a, double b) {

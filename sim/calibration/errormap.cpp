@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "sim/calibration/calibration.h"
+#include "sim/cancel.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
@@ -109,6 +110,7 @@ void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d
   const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (long long c = 0; c < chunks; ++c) {
+    if (CancelRequested()) continue;  // sim/cancel.h: thrown after the loop
     const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
     Sample samples[kChunk];
     SimulateMany(sc.sensor, sun + k0, cnt, sc.seed, index0 + k0, samples);
@@ -136,6 +138,7 @@ void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d
       if (out.est_alpha_y) out.est_alpha_y[k] = ey;
     }
   }
+  ThrowIfCancelled();
 }
 
 double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg) {

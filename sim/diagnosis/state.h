@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/cancel.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/library.h"
 #include "sim/diagnosis/problem.h"
@@ -25,7 +26,9 @@ struct Context {
   std::vector<const Candidate*> library;  // the candidates of this run, in the order tried
 
   const SensorConfig& Nominal() const { return nominal->sensor; }
+  // Every stage is a cancellation point (sim/cancel.h).
   void Say(const std::string& stage) const {
+    ThrowIfCancelled();
     if (opt->progress) opt->progress(stage);
   }
 };

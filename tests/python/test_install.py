@@ -46,7 +46,7 @@ def test_cmake_install_into_a_prefix(tmp_path):
     scenario = prefix / "share" / "quadsun" / "scenarios" / "horyu4.toml"
     assert (prefix / "share" / "doc" / "quadsun" / "python.md").exists()
     assert (prefix / "lib/python3/dist-packages/quadsun/py.typed").exists()
-    assert (prefix / "lib/python3/dist-packages/quadsun/_quadsun.pyi").exists()
+    assert (prefix / "lib/python3/dist-packages/quadsun/_api.py").exists()
     run = subprocess.run([str(cli), "simulate", str(scenario), "--set",
                           "attitudes.alpha_x_deg.n=3", "--set", "attitudes.alpha_y_deg.n=3",
                           "--out", str(tmp_path / "x.csv")], cwd=tmp_path,

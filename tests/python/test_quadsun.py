@@ -46,7 +46,8 @@ def test_areas_are_the_forward_models_kernel_and_agree_with_the_geometry_command
     assert np.array_equal(a, h["areas"])  # the batch kernel, bit for bit
     g = json.loads(cli("geometry", "--spot-x", 0.1, "--spot-y", 0.05, "--diameter", 1.0,
                        "--element-size", 1.45, "--gap", 0.1).stdout)
-    one = quadsun.areas(0.1, 0.05, 1.0)[0]  # scalar closed form vs batch kernel: <= 4 ulp acos
+    one = quadsun.areas(0.1, 0.05, 1.0)  # scalar closed form vs batch kernel: <= 4 ulp acos
+    assert one.shape == (10,)
     expect = [g["elements"][k] for k in "ABCD"] + [g["gaps"][k] for k in
                                                    ("AB", "BC", "CD", "DA", "ABCD")] + [g["outside"]]
     assert np.allclose(one, expect, rtol=0, atol=1e-15)
@@ -144,7 +145,7 @@ def test_errormap_equals_the_cli(tmp_path):
         assert np.array_equal(m[k], h[k], equal_nan=True), k
     assert np.array_equal(m["fine"], h["fine"].astype(bool))
     assert m["stats"] == stats
-    assert m["grid_shape"] == (61, 61)
+    assert m.grid_shape == (61, 61)
     assert m["calibration"].to_toml() == h["calibration_toml"].decode()
 
 
@@ -214,7 +215,12 @@ def test_bad_input_raises_the_clis_message(what, call, cli_args):
     message = r.stderr.strip().removeprefix("quadsun: error: ")
     with pytest.raises(quadsun.Error) as e:
         call()
+    # The CLI's message with its option names as the Python parameters are named.
+    for option, parameter in (("--invert", "invert"), ("--reference-V", "reference_V"),
+                              ("--where", "where")):
+        message = message.replace(option, parameter)
     assert str(e.value) == message, what
+    assert "--" not in str(e.value), what
     assert isinstance(e.value, ValueError)
 
 
@@ -226,7 +232,7 @@ def test_bad_values_raise_and_leave_the_scenario_as_it_was():
     assert sc.to_toml() == before
     with pytest.raises(quadsun.Error, match="sun row 1: not a unit vector"):
         sc.simulate(np.array([[0, 0, 1.0], [0, 0, 2.0]]))
-    with pytest.raises(quadsun.Error, match=r"expected an array of shape \(n, 4\)"):
+    with pytest.raises(quadsun.Error, match=r"signals: expected shape \(n, 4\) or \(4,\)"):
         quadsun.calibrate(sc, algorithm="poly").process(np.zeros((3, 3)))
     with pytest.raises(quadsun.Error, match="spot 1: centre not finite"):
         quadsun.areas(np.array([0.0, np.nan]), 0.0, 1.0)
