@@ -283,32 +283,74 @@ def test_the_effect_table_lists_every_switch_with_units_and_defaults():
 
 CHILD = r"""
 import sys, time, quadsun
-s = quadsun.Scenario.load(sys.argv[1], ["attitudes.alpha_x_deg.n=4001",
-                                        "attitudes.alpha_y_deg.n=4001"])
-call = sys.argv[2]
+scenarios, call = sys.argv[1], sys.argv[2]
+s = quadsun.Scenario.load(scenarios + "/horyu4.toml", ["attitudes.alpha_x_deg.n=4001",
+                                                        "attitudes.alpha_y_deg.n=4001"])
+if call == "diagnose":  # 17 500 samples of a spin with a planted offset: several seconds
+    spin = scenarios + "/horyu4_spin.toml"
+    recording = quadsun.Scenario.load(spin, ["attitudes.duration_s=20000",
+                                             "effects.detector_offset.enabled=true",
+                                             "effects.detector_offset.dx_mm=0.02"]).simulate(
+        areas=False)
 print("started", flush=True)
 t0 = time.monotonic()
 try:
     if call == "simulate":
         s.simulate(areas=False, threads=1)
-    else:
+    elif call == "errormap":
         quadsun.errormap(s, threads=1)
+    else:
+        quadsun.diagnose(quadsun.Scenario.load(spin), recording, threads=1)
     print("finished", time.monotonic() - t0, flush=True)
 except KeyboardInterrupt:
     print("interrupted", time.monotonic() - t0, flush=True)
 """
 
 
-@pytest.mark.parametrize("call", ["simulate", "errormap"])
+@pytest.mark.parametrize("call", ["simulate", "errormap", "diagnose"])
 def test_ctrl_c_interrupts_a_long_call(call):
     env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-c", CHILD, str(HORYU4), call], stdout=subprocess.PIPE,
-                         text=True, env=env)
+    p = subprocess.Popen([sys.executable, "-c", CHILD, str(SOURCE / "scenarios"), call],
+                         stdout=subprocess.PIPE, text=True, env=env)
     assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)
+    time.sleep(1.0)
     sent = time.monotonic()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     waited = time.monotonic() - sent
-    assert out.startswith("interrupted"), out  # 1.6e7 points: tens of seconds uninterrupted
+    # Uninterrupted: 1.6e7 points, tens of seconds; the diagnosis 6 s on 2 cores (1 thread here).
+    assert out.startswith("interrupted"), out
     assert waited < 5, waited
+
+
+# --- the real-recording rough edges, through the CLI and the module ----------------------------
+
+def test_the_row_selection_is_recorded_in_the_diagnosis_and_its_fitted_toml(tmp_path):
+    where = "abs(alpha_x_deg) <= 10"
+    report = quadsun.diagnose(quadsun.Scenario.load(HORYU4), DEV_NULL, where=where,
+                              report=tmp_path / "r")
+    assert report["selection"] == f"--where '{where}'"
+    first = (tmp_path / "r" / "fitted.toml").read_text().splitlines()[0]
+    assert first.endswith(f"rows --where '{where}'"), first
+    assert quadsun.diagnose(quadsun.Scenario.load(HORYU4), DEV_NULL)["selection"] == ""
+
+
+def test_calibrate_summaries_say_what_their_figures_leave_out(tmp_path):
+    run = subprocess.run([BINARY, "calibrate", str(HORYU4), "--algorithm", "lut", "--out",
+                          str(tmp_path / "c.toml")], capture_output=True, text=True, check=True)
+    assert "a look-up table of 61 x 61 nodes (no fit residual)" in run.stderr, run.stderr
+    assert "condition number" not in run.stderr
+    got = re.search(r"over (\d+) samples \((\d+) got no angle\)", run.stderr)
+    assert got and int(got.group(1)) + int(got.group(2)) == 3721, run.stderr
+
+
+def test_average_repeats_reaches_the_module():
+    s = small(21)
+    out = s.simulate()
+    rec = {"sun": np.repeat(out["sun"], 3, axis=0), "signals": np.repeat(out["signals"], 3, axis=0)}
+    cal = quadsun.calibrate(s, out, algorithm="poly2d")
+    p = cal.process_recording(rec, average_repeats=True)
+    assert p["alpha_x"].shape == (441,)  # three repeats of each direction: one sample
+    assert np.allclose(p["alpha_x"], cal.process(out["signals"])["alpha_x"], rtol=0, atol=1e-9,
+                       equal_nan=True)
+    assert quadsun.calibrate(s, rec, algorithm="poly2d", average_repeats=True).warnings == []

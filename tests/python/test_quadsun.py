@@ -149,17 +149,18 @@ def test_errormap_equals_the_cli(tmp_path):
     assert m["calibration"].to_toml() == h["calibration_toml"].decode()
 
 
-def test_two_threads_without_numpy_imported_first_do_not_deadlock():
-    # A fresh interpreter that imports quadsun before numpy, then calls it from two threads at
+@pytest.mark.parametrize("threads", [2, 8])
+def test_threads_without_numpy_imported_first_do_not_deadlock(threads):
+    # A fresh interpreter that imports quadsun before numpy, then calls it from 2 or 8 threads at
     # once (it hung in __cxa_guard_acquire before numpy's set-up moved to the import).
     code = ("import sys, threading; sys.path.insert(0, %r); import quadsun\n"
             "s = quadsun.Scenario.load(%r)\n"
             "out = {}\n"
             "def run(i): out[i] = quadsun.errormap(s)['stats']\n"
-            "ts = [threading.Thread(target=run, args=(i,)) for i in range(2)]\n"
+            "ts = [threading.Thread(target=run, args=(i,)) for i in range(%d)]\n"
             "[t.start() for t in ts]; [t.join() for t in ts]\n"
-            "assert out[0] == out[1]; print('ok')\n") % (str(Path(quadsun.__file__).parent.parent),
-                                                         str(HORYU4))
+            "assert all(out[i] == out[0] for i in out) and len(out) == %d; print('ok')\n") % (
+        str(Path(quadsun.__file__).parent.parent), str(HORYU4), threads, threads)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                        cwd="/")
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stderr
