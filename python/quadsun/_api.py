@@ -392,7 +392,23 @@ def _results(d: dict) -> Results:
 _KEY_PART = re.compile(r"^([A-Za-z0-9_]+)(?:\[(\d+)\])?$")
 
 
-class Scenario:
+class _Native:
+    """A Python object over a core object: copies through ``copy()``, which subclasses define."""
+
+    __slots__ = ("_native",)
+
+    def __copy__(self):
+        return self.copy()
+
+    def __deepcopy__(self, memo: dict):
+        return self.copy()
+
+    def to_toml(self) -> str:
+        """The object's file text: the resolved scenario (every key) or the calibration file."""
+        return self._native.to_toml()
+
+
+class Scenario(_Native):
     """A scenario: the sensor's design, its effect switches, an attitude set and a seed.
 
     Made with :meth:`load` (a TOML file, as the command line reads it) or :meth:`from_toml`;
@@ -407,7 +423,7 @@ class Scenario:
     3.16
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ()
 
     def __init__(self, _native: Any):
         if not isinstance(_native, _core.Scenario):
@@ -527,10 +543,6 @@ class Scenario:
                 node = node[i]
         return node
 
-    def to_toml(self) -> str:
-        """The resolved scenario, every key, as TOML text (what the output files embed)."""
-        return self._native.to_toml()
-
     @property
     def name(self) -> str:
         """The scenario's ``name``."""
@@ -555,11 +567,6 @@ class Scenario:
     def copy(self) -> "Scenario":
         """An independent copy (its later :meth:`set` calls do not change this one)."""
         return Scenario(_core.Scenario.from_state(self._native.state()))
-
-    __copy__ = copy
-
-    def __deepcopy__(self, memo: dict) -> "Scenario":
-        return self.copy()
 
     def __reduce__(self):
         return (_scenario_from_state, (self._native.state(),))
@@ -681,14 +688,14 @@ def areas(
 # Calibration and processing.
 
 
-class Calibration:
+class Calibration(_Native):
     """The flight algorithm's calibrated constants (a calibration file).
 
     Made by :func:`calibrate` or read with :meth:`load`; applied with :meth:`process` (signals
     alone) and :meth:`process_recording`. Pickles and copies through its file text.
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ()
 
     def __init__(self, _native: Any):
         if not isinstance(_native, _core.Calibration):
@@ -735,10 +742,6 @@ class Calibration:
         """
         return cls(_call(_core.Calibration.from_toml, _str(text, "text"), _str(name, "name")))
 
-    def to_toml(self) -> str:
-        """The calibration file's text."""
-        return self._native.to_toml()
-
     @property
     def algorithm(self) -> str:
         """``poly``, ``poly_gap``, ``poly2d`` or ``lut``."""
@@ -765,11 +768,6 @@ class Calibration:
     def copy(self) -> "Calibration":
         """An independent copy."""
         return _calibration_from_toml(self.to_toml())
-
-    __copy__ = copy
-
-    def __deepcopy__(self, memo: dict) -> "Calibration":
-        return self.copy()
 
     def __repr__(self) -> str:
         return f"<quadsun.Calibration {self.algorithm}>"

@@ -158,7 +158,15 @@ void ApplySplit(const std::string& spec, SplitRole role, const Columns& cols,
   }
 }
 
-}  // namespace
+// Shortens every column of `rec` (n samples) to its first m, which the caller has filled.
+void KeepFirst(Recording& rec, size_t n, size_t m) {
+  if (!rec.signals.empty()) rec.signals.resize(m);
+  rec.sun.resize(m);
+  if (!rec.t_s.empty()) rec.t_s.resize(m);
+  if (rec.line.size() == n) rec.line.resize(m);
+  for (auto& [name, v] : rec.aux)
+    if (v.size() == n) v.resize(m);
+}
 
 // Runs of consecutive samples on one direction (every sun component within 1e-9 of the run's
 // first) become one sample: signals, t and the other columns averaged, the first sample's line.
@@ -193,13 +201,10 @@ void AverageRepeats(Recording& rec) {
     ++m;
     k = e;
   }
-  if (!rec.signals.empty()) rec.signals.resize(m);
-  rec.sun.resize(m);
-  if (!rec.t_s.empty()) rec.t_s.resize(m);
-  if (rec.line.size() == n) rec.line.resize(m);
-  for (auto& [name, v] : rec.aux)
-    if (v.size() == n) v.resize(m);
+  KeepFirst(rec, n, m);
 }
+
+}  // namespace
 
 std::string RowSelection::Describe() const {
   std::string d;
@@ -235,12 +240,7 @@ void SelectRows(Recording& rec, const RowSelection& sel, SplitRole role) {
                      (sel.where.empty() ? "" : " --where '" + sel.where + "'") +
                      (sel.split.empty() ? "" : " --split '" + sel.split + "'") +
                      " keeps none of the " + std::to_string(n) + " samples");
-  if (!rec.signals.empty()) rec.signals.resize(m);
-  rec.sun.resize(m);
-  if (!rec.t_s.empty()) rec.t_s.resize(m);
-  if (rec.line.size() == n) rec.line.resize(m);
-  for (auto& [name, v] : rec.aux)
-    if (v.size() == n) v.resize(m);
+  KeepFirst(rec, n, m);
   if (sel.average_repeats) AverageRepeats(rec);
 }
 
