@@ -368,6 +368,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   out.model = nominal.source;
   out.truthless = opt.truthless;
   Context ctx;
+  ctx.cost.Mark("preparing the data");
   State s;
   Prepare(nominal, rec, opt, ctx, s, out);
   ctx.Say("baseline fit and noise");
@@ -395,11 +396,15 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   if (opt.truthless) {
     out.accuracy.note = "no truth in truthless mode";
   } else {
+    ctx.Say("angle accuracy");
     SensorConfig nb = s.base;
     nb.irradiance.G_V = out.G_baseline.value;
     out.accuracy =
         ComputeAccuracy(s.d, rec.path, nb, s.p.Build(s.cur.v), signatures ? &empirical : nullptr);
   }
+  ctx.cost.Mark("");
+  out.cost = ctx.cost.stages;
+  out.peak_memory_MB = PeakMemory_MB();
   return out;
 }
 

@@ -67,6 +67,9 @@ struct DiagnosisOptions {
   // --split ..."; empty: every row), recorded in the report and fitted.toml.
   std::string selection;
   int threads = 0;  // 0: OpenMP default
+  // Recordings of more samples than this have each selection round screened on a subsample
+  // (sim/diagnosis/selection.cpp); 0: never (every candidate fitted on every sample).
+  size_t screen_above_samples = 8000;
   // Called with the current stage ("round 2: fitting detector_offset (3/14)") from the calling
   // thread, for a progress line; may be empty.
   std::function<void(const std::string&)> progress;
@@ -92,6 +95,10 @@ struct CandidateScore {
   std::vector<FittedParameter> params;
   // Rejected early without a fit: the predicted chi^2 gain was under a tenth of what naming needs.
   bool screened = false;
+  // Fitted (or predicted) only on the round's screening subsample of this many samples (a
+  // recording above DiagnosisOptions::screen_above_samples, sim/diagnosis/selection.cpp):
+  // delta_bic and the fit quality are then the subsample's, on its scale. 0: on every sample.
+  size_t screened_on = 0;
 };
 
 struct AddedEffect {
@@ -181,9 +188,20 @@ enum class NoiseMethod {
   kSecondDifferences,  // second differences of residuals along the recording
 };
 
+// One stage of a diagnosis run and what it cost: wall time (not deterministic: report.md and the
+// summary only) and the samples its fits used (report.json).
+struct StageCost {
+  std::string stage;
+  double seconds = 0;
+  size_t samples = 0;  // 0: not recorded
+  double peak_MB = 0;  // the process's peak resident memory at the stage's end
+};
+
 struct Diagnosis {
   std::string recording, model;
-  std::string selection;  // DiagnosisOptions::selection
+  std::string selection;        // DiagnosisOptions::selection
+  std::vector<StageCost> cost;  // every stage, in order
+  double peak_memory_MB = 0;    // the process's peak resident memory at the end
   bool truthless = false;
   double noise_sigma_V = 0;
   NoiseMethod noise_source = NoiseMethod::kGiven;

@@ -213,16 +213,22 @@ std::string DiagnosisJson(const Diagnosis& d) {
   nlohmann::json rounds = nlohmann::json::array();
   for (const auto& r : d.rounds) {
     nlohmann::json jr = nlohmann::json::array();
-    for (const CandidateScore& c : r)
+    for (const CandidateScore& c : r) {
       jr.push_back({{"name", c.name},
                     {"delta_bic", Num(c.delta_bic)},
                     {"screened", c.screened},
                     {"rms_V", Num(c.fit.rms_V)},
                     {"chi2_dof", Num(c.fit.chi2_dof)},
                     {"parameters", ParamsJson(c.params, false)}});
+      if (c.screened_on) jr.back()["screened_on_samples"] = c.screened_on;
+    }
     rounds.push_back(jr);
   }
   j["candidates_by_round"] = rounds;
+  // What each stage used (deterministic: the wall times are in report.md).
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageCost& c : d.cost) stages.push_back({{"stage", c.stage}, {"samples", c.samples}});
+  j["stages"] = stages;
   j["angle_accuracy"] = {
       {"computed", d.accuracy.computed},
       {"note", d.accuracy.note},
@@ -236,6 +242,23 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["verdict"] = d.verdict;
   return j.dump(2) + "\n";
 }
+
+namespace {
+// The cost of the run: wall time and samples per stage and the peak memory.
+std::string CostSection(const Diagnosis& d) {
+  std::ostringstream m;
+  double total = 0;
+  for (const StageCost& c : d.cost) total += c.seconds;
+  m << "\n## Cost\n\n"
+    << F(total, 3) << " s in the diagnosis, peak memory " << F(d.peak_memory_MB, 3)
+    << " MB (the process's).\n\n| stage | samples | seconds | peak memory so far [MB] |\n"
+       "|---|---|---|---|\n";
+  for (const StageCost& c : d.cost)
+    m << "| " << c.stage << " | " << (c.samples ? std::to_string(c.samples) : "") << " | "
+      << F(c.seconds, 3) << " | " << F(c.peak_MB, 4) << " |\n";
+  return m.str();
+}
+}  // namespace
 
 std::string DiagnosisMarkdown(const Diagnosis& d) {
   std::ostringstream m;
@@ -334,6 +357,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
     m << Figure(d, "residuals_signature.png", "residuals with the signatures");
   }
   m << AccuracySection(d);
+  m << CostSection(d);
   m << "\nThe fitted model is `fitted.toml`; `quadsun simulate fitted.toml` reproduces the "
        "recording's samples with it"
     << (d.signatures.empty() ? "" : ", the signatures included as `[effects.empirical]`") << ".\n";

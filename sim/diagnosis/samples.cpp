@@ -83,15 +83,10 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
   d.M = std::count(d.use.begin(), d.use.end(), 1);
 }
 
-Data Subsample(const Data& d, size_t n) {
+Data SubsampleAt(const Data& d, const std::vector<size_t>& keep) {
   Data s = d;
   s.ClearSamples();
-  std::vector<size_t> fine;
-  for (size_t k = 0; k < d.y.size(); ++k)
-    if (d.coarse.empty() || !d.coarse[k]) fine.push_back(k);
-  const size_t step = std::max<size_t>(1, fine.size() / n);
-  for (size_t j = 0; j < fine.size(); j += step) {
-    const size_t k = fine[j];
+  for (size_t k : keep) {
     s.sun.push_back(d.sun[k]);
     s.y.push_back(d.y[k]);
     if (!d.t.empty()) s.t.push_back(d.t[k]);
@@ -100,6 +95,75 @@ Data Subsample(const Data& d, size_t n) {
   }
   s.M = std::count(s.use.begin(), s.use.end(), 1);
   return s;
+}
+
+Data Subsample(const Data& d, size_t n) {
+  std::vector<size_t> fine, keep;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    if (d.coarse.empty() || !d.coarse[k]) fine.push_back(k);
+  const size_t step = std::max<size_t>(1, fine.size() / n);
+  for (size_t j = 0; j < fine.size(); j += step) keep.push_back(fine[j]);
+  return SubsampleAt(d, keep);
+}
+
+std::vector<size_t> ScreeningSamples(const Data& d, const std::vector<double>& misfit,
+                                     const std::vector<Eigen::Vector3d>& directions, size_t n) {
+  const size_t N = d.y.size();
+  std::vector<uint8_t> chosen(N, 0);
+  auto take_top = [&](size_t count, auto key) {
+    std::vector<size_t> idx(N);
+    for (size_t k = 0; k < N; ++k) idx[k] = k;
+    count = std::min(count, N);
+    std::partial_sort(idx.begin(), idx.begin() + count, idx.end(), [&](size_t a, size_t b) {
+      const double ka = key(a), kb = key(b);
+      return ka > kb || (ka == kb && a < b);
+    });
+    for (size_t j = 0; j < count; ++j) chosen[idx[j]] = 1;
+  };
+  // Five eighths evenly spaced in recording order (time, temperature, the whole field) ...
+  const size_t even = std::min(N, 5 * n / 8);
+  for (size_t j = 0; j < even; ++j) chosen[j * N / even] = 1;
+  // ... an eighth the brightest (saturation, crosstalk, gains), an eighth at the field's edge ...
+  take_top(n / 8, [&](size_t k) {
+    return std::max(std::max(d.y[k][0], d.y[k][1]), std::max(d.y[k][2], d.y[k][3]));
+  });
+  take_top(n / 8, [&](size_t k) { return 1 - directions[k].z(); });
+  // ... and an eighth from the directions where the model misses most: a 16 x 16 grid over the
+  // field's tan alpha, its cells ranked by their mean misfit (cells of at least 8 samples), the
+  // samples of the worst cells taken evenly spaced (by cell, not by a sample's own residual: no
+  // sample is chosen for its noise).
+  double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+  for (const Eigen::Vector3d& s : directions) {
+    u0 = std::min(u0, s.x() / s.z()), u1 = std::max(u1, s.x() / s.z());
+    v0 = std::min(v0, s.y() / s.z()), v1 = std::max(v1, s.y() / s.z());
+  }
+  constexpr int kCells = 16;
+  auto cell = [&](size_t k) {
+    const Eigen::Vector3d& s = directions[k];
+    const int i =
+        std::clamp(int(kCells * (s.x() / s.z() - u0) / std::max(u1 - u0, 1e-12)), 0, kCells - 1);
+    const int j =
+        std::clamp(int(kCells * (s.y() / s.z() - v0) / std::max(v1 - v0, 1e-12)), 0, kCells - 1);
+    return j * kCells + i;
+  };
+  std::vector<std::vector<size_t>> members(kCells * kCells);
+  std::vector<double> mean(kCells * kCells, 0);
+  for (size_t k = 0; k < N; ++k) members[cell(k)].push_back(k), mean[cell(k)] += misfit[k];
+  std::vector<int> cells;
+  for (int c = 0; c < kCells * kCells; ++c)
+    if (members[c].size() >= 8) mean[c] /= double(members[c].size()), cells.push_back(c);
+  std::stable_sort(cells.begin(), cells.end(), [&](int a, int b) { return mean[a] > mean[b]; });
+  size_t left = n / 8;
+  for (size_t r = 0; r < cells.size() && r < 8 && left > 0; ++r) {
+    const std::vector<size_t>& m = members[cells[r]];
+    const size_t take = std::min(m.size(), std::max<size_t>(left / 2, 1));
+    for (size_t j = 0; j < take; ++j) chosen[m[j * m.size() / take]] = 1;
+    left -= take;
+  }
+  std::vector<size_t> keep;
+  for (size_t k = 0; k < N; ++k)
+    if (chosen[k]) keep.push_back(k);
+  return keep;
 }
 
 }  // namespace quadsun::diagnosis

@@ -3,6 +3,7 @@
 // choice of the samples (and entries) the fit uses (sim/diagnosis/diagnosis.h).
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/problem.h"
@@ -33,5 +34,18 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
 
 // At most n of the samples that fix their own direction, evenly spaced (settings kept).
 Data Subsample(const Data& d, size_t n);
+// The samples `keep` (indices into d, ascending) with d's settings.
+Data SubsampleAt(const Data& d, const std::vector<size_t>& keep);
+
+// At most n samples (fewer where the parts overlap) that keep what identifies the candidates, for
+// the screening of a selection round (sim/diagnosis/selection.cpp), none chosen for its own
+// residual (which would reward any parameter that bends to the chosen samples' noise): five
+// eighths evenly spaced in recording order (time, temperature and the field covered alike), an
+// eighth the brightest (largest channel: saturation, crosstalk, gains), an eighth farthest off axis
+// (`directions`: the field's edge) and an eighth from the direction cells where the current model
+// misses most (`misfit`, each sample's chi^2, averaged over a 16 x 16 grid of the field: the
+// regions the locator flags). Ascending indices; deterministic.
+std::vector<size_t> ScreeningSamples(const Data& d, const std::vector<double>& misfit,
+                                     const std::vector<Eigen::Vector3d>& directions, size_t n);
 
 }  // namespace quadsun::diagnosis

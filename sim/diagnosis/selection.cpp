@@ -6,6 +6,7 @@
 
 #include "models/effects.h"
 #include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/samples.h"
 #include "sim/diagnosis/state.h"
 
 namespace quadsun::diagnosis {
@@ -14,6 +15,18 @@ namespace {
 // A candidate whose first Gauss-Newton step predicts under this share of the chi^2 gain naming
 // needs is not fitted (its predicted delta BIC is reported, marked screened).
 constexpr double kScreenFraction = 0.1;
+
+// Screening on a subsample: a recording of more than DiagnosisOptions::screen_above_samples
+// samples (default 8000; truth mode, or
+// truthless without direction paths) has each round's candidates fitted first on kScreenSamples
+// of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
+// direction cells — none chosen for its own residual), the current model refitted there too, and
+// judged by the delta BIC there (nested fits on the same samples). Fitted on every sample: the
+// candidates with a positive delta BIC on the subsample, the best first, at most kContenders.
+// The others are reported with the subsample's delta BIC (screened_on: on the subsample's scale,
+// not the recording's). An effect too weak to show on the subsample is missed: the price of a
+// cost that grows with the data only through the contenders' fits and the fixed stages.
+constexpr size_t kScreenSamples = 4000, kContenders = 4;
 
 // Whether candidate e is tried in a round now.
 bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
@@ -77,6 +90,37 @@ std::string Implausible(const Context& ctx, const Problem& p, const FitOutcome& 
   return "";
 }
 
+namespace {
+
+// The round's screening subsample and the current model refitted on it.
+struct Screen {
+  Data d;
+  Problem p;
+  Fitted cur;
+};
+
+bool ScreensOnASubsample(const DiagnosisOptions& opt, const State& s) {
+  return opt.screen_above_samples > 0 && s.d.y.size() > opt.screen_above_samples &&
+         s.d.passes.empty();
+}
+
+void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
+  const std::vector<Channels> model = ModelValues(s.p, s.cur.v);
+  std::vector<double> misfit(s.d.y.size(), 0);
+  for (size_t k = 0; k < misfit.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      if (s.d.use[4 * k + i]) misfit[k] += std::pow((s.d.y[k][i] - model[k][i]) / s.d.sigma, 2);
+  const std::vector<size_t> keep = ScreeningSamples(s.d, misfit, s.Directions(), kScreenSamples);
+  sc.d = SubsampleAt(s.d, keep);
+  sc.p = MakeProblem(sc.d, s.base, s.cur.v[0], s.active, s.cur.v, ctx.Nominal());
+  if (s.d.truthless)
+    for (size_t k : keep) sc.p.nuisance.push_back(s.p.nuisance[k]);
+  sc.cur = FitAndAssess(sc.p);
+  sc.p.nuisance = sc.cur.nuisance;
+}
+
+}  // namespace
+
 bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
   const DiagnosisOptions& opt = *ctx.opt;
   struct Trial {
@@ -87,14 +131,52 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
   std::vector<Trial> trials;
   std::vector<CandidateScore> scores, screened;
   const double lnM = std::log(double(s.d.M));
+  const std::string round = "round " + std::to_string(s.rounds.size() + 1);
+  const bool screen = ScreensOnASubsample(opt, s);
+  Screen sc;
+  struct Contender {
+    const Candidate* e;
+    Fitted f;    // on the subsample
+    double bic;  // delta BIC on the subsample
+    Problem p;
+  };
+  std::vector<Contender> pre;
+  if (screen) {
+    ctx.Say(round + ": screening on a subsample", 0);
+    MakeScreen(ctx, s, sc);
+    ctx.cost.stages.back().samples = sc.d.y.size();
+  }
   size_t tried = 0;
   for (const Candidate* e : ctx.library) {
     ++tried;
     if (!Eligible(ctx, s, *e)) continue;
-    ctx.Say("round " + std::to_string(s.rounds.size() + 1) + ": " + e->name + " (" +
-            std::to_string(tried) + "/" + std::to_string(ctx.library.size()) + ")");
+    ctx.Say(round + ": " + e->name + " (" + std::to_string(tried) + "/" +
+                std::to_string(ctx.library.size()) + ")" + (screen ? " on the subsample" : ""),
+            screen ? sc.d.y.size() : s.d.y.size());
     std::vector<const Candidate*> act = s.active;
     act.push_back(e);
+    if (screen) {
+      Problem trial = MakeProblem(sc.d, s.base, sc.cur.v[0], act, sc.cur.v, ctx.Nominal());
+      trial.nuisance = sc.p.nuisance;
+      const double k = double(e->params.size());
+      if (!e->params.empty() && !e->start_at_largest_recorded) {
+        // Predicted on the whole subsample, at its scale (generous: the worst fitted included).
+        const double ln_m_sub = std::log(double(std::max<size_t>(sc.d.M, 2)));
+        const double gain = sc.cur.chi2 - PredictedChi2(trial, &trial.nuisance),
+                     needed = opt.significance_bic + k * ln_m_sub;
+        if (std::isfinite(gain) && gain < kScreenFraction * needed) {
+          CandidateScore cs{e->name, gain - k * ln_m_sub, sc.cur.quality, {}};
+          cs.screened = true;
+          cs.screened_on = sc.d.y.size();
+          screened.push_back(cs);
+          continue;
+        }
+      }
+      Fitted f = FitAndAssess(trial);
+      const double bic = sc.cur.quality.bic - f.quality.bic;
+      pre.push_back({e, std::move(f), bic, std::move(trial)});
+      continue;
+    }
     Problem trial = MakeProblem(s.d, s.base, s.cur.v[0], act, s.cur.v, ctx.Nominal());
     trial.nuisance = s.p.nuisance;
     // Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
@@ -116,6 +198,33 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
     scores.push_back({e->name, s.cur.quality.bic - f.quality.bic, f.quality,
                       Params(trial, f, s.cur.v.size(), e)});
     trials.push_back({e, std::move(f), std::move(trial)});
+  }
+  if (screen && !pre.empty()) {
+    // The contenders, fitted on every sample from their subsample fits; the others reported as
+    // the subsample found them.
+    std::vector<size_t> order(pre.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return pre[a].bic > pre[b].bic; });
+    for (size_t r = 0; r < order.size(); ++r) {
+      Contender& c = pre[order[r]];
+      if (!(r < kContenders && c.bic > 0)) {
+        CandidateScore cs{c.e->name, c.bic, c.f.quality, Params(c.p, c.f, s.cur.v.size(), c.e)};
+        cs.screened_on = sc.d.y.size();
+        screened.push_back(cs);
+        continue;
+      }
+      ctx.Say(round + ": " + c.e->name + " on every sample", s.d.y.size());
+      std::vector<const Candidate*> act = s.active;
+      act.push_back(c.e);
+      std::vector<double> start = c.f.v;
+      Problem trial = MakeProblem(s.d, s.base, start[0], act, start, ctx.Nominal());
+      trial.nuisance = s.p.nuisance;
+      Fitted f = FitAndAssess(trial);
+      scores.push_back({c.e->name, s.cur.quality.bic - f.quality.bic, f.quality,
+                        Params(trial, f, s.cur.v.size(), c.e)});
+      trials.push_back({c.e, std::move(f), std::move(trial)});
+    }
   }
   if (trials.empty()) {
     if (!screened.empty()) s.rounds.push_back(screened);

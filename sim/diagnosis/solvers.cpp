@@ -95,25 +95,35 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   FitOutcome out;
   out.nuisance = p.nuisance;
   LmFunctor f{&p, &options, &out.nuisance, static_cast<int>(4 * d.y.size())};
-  Eigen::LevenbergMarquardt<LmFunctor> lm(f);
-  lm.parameters.maxfev = options.max_evaluations;
-  lm.parameters.ftol = options.ftol;
-  lm.parameters.xtol = options.xtol;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
-  const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(x);
+  {  // the solver (its M x n Jacobian and QR) freed before the covariance's Jacobian is made
+    Eigen::LevenbergMarquardt<LmFunctor> lm(f);
+    lm.parameters.maxfev = options.max_evaluations;
+    lm.parameters.ftol = options.ftol;
+    lm.parameters.xtol = options.xtol;
+    out.summary.termination = Termination(lm.minimize(x));
+    out.summary.iterations = static_cast<int>(lm.iter);
+    out.summary.evaluations = static_cast<int>(lm.nfev);
+    out.summary.jacobians = static_cast<int>(lm.njev);
+  }
   Eigen::VectorXd r;
   p.Residuals(x, out.nuisance, r, &out.nuisance, &out.summary.unconverged_directions);
-  Eigen::MatrixXd J;
-  f.df(x, J);
   out.v = p.Natural(x);
   out.chi2 = r.squaredNorm();
-  out.summary.termination = Termination(status);
-  out.summary.iterations = static_cast<int>(lm.iter);
-  out.summary.evaluations = static_cast<int>(lm.nfev);
-  out.summary.jacobians = static_cast<int>(lm.njev);
   out.summary.final_cost = out.chi2;
+  r.resize(0);
   // Covariance from the SVD of J (scaled units), inflated when the fit is worse than the noise.
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinV);
+  // J's singular values and right vectors are R's, J = QR by Householder in place (no second M x n
+  // copy: at 6e5 samples J is ~200 MB).
+  const Eigen::MatrixXd R = [&] {
+    Eigen::MatrixXd J;
+    f.df(x, J);
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(J);
+    return Eigen::MatrixXd(qr.matrixQR()
+                               .topRows(std::min<Eigen::Index>(J.rows(), p.n()))
+                               .template triangularView<Eigen::Upper>());
+  }();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeThinV);
   const Eigen::VectorXd s = svd.singularValues();
   Eigen::VectorXd inv(s.size());
   for (int i = 0; i < s.size(); ++i) inv[i] = s[i] > 1e-9 * s[0] ? 1 / (s[i] * s[i]) : 1e30;

@@ -3,6 +3,7 @@
 // context, and the selection state a pass grows -- the data, the model, the fit and what has been
 // named, tried and rejected. A pass that must start again (the noise re-estimated) restores a copy
 // of the state whole; the Diagnosis is built from the state at the end.
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,25 @@
 #include "sim/diagnosis/solvers.h"
 
 namespace quadsun::diagnosis {
+
+// The process's peak resident memory so far [MB] (getrusage; 0 when unavailable).
+double PeakMemory_MB();
+
+// The wall time of each stage of a run, in order (the report's cost section).
+struct StageClock {
+  std::vector<StageCost> stages;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  // Closes the current stage and opens `next` (empty: only closes).
+  void Mark(const std::string& next, size_t samples = 0) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!stages.empty() && stages.back().seconds < 0) {
+      stages.back().seconds = std::chrono::duration<double>(now - start).count();
+      stages.back().peak_MB = PeakMemory_MB();
+    }
+    if (!next.empty()) stages.push_back({next, -1.0, samples});
+    start = now;
+  }
+};
 
 // What does not change during the selection.
 struct Context {
@@ -26,11 +46,14 @@ struct Context {
   std::vector<const Candidate*> library;  // the candidates of this run, in the order tried
 
   const SensorConfig& Nominal() const { return nominal->sensor; }
-  // Every stage is a cancellation point (sim/cancel.h).
-  void Say(const std::string& stage) const {
+  // Every stage is a cancellation point (sim/cancel.h) and a mark of the cost record.
+  // `samples`: how many the stage's fits use (0: not recorded).
+  void Say(const std::string& stage, size_t samples = 0) const {
     ThrowIfCancelled();
+    cost.Mark(stage, samples);
     if (opt->progress) opt->progress(stage);
   }
+  mutable StageClock cost;
 };
 
 // A fit and how it scores as a model of the recording.

@@ -13,19 +13,39 @@
 namespace quadsun {
 namespace {
 
+// What libcsv's callbacks build: the header's fields, then every record's cells into the table's
+// buffer (the field count checked per record against the header's).
 struct ParseState {
-  std::vector<std::vector<std::string>> records;
-  std::vector<std::string> current;
+  CsvTable* t = nullptr;
+  std::vector<std::string> header;
+  bool in_header = true;
+  size_t fields = 0;     // of the current record
+  size_t records = 0;    // completed, the header included
+  long bad_record = -1;  // first data record with another field count than the header's
+  size_t bad_fields = 0;
 };
 
 void OnField(void* s, size_t len, void* data) {
   auto* st = static_cast<ParseState*>(data);
-  st->current.emplace_back(static_cast<const char*>(s), len);
+  ++st->fields;
+  if (st->in_header) {
+    st->header.emplace_back(static_cast<const char*>(s), len);
+    return;
+  }
+  if (st->bad_record >= 0) return;
+  st->t->cells_.append(static_cast<const char*>(s), len);
+  st->t->cells_.push_back('\0');
+  st->t->start_.push_back(st->t->cells_.size());
 }
 void OnRow(int, void* data) {
   auto* st = static_cast<ParseState*>(data);
-  st->records.push_back(std::move(st->current));
-  st->current.clear();
+  if (!st->in_header && st->bad_record < 0 && st->fields != st->header.size()) {
+    st->bad_record = static_cast<long>(st->records);
+    st->bad_fields = st->fields;
+  }
+  st->in_header = false;
+  st->fields = 0;
+  ++st->records;
 }
 
 std::string Trim(const std::string& s) {
@@ -44,7 +64,7 @@ int CsvTable::Column(const std::string& name) const {
 }
 
 double CsvTable::Number(size_t row, int col) const {
-  const std::string cell = Trim(rows[row][col]);
+  const std::string cell = Trim(std::string(Cell(row, col)));
   std::ostringstream where;
   where << path << ":" << row_line[row] << ": column '" << header[col] << "': ";
   if (cell.empty()) throw InputError(where.str() + "empty value");
@@ -59,36 +79,52 @@ double CsvTable::Number(size_t row, int col) const {
 CsvTable ReadCsv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  std::vector<int> lines;
+  csv_parser p;
+  if (csv_init(&p, CSV_STRICT | CSV_STRICT_FINI) != 0) throw InputError(path + ": csv init failed");
+  CsvTable t;
+  t.path = path;
+  t.start_.push_back(0);
+  ParseState st;
+  st.t = &t;
+  std::vector<int> lines;  // the file line of each record (one record per non-comment line)
+  // The non-comment lines, parsed in chunks of whole lines of at least kChunk bytes (a small file
+  // in one call): the text is never held whole.
+  constexpr size_t kChunk = size_t{4} << 20;
   std::string text, line;
+  text.reserve(kChunk + 4096);
   int lineno = 0;
+  auto parse = [&](bool last) {
+    const size_t n = csv_parse(&p, text.data(), text.size(), OnField, OnRow, &st);
+    if (n != text.size() || (last && csv_fini(&p, OnField, OnRow, &st) != 0)) {
+      const size_t rec = st.records;
+      const std::string msg = csv_strerror(csv_error(&p));
+      csv_free(&p);
+      throw InputError(path + ":" + std::to_string(rec < lines.size() ? lines[rec] : lineno) +
+                       ": " + msg);
+    }
+    text.clear();
+  };
   while (std::getline(in, line)) {
     ++lineno;
-    if (line.find('\0') != std::string::npos)
+    if (line.find('\0') != std::string::npos) {
+      csv_free(&p);
       throw InputError(path + ":" + std::to_string(lineno) + ": not a text file (NUL byte)");
-    const std::string t = Trim(line);
-    if (t.empty() || t[0] == '#') continue;
+    }
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
     lines.push_back(lineno);
     text += line;
     text += '\n';
+    if (text.size() >= kChunk) parse(false);
   }
-  if (lines.empty()) throw InputError(path + ": empty file (no header)");
-  csv_parser p;
-  if (csv_init(&p, CSV_STRICT | CSV_STRICT_FINI) != 0) throw InputError(path + ": csv init failed");
-  ParseState st;
-  const size_t n = csv_parse(&p, text.data(), text.size(), OnField, OnRow, &st);
-  if (n != text.size() || csv_fini(&p, OnField, OnRow, &st) != 0) {
-    const int rec = static_cast<int>(st.records.size());
-    const int at = rec < static_cast<int>(lines.size()) ? lines[rec] : lineno;
-    const std::string msg = csv_strerror(csv_error(&p));
+  if (lines.empty()) {
     csv_free(&p);
-    throw InputError(path + ":" + std::to_string(at) + ": " + msg);
+    throw InputError(path + ": empty file (no header)");
   }
+  parse(true);
   csv_free(&p);
-  CsvTable t;
-  t.path = path;
   std::set<std::string> seen;
-  for (auto& h : st.records[0]) {
+  for (auto& h : st.header) {
     const std::string name = Trim(h);
     if (name.empty())
       throw InputError(path + ":" + std::to_string(lines[0]) + ": empty column name in header");
@@ -97,17 +133,15 @@ CsvTable ReadCsv(const std::string& path) {
                        "'");
     t.header.push_back(name);
   }
-  for (size_t r = 1; r < st.records.size(); ++r) {
-    const int at = r < lines.size() ? lines[r] : lineno;
-    if (st.records[r].size() != t.header.size()) {
-      std::ostringstream m;
-      m << path << ":" << at << ": " << st.records[r].size() << " fields, header has "
-        << t.header.size();
-      throw InputError(m.str());
-    }
-    t.rows.push_back(std::move(st.records[r]));
-    t.row_line.push_back(at);
+  if (st.bad_record >= 0) {
+    const size_t r = static_cast<size_t>(st.bad_record);
+    std::ostringstream m;
+    m << path << ":" << (r < lines.size() ? lines[r] : lineno) << ": " << st.bad_fields
+      << " fields, header has " << t.header.size();
+    throw InputError(m.str());
   }
+  for (size_t r = 1; r < st.records; ++r)
+    t.row_line.push_back(r < lines.size() ? lines[r] : lineno);
   return t;
 }
 

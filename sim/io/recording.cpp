@@ -63,7 +63,7 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
   if (require_signals) {
     for (int i = 0; i < 4; ++i) ch[i] = need(map.columns[i].c_str());
   }
-  if (t.rows.empty()) throw InputError(path + ": no data rows");
+  if (t.Rows() == 0) throw InputError(path + ": no data rows");
   auto finite = [&](size_t r, int c) {
     const double v = t.Number(r, c);
     if (!std::isfinite(v)) {
@@ -80,16 +80,16 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
   for (int i = 0; i < 4 && require_signals; ++i) used.push_back(ch[i]);
   auto nan_field = [&](size_t r) -> std::string {
     for (int c : used) {
-      const std::string& cell = t.rows[r][c];
-      const bool empty = cell.find_first_not_of(" \t\r") == std::string::npos;
-      if (empty || std::isnan(std::strtod(cell.c_str(), nullptr)))
+      const std::string_view cell = t.Cell(r, c);
+      const bool empty = cell.find_first_not_of(" \t\r") == std::string_view::npos;
+      if (empty || std::isnan(std::strtod(cell.data(), nullptr)))
         return path + ":" + std::to_string(t.row_line[r]) + ": column '" + t.header[c] +
                "': " + (empty ? "empty" : "NaN") + " (row skipped)";
     }
     return "";
   };
   std::vector<size_t> kept;
-  for (size_t r = 0; r < t.rows.size(); ++r) {
+  for (size_t r = 0; r < t.Rows(); ++r) {
     if (skip_nan_rows) {
       std::string why = nan_field(r);
       if (!why.empty()) {
@@ -126,10 +126,10 @@ Recording ReadRecordingCsv(const std::string& path, bool require_signals, const 
     std::vector<double> v;
     v.reserve(kept.size());
     for (size_t r : kept) {
-      const std::string& cell = t.rows[r][c];
+      const std::string_view cell = t.Cell(r, c);  // NUL-terminated in place
       char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || end[std::strspn(end, " \t\r")] != '\0' || !std::isfinite(x)) break;
+      const double x = std::strtod(cell.data(), &end);
+      if (end == cell.data() || end[std::strspn(end, " \t\r")] != '\0' || !std::isfinite(x)) break;
       v.push_back(x);
     }
     if (v.size() == kept.size() && !kept.empty()) rec.aux[t.header[c]] = std::move(v);

@@ -1,0 +1,96 @@
+// Screening on a subsample (sim/diagnosis/selection.cpp): a recording above the threshold has each
+// round's candidates fitted on ~4000 samples and only the contenders on every sample. On
+// recordings generated here — a spin with a displaced detector and dark offsets, and the paper's
+// in-orbit case (saturation with crosstalk: an effect of few, bright samples) at three times the
+// benchmark's length — the screened search names what the full search names, with parameters
+// within their uncertainties, the planted values recovered, and its report says what each stage
+// used.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "sim/diagnosis/diagnosis.h"
+#include "tests/sim/diagnosis/concealed.h"
+
+namespace quadsun {
+namespace {
+
+using testing_diagnosis::ExpectRecovered;
+using testing_diagnosis::Record;
+
+const std::string kScen = QUADSUN_SOURCE_DIR "/scenarios/";
+
+struct Case {
+  std::string name;
+  Scenario nominal, truth;
+};
+
+std::vector<Case> Cases() {
+  std::vector<Case> out;
+  {
+    const Scenario nominal =
+        LoadScenario(kScen + "horyu4_spin.toml", {"attitudes.duration_s=16000"});
+    out.push_back({"spin", nominal, ConcealEffects(nominal, {"detector_offset", "dark_offset"})});
+  }
+  {
+    const Scenario nominal =
+        LoadScenario(kScen + "diagnosis/orbit.toml", {"attitudes.duration_s=23220"});
+    Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+    truth.sensor.electronics.saturation.U_sat_V = 1.2;
+    out.push_back({"orbit saturation and crosstalk", nominal, truth});
+  }
+  return out;
+}
+
+TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
+  for (const Case& c : Cases()) {
+    SCOPED_TRACE(c.name);
+    const Recording rec = Record(c.truth);
+    ASSERT_GT(rec.sun.size(), 12000u);
+    DiagnosisOptions screened, full;
+    screened.threads = full.threads = 2;
+    full.screen_above_samples = 0;
+    const Diagnosis a = Diagnose(c.nominal, rec, screened), b = Diagnose(c.nominal, rec, full);
+    ASSERT_EQ(a.effects.size(), b.effects.size());
+    ASSERT_FALSE(a.effects.empty());
+    for (size_t i = 0; i < a.effects.size(); ++i) {
+      EXPECT_EQ(a.effects[i].name, b.effects[i].name);
+      ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
+      for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
+        const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
+        EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma) + 1e-12)
+            << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
+            << " +- " << q.sigma;
+      }
+      ExpectRecovered(a.effects[i], c.truth);
+    }
+    EXPECT_NEAR(a.final.chi2_dof, b.final.chi2_dof, 0.01);
+    // What each stage used: the screened rounds on ~4000 samples, the contenders on all; some
+    // candidates reported as the subsample found them; the full search never screens.
+    size_t on_subsample = 0, on_all = 0;
+    for (const StageCost& s : a.cost) {
+      if (s.stage.find("on the subsample") != std::string::npos) {
+        ++on_subsample;
+        EXPECT_GT(s.samples, 3000u);
+        EXPECT_LE(s.samples, 4000u);
+      }
+      if (s.stage.find("on every sample") != std::string::npos) {
+        ++on_all;
+        EXPECT_EQ(s.samples, rec.sun.size());
+      }
+    }
+    EXPECT_GT(on_subsample, 2 * on_all);
+    size_t screened_scores = 0;
+    for (const auto& round : a.rounds)
+      for (const CandidateScore& s : round) screened_scores += s.screened_on > 0;
+    EXPECT_GT(screened_scores, 0u);
+    for (const auto& round : b.rounds)
+      for (const CandidateScore& s : round) EXPECT_EQ(s.screened_on, 0u);
+    for (const StageCost& s : b.cost)
+      EXPECT_EQ(s.stage.find("on the subsample"), std::string::npos) << s.stage;
+  }
+}
+
+}  // namespace
+}  // namespace quadsun
