@@ -8,6 +8,9 @@
 // is the worst case of the set. Reference: one forward-model evaluation of 6000 samples
 // (SimulateMany), so the ratio says how many model evaluations a diagnosis costs.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cmath>
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
@@ -121,6 +124,106 @@ void BM_ForwardModel6000(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardModel6000)->Unit(benchmark::kMillisecond);
 
+// Telemetry scale (issue 22): a spin with a displaced detector and dark offsets (concealed),
+// 1e3 to 6e5 samples, diagnosed on 2 threads; the time, its ratio to the 6000-sample run of the
+// same process (run in ascending order: the 6000 one first where both are selected) and the
+// process's peak resident memory after the run (monotone: ascending sizes make it this run's).
+// Not in CI's filter (6e5 samples take ~1-1.5 min): build/bench/diagnosis_bench
+// --benchmark_filter=TelemetryScale
+double g_time_6000 = 0;
+
+double PeakMB() {
+  rusage ru{};
+  return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss / 1024.0 : 0.0;
+}
+
+Case SpinCase(size_t samples, bool truthless) {
+  // The spin scenario records ~0.875 samples per second of duration (the sun in view).
+  const Scenario nominal =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml",
+                   {"attitudes.duration_s=" + std::to_string(static_cast<long>(samples / 0.875))});
+  Case out{nominal, Record(ConcealEffects(nominal, {"detector_offset", "dark_offset"})), truthless};
+  if (truthless)
+    for (auto& s : out.rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  return out;
+}
+
+void RunScale(benchmark::State& state, bool truthless) {
+  const size_t n = static_cast<size_t>(state.range(0));
+  const Case c = SpinCase(n, truthless);
+  DiagnosisOptions opt;
+  opt.threads = 2;
+  opt.truthless = truthless;
+  Diagnosis d;
+  for (auto _ : state) d = Diagnose(c.nominal, c.rec, opt);
+  const double seconds = d.cost.empty() ? 0 : [&] {
+    double t = 0;
+    for (const StageCost& s : d.cost) t += s.seconds;
+    return t;
+  }();
+  if (n == 6000 && !truthless) g_time_6000 = seconds;
+  state.counters["samples"] = static_cast<double>(c.rec.sun.size());
+  state.counters["effects_found"] = static_cast<double>(d.effects.size());
+  state.counters["peak_MB"] = PeakMB();
+  if (g_time_6000 > 0 && !truthless) state.counters["x_6000"] = seconds / g_time_6000;
+}
+void BM_TelemetryScale(benchmark::State& state) { RunScale(state, false); }
+BENCHMARK(BM_TelemetryScale)
+    ->Arg(1000)
+    ->Arg(6000)
+    ->Arg(60000)
+    ->Arg(600000)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(1);
+void BM_TelemetryScaleTruthless(benchmark::State& state) { RunScale(state, true); }
+BENCHMARK(BM_TelemetryScaleTruthless)
+    ->Arg(6000)
+    ->Arg(60000)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(1);
+
+// Faults outside the library on the 78 x 78 grid (6084 samples), each a gross, discrete misfit
+// the library search must not spend its time on: 0 channel C dead at 0.3 V, 1 channel D
+// compressed (1.2 tanh(D / 1.2 V)), 2 a 15 mV glint on every channel inside 3 deg of (4, -2) deg,
+// 3 channels B and C swapped and B inverted on 2.5 V (a harness the wiring rows do not combine).
+// The worst case of the set is printed after the table (target 10 s).
+void BM_OutsideLibrary(benchmark::State& state) {
+  Case c = MakeCase(2);
+  const int fault = static_cast<int>(state.range(0));
+  for (size_t k = 0; k < c.rec.sun.size(); ++k) {
+    Channels& y = c.rec.signals[k];
+    const Eigen::Vector3d& s = c.rec.sun[k];
+    if (fault == 0) y[2] = 0.3;
+    if (fault == 1) y[3] = 1.2 * std::tanh(y[3] / 1.2);
+    if (fault == 2) {
+      const double ax = std::atan(s.x() / s.z()) * 180 / M_PI,
+                   ay = std::atan(s.y() / s.z()) * 180 / M_PI;
+      if (std::hypot(ax - 4, ay + 2) < 3)
+        for (double& v : y) v += 0.015;
+    }
+    if (fault == 3) {
+      const double b = y[1];
+      y[1] = 2.5 - y[2];
+      y[2] = b;
+    }
+  }
+  DiagnosisOptions opt;
+  opt.threads = 2;
+  size_t effects = 0;
+  for (auto _ : state) effects = Diagnose(c.nominal, c.rec, opt).effects.size();
+  state.SetItemsProcessed(state.iterations());
+  state.counters["effects_found"] = static_cast<double>(effects);
+}
+BENCHMARK(BM_OutsideLibrary)
+    ->DenseRange(0, 3)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,5 +236,12 @@ int main(int argc, char** argv) {
   if (!worst.empty())
     std::printf("worst case of the set: %s, %.2f s (target 10 s)\n", worst.c_str(),
                 1e-9 * medians[worst]);
+  std::string outside;
+  for (const auto& [name, ns] : medians)
+    if (name.rfind("BM_OutsideLibrary/", 0) == 0 && (outside.empty() || ns > medians[outside]))
+      outside = name;
+  if (!outside.empty())
+    std::printf("worst fault outside the library: %s, %.2f s (target 10 s)\n", outside.c_str(),
+                1e-9 * medians[outside]);
   return rc;
 }

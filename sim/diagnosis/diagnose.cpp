@@ -202,6 +202,20 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
     s.effects[i].params = Params(s.p, s.cur, o, s.active[i]);
     o += s.active[i]->params.size();
   }
+  // The model-choice spread of each found parameter (FittedParameter::model_spread).
+  for (AddedEffect& e : s.effects)
+    for (FittedParameter& p : e.params) {
+      double lo = p.value, hi = p.value;
+      for (const State::Variant& v : s.variants) {
+        if (!(v.chi2 <= s.cur.chi2 + ctx.opt->ambiguity_bic)) continue;
+        const auto at = std::find(v.keys.begin(), v.keys.end(), p.key);
+        if (at == v.keys.end()) continue;
+        const double x = v.v[at - v.keys.begin()];
+        lo = std::min(lo, x), hi = std::max(hi, x);
+        ++p.variants;
+      }
+      p.model_spread = 0.5 * (hi - lo);
+    }
   NoteFit(s, "the final fit", s.cur.summary);
   out.final = s.cur.quality;
   out.G_final = {kSignalKey, s.cur.v[0], s.cur.sigma[0]};

@@ -78,6 +78,12 @@ struct DiagnosisOptions {
 struct FittedParameter {
   std::string key;  // the scenario key, e.g. "effects.detector_offset.dx_mm" (models/effects.h)
   double value = 0, sigma = 0;
+  // The uncertainty of the model choice: half the range of the parameter over the final model and
+  // the `variants` the search fitted on every sample that fit as well (chi^2 within
+  // DiagnosisOptions::ambiguity_bic of the final's: the final model with one more effect, or with
+  // an ambiguous one instead). 0 with no such variant; sigma is the final fit's curvature alone.
+  double model_spread = 0;
+  int variants = 0;
 };
 
 struct FitQuality {

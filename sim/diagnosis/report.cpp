@@ -152,16 +152,24 @@ std::string DiagnosisJson(const Diagnosis& d) {
   auto effects_json = [](const std::vector<AddedEffect>& list) {
     nlohmann::json effects = nlohmann::json::array();
     for (const AddedEffect& e : list)
-      effects.push_back({{"name", e.name},
-                         {"parameters", ParamsJson(e.params, false)},
-                         {"uncertainties", ParamsJson(e.params, true)},
-                         {"rms_after", Num(e.rms_after_V)},
-                         {"chi2_dof_after", Num(e.chi2_dof_after)},
-                         {"delta_bic", Num(e.delta_bic)},
-                         {"mismatch_removed", Num(e.mismatch_removed)},
-                         {"explanation", e.explanation},
-                         {"setting", e.setting},
-                         {"ambiguous_with", e.ambiguous_with}});
+      effects.push_back(
+          {{"name", e.name},
+           {"parameters", ParamsJson(e.params, false)},
+           {"uncertainties", ParamsJson(e.params, true)},
+           {"model_spread",
+            [&] {
+              nlohmann::json j = nlohmann::json::object();
+              for (const FittedParameter& p : e.params)
+                j[p.key] = {{"half_range", Num(p.model_spread)}, {"variants", p.variants}};
+              return j;
+            }()},
+           {"rms_after", Num(e.rms_after_V)},
+           {"chi2_dof_after", Num(e.chi2_dof_after)},
+           {"delta_bic", Num(e.delta_bic)},
+           {"mismatch_removed", Num(e.mismatch_removed)},
+           {"explanation", e.explanation},
+           {"setting", e.setting},
+           {"ambiguous_with", e.ambiguous_with}});
     return effects;
   };
   j["explained"] = d.explained;
@@ -299,7 +307,11 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
       << (e.setting.empty() || e.params.empty() ? "" : ", ");
     for (size_t k = 0; k < e.params.size(); ++k)
       m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
-        << F(e.params[k].sigma, 2);
+        << F(e.params[k].sigma, 2)
+        << (e.params[k].variants > 0
+                ? " (model choice: ± " + F(e.params[k].model_spread, 2) + " over " +
+                      std::to_string(e.params[k].variants) + " variants as good)"
+                : "");
     m << " | " << F(1e3 * e.rms_after_V) << " | " << F(e.chi2_dof_after) << " | "
       << F(e.delta_bic, 5) << " |\n";
   }

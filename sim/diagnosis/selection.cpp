@@ -195,6 +195,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
       }
     }
     Fitted f = FitAndAssess(trial);
+    if (f.summary.Converged()) s.variants.push_back({f.chi2, trial.keys, f.v});
     scores.push_back({e->name, s.cur.quality.bic - f.quality.bic, f.quality,
                       Params(trial, f, s.cur.v.size(), e)});
     trials.push_back({e, std::move(f), std::move(trial)});
@@ -221,6 +222,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
       Problem trial = MakeProblem(s.d, s.base, start[0], act, start, ctx.Nominal());
       trial.nuisance = s.p.nuisance;
       Fitted f = FitAndAssess(trial);
+      if (f.summary.Converged()) s.variants.push_back({f.chi2, trial.keys, f.v});
       scores.push_back({c.e->name, s.cur.quality.bic - f.quality.bic, f.quality,
                         Params(trial, f, s.cur.v.size(), c.e)});
       trials.push_back({c.e, std::move(f), std::move(trial)});

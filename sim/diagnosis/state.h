@@ -86,6 +86,13 @@ struct State {
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;
   std::vector<std::string> fit_notes;  // fits the result relies on that did not converge
+  // Every model fitted on every sample during the selection (the model-choice spread, Finish).
+  struct Variant {
+    double chi2 = 0;
+    std::vector<std::string> keys;
+    std::vector<double> v;
+  };
+  std::vector<Variant> variants;
   size_t samples_used = 0, untested = 0;
 
   State() = default;

@@ -64,6 +64,12 @@ TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
             << " +- " << q.sigma;
       }
       ExpectRecovered(a.effects[i], c.truth);
+      // The model choice: the last round fitted supersets of the final model on every sample;
+      // with the truth in the library they move a found parameter by less than its sigma.
+      for (const FittedParameter& p : b.effects[i].params) {
+        EXPECT_GT(p.variants, 0) << p.key;
+        EXPECT_LT(p.model_spread, p.sigma) << p.key << " over " << p.variants << " variants";
+      }
     }
     EXPECT_NEAR(a.final.chi2_dof, b.final.chi2_dof, 0.01);
     // What each stage used: the screened rounds on ~4000 samples, the contenders on all; some
