@@ -103,7 +103,8 @@ Action AddDiagnose(CLI::App& app) {
     }();
     WriteDiagnosisReport(o->report, d);
     if (!o->quiet)
-      std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n";
+      std::cerr << "quadsun diagnose: " << d.verdict << " Report: " << o->report << "/report.md\n"
+                << "quadsun diagnose: cost " << DiagnosisCostSummary(d) << "\n";
     return 0;
   };
 }

@@ -194,8 +194,9 @@ enum class NoiseMethod {
   kSecondDifferences,  // second differences of residuals along the recording
 };
 
-// One stage of a diagnosis run and what it cost: wall time (not deterministic: report.md and the
-// summary only) and the samples its fits used (report.json).
+// One stage of a diagnosis run and what it cost: wall time and peak memory (not deterministic:
+// the command's summary only, DiagnosisCostSummary) and the samples its fits used (report.json,
+// report.md).
 struct StageCost {
   std::string stage;
   double seconds = 0;
@@ -259,6 +260,9 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
 
 std::string DiagnosisJson(const Diagnosis& d);
 std::string DiagnosisMarkdown(const Diagnosis& d);
+// The run's cost in one line: total wall time, peak memory and the `slowest` stages with their
+// times ("61.6 s, peak memory 963 MB; slowest stages: round 4: gap_width on every sample 9.4 s, ...").
+std::string DiagnosisCostSummary(const Diagnosis& d, size_t slowest = 3);
 // report.json, report.md, fitted.toml, residuals_before.png, residuals_after.png into `dir`
 // (created), each file written atomically; d.figures says which figures were written (report.json
 // is DiagnosisJson(d) afterwards).

@@ -252,21 +252,31 @@ std::string DiagnosisJson(const Diagnosis& d) {
 }
 
 namespace {
-// The cost of the run: wall time and samples per stage and the peak memory.
+// What each stage of the run used (deterministic, as the whole report: the wall times and the
+// peak memory go to the command's summary on stderr, DiagnosisCostSummary).
 std::string CostSection(const Diagnosis& d) {
   std::ostringstream m;
-  double total = 0;
-  for (const StageCost& c : d.cost) total += c.seconds;
-  m << "\n## Cost\n\n"
-    << F(total, 3) << " s in the diagnosis, peak memory " << F(d.peak_memory_MB, 3)
-    << " MB (the process's).\n\n| stage | samples | seconds | peak memory so far [MB] |\n"
-       "|---|---|---|---|\n";
+  m << "\n## Stages\n\nEvery stage of the run and the samples its fits used (the wall times are in "
+       "the command's summary).\n\n| stage | samples |\n|---|---|\n";
   for (const StageCost& c : d.cost)
-    m << "| " << c.stage << " | " << (c.samples ? std::to_string(c.samples) : "") << " | "
-      << F(c.seconds, 3) << " | " << F(c.peak_MB, 4) << " |\n";
+    m << "| " << c.stage << " | " << (c.samples ? std::to_string(c.samples) : "") << " |\n";
   return m.str();
 }
 }  // namespace
+
+std::string DiagnosisCostSummary(const Diagnosis& d, size_t slowest) {
+  double total = 0;
+  for (const StageCost& c : d.cost) total += c.seconds;
+  std::vector<const StageCost*> by_time;
+  for (const StageCost& c : d.cost) by_time.push_back(&c);
+  std::stable_sort(by_time.begin(), by_time.end(),
+                   [](const StageCost* a, const StageCost* b) { return a->seconds > b->seconds; });
+  std::ostringstream m;
+  m << F(total, 3) << " s, peak memory " << F(d.peak_memory_MB, 3) << " MB; slowest stages:";
+  for (size_t i = 0; i < by_time.size() && i < slowest; ++i)
+    m << (i ? "," : "") << " " << by_time[i]->stage << " " << F(by_time[i]->seconds, 3) << " s";
+  return m.str();
+}
 
 std::string DiagnosisMarkdown(const Diagnosis& d) {
   std::ostringstream m;
