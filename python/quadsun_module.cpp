@@ -274,7 +274,7 @@ py::dict SimulatePy(const PyScenario& ps, const std::optional<Array>& sun, int t
                     bool areas) {
   const Scenario& sc = ps.Get();
   const AttitudeSet set = sun ? SetFromSun(sc, *sun) : GenerateAttitudes(sc.attitudes);
-  if (set.Size() == 0) throw InputError(sc.source + ": the attitude set is empty");
+  if (set.Size() == 0 && !sun) throw InputError(sc.source + ": the attitude set is empty");
   SweepResults r;
   Released(true, [&] { r = RunSweep(sc.sensor, set, sc.seed, threads, areas); });
   return SweepDict(set, r, areas);

@@ -172,6 +172,8 @@ def test_process_takes_one_sample_and_empty_arrays():
     assert many["alpha_x"].shape == (441,)
     empty = cal.process(np.zeros((0, 4)))
     assert empty["alpha_x"].shape == (0,) and empty["sun"].shape == (0, 3)
+    none = small().simulate(np.zeros((0, 3)))
+    assert none["signals"].shape == (0, 4) and none["areas"].shape == (0, 10)
 
 
 # --- results that keep their meaning -----------------------------------------------------------
