@@ -8,13 +8,13 @@
 // is the worst case of the set. Reference: one forward-model evaluation of 6000 samples
 // (SimulateMany), so the ratio says how many model evaluations a diagnosis costs.
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <cmath>
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/signature.h"
+#include "sim/resources.h"
 #include "sim/sweep.h"
 
 namespace {
@@ -132,11 +132,6 @@ BENCHMARK(BM_ForwardModel6000)->Unit(benchmark::kMillisecond);
 // --benchmark_filter=TelemetryScale
 double g_time_6000 = 0;
 
-double PeakMB() {
-  rusage ru{};
-  return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss / 1024.0 : 0.0;
-}
-
 Case SpinCase(size_t samples, bool truthless) {
   // The spin scenario records ~0.875 samples per second of duration (the sun in view).
   const Scenario nominal =
@@ -164,7 +159,7 @@ void RunScale(benchmark::State& state, bool truthless) {
   if (n == 6000 && !truthless) g_time_6000 = seconds;
   state.counters["samples"] = static_cast<double>(c.rec.sun.size());
   state.counters["effects_found"] = static_cast<double>(d.effects.size());
-  state.counters["peak_MB"] = PeakMB();
+  state.counters["peak_MB"] = PeakResidentMemory_MB();
   if (g_time_6000 > 0 && !truthless) state.counters["x_6000"] = seconds / g_time_6000;
 }
 void BM_TelemetryScale(benchmark::State& state) { RunScale(state, false); }

@@ -1,7 +1,6 @@
 // Whole forward-model sweeps of the default scenario (horyu4): time per point, 1 and 2 threads,
 // against the single-spot closed form measured in the same run.
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <cstdio>
 
@@ -10,6 +9,7 @@
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
+#include "sim/resources.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 
@@ -111,11 +111,9 @@ void BM_SweepMemory(benchmark::State& st) {
     const AttitudeSet set = GenerateAttitudes(sc.attitudes);
     benchmark::DoNotOptimize(RunSweep(sc.sensor, set, sc.seed, 2, false));
   }
-  rusage u;
-  getrusage(RUSAGE_SELF, &u);
-  st.counters["peak_rss_MB"] = u.ru_maxrss / 1024.0;
-  std::printf("peak resident memory after a 1001 x 1001 sweep without areas: %.1f MB\n",
-              u.ru_maxrss / 1024.0);
+  const double peak = PeakResidentMemory_MB();
+  st.counters["peak_rss_MB"] = peak;
+  std::printf("peak resident memory after a 1001 x 1001 sweep without areas: %.1f MB\n", peak);
 }
 BENCHMARK(BM_SweepMemory)->Iterations(1)->Unit(benchmark::kMillisecond);
 

@@ -1,5 +1,7 @@
 #include "sim/resources.h"
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -50,6 +52,11 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
     e.seconds = points * 0.4e-6;  // 0.36 us at 4e6, 0.38 us at 1e8 and 4e8 (stream_bench)
   }
   return e;
+}
+
+double PeakResidentMemory_MB() {
+  rusage ru{};
+  return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss / 1024.0 : 0.0;
 }
 
 double ShardPoints(double points, const std::string& shard) {

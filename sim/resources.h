@@ -32,6 +32,10 @@ struct SweepEstimate {
 // one run of a sharded sweep computes, and is estimated and refused by.
 double ShardPoints(double points, const std::string& shard);
 
+// The process's peak resident memory so far [MB] (getrusage's ru_maxrss; 0 when unavailable):
+// what a run used, for reports and benchmarks.
+double PeakResidentMemory_MB();
+
 enum class SweepJob { kSimulate, kErrorMap };
 // errormap without --calibration first calibrates on the scenario's own set, held in memory:
 // measured 892 MB and 24.7 s for 2000 x 2000 (poly), 234 MB and 4.0 s for 1000 x 1000.

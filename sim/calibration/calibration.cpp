@@ -259,13 +259,16 @@ void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& 
     ay_lo = std::min(ay_lo, ay), ay_hi = std::max(ay_hi, ay);
   }
   if (!(rx.T() < -5 && ry.T() < -5) || sum.T() >= 5) return;
+  std::ostringstream ratios, field;  // the ratios' figures; the field they were judged on
+  ratios.precision(3), field.precision(3);
+  ratios << "correlation of x0 with the true spot x " << rx.R() << ", of y0 with y " << ry.R();
+  field << "over the " << p.fine.size() << " fine samples, alpha_x " << ax_lo << ".." << ax_hi
+        << " deg, alpha_y " << ay_lo << ".." << ay_hi << " deg";
   std::ostringstream w;
   w.precision(3);
   if (sum.T() > -5) {
-    w << "the ratios move against the spot (correlation of x0 with the true spot x " << rx.R()
-      << ", of y0 with y " << ry.R() << ", over the " << p.fine.size() << " fine samples, alpha_x "
-      << ax_lo << ".." << ax_hi << " deg, alpha_y " << ay_lo << ".." << ay_hi
-      << " deg): the outputs are inverted (--invert --reference-V V) or the detector is turned "
+    w << "the ratios move against the spot (" << ratios.str() << ", " << field.str()
+      << "): the outputs are inverted (--invert --reference-V V) or the detector is turned "
          "180 deg (--channels A=C,B=D,C=A,D=B); the recorded sum cannot tell which on this field "
          "(its slope against the design's light is "
       << sum.T() << " standard errors): calibrate on a wider field to decide";
@@ -275,10 +278,8 @@ void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& 
   w << "the recorded sum of the four signals falls where the design lets more light through "
        "(slope against the design's light negative at "
     << -sum.T() << " standard errors, correlation " << sum.R()
-    << ") and the ratios move against the spot (correlation of x0 with the true spot x " << rx.R()
-    << ", of y0 with y " << ry.R() << "), over the " << p.fine.size() << " fine samples, alpha_x "
-    << ax_lo << ".." << ax_hi << " deg, alpha_y " << ay_lo << ".." << ay_hi
-    << " deg: the outputs look inverted; calibrate with --invert --reference-V V";
+    << ") and the ratios move against the spot (" << ratios.str() << "), " << field.str()
+    << ": the outputs look inverted; calibrate with --invert --reference-V V";
   cal.warnings.push_back(w.str());
 }
 

@@ -418,7 +418,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   }
   ctx.cost.Mark("");
   out.cost = ctx.cost.stages;
-  out.peak_memory_MB = PeakMemory_MB();
+  out.peak_memory_MB = PeakResidentMemory_MB();
   return out;
 }
 

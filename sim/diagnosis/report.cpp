@@ -233,7 +233,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
     rounds.push_back(jr);
   }
   j["candidates_by_round"] = rounds;
-  // What each stage used (deterministic: the wall times are in report.md).
+  // What each stage used (deterministic: the wall times are in the command's summary).
   nlohmann::json stages = nlohmann::json::array();
   for (const StageCost& c : d.cost) stages.push_back({{"stage", c.stage}, {"samples", c.samples}});
   j["stages"] = stages;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "models/effects.h"
 #include "sim/diagnosis/internal.h"
@@ -17,9 +18,8 @@ namespace {
 constexpr double kScreenFraction = 0.1;
 
 // Screening on a subsample: a recording of more than DiagnosisOptions::screen_above_samples
-// samples (default 8000; truth mode, or
-// truthless without direction paths) has each round's candidates fitted first on kScreenSamples
-// of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
+// samples (default 8000; truth mode, or truthless without direction paths) has each round's
+// candidates fitted first on kScreenSamples of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
 // direction cells — none chosen for its own residual), the current model refitted there too, and
 // judged by the delta BIC there (nested fits on the same samples). Fitted on every sample: the
 // candidates with a positive delta BIC on the subsample, the best first, at most kContenders.
@@ -119,6 +119,35 @@ void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
   sc.p.nuisance = sc.cur.nuisance;
 }
 
+// The current model and candidate e on data d, started from `start` (the current values, or a
+// subsample fit's with e's), the directions from `nuisance`.
+Problem WithCandidate(const Context& ctx, const State& s, const Data& d,
+                      const std::vector<double>& start, const Nuisance& nuisance,
+                      const Candidate* e) {
+  std::vector<const Candidate*> act = s.active;
+  act.push_back(e);
+  Problem trial = MakeProblem(d, s.base, start[0], act, start, ctx.Nominal());
+  trial.nuisance = nuisance;
+  return trial;
+}
+
+// Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
+// tenth of the chi^2 gain over the current fit `cur` (on trial's data, M its entries) that naming
+// needs is not fitted: its score, marked screened, with the predicted delta BIC. Not for a start
+// on a kink (saturation starts at the largest recorded value, where the gradient is zero whatever
+// the data).
+std::optional<CandidateScore> RejectedEarly(const DiagnosisOptions& opt, const Candidate& e,
+                                            Problem& trial, const Fitted& cur) {
+  if (e.params.empty() || e.start_at_largest_recorded) return std::nullopt;
+  const double k = double(e.params.size()), lnM = std::log(double(std::max<size_t>(trial.d->M, 2)));
+  const double gain = cur.chi2 - PredictedChi2(trial, &trial.nuisance),
+               needed = opt.significance_bic + k * lnM;
+  if (!(std::isfinite(gain) && gain < kScreenFraction * needed)) return std::nullopt;
+  CandidateScore sc{e.name, gain - k * lnM, cur.quality, {}};
+  sc.screened = true;
+  return sc;
+}
+
 }  // namespace
 
 bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
@@ -141,6 +170,14 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
     Problem p;
   };
   std::vector<Contender> pre;
+  // A fit on every sample: scored, kept as a trial and as a variant of the model.
+  auto fit_on_every_sample = [&](const Candidate* e, Problem trial) {
+    Fitted f = FitAndAssess(trial);
+    if (f.summary.Converged()) s.variants.push_back({f.chi2, trial.keys, f.v});
+    scores.push_back({e->name, s.cur.quality.bic - f.quality.bic, f.quality,
+                      Params(trial, f, s.cur.v.size(), e)});
+    trials.push_back({e, std::move(f), std::move(trial)});
+  };
   if (screen) {
     ctx.Say(round + ": screening on a subsample", 0);
     MakeScreen(ctx, s, sc);
@@ -153,52 +190,23 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
     ctx.Say(round + ": " + e->name + " (" + std::to_string(tried) + "/" +
                 std::to_string(ctx.library.size()) + ")" + (screen ? " on the subsample" : ""),
             screen ? sc.d.y.size() : s.d.y.size());
-    std::vector<const Candidate*> act = s.active;
-    act.push_back(e);
-    if (screen) {
-      Problem trial = MakeProblem(sc.d, s.base, sc.cur.v[0], act, sc.cur.v, ctx.Nominal());
-      trial.nuisance = sc.p.nuisance;
-      const double k = double(e->params.size());
-      if (!e->params.empty() && !e->start_at_largest_recorded) {
-        // Predicted on the whole subsample, at its scale (generous: the worst fitted included).
-        const double ln_m_sub = std::log(double(std::max<size_t>(sc.d.M, 2)));
-        const double gain = sc.cur.chi2 - PredictedChi2(trial, &trial.nuisance),
-                     needed = opt.significance_bic + k * ln_m_sub;
-        if (std::isfinite(gain) && gain < kScreenFraction * needed) {
-          CandidateScore cs{e->name, gain - k * ln_m_sub, sc.cur.quality, {}};
-          cs.screened = true;
-          cs.screened_on = sc.d.y.size();
-          screened.push_back(cs);
-          continue;
-        }
-      }
-      Fitted f = FitAndAssess(trial);
-      const double bic = sc.cur.quality.bic - f.quality.bic;
-      pre.push_back({e, std::move(f), bic, std::move(trial)});
+    // On the subsample (predicted there at its scale: generous, the worst fitted included), or
+    // on every sample.
+    const Data& d = screen ? sc.d : s.d;
+    const Fitted& cur = screen ? sc.cur : s.cur;
+    Problem trial = WithCandidate(ctx, s, d, cur.v, screen ? sc.p.nuisance : s.p.nuisance, e);
+    if (std::optional<CandidateScore> early = RejectedEarly(opt, *e, trial, cur)) {
+      if (screen) early->screened_on = sc.d.y.size();
+      screened.push_back(*early);
       continue;
     }
-    Problem trial = MakeProblem(s.d, s.base, s.cur.v[0], act, s.cur.v, ctx.Nominal());
-    trial.nuisance = s.p.nuisance;
-    // Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
-    // tenth of the chi^2 gain over the current model that naming needs is not fitted. Not for a
-    // start on a kink (saturation starts at the largest recorded value, where the gradient is zero
-    // whatever the data).
-    if (!e->params.empty() && !e->start_at_largest_recorded) {
-      const double k = double(e->params.size());
-      const double gain = s.cur.chi2 - PredictedChi2(trial, &trial.nuisance),
-                   needed = opt.significance_bic + k * lnM;
-      if (std::isfinite(gain) && gain < kScreenFraction * needed) {
-        CandidateScore sc{e->name, gain - k * lnM, s.cur.quality, {}};
-        sc.screened = true;
-        screened.push_back(sc);
-        continue;
-      }
+    if (!screen) {
+      fit_on_every_sample(e, std::move(trial));
+      continue;
     }
     Fitted f = FitAndAssess(trial);
-    if (f.summary.Converged()) s.variants.push_back({f.chi2, trial.keys, f.v});
-    scores.push_back({e->name, s.cur.quality.bic - f.quality.bic, f.quality,
-                      Params(trial, f, s.cur.v.size(), e)});
-    trials.push_back({e, std::move(f), std::move(trial)});
+    const double bic = sc.cur.quality.bic - f.quality.bic;
+    pre.push_back({e, std::move(f), bic, std::move(trial)});
   }
   if (screen && !pre.empty()) {
     // The contenders, fitted on every sample from their subsample fits; the others reported as
@@ -216,16 +224,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
         continue;
       }
       ctx.Say(round + ": " + c.e->name + " on every sample", s.d.y.size());
-      std::vector<const Candidate*> act = s.active;
-      act.push_back(c.e);
-      std::vector<double> start = c.f.v;
-      Problem trial = MakeProblem(s.d, s.base, start[0], act, start, ctx.Nominal());
-      trial.nuisance = s.p.nuisance;
-      Fitted f = FitAndAssess(trial);
-      if (f.summary.Converged()) s.variants.push_back({f.chi2, trial.keys, f.v});
-      scores.push_back({c.e->name, s.cur.quality.bic - f.quality.bic, f.quality,
-                        Params(trial, f, s.cur.v.size(), c.e)});
-      trials.push_back({c.e, std::move(f), std::move(trial)});
+      fit_on_every_sample(c.e, WithCandidate(ctx, s, s.d, c.f.v, s.p.nuisance, c.e));
     }
   }
   if (trials.empty()) {

@@ -1,17 +1,10 @@
 #include "sim/diagnosis/state.h"
 
-#include <sys/resource.h>
-
 #include <cmath>
 
 #include "sim/diagnosis/path.h"
 
 namespace quadsun::diagnosis {
-
-double PeakMemory_MB() {
-  rusage ru{};
-  return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_maxrss / 1024.0 : 0.0;
-}
 
 FitQuality Assess(const Problem& p, double chi2) {
   const Data& d = *p.d;

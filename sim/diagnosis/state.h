@@ -12,11 +12,9 @@
 #include "sim/diagnosis/library.h"
 #include "sim/diagnosis/problem.h"
 #include "sim/diagnosis/solvers.h"
+#include "sim/resources.h"
 
 namespace quadsun::diagnosis {
-
-// The process's peak resident memory so far [MB] (getrusage; 0 when unavailable).
-double PeakMemory_MB();
 
 // The wall time of each stage of a run, in order (the report's cost section).
 struct StageClock {
@@ -27,7 +25,7 @@ struct StageClock {
     const auto now = std::chrono::steady_clock::now();
     if (!stages.empty() && stages.back().seconds < 0) {
       stages.back().seconds = std::chrono::duration<double>(now - start).count();
-      stages.back().peak_MB = PeakMemory_MB();
+      stages.back().peak_MB = PeakResidentMemory_MB();
     }
     if (!next.empty()) stages.push_back({next, -1.0, samples});
     start = now;

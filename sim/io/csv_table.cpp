@@ -79,8 +79,16 @@ double CsvTable::Number(size_t row, int col) const {
 CsvTable ReadCsv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
-  csv_parser p;
-  if (csv_init(&p, CSV_STRICT | CSV_STRICT_FINI) != 0) throw InputError(path + ": csv init failed");
+  // The parser, freed however the read ends.
+  struct Parser {
+    csv_parser p;
+    bool ok = csv_init(&p, CSV_STRICT | CSV_STRICT_FINI) == 0;
+    ~Parser() {
+      if (ok) csv_free(&p);
+    }
+  } parser;
+  if (!parser.ok) throw InputError(path + ": csv init failed");
+  csv_parser& p = parser.p;
   CsvTable t;
   t.path = path;
   t.start_.push_back(0);
@@ -98,7 +106,6 @@ CsvTable ReadCsv(const std::string& path) {
     if (n != text.size() || (last && csv_fini(&p, OnField, OnRow, &st) != 0)) {
       const size_t rec = st.records;
       const std::string msg = csv_strerror(csv_error(&p));
-      csv_free(&p);
       throw InputError(path + ":" + std::to_string(rec < lines.size() ? lines[rec] : lineno) +
                        ": " + msg);
     }
@@ -106,10 +113,8 @@ CsvTable ReadCsv(const std::string& path) {
   };
   while (std::getline(in, line)) {
     ++lineno;
-    if (line.find('\0') != std::string::npos) {
-      csv_free(&p);
+    if (line.find('\0') != std::string::npos)
       throw InputError(path + ":" + std::to_string(lineno) + ": not a text file (NUL byte)");
-    }
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     lines.push_back(lineno);
@@ -117,12 +122,8 @@ CsvTable ReadCsv(const std::string& path) {
     text += '\n';
     if (text.size() >= kChunk) parse(false);
   }
-  if (lines.empty()) {
-    csv_free(&p);
-    throw InputError(path + ": empty file (no header)");
-  }
+  if (lines.empty()) throw InputError(path + ": empty file (no header)");
   parse(true);
-  csv_free(&p);
   std::set<std::string> seen;
   for (auto& h : st.header) {
     const std::string name = Trim(h);
