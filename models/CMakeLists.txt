@@ -6,8 +6,14 @@ add_library(quadsun_models
   quadrature.cpp
   irradiance.cpp
   electronics.cpp
+  electronics_block.cpp
   empirical.cpp
   random.cpp
   sensor_model.cpp
   effects.cpp)
 target_link_libraries(quadsun_models PUBLIC quadsun_geometry Eigen3::Eigen)
+# The block kernels (geometry/simd.h): no contraction into fused multiply-adds, so every SIMD width
+# computes what the scalar stages compute bit for bit; -fno-trapping-math lets rounding and
+# comparisons vectorise (no code here reads the floating-point exception flags).
+set_source_files_properties(electronics_block.cpp PROPERTIES COMPILE_OPTIONS
+  "-O3;-ffp-contract=off;-fno-trapping-math;-fno-math-errno")

@@ -78,56 +78,94 @@ SampleInputs Inputs(const Eigen::Vector3d& s, const Conditions& at) {
   return {at, s.x() / s.z(), s.y() / s.z()};
 }
 
-void Finish(const SensorConfig& cfg, const double* normals4, const Eigen::Vector3d& s,
-            const Conditions& at, Sample& out) {
-  for (int i = 0; i < 4; ++i) out.lit_elements += out.pieces.Element(i) > 0 ? 1 : 0;
-  if (out.lit_elements == 0) out.status |= kStatusSpotOff;
-  if (out.lit_elements < 3) out.status |= kStatusCoarse;
-  const ElectronicsOutput e = RunElectronics(
-      cfg.electronics, out.ideal_V, Pedestal_V(cfg.irradiance, at.t_s), normals4, Inputs(s, at));
-  out.volts = e.volts;
-  out.counts = e.counts;
-  if (e.saturated) out.status |= kStatusSaturated;
-  if (e.adc_clipped) out.status |= kStatusAdcClipped;
-}
-
 }  // namespace
+
+void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
+                   uint64_t index0, const Conditions* cond, SampleBlock& b) {
+  constexpr size_t B = kBlockPoints;
+  const Conditions default_conditions;
+  b.n = n;
+  double normals[4 * B], pedestal[B] = {};
+  SampleInputs in[B];
+  bool valid[B];
+  const bool noise = cfg.electronics.noise.enabled;
+  if (noise) CounterNormals(seed, index0, n, normals);
+  for (size_t k = 0; k < n; ++k) valid[k] = ValidSun(sun[k]);
+  if (PlainDisc(cfg)) {
+    PlainDiscAreas(cfg, sun, valid, n, b.spot_mm[0], b.spot_mm[1], b.areas_mm2);
+    const double hole = cfg.optics.HoleArea_mm2();
+    const double scale = cfg.irradiance.EffectiveG_V(hole) / hole;
+    for (size_t k = 0; k < n; ++k) {
+      const double f = valid[k] ? PlainFactor(cfg, scale, sun[k]) : 0.0;
+      for (int i = 0; i < 4; ++i) b.ideal_V[i][k] = f * b.areas_mm2[k * kNumPieces + i];
+    }
+  } else {
+    for (size_t k = 0; k < n; ++k) {
+      SpotPieces pieces;
+      Channels U{};
+      Eigen::Vector2d c(0, 0);
+      if (valid[k]) {
+        U = IdealSignals(cfg, sun[k], &pieces);
+        c = SpotCentre_D(cfg.optics, sun[k]);
+      }
+      std::copy(pieces.area_mm2.begin(), pieces.area_mm2.end(), b.areas_mm2 + k * kNumPieces);
+      for (int i = 0; i < 4; ++i) b.ideal_V[i][k] = U[i];
+      b.spot_mm[0][k] = c.x();
+      b.spot_mm[1][k] = c.y();
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const Conditions& at = cond ? cond[k] : default_conditions;
+    in[k] = valid[k] ? Inputs(sun[k], at) : SampleInputs{};
+    pedestal[k] = Pedestal_V(cfg.irradiance, at.t_s);
+    const double* a = b.areas_mm2 + k * kNumPieces;
+    b.lit[k] = (a[0] > 0) + (a[1] > 0) + (a[2] > 0) + (a[3] > 0);
+  }
+  RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, in, noise ? normals : nullptr,
+                      b.electronics);
+  ElectronicsBlock& e = b.electronics;
+  for (size_t k = 0; k < n; ++k) {
+    if (!valid[k]) {  // nothing computed (Simulate's zero sample)
+      b.status[k] = kStatusInvalidSun;
+      b.lit[k] = 0;
+      b.spot_mm[0][k] = b.spot_mm[1][k] = 0;
+      std::fill(b.areas_mm2 + k * kNumPieces, b.areas_mm2 + (k + 1) * kNumPieces, 0.0);
+      for (int i = 0; i < 4; ++i) {
+        b.ideal_V[i][k] = 0;
+        e.volts[i][k] = std::nan("");
+        e.counts[i][k] = 0;
+      }
+      continue;
+    }
+    uint32_t st = kStatusOk;
+    if (b.lit[k] == 0) st |= kStatusSpotOff;
+    if (b.lit[k] < 3) st |= kStatusCoarse;
+    if (e.saturated[k]) st |= kStatusSaturated;
+    if (e.adc_clipped[k]) st |= kStatusAdcClipped;
+    b.status[k] = st;
+  }
+}
 
 void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
                   uint64_t index0, Sample* out, const Conditions* cond) {
-  const Conditions default_conditions;
-  constexpr size_t kChunk = 64;
-  double normals[4 * kChunk], cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
-  const bool noise = cfg.electronics.noise.enabled, plain = PlainDisc(cfg);
-  const double hole = cfg.optics.HoleArea_mm2();
-  const double scale = cfg.irradiance.EffectiveG_V(hole) / hole;
-  for (size_t c0 = 0; c0 < n; c0 += kChunk) {
-    const size_t m = std::min(kChunk, n - c0);
-    if (noise) CounterNormals(seed, index0 + c0, m, normals);
-    bool valid[kChunk];
-    for (size_t k = 0; k < m; ++k) valid[k] = ValidSun(sun[c0 + k]);
-    if (plain) PlainDiscAreas(cfg, sun + c0, valid, m, cx, cy, areas);
+  SampleBlock b;
+  for (size_t c0 = 0; c0 < n; c0 += kBlockPoints) {
+    const size_t m = std::min(kBlockPoints, n - c0);
+    SimulateBlock(cfg, sun + c0, m, seed, index0 + c0, cond ? cond + c0 : nullptr, b);
     for (size_t k = 0; k < m; ++k) {
       Sample& o = out[c0 + k];
       o = Sample{};
-      const Eigen::Vector3d& s = sun[c0 + k];
-      if (!valid[k]) {
-        o.status = kStatusInvalidSun;
-        for (double& v : o.volts) v = std::nan("");
-        continue;
+      std::copy(b.areas_mm2 + k * kNumPieces, b.areas_mm2 + (k + 1) * kNumPieces,
+                o.pieces.area_mm2.begin());
+      for (int i = 0; i < 4; ++i) {
+        o.ideal_V[i] = b.ideal_V[i][k];
+        o.volts[i] = b.electronics.volts[i][k];
+        o.counts[i] = b.electronics.counts[i][k];
       }
-      o.cos_theta = s.z();
-      if (plain) {
-        std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, o.pieces.area_mm2.begin());
-        const double f = PlainFactor(cfg, scale, s);
-        for (int i = 0; i < 4; ++i) o.ideal_V[i] = f * o.pieces.Element(i);
-        o.spot_centre_D_mm = Eigen::Vector2d(cx[k], cy[k]);
-      } else {
-        o.ideal_V = IdealSignals(cfg, s, &o.pieces);
-        o.spot_centre_D_mm = SpotCentre_D(cfg.optics, s);
-      }
-      Finish(cfg, noise ? normals + 4 * k : nullptr, s, cond ? cond[c0 + k] : default_conditions,
-             o);
+      o.spot_centre_D_mm = Eigen::Vector2d(b.spot_mm[0][k], b.spot_mm[1][k]);
+      o.status = b.status[k];
+      o.lit_elements = b.lit[k];
+      o.cos_theta = b.status[k] & kStatusInvalidSun ? 0.0 : sun[c0 + k].z();
     }
   }
 }

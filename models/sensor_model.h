@@ -58,6 +58,24 @@ Sample Simulate(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, uint64_t 
 void SimulateMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t n, uint64_t seed,
                   uint64_t index0, Sample* out, const Conditions* cond = nullptr);
 
+// The forward model over a block of n <= kBlockPoints directions in structure-of-arrays form (the
+// sweeps' and maps' path: SimulateMany runs it and copies into Samples). Entry k equals the field
+// of Simulate(cfg, sun[k], seed, index0 + k, cond[k]) bit for bit: areas through the batch kernel
+// for a plain round pinhole (point by point otherwise), the electronics through
+// RunElectronicsBlock. A direction not valid has status kStatusInvalidSun, NaN volts and zeros.
+struct SampleBlock {
+  size_t n = 0;
+  alignas(64) double ideal_V[4][kBlockPoints];              // U_i
+  alignas(64) double spot_mm[2][kBlockPoints];              // spot centre in the detector frame
+  alignas(64) double areas_mm2[kBlockPoints * kNumPieces];  // n x 10 in Piece order
+  ElectronicsBlock electronics;                             // volts, counts, saturated, adc_clipped
+  uint32_t status[kBlockPoints];
+  int32_t lit[kBlockPoints];
+  const double (&volts() const)[4][kBlockPoints] { return electronics.volts; }
+};
+void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun_S, size_t n, uint64_t seed,
+                   uint64_t index0, const Conditions* cond, SampleBlock& out);
+
 // Ideal signals only (optics + irradiance, the angular response included), for fitting and
 // processing.
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,

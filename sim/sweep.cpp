@@ -30,27 +30,29 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
   for (long long c = 0; c < chunks; ++c) {
     if (CancelRequested()) continue;  // sim/cancel.h: thrown after the loop
     const size_t k0 = static_cast<size_t>(c * kChunk), m = std::min<size_t>(kChunk, n - k0);
-    Sample samples[kChunk];
     Conditions at[kChunk];
     for (size_t j = 0; j < m; ++j) {
       at[j] = set.At(k0 + j);
       if (!rates.empty()) at[j].rate_V_s = rates[k0 + j];
     }
-    SimulateMany(cfg, set.sun.data() + k0, m, seed, index0 + k0, samples, at);
-    for (size_t j = 0; j < m; ++j) {
-      const size_t k = k0 + j;
-      const Sample& s = samples[j];
+    SampleBlock b;
+    for (size_t b0 = 0; b0 < m; b0 += kBlockPoints) {
+      const size_t bn = std::min(kBlockPoints, m - b0), kb = k0 + b0;
+      SimulateBlock(cfg, set.sun.data() + kb, bn, seed, index0 + kb, at + b0, b);
       if (store_areas)
-        for (int i = 0; i < kNumPieces; ++i) r.areas_mm2[k * kNumPieces + i] = s.pieces.area_mm2[i];
-      for (int i = 0; i < 4; ++i) {
-        r.ideal_V[k * 4 + i] = s.ideal_V[i];
-        r.signals_V[k * 4 + i] = s.volts[i];
-        r.counts[k * 4 + i] = s.counts[i];
+        std::copy(b.areas_mm2, b.areas_mm2 + bn * kNumPieces, &r.areas_mm2[kb * kNumPieces]);
+      for (size_t j = 0; j < bn; ++j) {
+        const size_t k = kb + j;
+        for (int i = 0; i < 4; ++i) {
+          r.ideal_V[k * 4 + i] = b.ideal_V[i][j];
+          r.signals_V[k * 4 + i] = b.electronics.volts[i][j];
+          r.counts[k * 4 + i] = b.electronics.counts[i][j];
+        }
+        r.spot_mm[k * 2] = b.spot_mm[0][j];
+        r.spot_mm[k * 2 + 1] = b.spot_mm[1][j];
+        r.status[k] = b.status[j];
+        r.lit[k] = b.lit[j];
       }
-      r.spot_mm[k * 2] = s.spot_centre_D_mm.x();
-      r.spot_mm[k * 2 + 1] = s.spot_centre_D_mm.y();
-      r.status[k] = s.status;
-      r.lit[k] = s.lit_elements;
     }
   }
   ThrowIfCancelled();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "geometry/detector_layout.h"
+#include "geometry/simd.h"
 #include "models/processing/lut.h"
 #include "models/processing/polynomial.h"
 #include "models/processing/ratios.h"
@@ -72,6 +73,19 @@ struct Estimate {
 };
 
 Estimate Process(const Calibration& cal, const Channels& signals);
+
+// Process over a block of n <= kBlockPoints samples, signals[i][k] channel i of sample k (the
+// maps' path): entry k's valid, flags and sun equal Process(cal, signals_k)'s bit for bit. poly and
+// poly2d without compensation run steps 2-4 as one vectorised body per SIMD width
+// (geometry/simd.h: ratios, Horner evaluation of the polynomial in the same operation order as
+// OddPolynomial::Eval and Poly2D::Eval); the other algorithms sample by sample through Process.
+struct EstimateBlock {
+  bool valid[kBlockPoints];
+  uint32_t flags[kBlockPoints];
+  Eigen::Vector3d sun[kBlockPoints];
+};
+void ProcessBlock(const Calibration& cal, size_t n, const double (&signals)[4][kBlockPoints],
+                  EstimateBlock& out);
 
 // Unsaturated sum expected at spot position (x, y) and incidence cos(theta): U_full cos(theta)
 // (S_A + S_B + S_C + S_D) / (pi r^2) (the gap-aware U_max; quadsun's extension of eq. 21).

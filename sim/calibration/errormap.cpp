@@ -112,30 +112,35 @@ void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d
   for (long long c = 0; c < chunks; ++c) {
     if (CancelRequested()) continue;  // sim/cancel.h: thrown after the loop
     const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
-    Sample samples[kChunk];
-    SimulateMany(sc.sensor, sun + k0, cnt, sc.seed, index0 + k0, samples);
-    for (size_t j = 0; j < cnt; ++j) {
-      const size_t k = k0 + j;
-      const Sample& smp = samples[j];
-      if (out.signals_V)
-        for (int i = 0; i < 4; ++i) out.signals_V[k * 4 + i] = smp.volts[i];
-      if (out.status) out.status[k] = smp.status;
-      // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the
-      // calibration's lit threshold — where the flight algorithm is meant to return an angle.
-      int lit = 0;
-      for (int i = 0; i < 4; ++i) lit += smp.ideal_V[i] > cal.lit_threshold_V;
-      if (out.fine) out.fine[k] = !(smp.status & kStatusInvalidSun) && lit >= 3;
-      const Estimate e = Process(cal, smp.volts);
-      if (out.est_flags) out.est_flags[k] = e.flags;
-      double err = NAN, ex = NAN, ey = NAN;
-      if (e.valid) {
-        err = AngleBetween_deg(e.sun, sun[k]);
-        ex = AlphaX_deg(e.sun);
-        ey = AlphaY_deg(e.sun);
+    SampleBlock b;
+    EstimateBlock e;
+    for (size_t b0 = 0; b0 < cnt; b0 += kBlockPoints) {
+      const size_t bn = std::min(kBlockPoints, cnt - b0), kb = k0 + b0;
+      SimulateBlock(sc.sensor, sun + kb, bn, sc.seed, index0 + kb, nullptr, b);
+      ProcessBlock(cal, bn, b.volts(), e);
+      for (size_t j = 0; j < bn; ++j) {
+        const size_t k = kb + j;
+        if (out.signals_V)
+          for (int i = 0; i < 4; ++i) out.signals_V[k * 4 + i] = b.electronics.volts[i][j];
+        if (out.status) out.status[k] = b.status[j];
+        // Fine FOV: 3-4 elements whose ideal (noise-free, unsaturated) signal exceeds the
+        // calibration's lit threshold — where the flight algorithm is meant to return an angle.
+        if (out.fine) {
+          int lit = 0;
+          for (int i = 0; i < 4; ++i) lit += b.ideal_V[i][j] > cal.lit_threshold_V;
+          out.fine[k] = !(b.status[j] & kStatusInvalidSun) && lit >= 3;
+        }
+        if (out.est_flags) out.est_flags[k] = e.flags[j];
+        double err = NAN, ex = NAN, ey = NAN;
+        if (e.valid[j]) {
+          err = AngleBetween_deg(e.sun[j], sun[k]);
+          ex = AlphaX_deg(e.sun[j]);
+          ey = AlphaY_deg(e.sun[j]);
+        }
+        if (out.error_deg) out.error_deg[k] = err;
+        if (out.est_alpha_x) out.est_alpha_x[k] = ex;
+        if (out.est_alpha_y) out.est_alpha_y[k] = ey;
       }
-      if (out.error_deg) out.error_deg[k] = err;
-      if (out.est_alpha_x) out.est_alpha_x[k] = ex;
-      if (out.est_alpha_y) out.est_alpha_y[k] = ey;
     }
   }
   ThrowIfCancelled();
