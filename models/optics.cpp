@@ -25,9 +25,9 @@ double RadialDistance(const OpticsParams& p, double H, double sin_t, double cos_
 
 // Landing point in the sensor frame of a ray through (0, 0, H).
 Eigen::Vector2d Land(const OpticsParams& p, double H, const Eigen::Vector3d& s) {
-  const double sxy = std::hypot(s.x(), s.y());
-  if (sxy == 0) return Eigen::Vector2d::Zero();
+  if (s.x() == 0 && s.y() == 0) return Eigen::Vector2d::Zero();  // (exactly when hypot is 0)
   if (!p.refraction.enabled) return Eigen::Vector2d(-H * s.x() / s.z(), -H * s.y() / s.z());
+  const double sxy = std::hypot(s.x(), s.y());
   const double rho = RadialDistance(p, H, sxy, s.z());
   return Eigen::Vector2d(-rho * s.x() / sxy, -rho * s.y() / sxy);
 }

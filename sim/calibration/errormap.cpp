@@ -21,6 +21,10 @@
 namespace quadsun {
 
 ErrorStats ComputeStats(std::vector<double> e, size_t failed) {
+  return ComputeStatsInPlace(e, failed);
+}
+
+ErrorStats ComputeStatsInPlace(std::vector<double>& e, size_t failed) {
   ErrorStats s;
   s.failed = failed;
   s.n = e.size();
@@ -71,11 +75,17 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
                          double threshold_deg, int threads, ErrorMap& m) {
   m.radius_deg = radius_deg;
   m.threshold_deg = threshold_deg;
-  if (m.set.Size() == 0 || !(m.source_attitudes == sc.attitudes)) {
+  const bool regenerate = m.set.Size() == 0 || !(m.source_attitudes == sc.attitudes);
+  if (regenerate) {
     m.set = GenerateAttitudes(sc.attitudes);
     m.source_attitudes = sc.attitudes;
   }
   const size_t n = m.set.Size();
+  if (regenerate || m.off_axis_deg.size() != n || !(m.off_axis_source == m.source_attitudes)) {
+    m.off_axis_source = m.source_attitudes;
+    m.off_axis_deg.resize(n);
+    for (size_t k = 0; k < n; ++k) m.off_axis_deg[k] = OffAxis_deg(m.set.sun[k]);
+  }
   m.points = n;
   m.shard.clear();
   // One fused pass: forward model, flight algorithm, error; only what the outputs need is kept.
@@ -90,17 +100,23 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
   MapPoints(sc, cal, m.set.sun.data(), n, 0, threads,
             {m.sweep.signals_V.data(), m.sweep.status.data(), m.error_deg.data(),
              m.est_flags.data(), m.est_alpha_x.data(), m.est_alpha_y.data(), m.fine.data()});
-  std::vector<double> fine_e, rad_e;
+  // The statistics and the FOV at accuracy in one pass over the points.
+  std::vector<double>&fine_e = m.scratch_fine, &rad_e = m.scratch_radius;
+  fine_e.clear();
+  rad_e.clear();
   size_t fine_fail = 0, rad_fail = 0;
+  double bad_theta = INFINITY, max_theta = 0;
   for (size_t k = 0; k < n; ++k) {
-    const bool ok = !std::isnan(m.error_deg[k]);
-    if (m.fine[k]) (ok ? fine_e.push_back(m.error_deg[k]) : void(++fine_fail));
-    if (OffAxis_deg(m.set.sun[k]) <= radius_deg)
-      (ok ? rad_e.push_back(m.error_deg[k]) : void(++rad_fail));
+    const double e = m.error_deg[k], theta = m.off_axis_deg[k];
+    const bool ok = !std::isnan(e);
+    if (m.fine[k]) (ok ? fine_e.push_back(e) : void(++fine_fail));
+    if (theta <= radius_deg) (ok ? rad_e.push_back(e) : void(++rad_fail));
+    max_theta = std::max(max_theta, theta);
+    if (!ok || e >= threshold_deg) bad_theta = std::min(bad_theta, theta);
   }
-  m.fine_stats = ComputeStats(fine_e, fine_fail);
-  m.radius_stats = ComputeStats(rad_e, rad_fail);
-  m.fov_at_accuracy_deg = FovAtAccuracy_deg(m, threshold_deg);
+  m.fine_stats = ComputeStatsInPlace(fine_e, fine_fail);
+  m.radius_stats = ComputeStatsInPlace(rad_e, rad_fail);
+  m.fov_at_accuracy_deg = std::isfinite(bad_theta) ? bad_theta : max_theta;
 }
 
 void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d* sun, size_t n,
@@ -147,9 +163,11 @@ void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d
 }
 
 double FovAtAccuracy_deg(const ErrorMap& m, double threshold_deg) {
+  const bool cached =
+      m.off_axis_deg.size() == m.set.Size() && m.off_axis_source == m.source_attitudes;
   double bad_theta = INFINITY, max_theta = 0;
   for (size_t k = 0; k < m.set.Size(); ++k) {
-    const double theta = OffAxis_deg(m.set.sun[k]);
+    const double theta = cached ? m.off_axis_deg[k] : OffAxis_deg(m.set.sun[k]);
     max_theta = std::max(max_theta, theta);
     if (std::isnan(m.error_deg[k]) || m.error_deg[k] >= threshold_deg)
       bad_theta = std::min(bad_theta, theta);

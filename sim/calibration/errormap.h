@@ -24,6 +24,8 @@ struct ErrorStats {
   double mean = NAN, rms = NAN, max = NAN, p95 = NAN, p997 = NAN;
 };
 ErrorStats ComputeStats(std::vector<double> errors, size_t failed);
+// The same on `errors` itself, which it reorders (no copy: repeated maps reuse the buffer).
+ErrorStats ComputeStatsInPlace(std::vector<double>& errors, size_t failed);
 
 struct ErrorMap {
   AttitudeSet set;
@@ -37,8 +39,11 @@ struct ErrorMap {
   // Points the statistics cover: set.Size() for a map in memory; the whole set (or shard) for a
   // streamed map, whose arrays are only its preview (errormap_stream.h).
   size_t points = 0;
-  std::string shard;              // "i/N" for a shard's map; empty otherwise
-  AttitudeSpec source_attitudes;  // what `set` was generated from (reused while unchanged)
+  std::string shard;               // "i/N" for a shard's map; empty otherwise
+  AttitudeSpec source_attitudes;   // what `set` was generated from (reused while unchanged)
+  BigVector<double> off_axis_deg;  // OffAxis_deg of set.sun, computed from off_axis_source
+  AttitudeSpec off_axis_source;
+  std::vector<double> scratch_fine, scratch_radius;  // the statistics' buffers (reused)
 };
 
 // The error map's policy, one for the CLI and the Python module:
