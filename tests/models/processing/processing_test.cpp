@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "geometry/disc_area.h"
@@ -190,6 +191,74 @@ TEST(AngleBetween, AccurateForTinyAngles) {
   const Eigen::Vector3d a = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d b(std::sin(1e-9), 0, std::cos(1e-9));
   EXPECT_NEAR(AngleBetween_deg(a, b), 1e-9 * 180 / std::numbers::pi, 1e-20);
+}
+
+// ProcessBlock (the maps' path) against Process sample by sample, bit for bit, on every SIMD width:
+// generated calibrations (poly of 1-5 coefficients, poly2d of order 1-6, with the saturation
+// level set or not; the sample-by-sample algorithms too) and signals across the lit threshold and
+// the saturation level, dark, NaN and negative.
+TEST(ProcessBlock, EqualsProcessBitForBitOnEveryWidth) {
+  auto g = test::SeededRng(31);
+  const DetectorLayout L{1.45, 0.1};
+  size_t fine = 0, coarse = 0, dark = 0, saturated = 0, compared = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    Calibration cal;
+    cal.layout = L;
+    cal.height_mm = test::Uniform(g, 1.5, 7);
+    cal.algorithm = std::array<Algorithm, 4>{Algorithm::kPoly, Algorithm::kPoly2D, Algorithm::kPoly,
+                                             Algorithm::kPolyGap}[trial % 4];
+    cal.poly.coeffs.clear();
+    for (size_t c = 0, nc = 1 + g() % 5; c < nc; ++c)
+      cal.poly.coeffs.push_back(test::Uniform(g, -1, 1) / (c + 1));
+    cal.poly2d.order = 1 + g() % 6;
+    const int terms = Poly2D::NumTerms(cal.poly2d.order);
+    for (int t = 0; t < terms; ++t) {
+      cal.poly2d.ax.push_back(test::Uniform(g, -1, 1));
+      cal.poly2d.ay.push_back(test::Uniform(g, -1, 1));
+    }
+    cal.compensation.U_sat_V = g() % 3 == 0 ? 0.0 : test::Uniform(g, 0.8, 1.8);
+    cal.compensation.enabled = trial % 7 == 6;
+    cal.lit_threshold_V = test::Uniform(g, 0.005, 0.05);
+    const size_t n = 1 + g() % kBlockPoints;
+    double s[4][kBlockPoints];
+    for (size_t k = 0; k < n; ++k)
+      for (int i = 0; i < 4; ++i) {
+        const uint64_t r = g() % 20;
+        s[i][k] = r == 0   ? 0.0
+                  : r == 1 ? NAN
+                  : r == 2 ? -0.3
+                  : r == 3 ? 0.002
+                           : test::Uniform(g, 0, 2.2);
+      }
+    for (SimdLevel level : {SimdLevel::kBaseline, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+      if (level > SupportedSimd()) continue;
+      SetSimd(level);
+      EstimateBlock b;
+      ProcessBlock(cal, n, s, b);
+      for (size_t k = 0; k < n; ++k) {
+        const Estimate e = Process(cal, {s[0][k], s[1][k], s[2][k], s[3][k]});
+        ASSERT_EQ(b.valid[k], e.valid) << SimdName(level) << " trial " << trial << " sample " << k;
+        ASSERT_EQ(b.flags[k], e.flags) << SimdName(level) << " trial " << trial << " sample " << k;
+        for (int c = 0; c < 3; ++c) {
+          const double x = b.sun[k][c], y = e.sun[c];
+          ASSERT_EQ(std::memcmp(&x, &y, sizeof x), 0)
+              << SimdName(level) << " trial " << trial << " sample " << k << ": " << x << " vs "
+              << y;
+        }
+        ++compared;
+        fine += e.valid;
+        coarse += (e.flags & kEstCoarse) != 0;
+        dark += (e.flags & kEstDark) != 0;
+        saturated += (e.flags & kEstSaturated) != 0;
+      }
+    }
+  }
+  SetSimd(SupportedSimd());
+  // Not vacuous: every outcome occurs often.
+  EXPECT_GT(fine, compared / 10);
+  EXPECT_GT(coarse, compared / 20);
+  EXPECT_GT(dark, compared / 50);
+  EXPECT_GT(saturated, compared / 10);
 }
 
 }  // namespace
