@@ -21,7 +21,8 @@ void AddCalibrationOptions(CLI::App* sub, CalibrationOptions& o, std::string& al
 
 Action AddErrormap(CLI::App& app) {
   struct Opts {
-    std::string scenario, calibration, out, png, maps, algorithm, compression = "gzip", shard;
+    std::string scenario, calibration, out, png, maps, algorithm, compression = "gzip", shard,
+                                                                  precision = "float64";
     std::vector<std::string> sets;
     CalibrationOptions cal;
     double radius = 5.0, threshold = 0.1;
@@ -53,6 +54,10 @@ Action AddErrormap(CLI::App& app) {
                   "HDF5 compression: none, gzip (level 1), gzip:N (level 1-9), each gzip with an "
                   "optional ,shuffle")
       ->default_val("gzip");
+  sub->add_option("--precision", o->precision,
+                  "float64 | float32: the type of the error and estimate_alpha columns (float32 "
+                  "halves them; the statistics are of the stored values)")
+      ->default_val("float64");
   sub->add_option("--shard", o->shard,
                   "i/N: map only shard i of N (needs --calibration and --png none; combine the N "
                   "files with quadsun merge)");
@@ -65,6 +70,7 @@ Action AddErrormap(CLI::App& app) {
     ProgressLine line("quadsun errormap", o->quiet);
     const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;
     const Compression compression = Compression::Parse(o->compression);
+    const Precision precision = ParsePrecision(o->precision);
     if (!o->shard.empty() && o->calibration.empty())
       throw InputError("--shard needs --calibration: every shard must map the same calibration");
     if (!o->shard.empty() && (o->png != "none" || !o->maps.empty()))
@@ -102,6 +108,7 @@ Action AddErrormap(CLI::App& app) {
     so.threshold_deg = o->threshold;
     so.threads = o->threads;
     so.compression = compression;
+    so.precision = precision;
     so.shard = o->shard;
     so.resume = o->resume;
     so.stop = &StopOnSignal();

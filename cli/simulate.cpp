@@ -18,7 +18,7 @@ namespace quadsun::cli {
 
 Action AddSimulate(CLI::App& app) {
   struct Opts {
-    std::string scenario, out, compression = "gzip", shard;
+    std::string scenario, out, compression = "gzip", shard, precision = "float64";
     std::vector<std::string> sets;
     int threads = 0;
     bool no_areas = false, quiet = false, force = false, resume = false;
@@ -36,6 +36,10 @@ Action AddSimulate(CLI::App& app) {
                   "HDF5 compression: none, gzip (level 1), gzip:N (level 1-9), each gzip with an "
                   "optional ,shuffle")
       ->default_val("gzip");
+  sub->add_option("--precision", o->precision,
+                  "float64 | float32: the type of the areas, ideal, signals and spot_centre "
+                  "columns (HDF5; float32 halves them, ~7 significant digits)")
+      ->default_val("float64");
   sub->add_flag("--force", o->force,
                 "Run even when the estimated memory, output size or point count exceeds the limit");
   sub->add_option("--shard", o->shard,
@@ -48,6 +52,9 @@ Action AddSimulate(CLI::App& app) {
     const bool csv = o->out.size() >= 4 && o->out.compare(o->out.size() - 4, 4, ".csv") == 0;
     if (!h5 && !csv)
       throw InputError("--out '" + o->out + "': extension must be .h5, .hdf5 or .csv");
+    const Precision precision = ParsePrecision(o->precision);
+    if (csv && precision != Precision::kFloat64)
+      throw InputError("--precision " + o->precision + " is for HDF5 files (a CSV is text)");
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
@@ -61,6 +68,7 @@ Action AddSimulate(CLI::App& app) {
     so.threads = o->threads;
     so.store_areas = !o->no_areas;
     so.compression = Compression::Parse(o->compression);
+    so.precision = precision;
     so.shard = o->shard;
     so.resume = o->resume;
     so.stop = &StopOnSignal();

@@ -23,7 +23,8 @@ namespace {
 class SweepFileLayout {
  public:
   SweepFileLayout(H5::Group& root, const Scenario& sc, size_t rows, bool temperature, bool areas,
-                  const Compression& c, bool open) {
+                  const Compression& c, bool open, Precision precision = Precision::kFloat64) {
+    const H5::PredType& measured = MeasuredType(precision);
     using P = H5::PredType;
     auto add = [&](std::unique_ptr<StreamedDataset>& d, const char* name, const P& t, size_t cols,
                    const char* units, const char* columns = "") {
@@ -36,13 +37,13 @@ class SweepFileLayout {
     add(ax_, "alpha_x", P::NATIVE_DOUBLE, 1, "deg");
     add(ay_, "alpha_y", P::NATIVE_DOUBLE, 1, "deg");
     if (areas)
-      add(areas_, "areas", P::NATIVE_DOUBLE, kNumPieces, "mm^2",
+      add(areas_, "areas", measured, kNumPieces, "mm^2",
           "A,B,C,D,gap_AB,gap_BC,gap_CD,gap_DA,gap_ABCD,outside");
-    add(ideal_, "ideal", P::NATIVE_DOUBLE, 4, "V", "A,B,C,D");
-    add(signals_, "signals", P::NATIVE_DOUBLE, 4, "V", "A,B,C,D");
+    add(ideal_, "ideal", measured, 4, "V", "A,B,C,D");
+    add(signals_, "signals", measured, 4, "V", "A,B,C,D");
     if (sc.sensor.electronics.adc.enabled)
       add(counts_, "counts", P::NATIVE_INT32, 4, "count", "A,B,C,D");
-    add(spot_, "spot_centre", P::NATIVE_DOUBLE, 2, "mm", "x_D,y_D");
+    add(spot_, "spot_centre", measured, 2, "mm", "x_D,y_D");
     add(status_, "status", P::NATIVE_UINT32, 1, "bits");
     add(lit_, "lit", P::NATIVE_INT32, 1, "elements");
   }
@@ -64,11 +65,11 @@ class SweepFileLayout {
     ax_->Write(row0, m, col_.data(), nt);
     for (size_t k = 0; k < m; ++k) col_[k] = AlphaY_deg(b.sun[k]);
     ay_->Write(row0, m, col_.data(), nt);
-    if (areas_) areas_->Write(row0, m, r.areas_mm2.data(), nt);
-    ideal_->Write(row0, m, r.ideal_V.data(), nt);
-    signals_->Write(row0, m, r.signals_V.data(), nt);
+    if (areas_) areas_->WriteDoubles(row0, m, r.areas_mm2.data(), nt);
+    ideal_->WriteDoubles(row0, m, r.ideal_V.data(), nt);
+    signals_->WriteDoubles(row0, m, r.signals_V.data(), nt);
     if (counts_) counts_->Write(row0, m, r.counts.data(), nt);
-    spot_->Write(row0, m, r.spot_mm.data(), nt);
+    spot_->WriteDoubles(row0, m, r.spot_mm.data(), nt);
     status_->Write(row0, m, r.status.data(), nt);
     lit_->Write(row0, m, r.lit.data(), nt);
   }
@@ -92,6 +93,7 @@ std::string RunName(const Scenario& sc, const StreamOptions& o) {
   return std::string("simulate areas=") + (o.store_areas ? "1" : "0") +
          " compression=" + o.compression.Name() +
          " adc=" + (sc.sensor.electronics.adc.enabled ? "1" : "0") +
+         (o.precision == Precision::kFloat32 ? " precision=float32" : "") +
          (o.shard.empty() ? "" : " shard=" + o.shard);
 }
 
@@ -170,8 +172,10 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
           WriteRunAttribute(root, run_name);
           WriteShardInfo(root, sum.shard);
           WriteSweepAxes(root, head);
+          WritePrecision(root, opt.precision);
         }
-        SweepFileLayout layout(root, sc, n, temperature, opt.store_areas, opt.compression, resumed);
+        SweepFileLayout layout(root, sc, n, temperature, opt.store_areas, opt.compression, resumed,
+                               opt.precision);
         const size_t done = resumed ? std::min<size_t>(RowsDone(root), n) : 0;
         sum.resume.resumed_from = done;
         for (size_t r0 = 0; r0 < done; r0 += block) {  // the counts of the rows already written
@@ -308,6 +312,8 @@ size_t MergeSweepShards(const std::vector<std::string>& inputs, const std::strin
           const StreamedDataset in(ri, name, c);
           if (in.rows() != shards[i].info.count || in.cols() != in0.cols())
             throw InputError(shards[i].path + ": dataset " + name + " has the wrong shape");
+          if (in.elem() != in0.elem())  // e.g. a float32 shard among float64 ones
+            throw InputError(shards[i].path + ": dataset " + name + " has another type");
           for (size_t k = 0; k < in.rows(); k += kReadRows) {
             const size_t m = std::min<size_t>(kReadRows, in.rows() - k);
             buf.resize(m * in.cols() * in.elem());

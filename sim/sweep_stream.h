@@ -31,6 +31,8 @@ struct StreamOptions {
   int threads = 0;
   bool store_areas = true;
   Compression compression;
+  // float32: areas, ideal, signals and spot_centre stored as floats (HDF5; sim/io/hdf5_stream.h).
+  Precision precision = Precision::kFloat64;
   size_t block_points = size_t{1} << 18;    // rounded up to a multiple of kChunkRows
   std::string shard;                        // "i/N"; empty: the whole set
   bool resume = false;                      // continue "<path>.tmp" (HDF5)

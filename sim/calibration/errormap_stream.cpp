@@ -41,8 +41,10 @@ struct MapBlock {
 // The map file's per-point datasets (the one list of them).
 struct MapFileLayout {
   std::unique_ptr<StreamedDataset> ax, ay, error, ex, ey, flags, status, fine;
-  MapFileLayout(H5::Group& root, size_t rows, const Compression& c, bool open) {
+  MapFileLayout(H5::Group& root, size_t rows, const Compression& c, bool open,
+                Precision precision = Precision::kFloat64) {
     using P = H5::PredType;
+    const P& measured = MeasuredType(precision);
     auto add = [&](std::unique_ptr<StreamedDataset>& d, const char* name, const P& t,
                    const char* units) {
       d = open ? std::make_unique<StreamedDataset>(root, name, c)
@@ -50,9 +52,9 @@ struct MapFileLayout {
     };
     add(ax, "alpha_x", P::NATIVE_DOUBLE, "deg");
     add(ay, "alpha_y", P::NATIVE_DOUBLE, "deg");
-    add(error, "error", P::NATIVE_DOUBLE, "deg");
-    add(ex, "estimate_alpha_x", P::NATIVE_DOUBLE, "deg");
-    add(ey, "estimate_alpha_y", P::NATIVE_DOUBLE, "deg");
+    add(error, "error", measured, "deg");
+    add(ex, "estimate_alpha_x", measured, "deg");
+    add(ey, "estimate_alpha_y", measured, "deg");
     add(flags, "flags", P::NATIVE_UINT32, "bits");
     add(status, "status", P::NATIVE_UINT32, "bits");
     add(fine, "fine", P::NATIVE_UINT8, "1");
@@ -60,9 +62,9 @@ struct MapFileLayout {
   void Write(size_t row0, size_t m, const MapBlock& b, int nt) {
     ax->Write(row0, m, b.ax.data(), nt);
     ay->Write(row0, m, b.ay.data(), nt);
-    error->Write(row0, m, b.error.data(), nt);
-    ex->Write(row0, m, b.ex.data(), nt);
-    ey->Write(row0, m, b.ey.data(), nt);
+    error->WriteDoubles(row0, m, b.error.data(), nt);
+    ex->WriteDoubles(row0, m, b.ex.data(), nt);
+    ey->WriteDoubles(row0, m, b.ey.data(), nt);
     flags->Write(row0, m, b.flags.data(), nt);
     status->Write(row0, m, b.status.data(), nt);
     fine->Write(row0, m, b.fine.data(), nt);
@@ -126,7 +128,9 @@ std::string RunName(const ErrorMapStreamOptions& o) {
   std::ostringstream s;
   s.precision(17);
   s << "errormap compression=" << o.compression.Name() << " radius_deg=" << o.radius_deg
-    << " threshold_deg=" << o.threshold_deg << (o.shard.empty() ? "" : " shard=" + o.shard);
+    << " threshold_deg=" << o.threshold_deg
+    << (o.precision == Precision::kFloat32 ? " precision=float32" : "")
+    << (o.shard.empty() ? "" : " shard=" + o.shard);
   return s.str();
 }
 
@@ -152,7 +156,7 @@ MapStats MapFileStats(const H5::Group& root, const AttitudeSpec& spec, const Sha
       e.resize(m);
       f.resize(m);
       theta.resize(m);
-      error.Read(k, m, e.data());
+      error.ReadDoubles(k, m, e.data());
       fine.Read(k, m, f.data());
       const AttitudeSet b = src.Block(shard.first + k, m);
       for (size_t j = 0; j < m; ++j) theta[j] = OffAxis_deg(b.sun[j]);
@@ -201,8 +205,9 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
           WriteAttr(root, "radius_deg", o.radius_deg);
           WriteAttr(root, "threshold_deg", o.threshold_deg);
           WriteGridShape(root, head);
+          WritePrecision(root, o.precision);
         }
-        MapFileLayout file(root, n, o.compression, resumed);
+        MapFileLayout file(root, n, o.compression, resumed, o.precision);
         const size_t done = resumed ? std::min<size_t>(RowsDone(root), n) : 0;
         info.resumed_from = done;
         MapBlock b;
@@ -261,12 +266,12 @@ void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t prev
   for (size_t k = 0; k < n; k += kReadRows) {
     const size_t mm = std::min(kReadRows, n - k);
     b.Resize(mm);
-    error.Read(k, mm, b.error.data());
+    error.ReadDoubles(k, mm, b.error.data());
     fine.Read(k, mm, b.fine.data());
     flags.Read(k, mm, b.flags.data());
     status.Read(k, mm, b.status.data());
-    ex.Read(k, mm, b.ex.data());
-    ey.Read(k, mm, b.ey.data());
+    ex.ReadDoubles(k, mm, b.ex.data());
+    ey.ReadDoubles(k, mm, b.ey.data());
     std::fill(b.signals.begin(), b.signals.end(), 0.0);  // not in the file
     const AttitudeSet s = GenerateAttitudeBlock(spec, k, mm);
     for (size_t j = 0; j < mm; ++j) {

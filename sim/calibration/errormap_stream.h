@@ -31,6 +31,9 @@ struct ErrorMapStreamOptions {
   double radius_deg = 5.0, threshold_deg = 0.1;
   int threads = 0;
   Compression compression;
+  // float32: error, estimate_alpha_x/y stored as floats; the statistics are computed from the
+  // stored values (read back), so a file's stats_json describes the file.
+  Precision precision = Precision::kFloat64;
   size_t block_points = size_t{1} << 18;  // rounded up to a multiple of kChunkRows
   std::string shard;                      // "i/N"; empty: the whole set
   bool resume = false;

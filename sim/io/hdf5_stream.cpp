@@ -152,6 +152,45 @@ void StreamedDataset::Write(size_t row0, size_t n, const void* data, int threads
   }
 }
 
+Precision ParsePrecision(const std::string& text) {
+  if (text == "float64") return Precision::kFloat64;
+  if (text == "float32") return Precision::kFloat32;
+  throw InputError("--precision '" + text + "' must be float64 or float32");
+}
+
+const char* PrecisionName(Precision p) { return p == Precision::kFloat32 ? "float32" : "float64"; }
+
+const H5::PredType& MeasuredType(Precision p) {
+  return p == Precision::kFloat32 ? H5::PredType::NATIVE_FLOAT : H5::PredType::NATIVE_DOUBLE;
+}
+
+void WritePrecision(H5::Group& root, Precision p) {
+  if (p != Precision::kFloat32) return;
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  root.createAttribute("precision", st, H5::DataSpace(H5S_SCALAR))
+      .write(st, std::string("float32"));
+}
+
+void StreamedDataset::WriteDoubles(size_t row0, size_t n, const double* data, int threads) {
+  if (!(type_.getClass() == H5T_FLOAT && elem_ == sizeof(float))) {
+    Write(row0, n, data, threads);
+    return;
+  }
+  std::vector<float> f(n * cols_);
+  for (size_t i = 0; i < f.size(); ++i) f[i] = static_cast<float>(data[i]);
+  Write(row0, n, f.data(), threads);
+}
+
+void StreamedDataset::ReadDoubles(size_t row0, size_t n, double* out) const {
+  if (n == 0) return;
+  H5::DataSpace file = ds_.getSpace();
+  hsize_t start[2] = {row0, 0}, count[2] = {n, cols_};
+  const int rank = cols_ == 1 && file.getSimpleExtentNdims() == 1 ? 1 : 2;
+  file.selectHyperslab(H5S_SELECT_SET, count, start);
+  H5::DataSpace mem(rank, count);
+  ds_.read(out, H5::PredType::NATIVE_DOUBLE, mem, file);
+}
+
 void StreamedDataset::Read(size_t row0, size_t n, void* out) const {
   if (n == 0) return;
   H5::DataSpace file = ds_.getSpace();

@@ -41,6 +41,20 @@ struct Compression {
   std::string Name() const;  // the text Parse reads back
 };
 
+// The storage type of a file's measured floating-point columns (--precision): float64 (the
+// default: the computed doubles, bit for bit) or float32 (each value rounded to the nearest float:
+// half the bytes; ~7 significant digits, e.g. 4e-7 V on 3.3 V, 0.2 % of a 12-bit ADC's step).
+// Which columns may be float32 each writer says; point identity (sun, t, angles) stays float64.
+// The root attribute `precision` names it when float32 (absent: float64, as files before it).
+enum class Precision { kFloat64, kFloat32 };
+// "float64" or "float32"; InputError otherwise.
+Precision ParsePrecision(const std::string& text);
+const char* PrecisionName(Precision p);
+// The HDF5 type a measured column is stored as.
+const H5::PredType& MeasuredType(Precision p);
+// Root attribute precision = "float32" (float32 only: a float64 file is as before).
+void WritePrecision(H5::Group& root, Precision p);
+
 class StreamedDataset {
  public:
   // Creates `name` in g: rows x cols values of `type` (cols == 1: a 1-D dataset), with the
@@ -54,8 +68,13 @@ class StreamedDataset {
   // Rows [row0, row0 + n) from `data` (n x cols values of the dataset's type). row0 is a multiple
   // of kChunkRows; n is too, except for the dataset's last rows.
   void Write(size_t row0, size_t n, const void* data, int threads);
-  // Rows [row0, row0 + n) into `out`.
+  // The same from doubles, whatever the dataset's floating-point type (float32: each rounded to
+  // the nearest float).
+  void WriteDoubles(size_t row0, size_t n, const double* data, int threads);
+  // Rows [row0, row0 + n) into `out` (values of the dataset's type) ...
   void Read(size_t row0, size_t n, void* out) const;
+  // ... or converted to doubles (a float32 column read exactly as its floats).
+  void ReadDoubles(size_t row0, size_t n, double* out) const;
 
   size_t rows() const { return rows_; }
   size_t cols() const { return cols_; }

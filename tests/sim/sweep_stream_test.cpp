@@ -11,9 +11,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "sim/io/errors.h"
+#include "sim/io/recording.h"
 #include "sim/sweep.h"
 #include "sim/sweep_output.h"
 
@@ -204,6 +206,75 @@ TEST_F(Stream, ShardsMergeIntoTheUnshardedDatasets) {
     EXPECT_NE(std::string(e.what()).find("shard 0 is empty"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(Temp("empty_shard.h5")));
+}
+
+// --precision float32: the measured columns (areas, ideal, signals, spot_centre) are floats, each
+// the nearest float to the float64 file's value; the point's identity (sun, t, angles) and the
+// integers are the float64 file's exactly; the recording reader reads it, shards merge into the
+// unsharded float32 file, and a float64 shard is not merged among float32 ones.
+TEST_F(Stream, Float32StoresTheMeasuredColumnsRoundedAndReadsBack) {
+  const Scenario sc = LoadScenario(kScenarios + "horyu4.toml",
+                                   {"attitudes.alpha_x_deg.n=190", "attitudes.alpha_y_deg.n=180"});
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  const auto expect = Expected(sc, set, RunSweep(sc.sensor, set, sc.seed, 2));
+  const std::set<std::string> measured = {"areas", "ideal", "signals", "spot_centre"};
+  StreamOptions o;
+  o.precision = Precision::kFloat32;
+  o.block_points = 16384;
+  const std::string path = Temp("f32.h5"), f64 = Temp("f64.h5");
+  StreamSimulate(path, sc, o);
+  StreamSimulate(f64, sc, StreamOptions{});
+  const auto got = Datasets(path);
+  ASSERT_EQ(got.size(), expect.size());
+  size_t rounded = 0;
+  for (const auto& [name, v] : expect) {
+    std::vector<double> want = v;
+    if (measured.count(name))
+      for (double& x : want) {
+        const double f = static_cast<float>(x);
+        rounded += f != x;
+        x = f;
+      }
+    EXPECT_TRUE(got.at(name) == want) << name;
+  }
+  EXPECT_GT(rounded, expect.at("signals").size() / 2);  // float64 values, not floats already
+  {
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    for (const std::string& name : {"areas", "ideal", "signals", "spot_centre", "sun", "t"})
+      EXPECT_EQ(f.openDataSet(name).getDataType().getSize(), measured.count(name) ? 4u : 8u)
+          << name;
+    std::string p;
+    H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+    f.openGroup("/").openAttribute("precision").read(st, p);
+    EXPECT_EQ(p, "float32");
+    EXPECT_FALSE(H5::H5File(f64, H5F_ACC_RDONLY).openGroup("/").attrExists("precision"));
+  }
+  EXPECT_LT(fs::file_size(path), 0.75 * fs::file_size(f64));
+  // The recording reader (calibrate, process, diagnose) reads the floats as doubles.
+  const Recording rec = ReadRecording(path);
+  ASSERT_EQ(rec.signals.size(), set.Size());
+  for (size_t k = 0; k < set.Size(); k += 97)
+    for (int i = 0; i < 4; ++i)
+      EXPECT_EQ(rec.signals[k][i],
+                static_cast<double>(static_cast<float>(expect.at("signals")[4 * k + i])));
+  // Shards of the float32 run merge into the float32 file's values.
+  std::vector<std::string> parts;
+  for (int i = 0; i < 3; ++i) {
+    StreamOptions so = o;
+    so.shard = std::to_string(i) + "/3";
+    parts.push_back(Temp("f32_shard" + std::to_string(i) + ".h5"));
+    StreamSimulate(parts.back(), sc, so);
+  }
+  const std::string merged = Temp("f32_merged.h5");
+  MergeSweepShards(parts, merged, 2, Compression{});
+  EXPECT_TRUE(Datasets(merged) == got);
+  StreamOptions mixed;
+  mixed.shard = "1/3";
+  StreamSimulate(parts[1], sc, mixed);  // a float64 shard in place of the float32 one
+  EXPECT_THROW(MergeSweepShards(parts, merged, 2, Compression{}), InputError);
+  EXPECT_THROW(ParsePrecision("float16"), InputError);
+  for (const auto& p : parts) fs::remove(p);
+  for (const auto& p : {path, f64, merged}) fs::remove(p);
 }
 
 TEST_F(Stream, AnInterruptedRunResumesToTheUninterruptedDatasets) {

@@ -190,6 +190,44 @@ MapStats Direct(const std::vector<double>& e, const std::vector<uint8_t>& fine,
   return {ComputeStats(fe, ff), ComputeStats(re, rf), std::isfinite(bad) ? bad : maxt};
 }
 
+// --precision float32: error and the estimated angles are floats, each the nearest float to the
+// map's value; the statistics are those of the stored values (the definitions on the rounded
+// errors); everything else is the float64 map's.
+TEST_F(MapStream, Float32StoresTheErrorsRoundedAndItsStatisticsAreOfThem) {
+  ErrorMapStreamOptions o;
+  o.precision = Precision::kFloat32;
+  o.block_points = 16384;
+  const std::string path = Temp("map32.h5");
+  const ErrorMap got = StreamErrorMap(path, sc_, cal_, o);
+  auto rounded = [](const BigVector<double>& v) {
+    std::vector<double> r;
+    for (double x : v) r.push_back(static_cast<float>(x));
+    return r;
+  };
+  using P = H5::PredType;
+  const std::vector<double> e = rounded(want_.error_deg);
+  EXPECT_TRUE(Same(Read<double>(path, "error", P::NATIVE_DOUBLE), e));
+  EXPECT_TRUE(
+      Same(Read<double>(path, "estimate_alpha_x", P::NATIVE_DOUBLE), rounded(want_.est_alpha_x)));
+  EXPECT_TRUE(
+      Same(Read<double>(path, "estimate_alpha_y", P::NATIVE_DOUBLE), rounded(want_.est_alpha_y)));
+  {
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    EXPECT_EQ(f.openDataSet("error").getDataType().getSize(), 4u);
+    EXPECT_EQ(f.openDataSet("alpha_x").getDataType().getSize(), 8u);
+  }
+  std::vector<double> theta;
+  for (const auto& s : want_.set.sun) theta.push_back(OffAxis_deg(s));
+  const MapStats direct =
+      Direct(e, std::vector<uint8_t>(want_.fine.begin(), want_.fine.end()), theta, 5.0, 0.1);
+  EXPECT_TRUE(SameStats(got.fine_stats, direct.fine));
+  EXPECT_TRUE(SameStats(got.radius_stats, direct.radius));
+  EXPECT_EQ(got.fov_at_accuracy_deg, direct.fov_at_accuracy_deg);
+  EXPECT_NEAR(got.fine_stats.mean, want_.fine_stats.mean, 1e-7 * want_.fine_stats.mean);
+  EXPECT_NE(got.fine_stats.mean, want_.fine_stats.mean);  // rounded, not the float64 values
+  fs::remove(path);
+}
+
 TEST(StreamedStats, EqualComputeStatsWhenSeveralSelectionPassesAreNeeded) {
   std::mt19937_64 rng(7);
   struct Case {
