@@ -2,7 +2,8 @@
 // from 1e5 to 4e6 points (1e7 and 1e8 with QUADSUN_BENCH_LARGE=1): wall time per point (linear in
 // the size when the memory is flat) and the command's peak memory (flat: the sweeps stream,
 // sim/sweep_stream.h, sim/calibration/errormap_stream.h).
-//   Command/<n>/<compression>  build/quadsun simulate on an n-point grid to an HDF5 file in /tmp,
+//   Command/<compression>[_float32]/<n>
+//                              build/quadsun simulate on an n-point grid to an HDF5 file in /tmp,
 //                              spawned, timed and its peak RSS read with wait4
 //   Compute/<n>                the forward model over the same grid block by block in-process,
 //                              no output: the reference (what the kernel alone costs)
@@ -85,13 +86,13 @@ void RunCommand(benchmark::State& st, std::vector<std::string> a, int side,
   st.SetItemsProcessed(st.iterations() * int64_t{side} * side);
 }
 
-void BM_Command(benchmark::State& st, const char* compression) {
+void BM_Command(benchmark::State& st, const char* compression, const char* precision) {
   const int side = Side(st.range(0));
   const std::string out = "/tmp/quadsun_stream_bench_" + std::to_string(getpid()) + ".h5";
   RunCommand(st,
              {"simulate", kScenario, "--set", "attitudes.alpha_x_deg.n=" + std::to_string(side),
               "--set", "attitudes.alpha_y_deg.n=" + std::to_string(side), "--quiet",
-              "--compression", compression, "--out", out},
+              "--compression", compression, "--precision", precision, "--out", out},
              side, out);
 }
 
@@ -152,11 +153,19 @@ void Sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_Compute)->Apply(Sizes)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Command, gzip, "gzip")
+BENCHMARK_CAPTURE(BM_Command, gzip, "gzip", "float64")
     ->Apply(Sizes)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Command, none, "none")
+BENCHMARK_CAPTURE(BM_Command, none, "none", "float64")
+    ->Apply(Sizes)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Command, gzip_float32, "gzip", "float32")
+    ->Apply(Sizes)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Command, none_float32, "none", "float32")
     ->Apply(Sizes)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

@@ -41,7 +41,7 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
   e.points = points;
   const bool h5 = IsHdf5Path(out);
   if (job == SweepJob::kSimulate) {
-    e.memory_bytes = 110e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
+    e.memory_bytes = 170e6 + (BlockwiseAttitudes(spec) ? 0.0 : 40 * points);
     e.output_bytes = points * (h5 ? (areas ? 232 : 152) : (areas ? 520 : 290));
     e.seconds = points * (areas ? 0.8e-6 : 0.6e-6);
   } else {

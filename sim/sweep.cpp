@@ -11,9 +11,15 @@ namespace quadsun {
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
                       bool store_areas, size_t index0) {
   SweepResults r;
+  RunSweepInto(cfg, set, seed, threads, store_areas, index0, r);
+  return r;
+}
+
+void RunSweepInto(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
+                  bool store_areas, size_t index0, SweepResults& r) {
   r.n = set.Size();
   const size_t n = r.n;
-  if (store_areas) r.areas_mm2.resize(n * kNumPieces);
+  r.areas_mm2.resize(store_areas ? n * kNumPieces : 0);
   r.ideal_V.resize(n * 4);
   r.signals_V.resize(n * 4);
   r.counts.resize(n * 4);
@@ -56,7 +62,6 @@ SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t 
     }
   }
   ThrowIfCancelled();
-  return r;
 }
 
 std::vector<Channels> SignalRates(const SensorConfig& cfg, const AttitudeSet& set, int threads) {

@@ -30,6 +30,9 @@ struct SweepResults {
 // whole (the streamed sweep does so).
 SweepResults RunSweep(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
                       bool store_areas = true, size_t index0 = 0);
+// The same into `r`, reusing its storage (the streamed sweep's blocks: no fresh pages per block).
+void RunSweepInto(const SensorConfig& cfg, const AttitudeSet& set, uint64_t seed, int threads,
+                  bool store_areas, size_t index0, SweepResults& r);
 
 // The time derivative of every sample's noiseless signals before the empirical stage [V/s]:
 // central differences along the set's time stamps, one-sided at its ends, 0 where the times do not

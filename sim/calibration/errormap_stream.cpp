@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -221,25 +222,46 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
             Store(m, p, one.sun[0], b, 0);
           }
         }
-        for (size_t r0 = done; r0 < n; r0 += block) {
-          const size_t mm = std::min(block, n - r0);
-          const AttitudeSet s = r0 == 0 ? head : src.Block(first + r0, mm);
-          b.Resize(mm);
-          MapPoints(sc, cal, s.sun.data(), mm, first + r0, nt, b.Columns());
-          for (size_t j = 0; j < mm; ++j) {
-            b.ax[j] = AlphaX_deg(s.sun[j]);
-            b.ay[j] = AlphaY_deg(s.sun[j]);
-          }
-          file.Write(r0, mm, b, nt);
+        // Block b + 1 is mapped while block b is written on a second thread (one write in
+        // flight: the file is touched by one thread at a time, in block order); the preview,
+        // progress and stop check of a block follow its write, as before.
+        struct Slot {
+          size_t r0 = 0, m = 0;
+          AttitudeSet set;
+          MapBlock b;
+        } slots[2];
+        Slot* pending = nullptr;
+        std::future<void> writing;
+        auto finish = [&] {
+          writing.get();
+          const Slot& d = *pending;
           if (pv.on)
-            for (size_t j = 0; j < mm; ++j) {
+            for (size_t j = 0; j < d.m; ++j) {
               size_t p;
-              if (pv.Kept(r0 + j, &p)) Store(m, p, s.sun[j], b, j);
+              if (pv.Kept(d.r0 + j, &p)) Store(m, p, d.set.sun[j], d.b, j);
             }
-          MarkRowsDone(f, root, r0 + mm);
-          if (o.progress) o.progress("map", r0 + mm, n);
-          StopIfRequested(o.stop, r0 + mm, n, path, /*resumable=*/true);
+          if (o.progress) o.progress("map", d.r0 + d.m, n);
+          StopIfRequested(o.stop, d.r0 + d.m, n, path, /*resumable=*/true);
+        };
+        for (size_t r0 = done; r0 < n; r0 += block) {
+          Slot* d = &slots[(r0 / block) % 2];
+          d->r0 = r0;
+          d->m = std::min(block, n - r0);
+          d->set = r0 == 0 ? head : src.Block(first + r0, d->m);
+          d->b.Resize(d->m);
+          MapPoints(sc, cal, d->set.sun.data(), d->m, first + r0, nt, d->b.Columns());
+          for (size_t j = 0; j < d->m; ++j) {
+            d->b.ax[j] = AlphaX_deg(d->set.sun[j]);
+            d->b.ay[j] = AlphaY_deg(d->set.sun[j]);
+          }
+          if (pending) finish();
+          pending = d;
+          writing = std::async(std::launch::async, [&file, &f, &root, d, nt] {
+            file.Write(d->r0, d->m, d->b, nt);
+            MarkRowsDone(f, root, d->r0 + d->m);
+          });
         }
+        if (pending) finish();
         if (o.progress) o.progress("statistics", 0, n);
         const MapStats st = MapFileStats(root, sc.attitudes, shard, o.radius_deg, o.threshold_deg);
         m.fine_stats = st.fine;

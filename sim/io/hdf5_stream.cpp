@@ -114,8 +114,24 @@ void StreamedDataset::Write(size_t row0, size_t n, const void* data, int threads
   }
   const size_t chunk_bytes = chunk_rows_ * cols_ * elem_;
   const size_t nchunks = (n + chunk_rows_ - 1) / chunk_rows_;
-  std::vector<std::vector<unsigned char>> out(nchunks);
   const auto* src = static_cast<const unsigned char*>(data);
+  if (c_.level == 0) {  // uncompressed: whole chunks straight from the rows, the edge one padded
+    std::vector<unsigned char> edge;
+    for (size_t ci = 0; ci < nchunks; ++ci) {
+      const size_t r0 = ci * chunk_rows_, rows = std::min(chunk_rows_, n - r0);
+      const unsigned char* chunk = src + r0 * cols_ * elem_;
+      if (rows < chunk_rows_) {
+        edge.assign(chunk_bytes, 0);
+        std::memcpy(edge.data(), chunk, rows * cols_ * elem_);
+        chunk = edge.data();
+      }
+      hsize_t offset[2] = {row0 + r0, 0};
+      if (H5Dwrite_chunk(ds_.getId(), H5P_DEFAULT, 0, offset, chunk_bytes, chunk) < 0)
+        throw H5::DataSetIException("H5Dwrite_chunk", "direct chunk write failed");
+    }
+    return;
+  }
+  std::vector<std::vector<unsigned char>> out(nchunks);
   bool failed = false;
   const int nt = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
@@ -124,10 +140,6 @@ void StreamedDataset::Write(size_t row0, size_t n, const void* data, int threads
     const size_t rows = std::min(chunk_rows_, n - r0);
     std::vector<unsigned char> raw(chunk_bytes, 0);  // an edge chunk is padded with zeros
     std::memcpy(raw.data(), src + r0 * cols_ * elem_, rows * cols_ * elem_);
-    if (c_.level == 0) {
-      out[ci] = std::move(raw);
-      continue;
-    }
     std::vector<unsigned char> in(chunk_bytes);
     if (c_.shuffle) {  // H5Z shuffle: byte j of element i goes to j * count + i
       const size_t count = chunk_bytes / elem_;
