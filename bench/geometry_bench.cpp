@@ -73,6 +73,23 @@ void BM_DiscPiecesBatch(benchmark::State& st) {
 }
 BENCHMARK(BM_DiscPiecesBatch)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
+// The same at the AVX2 width (4 lanes; what a CPU without AVX-512 runs).
+void BM_DiscPiecesBatchAvx2(benchmark::State& st) {
+  const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
+  std::vector<double> x(4096), y(4096), out(4096 * kNumPieces);
+  for (int i = 0; i < 4096; ++i) {
+    x[i] = spots[i].x;
+    y[i] = spots[i].y;
+  }
+  for (auto _ : st) {
+    DiscPiecesBatchAt(SimdLevel::kAvx2, 4096, x.data(), y.data(), kR, kLayout, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * 4096);
+}
+BENCHMARK(BM_DiscPiecesBatchAvx2)->Arg(0);
+
 void BM_DiscPiecesScalar(benchmark::State& st) {
   const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
   size_t i = 0;

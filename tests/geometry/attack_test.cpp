@@ -159,7 +159,7 @@ TEST_P(Attack, PiecesStayInRangeAndSumToTheDisc) {
   if (const char* e = std::getenv("QUADSUN_ATTACK_CASES_PER_SHARD"))
     per_shard = std::strtoull(e, nullptr, 10);
   const uint64_t groups = per_shard / kGroup, g0 = uint64_t(GetParam()) * groups;
-  Tally scalar, batch, portable;
+  Tally scalar, batch, avx2, portable;
   double areas[kNumPieces * kGroup];
   for (uint64_t g = g0; g < g0 + groups; ++g) {
     const Group G = MakeGroup(g);
@@ -169,6 +169,11 @@ TEST_P(Attack, PiecesStayInRangeAndSumToTheDisc) {
     }
     DiscPiecesBatch(kGroup, G.cx, G.cy, G.r, G.layout, areas);
     for (int k = 0; k < kGroup; ++k) Check(areas + k * kNumPieces, G, k, "DiscPiecesBatch", batch);
+    if (g % 4 == 0) {  // the AVX2 width (on an AVX-512 machine: sampled)
+      DiscPiecesBatchAt(SimdLevel::kAvx2, kGroup, G.cx, G.cy, G.r, G.layout, areas);
+      for (int k = 0; k < kGroup; ++k)
+        Check(areas + k * kNumPieces, G, k, "DiscPiecesBatch avx2", avx2);
+    }
     if (g % 16 == 0) {  // the portable path is DiscPieces per spot: sampled
       DiscPiecesBatchPortable(kGroup, G.cx, G.cy, G.r, G.layout, areas);
       for (int k = 0; k < kGroup; ++k)
@@ -176,12 +181,13 @@ TEST_P(Attack, PiecesStayInRangeAndSumToTheDisc) {
     }
   }
   std::printf(
-      "shard %d: %llu cases; worst |sum - pi r^2| / pi r^2: scalar %.3g, batch %.3g, "
+      "shard %d: %llu cases; worst |sum - pi r^2| / pi r^2: scalar %.3g, batch %.3g, avx2 %.3g, "
       "portable %.3g\n",
       GetParam(), (unsigned long long)scalar.cases, scalar.worst_sum, batch.worst_sum,
-      portable.worst_sum);
+      avx2.worst_sum, portable.worst_sum);
   EXPECT_EQ(scalar.bad, 0u) << scalar.first;
   EXPECT_EQ(batch.bad, 0u) << batch.first;
+  EXPECT_EQ(avx2.bad, 0u) << avx2.first;
   EXPECT_EQ(portable.bad, 0u) << portable.first;
 }
 

@@ -114,10 +114,14 @@ TEST(DiscAreaBatch, AdversarialAndSeededCasesAgreeWithReference) {
   cases.insert(cases.end(), random.begin(), random.end());
   for (const auto& c : cases) {
     // A batch of 11 identical spots (a full block and a padded one) of each case.
-    std::vector<double> x(11, c.cx), y(11, c.cy), out(11 * kNumPieces), port(11 * kNumPieces);
+    // Every width: the machine's, AVX2 (4 lanes; the widest the CPU has when it lacks AVX2) and
+    // the portable path.
+    std::vector<double> x(11, c.cx), y(11, c.cy), out(11 * kNumPieces), port(11 * kNumPieces),
+        avx2(11 * kNumPieces);
     DiscPiecesBatch(11, x.data(), y.data(), c.r, c.layout, out.data());
+    DiscPiecesBatchAt(SimdLevel::kAvx2, 11, x.data(), y.data(), c.r, c.layout, avx2.data());
     DiscPiecesBatchPortable(11, x.data(), y.data(), c.r, c.layout, port.data());
-    for (const auto* v : {&out, &port})
+    for (const auto* v : {&out, &avx2, &port})
       for (int b : {0, 10}) {
         SpotPieces p;
         std::copy(v->begin() + b * kNumPieces, v->begin() + (b + 1) * kNumPieces,
@@ -137,12 +141,15 @@ TEST(DiscAreaBatch, ResultDoesNotDependOnPositionInTheBatch) {
     x.push_back(c.cx);
     y.push_back(c.cy);
   }
-  std::vector<double> all(37 * kNumPieces);
-  DiscPiecesBatch(37, x.data(), y.data(), 0.5, L, all.data());
-  for (size_t start : {1u, 5u, 13u}) {  // the same spots at other offsets within blocks
-    std::vector<double> part((37 - start) * kNumPieces);
-    DiscPiecesBatch(37 - start, x.data() + start, y.data() + start, 0.5, L, part.data());
-    for (size_t k = 0; k < part.size(); ++k) ASSERT_EQ(part[k], all[start * kNumPieces + k]);
+  for (SimdLevel level : {SimdLevel::kAvx512, SimdLevel::kAvx2}) {
+    std::vector<double> all(37 * kNumPieces);
+    DiscPiecesBatchAt(level, 37, x.data(), y.data(), 0.5, L, all.data());
+    for (size_t start : {1u, 5u, 13u}) {  // the same spots at other offsets within blocks
+      std::vector<double> part((37 - start) * kNumPieces);
+      DiscPiecesBatchAt(level, 37 - start, x.data() + start, y.data() + start, 0.5, L, part.data());
+      for (size_t k = 0; k < part.size(); ++k)
+        ASSERT_EQ(part[k], all[start * kNumPieces + k]) << SimdName(level);
+    }
   }
 }
 
