@@ -6,6 +6,7 @@
 
 #include "bench/bench_report.h"
 #include "geometry/disc_area.h"
+#include "geometry/disc_area_batch.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
@@ -117,20 +118,70 @@ void BM_SweepMemory(benchmark::State& st) {
 }
 BENCHMARK(BM_SweepMemory)->Iterations(1)->Unit(benchmark::kMillisecond);
 
-void BM_KernelOnly(benchmark::State& st) {
-  const DetectorLayout L{1.45, 0.1};
-  double x = -0.8;
-  for (auto _ : st) {
-    benchmark::DoNotOptimize(DiscPieces(x, 0.3 * x, 0.5, L));
-    x = x > 0.8 ? -0.8 : x + 1e-4;
+// The map's per-point kernel alone (MapPoints: forward model with noise and ADC, the calibrated
+// polynomial, the angle error; 1 thread) on a 1001 x 1001 grid generated beforehand, against the
+// exact areas alone for the same spots (BM_AreasOnly: the batch kernel, what the kernel cannot do
+// without). Issue 24: the kernel within 2.5x the areas.
+struct KernelFixture {
+  Scenario sc;
+  Calibration cal;
+  AttitudeSet set;
+  std::vector<double> cx, cy;
+  static const KernelFixture& Get() {
+    static const KernelFixture f = [] {
+      KernelFixture k;
+      const Scenario cal_sc =
+          LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                       {"attitudes.alpha_x_deg.n=101", "attitudes.alpha_y_deg.n=101"});
+      k.cal = Calibrate(SimulateCalibrationSet(cal_sc, 7, 2), Design::Of(cal_sc.sensor),
+                        CalibrationOptions{});
+      k.sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4.toml",
+                          {"attitudes.alpha_x_deg.n=1001", "attitudes.alpha_y_deg.n=1001"});
+      k.set = GenerateAttitudes(k.sc.attitudes);
+      for (const auto& s : k.set.sun) {
+        const Eigen::Vector2d c = SpotCentre_D(k.sc.sensor.optics, s);
+        k.cx.push_back(c.x());
+        k.cy.push_back(c.y());
+      }
+      return k;
+    }();
+    return f;
   }
-  st.SetItemsProcessed(st.iterations());
+};
+
+void BM_KernelOnly(benchmark::State& st) {
+  const KernelFixture& f = KernelFixture::Get();
+  const size_t n = f.set.Size();
+  std::vector<double> signals(4 * n), err(n), ex(n), ey(n);
+  std::vector<uint32_t> status(n), flags(n);
+  std::vector<uint8_t> fine(n);
+  for (auto _ : st) {
+    MapPoints(f.sc, f.cal, f.set.sun.data(), n, 0, 1,
+              {signals.data(), status.data(), err.data(), flags.data(), ex.data(), ey.data(),
+               fine.data()});
+    benchmark::DoNotOptimize(err.data());
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<long long>(n));
 }
-BENCHMARK(BM_KernelOnly);
+BENCHMARK(BM_KernelOnly)->Unit(benchmark::kMillisecond);
+
+void BM_AreasOnly(benchmark::State& st) {
+  const KernelFixture& f = KernelFixture::Get();
+  const size_t n = f.set.Size();
+  std::vector<double> out(n * kNumPieces);
+  for (auto _ : st) {
+    DiscPiecesBatch(n, f.cx.data(), f.cy.data(), 0.5 * f.sc.sensor.optics.pinhole.diameter_mm,
+                    f.sc.sensor.layout, out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<long long>(n));
+}
+BENCHMARK(BM_AreasOnly)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace quadsun
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, {"BM_ErrorMap/1001/1/1"}, "point");
+  return quadsun::bench::RunWithRatios(argc, argv, {"BM_ErrorMap/1001/1/1", "BM_AreasOnly"},
+                                       "point");
 }

@@ -202,18 +202,19 @@ ElectronicsOutput RunElectronics(const ElectronicsParams& p, const Channels& U, 
 
 // Stages 1-4 for n <= kBlockPoints samples at once in structure-of-arrays form (the sweeps' and
 // maps' path, geometry/simd.h): U[i][k] the ideal signal of channel i of sample k, pedestal_V[k]
-// and in[k] its pedestal and inputs, normals its four standard normals at normals[4 k + i]
-// (nullptr: noise off). Sample k's outputs equal RunElectronics(p, U_k, pedestal_V[k], normals +
-// 4 k, in[k]) bit for bit on every SIMD width: the same operations in the same order per lane. The
-// empirical stage (a per-sample function of many inputs) runs sample by sample through
-// RunElectronics.
+// and T_C[k] its pedestal and detector temperature, in[k] its inputs (read only with the
+// empirical switch on: may be nullptr otherwise; in[k].at.T_C == T_C[k]), normals its four
+// standard normals at normals[4 k + i] (nullptr: noise off). Sample k's outputs equal
+// RunElectronics(p, U_k, pedestal_V[k], normals + 4 k, in[k]) bit for bit on every SIMD width: the
+// same operations in the same order per lane. The empirical stage (a per-sample function of many
+// inputs) runs sample by sample through RunElectronics.
 struct ElectronicsBlock {
   alignas(64) double volts[4][kBlockPoints];
   alignas(64) int32_t counts[4][kBlockPoints];
   uint8_t saturated[kBlockPoints], adc_clipped[kBlockPoints];
 };
 void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)[4][kBlockPoints],
-                         const double* pedestal_V, const SampleInputs* in, const double* normals,
-                         ElectronicsBlock& out);
+                         const double* pedestal_V, const double* T_C, const SampleInputs* in,
+                         const double* normals, ElectronicsBlock& out);
 
 }  // namespace quadsun

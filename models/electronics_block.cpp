@@ -138,8 +138,8 @@ void BodyBaseline(const Chain& c, size_t n, const double (&U)[4][B], const doubl
 }  // namespace
 
 void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)[4][B],
-                         const double* pedestal_V, const SampleInputs* in, const double* normals,
-                         ElectronicsBlock& out) {
+                         const double* pedestal_V, const double* T_C, const SampleInputs* in,
+                         const double* normals, ElectronicsBlock& out) {
   if (p.empirical.enabled) {  // a per-sample function of many inputs: the scalar chain
     for (size_t k = 0; k < n; ++k) {
       const ElectronicsOutput e =
@@ -156,8 +156,8 @@ void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)
   }
   double gt[B], dt[B];
   for (size_t k = 0; k < n; ++k) {
-    gt[k] = p.gain_temperature.Factor(in[k].at.T_C);
-    dt[k] = p.dark_temperature.enabled ? p.dark_temperature.Factor(in[k].at.T_C) : 0.0;
+    gt[k] = p.gain_temperature.Factor(T_C[k]);
+    dt[k] = p.dark_temperature.enabled ? p.dark_temperature.Factor(T_C[k]) : 0.0;
   }
   const Chain c = ChainOf(p);
   static const BodyFn kBodies[] = {BodyBaseline, BodyAvx2, BodyAvx512};

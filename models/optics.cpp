@@ -114,6 +114,10 @@ SpotShape ProjectSpot(const OpticsParams& p, const Eigen::Vector3d& s) {
   return LensSpot{c1.x(), c1.y(), c2.x(), c2.y(), r};
 }
 
+Eigen::Vector2d DiscCentre_D(const OpticsParams& p, const Eigen::Vector3d& s) {
+  return ToDetector(p, Land(p, p.pinhole.height_mm, s));
+}
+
 Eigen::Vector2d SpotCentre_D(const OpticsParams& p, const Eigen::Vector3d& s) {
   const SpotShape shape = ProjectSpot(p, s);
   if (const auto* d = std::get_if<DiscSpot>(&shape)) return {d->cx, d->cy};

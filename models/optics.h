@@ -126,6 +126,9 @@ struct OpticsParams {
 SpotShape ProjectSpot(const OpticsParams& p, const Eigen::Vector3d& sun_S);
 // Spot centre in the detector frame [mm] (for lenses: the midpoint of the two centres).
 Eigen::Vector2d SpotCentre_D(const OpticsParams& p, const Eigen::Vector3d& sun_S);
+// The centre of a round or square pinhole's spot (the first projected circle of a lens): what
+// SpotCentre_D returns for them, without building the spot.
+Eigen::Vector2d DiscCentre_D(const OpticsParams& p, const Eigen::Vector3d& sun_S);
 
 struct OpticsResult {
   SpotPieces pieces;      // intensity-weighted mean areas [mm^2]

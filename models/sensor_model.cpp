@@ -66,7 +66,7 @@ void PlainDiscAreas(const SensorConfig& cfg, const Eigen::Vector3d* sun, const b
                     size_t m, double* cx, double* cy, double* areas) {
   for (size_t k = 0; k < m; ++k) {
     const Eigen::Vector2d c =
-        !valid || valid[k] ? SpotCentre_D(cfg.optics, sun[k]) : Eigen::Vector2d(0, 0);
+        !valid || valid[k] ? DiscCentre_D(cfg.optics, sun[k]) : Eigen::Vector2d(0, 0);
     cx[k] = c.x();
     cy[k] = c.y();
   }
@@ -85,8 +85,7 @@ void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n
   constexpr size_t B = kBlockPoints;
   const Conditions default_conditions;
   b.n = n;
-  double normals[4 * B], pedestal[B] = {};
-  SampleInputs in[B];
+  double normals[4 * B], pedestal[B] = {}, T_C[B] = {};
   bool valid[B];
   const bool noise = cfg.electronics.noise.enabled;
   if (noise) CounterNormals(seed, index0, n, normals);
@@ -116,13 +115,21 @@ void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n
   }
   for (size_t k = 0; k < n; ++k) {
     const Conditions& at = cond ? cond[k] : default_conditions;
-    in[k] = valid[k] ? Inputs(sun[k], at) : SampleInputs{};
+    T_C[k] = valid[k] ? at.T_C : kDefaultTemperature_C;
     pedestal[k] = Pedestal_V(cfg.irradiance, at.t_s);
     const double* a = b.areas_mm2 + k * kNumPieces;
     b.lit[k] = (a[0] > 0) + (a[1] > 0) + (a[2] > 0) + (a[3] > 0);
   }
-  RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, in, noise ? normals : nullptr,
-                      b.electronics);
+  if (cfg.electronics.empirical.enabled) {  // the only stage that reads the other inputs
+    SampleInputs in[B];
+    for (size_t k = 0; k < n; ++k)
+      in[k] = valid[k] ? Inputs(sun[k], cond ? cond[k] : default_conditions) : SampleInputs{};
+    RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, T_C, in, noise ? normals : nullptr,
+                        b.electronics);
+  } else {
+    RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, T_C, nullptr,
+                        noise ? normals : nullptr, b.electronics);
+  }
   ElectronicsBlock& e = b.electronics;
   for (size_t k = 0; k < n; ++k) {
     if (!valid[k]) {  // nothing computed (Simulate's zero sample)

@@ -88,19 +88,19 @@ TEST(ElectronicsBlock, EqualsTheScalarChainBitForBitOnEveryWidth) {
     const ElectronicsParams p = RandomElectronics(g);
     ASSERT_EQ(p.Validate(), "") << trial;
     const size_t n = 1 + g() % kBlockPoints;
-    double U[4][kBlockPoints], ped[kBlockPoints], normals[4 * kBlockPoints];
+    double U[4][kBlockPoints], ped[kBlockPoints], T_C[kBlockPoints], normals[4 * kBlockPoints];
     SampleInputs in[kBlockPoints];
     for (size_t k = 0; k < n; ++k) {
       for (int i = 0; i < 4; ++i) U[i][k] = RandomSignal(g);
       ped[k] = g() % 2 ? 0.0 : test::Uniform(g, 0, 0.05);
-      in[k].at.T_C = test::Uniform(g, -20, 60);
+      in[k].at.T_C = T_C[k] = test::Uniform(g, -20, 60);
     }
     CounterNormals(trial, 0, n, normals);
     const bool with_normals = g() % 4 != 0;
     for (SimdLevel level : Levels()) {
       SetSimd(level);
       ElectronicsBlock b;
-      RunElectronicsBlock(p, n, U, ped, in, with_normals ? normals : nullptr, b);
+      RunElectronicsBlock(p, n, U, ped, T_C, in, with_normals ? normals : nullptr, b);
       for (size_t k = 0; k < n; ++k) {
         const ElectronicsOutput e = RunElectronics(p, {U[0][k], U[1][k], U[2][k], U[3][k]}, ped[k],
                                                    with_normals ? normals + 4 * k : nullptr, in[k]);
