@@ -56,8 +56,9 @@ void BM_DiscPieces(benchmark::State& st) {
 }
 BENCHMARK(BM_DiscPieces)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
-// The sweep's path: many spots of one radius per call (geometry/disc_area_batch.h).
-void BM_DiscPiecesBatch(benchmark::State& st) {
+// The sweep's path: many spots of one radius per call (geometry/disc_area_batch.h), at the
+// machine's SIMD width and at AVX2 (4 lanes; what a CPU without AVX-512 runs).
+void RunBatch(benchmark::State& st, SimdLevel level) {
   const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
   std::vector<double> x(4096), y(4096), out(4096 * kNumPieces);
   for (int i = 0; i < 4096; ++i) {
@@ -65,29 +66,15 @@ void BM_DiscPiecesBatch(benchmark::State& st) {
     y[i] = spots[i].y;
   }
   for (auto _ : st) {
-    DiscPiecesBatch(4096, x.data(), y.data(), kR, kLayout, out.data());
+    DiscPiecesBatchAt(level, 4096, x.data(), y.data(), kR, kLayout, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
   st.SetItemsProcessed(st.iterations() * 4096);
 }
+void BM_DiscPiecesBatch(benchmark::State& st) { RunBatch(st, ActiveSimd()); }
 BENCHMARK(BM_DiscPiecesBatch)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
-
-// The same at the AVX2 width (4 lanes; what a CPU without AVX-512 runs).
-void BM_DiscPiecesBatchAvx2(benchmark::State& st) {
-  const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
-  std::vector<double> x(4096), y(4096), out(4096 * kNumPieces);
-  for (int i = 0; i < 4096; ++i) {
-    x[i] = spots[i].x;
-    y[i] = spots[i].y;
-  }
-  for (auto _ : st) {
-    DiscPiecesBatchAt(SimdLevel::kAvx2, 4096, x.data(), y.data(), kR, kLayout, out.data());
-    benchmark::DoNotOptimize(out.data());
-    benchmark::ClobberMemory();
-  }
-  st.SetItemsProcessed(st.iterations() * 4096);
-}
+void BM_DiscPiecesBatchAvx2(benchmark::State& st) { RunBatch(st, SimdLevel::kAvx2); }
 BENCHMARK(BM_DiscPiecesBatchAvx2)->Arg(0);
 
 void BM_DiscPiecesScalar(benchmark::State& st) {

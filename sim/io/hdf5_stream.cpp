@@ -194,23 +194,19 @@ void StreamedDataset::WriteDoubles(size_t row0, size_t n, const double* data, in
 }
 
 void StreamedDataset::ReadDoubles(size_t row0, size_t n, double* out) const {
-  if (n == 0) return;
-  H5::DataSpace file = ds_.getSpace();
-  hsize_t start[2] = {row0, 0}, count[2] = {n, cols_};
-  const int rank = cols_ == 1 && file.getSimpleExtentNdims() == 1 ? 1 : 2;
-  file.selectHyperslab(H5S_SELECT_SET, count, start);
-  H5::DataSpace mem(rank, count);
-  ds_.read(out, H5::PredType::NATIVE_DOUBLE, mem, file);
+  ReadAs(row0, n, out, H5::PredType::NATIVE_DOUBLE);
 }
 
-void StreamedDataset::Read(size_t row0, size_t n, void* out) const {
+void StreamedDataset::Read(size_t row0, size_t n, void* out) const { ReadAs(row0, n, out, type_); }
+
+void StreamedDataset::ReadAs(size_t row0, size_t n, void* out, const H5::DataType& mem_type) const {
   if (n == 0) return;
   H5::DataSpace file = ds_.getSpace();
   hsize_t start[2] = {row0, 0}, count[2] = {n, cols_};
   const int rank = cols_ == 1 && file.getSimpleExtentNdims() == 1 ? 1 : 2;
   file.selectHyperslab(H5S_SELECT_SET, count, start);
   H5::DataSpace mem(rank, count);
-  ds_.read(out, type_, mem, file);
+  ds_.read(out, mem_type, mem, file);
 }
 
 void MarkRowsDone(H5::H5File& f, H5::Group& root, uint64_t rows) {

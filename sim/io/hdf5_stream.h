@@ -83,6 +83,7 @@ class StreamedDataset {
 
  private:
   void Init();
+  void ReadAs(size_t row0, size_t n, void* out, const H5::DataType& mem_type) const;
   H5::DataSet ds_;
   H5::DataType type_;
   size_t elem_ = 0, rows_ = 0, cols_ = 1, chunk_rows_ = 0;
