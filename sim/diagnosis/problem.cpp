@@ -97,16 +97,20 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
   const long chunks = static_cast<long>((N + kChunk - 1) / kChunk);
 #pragma omp parallel num_threads(d->threads)
   {
-    std::vector<Sample> buf(kChunk);
+    SampleBlock b;  // the forward model's blocks, read in place
 #pragma omp for schedule(static)
     for (long ch = 0; ch < chunks; ++ch) {
       const size_t k0 = ch * kChunk, m = std::min(kChunk, N - k0);
-      SimulateMany(c, d->sun.data() + k0, m, 0, 0, buf.data(), d->at.data() + k0);
-      for (size_t k = 0; k < m; ++k)
-        for (int i = 0; i < 4; ++i) {
-          const size_t e = 4 * (k0 + k) + i;
-          r[e] = d->use[e] ? (d->y[k0 + k][i] - Expect(buf[k].volts[i])) / d->sigma : 0.0;
-        }
+      for (size_t b0 = 0; b0 < m; b0 += kBlockPoints) {
+        const size_t bn = std::min(kBlockPoints, m - b0), kb = k0 + b0;
+        SimulateBlock(c, d->sun.data() + kb, bn, 0, b0, d->at.data() + kb, b);  // as before
+        for (size_t k = 0; k < bn; ++k)
+          for (int i = 0; i < 4; ++i) {
+            const size_t e = 4 * (kb + k) + i;
+            r[e] =
+                d->use[e] ? (d->y[kb + k][i] - Expect(b.electronics.volts[i][k])) / d->sigma : 0.0;
+          }
+      }
     }
   }
 }
