@@ -165,8 +165,10 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
           RunSweepInto(sc.sensor, d->set, sc.seed, nt, opt.store_areas, first + r0, d->results);
           if (pending) finish();
           pending = d;
-          writing =
-              std::async(std::launch::async, [&write, d] { write(d->r0, d->set, d->results); });
+          writing = std::async(std::launch::async, [&write, d] {
+            H5::Exception::dontPrint();  // per thread (a thread-safe HDF5): errors are exceptions
+            write(d->r0, d->set, d->results);
+          });
         }
         if (pending) finish();
       };

@@ -257,6 +257,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
           if (pending) finish();
           pending = d;
           writing = std::async(std::launch::async, [&file, &f, &root, d, nt] {
+            H5::Exception::dontPrint();  // per thread (a thread-safe HDF5): errors are exceptions
             file.Write(d->r0, d->m, d->b, nt);
             MarkRowsDone(f, root, d->r0 + d->m);
           });
