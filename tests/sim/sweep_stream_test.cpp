@@ -240,7 +240,7 @@ TEST_F(Stream, Float32StoresTheMeasuredColumnsRoundedAndReadsBack) {
   EXPECT_GT(rounded, expect.at("signals").size() / 2);  // float64 values, not floats already
   {
     H5::H5File f(path, H5F_ACC_RDONLY);
-    for (const std::string& name : {"areas", "ideal", "signals", "spot_centre", "sun", "t"})
+    for (const char* name : {"areas", "ideal", "signals", "spot_centre", "sun", "t"})
       EXPECT_EQ(f.openDataSet(name).getDataType().getSize(), measured.count(name) ? 4u : 8u)
           << name;
     std::string p;
