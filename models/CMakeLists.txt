@@ -17,3 +17,5 @@ target_link_libraries(quadsun_models PUBLIC quadsun_geometry Eigen3::Eigen)
 # comparisons vectorise (no code here reads the floating-point exception flags).
 set_source_files_properties(electronics_block.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-ffp-contract=off;-fno-trapping-math;-fno-math-errno")
+set_source_files_properties(sensor_model.cpp PROPERTIES COMPILE_OPTIONS
+  "-ffp-contract=off;-fno-trapping-math;-fno-math-errno")
