@@ -213,8 +213,9 @@ struct ElectronicsBlock {
   alignas(64) int32_t counts[4][kBlockPoints];
   uint8_t saturated[kBlockPoints], adc_clipped[kBlockPoints];
 };
+// adc false: stages 1-2c and the noise only (with normals nullptr: ApplyNoiseless's values).
 void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)[4][kBlockPoints],
                          const double* pedestal_V, const double* T_C, const SampleInputs* in,
-                         const double* normals, ElectronicsBlock& out);
+                         const double* normals, ElectronicsBlock& out, bool adc = true);
 
 }  // namespace quadsun

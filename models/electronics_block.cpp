@@ -139,12 +139,17 @@ void BodyBaseline(const Chain& c, size_t n, const double (&U)[4][B], const doubl
 
 void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)[4][B],
                          const double* pedestal_V, const double* T_C, const SampleInputs* in,
-                         const double* normals, ElectronicsBlock& out) {
+                         const double* normals, ElectronicsBlock& out, bool adc) {
   if (p.empirical.enabled) {  // a per-sample function of many inputs: the scalar chain
     for (size_t k = 0; k < n; ++k) {
-      const ElectronicsOutput e =
-          RunElectronics(p, {U[0][k], U[1][k], U[2][k], U[3][k]}, pedestal_V[k],
-                         normals ? normals + 4 * k : nullptr, in[k]);
+      const Channels Uk{U[0][k], U[1][k], U[2][k], U[3][k]};
+      ElectronicsOutput e;
+      if (adc) {
+        e = RunElectronics(p, Uk, pedestal_V[k], normals ? normals + 4 * k : nullptr, in[k]);
+      } else {
+        e.saturated = ApplyNoiseless(p, Uk, pedestal_V[k], e.volts, in[k]);
+        if (normals) ApplyNoise(p.noise, normals + 4 * k, e.volts);
+      }
       for (int i = 0; i < 4; ++i) {
         out.volts[i][k] = e.volts[i];
         out.counts[i][k] = e.counts[i];
@@ -159,7 +164,8 @@ void RunElectronicsBlock(const ElectronicsParams& p, size_t n, const double (&U)
     gt[k] = p.gain_temperature.Factor(T_C[k]);
     dt[k] = p.dark_temperature.enabled ? p.dark_temperature.Factor(T_C[k]) : 0.0;
   }
-  const Chain c = ChainOf(p);
+  Chain c = ChainOf(p);
+  c.adc = c.adc && adc;
   static const BodyFn kBodies[] = {BodyBaseline, BodyAvx2, BodyAvx512};
   kBodies[static_cast<int>(ActiveSimd())](c, n, U, pedestal_V, gt, dt, normals, out);
 }

@@ -192,24 +192,30 @@ void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, c
     for (size_t k = 0; k < n; ++k) out[k] = NoiselessSignals(cfg, sun[k], scale[k], at[k]);
     return;
   }
-  constexpr size_t kChunk = 64;
-  double cx[kChunk], cy[kChunk], areas[kNumPieces * kChunk];
+  // Stages 1-2c through the electronics block (no normals, no ADC).
+  const ElectronicsParams& stages = cfg.electronics;
+  constexpr size_t B = kBlockPoints;
+  double cx[B], cy[B], areas[kNumPieces * B], U[4][B], pedestal[B], T_C[B];
+  SampleInputs in[B];
+  ElectronicsBlock e;
   const double hole = cfg.optics.HoleArea_mm2();
   const double g = cfg.irradiance.EffectiveG_V(hole) / hole;
-  for (size_t c0 = 0; c0 < n; c0 += kChunk) {
-    const size_t m = std::min(kChunk, n - c0);
+  for (size_t c0 = 0; c0 < n; c0 += B) {
+    const size_t m = std::min(B, n - c0);
     PlainDiscAreas(cfg, sun + c0, nullptr, m, cx, cy, areas);
     for (size_t k = 0; k < m; ++k) {
       const Eigen::Vector3d& s = sun[c0 + k];
-      SpotPieces pieces;
-      std::copy(areas + k * kNumPieces, areas + (k + 1) * kNumPieces, pieces.area_mm2.begin());
       const double f = PlainFactor(cfg, g, s) * scale[c0 + k];
-      Channels U;
-      for (int i = 0; i < 4; ++i) U[i] = f * pieces.Element(i);
+      for (int i = 0; i < 4; ++i) U[i][k] = f * areas[k * kNumPieces + i];
       const Conditions& a = at[c0 + k];
-      ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, a.t_s), out[c0 + k],
-                     Inputs(s, a));
+      pedestal[k] = Pedestal_V(cfg.irradiance, a.t_s);
+      T_C[k] = a.T_C;
+      if (stages.empirical.enabled) in[k] = Inputs(s, a);
     }
+    RunElectronicsBlock(stages, m, U, pedestal, T_C, stages.empirical.enabled ? in : nullptr,
+                        nullptr, e, /*adc=*/false);
+    for (size_t k = 0; k < m; ++k)
+      for (int i = 0; i < 4; ++i) out[c0 + k][i] = e.volts[i][k];
   }
 }
 

@@ -221,5 +221,56 @@ TEST(SimulateBlock, EqualsItsStagesRunOneSampleAtATime) {
   EXPECT_GT(per_point, 0u);
 }
 
+// NoiselessSignalsMany (the truthless direction solves' path) runs stages 1-2c through the
+// electronics block: each sample's values are ApplyNoiseless's on the same ideal signals, bit for
+// bit, on every width (with the empirical stage too, which the block runs sample by sample).
+TEST(NoiselessSignalsMany, EqualsApplyNoiselessOnTheBlocksIdealSignals) {
+  SimdGuard guard;
+  auto g = test::SeededRng(4242);
+  size_t compared = 0, saturated = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    SensorConfig cfg = RandomSensor(g, trial);
+    cfg.optics.mask_thickness.enabled = false;  // the batch path (the other is NoiselessSignals)
+    if (trial % 4 == 3) {
+      cfg.electronics.empirical.enabled = true;
+      cfg.electronics.empirical.scale = 0.01;
+    }
+    ASSERT_EQ(cfg.Validate(), "") << trial;
+    const size_t n = 1 + g() % (2 * kBlockPoints);
+    std::vector<Eigen::Vector3d> sun(n);
+    std::vector<Conditions> at(n);
+    std::vector<double> scale(n, 1.0);
+    for (size_t k = 0; k < n; ++k) {
+      sun[k] = Eigen::Vector3d(std::tan(test::Uniform(g, -0.15, 0.15)),
+                               std::tan(test::Uniform(g, -0.15, 0.15)), 1)
+                   .normalized();
+      at[k] = {test::Uniform(g, 0, 6000), test::Uniform(g, -10, 50), {}};
+    }
+    for (SimdLevel level : Levels()) {
+      SetSimd(level);
+      std::vector<Channels> V(n);
+      NoiselessSignalsMany(cfg, sun.data(), scale.data(), at.data(), n, V.data());
+      for (size_t b0 = 0; b0 < n; b0 += kBlockPoints) {
+        const size_t bn = std::min(kBlockPoints, n - b0);
+        SampleBlock b;
+        SimulateBlock(cfg, sun.data() + b0, bn, 1, 0, at.data() + b0, b);
+        for (size_t k = 0; k < bn; ++k) {
+          const Channels U{b.ideal_V[0][k], b.ideal_V[1][k], b.ideal_V[2][k], b.ideal_V[3][k]};
+          const Eigen::Vector3d& s = sun[b0 + k];
+          Channels want;
+          saturated +=
+              ApplyNoiseless(cfg.electronics, U, Pedestal_V(cfg.irradiance, at[b0 + k].t_s), want,
+                             {at[b0 + k], s.x() / s.z(), s.y() / s.z()});
+          for (int i = 0; i < 4; ++i)
+            ASSERT_TRUE(SameBits(V[b0 + k][i], want[i]))
+                << SimdName(level) << " trial " << trial << " sample " << b0 + k;
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(saturated, compared / 50);
+}
+
 }  // namespace
 }  // namespace quadsun
