@@ -90,8 +90,9 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S,
 Channels NoiselessSignals(const SensorConfig& cfg, const Eigen::Vector3d& sun_S, double scale = 1,
                           const Conditions& at = Conditions{});
 // NoiselessSignals for n directions at once, scale[k] and at[k] per direction: a plain round pinhole
-// through the vectorised area kernel (as SimulateMany), other optics point by point. Direction k's
-// signals do not depend on n or on its place in the batch (the kernel pads partial blocks).
+// through the vectorised area kernel and the electronics block (stages 1-2c, RunElectronicsBlock
+// without ADC: ApplyNoiseless's values), other optics point by point. Direction k's signals do not
+// depend on n or on its place in the batch (the kernels pad partial blocks).
 void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun_S,
                           const double* scale, const Conditions* at, size_t n, Channels* out);
 // The stray-light pedestal the electronics add at time t [V] (0 with the switch off).
