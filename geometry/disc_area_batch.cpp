@@ -31,16 +31,20 @@ struct BlockConsts {
 // ---- AVX-512 path -------------------------------------------------------------------------------
 #define QS_AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) inline
 
-// Whether libmvec's acos gives +0 at 1 and the double nearest pi at -1 (checked once at start-up):
-// then T(+-1) is exactly +0 or pi and a line every lane of which lies outside the disc needs no
-// acos (the same bits as computing it).
-__attribute__((target("avx512f"))) bool AcosExactAtPlusMinusOne() {
-  alignas(64) double v[8];
-  _mm512_store_pd(v, _ZGVeN8v_acos(_mm512_set_pd(1, -1, 1, -1, 1, -1, 1, -1)));
+// Whether libmvec's acos gives +0 at 1 and the double nearest pi at -1 (checked once at start-up,
+// per width): then T(+-1) is exactly +0 or pi and a line every lane of which lies outside the disc
+// needs no acos (the same bits as computing it). v: acos of (-1, 1, -1, 1, ...), n values.
+bool ExactAtPlusMinusOne(const double* v, int n) {
   const double zero = 0.0, pi = kPi;
-  for (int i = 0; i < 8; ++i)
+  for (int i = 0; i < n; ++i)
     if (std::memcmp(&v[i], i % 2 ? &zero : &pi, sizeof(double)) != 0) return false;
   return true;
+}
+
+__attribute__((target("avx512f"))) bool Acos512ExactAtPlusMinusOne() {
+  alignas(64) double v[8];
+  _mm512_store_pd(v, _ZGVeN8v_acos(_mm512_set_pd(1, -1, 1, -1, 1, -1, 1, -1)));
+  return ExactAtPlusMinusOne(v, 8);
 }
 
 // T(w) = acos w - w sqrt(1 - w^2) of one line's 8 lanes. Returns whether every lane lies outside
@@ -160,16 +164,12 @@ __attribute__((target("avx512f,avx512dq"))) void Block512(const BlockConsts& k, 
 // ---- AVX2 path: the same formulas 4 lanes at a time (libmvec's 4-lane AVX2 acos) -------------
 #define QS_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline
 
-QS_AVX2 __m256d Mask256(__m256d a, __m256d b, bool lt) {
-  return lt ? _mm256_cmp_pd(a, b, _CMP_LT_OQ) : _mm256_cmp_pd(a, b, _CMP_EQ_OQ);
-}
-
 QS_AVX2 bool LineTerm256(__m256d w, __m256d& t, bool skip_clamped) {
   const __m256d one = _mm256_set1_pd(1.0);
   const __m256d abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), w);
-  const bool clamped = _mm256_movemask_pd(Mask256(abs, one, false)) == 0xF;
+  const bool clamped = _mm256_movemask_pd(_mm256_cmp_pd(abs, one, _CMP_EQ_OQ)) == 0xF;
   if (skip_clamped && clamped) {
-    t = _mm256_and_pd(Mask256(w, _mm256_setzero_pd(), true), _mm256_set1_pd(kPi));
+    t = _mm256_and_pd(_mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_LT_OQ), _mm256_set1_pd(kPi));
     return true;
   }
   const __m256d sq = _mm256_sqrt_pd(_mm256_mul_pd(_mm256_sub_pd(one, w), _mm256_add_pd(one, w)));
@@ -179,7 +179,7 @@ QS_AVX2 bool LineTerm256(__m256d w, __m256d& t, bool skip_clamped) {
 
 QS_AVX2 __m256d CornerOut256(__m256d u, __m256d tu, __m256d v, __m256d tv) {
   const __m256d zero = _mm256_setzero_pd();
-  const __m256d nu = Mask256(u, zero, true), nv = Mask256(v, zero, true);
+  const __m256d nu = _mm256_cmp_pd(u, zero, _CMP_LT_OQ), nv = _mm256_cmp_pd(v, zero, _CMP_LT_OQ);
   return _mm256_sub_pd(_mm256_add_pd(_mm256_and_pd(nu, tv), _mm256_and_pd(nv, tu)),
                        _mm256_and_pd(_mm256_and_pd(nu, nv), _mm256_set1_pd(kPi)));
 }
@@ -191,7 +191,7 @@ QS_AVX2 __m256d Corner256(__m256d u, __m256d tu, __m256d v, __m256d tv) {
       _mm256_add_pd(_mm256_add_pd(tu, tv), _mm256_sub_pd(uv2, _mm256_set1_pd(0.5 * kPi))));
   const __m256d out = CornerOut256(u, tu, v, tv);
   const __m256d inside =
-      Mask256(_mm256_fmadd_pd(u, u, _mm256_mul_pd(v, v)), _mm256_set1_pd(1.0), true);
+      _mm256_cmp_pd(_mm256_fmadd_pd(u, u, _mm256_mul_pd(v, v)), _mm256_set1_pd(1.0), _CMP_LT_OQ);
   return _mm256_blendv_pd(out, in, inside);
 }
 
@@ -238,19 +238,13 @@ void Block256(const BlockConsts& k, const double* cx, const double* cy, double* 
   Half256(k, cx + 4, cy + 4, out + 4 * kNumPieces);
 }
 
-const bool kHasAvx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-const bool kHasAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-
 __attribute__((target("avx2,fma"))) bool Acos256ExactAtPlusMinusOne() {
   alignas(32) double v[4];
   _mm256_store_pd(v, _ZGVdN4v_acos(_mm256_set_pd(1, -1, 1, -1)));
-  const double zero = 0.0, pi = kPi;
-  for (int i = 0; i < 4; ++i)
-    if (std::memcmp(&v[i], i % 2 ? &zero : &pi, sizeof(double)) != 0) return false;
-  return true;
+  return ExactAtPlusMinusOne(v, 4);
 }
-const bool kSkipClamped512 = kHasAvx512 && AcosExactAtPlusMinusOne();
-const bool kSkipClamped256 = kHasAvx2 && Acos256ExactAtPlusMinusOne();
+const bool kSkipClamped512 = SupportedSimd() >= SimdLevel::kAvx512 && Acos512ExactAtPlusMinusOne();
+const bool kSkipClamped256 = SupportedSimd() >= SimdLevel::kAvx2 && Acos256ExactAtPlusMinusOne();
 
 using BlockFn = void (*)(const BlockConsts&, const double*, const double*, double*);
 
@@ -278,9 +272,9 @@ void DiscPiecesBatch(size_t n, const double* cx, const double* cy, double r,
 
 void DiscPiecesBatchAt(SimdLevel level, size_t n, const double* cx, const double* cy, double r,
                        const DetectorLayout& layout, double* out) {
-  const bool avx512 = level >= SimdLevel::kAvx512 && kHasAvx512,
-             avx2 = !avx512 && level >= SimdLevel::kAvx2 && kHasAvx2;
-  if (!avx512 && !avx2) {
+  level = std::min(level, SupportedSimd());
+  const bool avx512 = level == SimdLevel::kAvx512;
+  if (level == SimdLevel::kBaseline) {
     DiscPiecesBatchPortable(n, cx, cy, r, layout, out);
     return;
   }

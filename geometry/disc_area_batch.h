@@ -7,8 +7,9 @@
 // AVX-512 intrinsics (8 lanes, libmvec's vector acos) or AVX2 (the same formulas 4 lanes at a
 // time, libmvec's AVX2 acos), by the SIMD level in use (geometry/simd.h, chosen from the CPU at
 // start-up); elsewhere a portable scalar path with the same formulas. A line all spots of a vector
-// lie beyond (|w| = 1) takes no acos, and its corners no inside formula: T(+-1) is exactly 0 or pi, which libmvec's acos is checked
-// at start-up to return (else the skip is off), so the numbers are those of computing it.
+// lie beyond (|w| = 1) takes no acos, and its corners no inside formula: T(+-1) is exactly 0 or
+// pi, which libmvec's acos is checked at start-up to return (else the skip is off), so the numbers
+// are those of computing it.
 // The widths differ in acos only (<= 4 ulp each): their areas agree to ~1e-16 of pi r^2.
 // Every spot is computed by the full-width block code — a partial block is padded — so a spot's
 // areas do not depend on where it falls in a batch or on the thread count.
@@ -29,7 +30,7 @@ void DiscPiecesBatch(size_t n, const double* cx, const double* cy, double r,
 // benchmarks.
 void DiscPiecesBatchAt(SimdLevel level, size_t n, const double* cx, const double* cy, double r,
                        const DetectorLayout& layout, double* out);
-// The portable path DiscPiecesBatch takes on machines without AVX-512: DiscPieces per spot (the
+// The portable path DiscPiecesBatch takes on machines without AVX2: DiscPieces per spot (the
 // same formulas, scalar std::acos); exposed so the tests cover it on every machine.
 void DiscPiecesBatchPortable(size_t n, const double* cx, const double* cy, double r,
                              const DetectorLayout& layout, double* out);

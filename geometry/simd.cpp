@@ -16,17 +16,24 @@ SimdLevel Detect() {
   return SimdLevel::kBaseline;
 }
 
-const SimdLevel kSupported = Detect();
-std::atomic<SimdLevel> active{kSupported};
+// Function-local statics: the kernels' own start-up constants (disc_area_batch.cpp, random.cpp)
+// read them during static initialisation, whatever the translation units' order.
+std::atomic<SimdLevel>& Active() {
+  static std::atomic<SimdLevel> active{SupportedSimd()};
+  return active;
+}
 
 }  // namespace
 
-SimdLevel SupportedSimd() { return kSupported; }
-SimdLevel ActiveSimd() { return active.load(std::memory_order_relaxed); }
+SimdLevel SupportedSimd() {
+  static const SimdLevel supported = Detect();
+  return supported;
+}
+SimdLevel ActiveSimd() { return Active().load(std::memory_order_relaxed); }
 
 SimdLevel SetSimd(SimdLevel level) {
-  const SimdLevel l = std::min(level, kSupported);
-  active.store(l, std::memory_order_relaxed);
+  const SimdLevel l = std::min(level, SupportedSimd());
+  Active().store(l, std::memory_order_relaxed);
   return l;
 }
 

@@ -3,7 +3,6 @@
 // -fno-trapping-math (models/CMakeLists.txt): no fused multiply-adds, so every lane computes
 // exactly what the scalar stages compute; rounding (nearbyint) and comparisons vectorise.
 #include <algorithm>
-#include <cfloat>
 #include <cmath>
 
 #include "models/electronics.h"

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "geometry/simd.h"
+
 extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_log(__m512d);
 extern "C" __attribute__((target("avx512f"))) __m512d _ZGVeN8v_cos(__m512d);
 
@@ -70,9 +72,9 @@ void BlockScalar(uint64_t seed, uint64_t index0, double* out) {
 }
 
 using BlockFn = void (*)(uint64_t, uint64_t, double*);
-const BlockFn kBlock = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")
-                           ? Block512
-                           : BlockScalar;
+// The widest path the CPU has (not the level SetSimd forces: the two paths' log and cos may
+// differ in the last bit, models/random.h).
+const BlockFn kBlock = SupportedSimd() >= SimdLevel::kAvx512 ? Block512 : BlockScalar;
 
 }  // namespace
 

@@ -78,6 +78,24 @@ SampleInputs Inputs(const Eigen::Vector3d& s, const Conditions& at) {
   return {at, s.x() / s.z(), s.y() / s.z()};
 }
 
+// The electronics block over n samples; the empirical stage's inputs (the only stage that reads
+// more than the temperatures) built only when it is on: at[k] (nullptr: the default conditions),
+// and default inputs for a direction not valid (valid nullptr: all valid).
+void RunChain(const SensorConfig& cfg, size_t n, const double (&U)[4][kBlockPoints],
+              const double* pedestal, const double* T_C, const Eigen::Vector3d* sun,
+              const Conditions* at, const bool* valid, const double* normals, ElectronicsBlock& e,
+              bool adc) {
+  if (!cfg.electronics.empirical.enabled) {
+    RunElectronicsBlock(cfg.electronics, n, U, pedestal, T_C, nullptr, normals, e, adc);
+    return;
+  }
+  const Conditions default_conditions;
+  SampleInputs in[kBlockPoints];
+  for (size_t k = 0; k < n; ++k)
+    in[k] = !valid || valid[k] ? Inputs(sun[k], at ? at[k] : default_conditions) : SampleInputs{};
+  RunElectronicsBlock(cfg.electronics, n, U, pedestal, T_C, in, normals, e, adc);
+}
+
 }  // namespace
 
 void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n, uint64_t seed,
@@ -120,16 +138,8 @@ void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n
     const double* a = b.areas_mm2 + k * kNumPieces;
     b.lit[k] = (a[0] > 0) + (a[1] > 0) + (a[2] > 0) + (a[3] > 0);
   }
-  if (cfg.electronics.empirical.enabled) {  // the only stage that reads the other inputs
-    SampleInputs in[B];
-    for (size_t k = 0; k < n; ++k)
-      in[k] = valid[k] ? Inputs(sun[k], cond ? cond[k] : default_conditions) : SampleInputs{};
-    RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, T_C, in, noise ? normals : nullptr,
-                        b.electronics);
-  } else {
-    RunElectronicsBlock(cfg.electronics, n, b.ideal_V, pedestal, T_C, nullptr,
-                        noise ? normals : nullptr, b.electronics);
-  }
+  RunChain(cfg, n, b.ideal_V, pedestal, T_C, sun, cond, valid, noise ? normals : nullptr,
+           b.electronics, /*adc=*/true);
   ElectronicsBlock& e = b.electronics;
   for (size_t k = 0; k < n; ++k) {
     if (!valid[k]) {  // nothing computed (Simulate's zero sample)
@@ -193,10 +203,8 @@ void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, c
     return;
   }
   // Stages 1-2c through the electronics block (no normals, no ADC).
-  const ElectronicsParams& stages = cfg.electronics;
   constexpr size_t B = kBlockPoints;
   double cx[B], cy[B], areas[kNumPieces * B], U[4][B], pedestal[B], T_C[B];
-  SampleInputs in[B];
   ElectronicsBlock e;
   const double hole = cfg.optics.HoleArea_mm2();
   const double g = cfg.irradiance.EffectiveG_V(hole) / hole;
@@ -210,10 +218,8 @@ void NoiselessSignalsMany(const SensorConfig& cfg, const Eigen::Vector3d* sun, c
       const Conditions& a = at[c0 + k];
       pedestal[k] = Pedestal_V(cfg.irradiance, a.t_s);
       T_C[k] = a.T_C;
-      if (stages.empirical.enabled) in[k] = Inputs(s, a);
     }
-    RunElectronicsBlock(stages, m, U, pedestal, T_C, stages.empirical.enabled ? in : nullptr,
-                        nullptr, e, /*adc=*/false);
+    RunChain(cfg, m, U, pedestal, T_C, sun + c0, at + c0, nullptr, nullptr, e, /*adc=*/false);
     for (size_t k = 0; k < m; ++k)
       for (int i = 0; i < 4; ++i) out[c0 + k][i] = e.volts[i][k];
   }

@@ -100,23 +100,20 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
   MapPoints(sc, cal, m.set.sun.data(), n, 0, threads,
             {m.sweep.signals_V.data(), m.sweep.status.data(), m.error_deg.data(),
              m.est_flags.data(), m.est_alpha_x.data(), m.est_alpha_y.data(), m.fine.data()});
-  // The statistics and the FOV at accuracy in one pass over the points.
+  // The statistics into the map's reused buffers, the off-axis angles from its cache.
   std::vector<double>&fine_e = m.scratch_fine, &rad_e = m.scratch_radius;
   fine_e.clear();
   rad_e.clear();
   size_t fine_fail = 0, rad_fail = 0;
-  double bad_theta = INFINITY, max_theta = 0;
   for (size_t k = 0; k < n; ++k) {
-    const double e = m.error_deg[k], theta = m.off_axis_deg[k];
+    const double e = m.error_deg[k];
     const bool ok = !std::isnan(e);
     if (m.fine[k]) (ok ? fine_e.push_back(e) : void(++fine_fail));
-    if (theta <= radius_deg) (ok ? rad_e.push_back(e) : void(++rad_fail));
-    max_theta = std::max(max_theta, theta);
-    if (!ok || e >= threshold_deg) bad_theta = std::min(bad_theta, theta);
+    if (m.off_axis_deg[k] <= radius_deg) (ok ? rad_e.push_back(e) : void(++rad_fail));
   }
   m.fine_stats = ComputeStatsInPlace(fine_e, fine_fail);
   m.radius_stats = ComputeStatsInPlace(rad_e, rad_fail);
-  m.fov_at_accuracy_deg = std::isfinite(bad_theta) ? bad_theta : max_theta;
+  m.fov_at_accuracy_deg = FovAtAccuracy_deg(m, threshold_deg);
 }
 
 void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d* sun, size_t n,
