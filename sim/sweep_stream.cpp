@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
-#include <future>
 #include <map>
 #include <memory>
 #include <set>
@@ -134,43 +133,28 @@ StreamSummary StreamSimulate(const std::string& path, const Scenario& sc,
   const int nt = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const AttitudeSet head = src.Block(first, std::min(block, n));  // axes, temperature
   const bool temperature = head.HasTemperature();
-  // Blocks [from, n) of the file: rows k0 - first. Block b + 1 is simulated while block b is
-  // written (compressed and stored on a second thread): one write in flight, so the file is only
-  // touched by one thread at a time, in block order, and its bytes do not change. What follows a
-  // write (counts, on_block, progress, the stop check) runs once it has finished, as before.
+  // Blocks [from, n) of the file: rows k0 - first, simulated while the block before is written
+  // (OverlapBlocks, sim/io/hdf5_stream.h).
   struct Block {
-    size_t r0 = 0;
     AttitudeSet set;
     SweepResults results;
   };
   auto run =
       [&](size_t from,
           const std::function<void(size_t row0, const AttitudeSet&, const SweepResults&)>& write) {
-        Block slots[2];  // the block being written and the one being simulated, reused
-        Block* pending = nullptr;
-        std::future<void> writing;
-        auto finish = [&] {
-          writing.get();
-          const Block& d = *pending;
-          Count(d.results.status.data(), d.results.n, sum.fine, sum.saturated);
-          if (opt.on_block) opt.on_block(first + d.r0, d.set, d.results);
-          if (opt.progress) opt.progress(d.r0 + d.results.n, n);
-          StopIfRequested(opt.stop, d.r0 + d.results.n, n, path, /*resumable=*/h5);
-        };
-        for (size_t r0 = from; r0 < n; r0 += block) {
-          const size_t m = std::min(block, n - r0);
-          Block* d = &slots[(r0 / block) % 2];
-          d->r0 = r0;
-          d->set = r0 == 0 ? head : src.Block(first + r0, m);
-          RunSweepInto(sc.sensor, d->set, sc.seed, nt, opt.store_areas, first + r0, d->results);
-          if (pending) finish();
-          pending = d;
-          writing = std::async(std::launch::async, [&write, d] {
-            H5::Exception::dontPrint();  // per thread (a thread-safe HDF5): errors are exceptions
-            write(d->r0, d->set, d->results);
-          });
-        }
-        if (pending) finish();
+        OverlapBlocks<Block>(
+            from, n, block,
+            [&](Block& d, size_t r0, size_t m) {
+              d.set = r0 == 0 ? head : src.Block(first + r0, m);
+              RunSweepInto(sc.sensor, d.set, sc.seed, nt, opt.store_areas, first + r0, d.results);
+            },
+            [&](const Block& d, size_t r0, size_t) { write(r0, d.set, d.results); },
+            [&](const Block& d, size_t r0, size_t m) {
+              Count(d.results.status.data(), m, sum.fine, sum.saturated);
+              if (opt.on_block) opt.on_block(first + r0, d.set, d.results);
+              if (opt.progress) opt.progress(r0 + m, n);
+              StopIfRequested(opt.stop, r0 + m, n, path, /*resumable=*/h5);
+            });
       };
   if (!h5) {
     WriteAtomically(path, [&](const std::string& tmp) {

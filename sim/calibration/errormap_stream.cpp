@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -222,47 +221,36 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
             Store(m, p, one.sun[0], b, 0);
           }
         }
-        // Block b + 1 is mapped while block b is written on a second thread (one write in
-        // flight: the file is touched by one thread at a time, in block order); the preview,
-        // progress and stop check of a block follow its write, as before.
+        // Each block mapped while the one before is written (OverlapBlocks,
+        // sim/io/hdf5_stream.h); its preview points, progress and stop check after its write.
         struct Slot {
-          size_t r0 = 0, m = 0;
           AttitudeSet set;
           MapBlock b;
-        } slots[2];
-        Slot* pending = nullptr;
-        std::future<void> writing;
-        auto finish = [&] {
-          writing.get();
-          const Slot& d = *pending;
-          if (pv.on)
-            for (size_t j = 0; j < d.m; ++j) {
-              size_t p;
-              if (pv.Kept(d.r0 + j, &p)) Store(m, p, d.set.sun[j], d.b, j);
-            }
-          if (o.progress) o.progress("map", d.r0 + d.m, n);
-          StopIfRequested(o.stop, d.r0 + d.m, n, path, /*resumable=*/true);
         };
-        for (size_t r0 = done; r0 < n; r0 += block) {
-          Slot* d = &slots[(r0 / block) % 2];
-          d->r0 = r0;
-          d->m = std::min(block, n - r0);
-          d->set = r0 == 0 ? head : src.Block(first + r0, d->m);
-          d->b.Resize(d->m);
-          MapPoints(sc, cal, d->set.sun.data(), d->m, first + r0, nt, d->b.Columns());
-          for (size_t j = 0; j < d->m; ++j) {
-            d->b.ax[j] = AlphaX_deg(d->set.sun[j]);
-            d->b.ay[j] = AlphaY_deg(d->set.sun[j]);
-          }
-          if (pending) finish();
-          pending = d;
-          writing = std::async(std::launch::async, [&file, &f, &root, d, nt] {
-            H5::Exception::dontPrint();  // per thread (a thread-safe HDF5): errors are exceptions
-            file.Write(d->r0, d->m, d->b, nt);
-            MarkRowsDone(f, root, d->r0 + d->m);
-          });
-        }
-        if (pending) finish();
+        OverlapBlocks<Slot>(
+            done, n, block,
+            [&](Slot& d, size_t r0, size_t mm) {
+              d.set = r0 == 0 ? head : src.Block(first + r0, mm);
+              d.b.Resize(mm);
+              MapPoints(sc, cal, d.set.sun.data(), mm, first + r0, nt, d.b.Columns());
+              for (size_t j = 0; j < mm; ++j) {
+                d.b.ax[j] = AlphaX_deg(d.set.sun[j]);
+                d.b.ay[j] = AlphaY_deg(d.set.sun[j]);
+              }
+            },
+            [&](const Slot& d, size_t r0, size_t mm) {
+              file.Write(r0, mm, d.b, nt);
+              MarkRowsDone(f, root, r0 + mm);
+            },
+            [&](const Slot& d, size_t r0, size_t mm) {
+              if (pv.on)
+                for (size_t j = 0; j < mm; ++j) {
+                  size_t p;
+                  if (pv.Kept(r0 + j, &p)) Store(m, p, d.set.sun[j], d.b, j);
+                }
+              if (o.progress) o.progress("map", r0 + mm, n);
+              StopIfRequested(o.stop, r0 + mm, n, path, /*resumable=*/true);
+            });
         if (o.progress) o.progress("statistics", 0, n);
         const MapStats st = MapFileStats(root, sc.attitudes, shard, o.radius_deg, o.threshold_deg);
         m.fine_stats = st.fine;

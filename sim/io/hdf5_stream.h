@@ -10,9 +10,11 @@
 // `rows_done`, written after the data of those rows has been flushed to disk.
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -101,6 +103,38 @@ void ClearRowsDone(H5::Group& root);  // once the run is complete
 // and what is kept — "<path>.tmp" for --resume when `resumable`, nothing otherwise (a CSV).
 void StopIfRequested(const std::atomic<bool>* stop, size_t done, size_t total,
                      const std::string& path, bool resumable);
+
+// The streamed writers' block loop: blocks [from, n) of `block` rows. compute(slot, r0, m) runs on
+// the calling thread; write(slot, r0, m) then runs on a second thread while the next block is
+// computed into the other slot; after(slot, r0, m) runs on the calling thread once that write has
+// finished (counts, preview, progress, the stop check). One write in flight, writes in block
+// order: the file is touched by one thread at a time and its bytes do not depend on the overlap.
+// HDF5's automatic error printing is switched off in the writer thread too (a thread-safe HDF5
+// keeps it per thread): its errors are exceptions, rethrown here.
+template <class Slot, class Compute, class Write, class After>
+void OverlapBlocks(size_t from, size_t n, size_t block, const Compute& compute, const Write& write,
+                   const After& after) {
+  Slot slots[2];  // reused: no fresh pages per block
+  Slot* pending = nullptr;
+  size_t pending_r0 = 0, pending_m = 0;
+  std::future<void> writing;
+  auto finish = [&] {
+    writing.get();
+    after(*pending, pending_r0, pending_m);
+  };
+  for (size_t r0 = from; r0 < n; r0 += block) {
+    const size_t m = std::min(block, n - r0);
+    Slot& d = slots[(r0 / block) % 2];
+    compute(d, r0, m);
+    if (pending) finish();
+    pending = &d, pending_r0 = r0, pending_m = m;
+    writing = std::async(std::launch::async, [&write, &d, r0, m] {
+      H5::Exception::dontPrint();
+      write(d, r0, m);
+    });
+  }
+  if (pending) finish();
+}
 
 // What --resume found: the rows done in the temporary file, or why it was started afresh.
 struct ResumeInfo {
