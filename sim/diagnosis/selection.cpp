@@ -148,18 +148,79 @@ std::optional<CandidateScore> RejectedEarly(const DiagnosisOptions& opt, const C
   return sc;
 }
 
+// A candidate fitted on every sample this round.
+struct Trial {
+  const Candidate* e;
+  Fitted f;
+  Problem p;
+};
+
+// The round's ranking (the trials by delta BIC, then the screened candidates) recorded in
+// s.rounds, and the effect named from it: the best of the significant, plausible, material
+// trials, with those within the ambiguity margin; the others noted as rejected. Returns whether an
+// effect was named.
+bool NameFromTrials(const Context& ctx, State& s, std::vector<Trial>& trials,
+                    const std::vector<CandidateScore>& scores, std::vector<CandidateScore> screened,
+                    double baseline_excess) {
+  const DiagnosisOptions& opt = *ctx.opt;
+  std::vector<size_t> order(trials.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
+  std::vector<CandidateScore> sorted;
+  for (size_t i : order) sorted.push_back(scores[i]);
+  std::stable_sort(screened.begin(), screened.end(),
+                   [](const auto& a, const auto& b) { return a.delta_bic > b.delta_bic; });
+  sorted.insert(sorted.end(), screened.begin(), screened.end());
+  s.rounds.push_back(sorted);
+  // The candidates that may be named: significant, plausible, material.
+  std::vector<size_t> ok;
+  for (size_t i : order) {
+    if (!(scores[i].delta_bic > opt.significance_bic)) break;
+    const Trial& t = trials[i];
+    const double removed = Removed(s.cur.chi2, t.f.chi2, Excess(s.cur));
+    std::string why = Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e);
+    if (why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction)
+      why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (delta BIC " +
+            Fmt(scores[i].delta_bic, 3) + " on " + std::to_string(s.d.M) + " residuals)";
+    if (why.empty())
+      ok.push_back(i);
+    else
+      NoteRejected(s, scores[i], why, Removed(s.cur.chi2, t.f.chi2, baseline_excess));
+  }
+  const double named_bic = ok.empty() ? -1e300 : scores[ok[0]].delta_bic;
+  for (RejectedCandidate& r : s.rejected)
+    for (const CandidateScore& sc : sorted)
+      if (sc.name == r.name && sc.delta_bic == r.delta_bic && r.delta_bic > named_bic)
+        r.preferred = true;
+  if (ok.empty()) return false;
+  Trial& best = trials[ok[0]];
+  AddedEffect a = MakeAdded(*best.e, best.p, best.f, s.cur.v.size(), s, scores[ok[0]].delta_bic,
+                            baseline_excess);
+  for (size_t k = 1; k < ok.size(); ++k)
+    if (a.delta_bic - scores[ok[k]].delta_bic < opt.ambiguity_bic)
+      a.ambiguous_with.push_back(scores[ok[k]].name);
+  if (!a.ambiguous_with.empty()) {
+    std::vector<std::string> group{a.name};
+    group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
+    s.ambiguous.push_back(group);
+  }
+  std::erase_if(s.rejected, [&](const RejectedCandidate& r) { return r.name == a.name; });
+  for (const std::string& x : best.e->excludes) s.excluded.push_back(x);
+  s.active.push_back(best.e);
+  NoteFit(s, "the fit that named " + a.name, best.f.summary);
+  s.Adopt(std::move(best.p), std::move(best.f));
+  s.effects.push_back(a);
+  if (!s.d.passes.empty()) UpdatePath(s);  // the directions improved with the model
+  return true;
+}
+
 }  // namespace
 
 bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
   const DiagnosisOptions& opt = *ctx.opt;
-  struct Trial {
-    const Candidate* e;
-    Fitted f;
-    Problem p;
-  };
   std::vector<Trial> trials;
   std::vector<CandidateScore> scores, screened;
-  const double lnM = std::log(double(s.d.M));
   const std::string round = "round " + std::to_string(s.rounds.size() + 1);
   const bool screen = ScreensOnASubsample(opt, s);
   Screen sc;
@@ -231,56 +292,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
     if (!screened.empty()) s.rounds.push_back(screened);
     return false;
   }
-  std::vector<size_t> order(trials.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return scores[a].delta_bic > scores[b].delta_bic; });
-  std::vector<CandidateScore> sorted;
-  for (size_t i : order) sorted.push_back(scores[i]);
-  std::stable_sort(screened.begin(), screened.end(),
-                   [](const auto& a, const auto& b) { return a.delta_bic > b.delta_bic; });
-  sorted.insert(sorted.end(), screened.begin(), screened.end());
-  s.rounds.push_back(sorted);
-  // The candidates that may be named: significant, plausible, material.
-  std::vector<size_t> ok;
-  for (size_t i : order) {
-    if (!(scores[i].delta_bic > opt.significance_bic)) break;
-    const Trial& t = trials[i];
-    const double removed = Removed(s.cur.chi2, t.f.chi2, Excess(s.cur));
-    std::string why = Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e);
-    if (why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction)
-      why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (delta BIC " +
-            Fmt(scores[i].delta_bic, 3) + " on " + std::to_string(s.d.M) + " residuals)";
-    if (why.empty())
-      ok.push_back(i);
-    else
-      NoteRejected(s, scores[i], why, Removed(s.cur.chi2, t.f.chi2, baseline_excess));
-  }
-  const double named_bic = ok.empty() ? -1e300 : scores[ok[0]].delta_bic;
-  for (RejectedCandidate& r : s.rejected)
-    for (const CandidateScore& sc : sorted)
-      if (sc.name == r.name && sc.delta_bic == r.delta_bic && r.delta_bic > named_bic)
-        r.preferred = true;
-  if (ok.empty()) return false;
-  Trial& best = trials[ok[0]];
-  AddedEffect a = MakeAdded(*best.e, best.p, best.f, s.cur.v.size(), s, scores[ok[0]].delta_bic,
-                            baseline_excess);
-  for (size_t k = 1; k < ok.size(); ++k)
-    if (a.delta_bic - scores[ok[k]].delta_bic < opt.ambiguity_bic)
-      a.ambiguous_with.push_back(scores[ok[k]].name);
-  if (!a.ambiguous_with.empty()) {
-    std::vector<std::string> group{a.name};
-    group.insert(group.end(), a.ambiguous_with.begin(), a.ambiguous_with.end());
-    s.ambiguous.push_back(group);
-  }
-  std::erase_if(s.rejected, [&](const RejectedCandidate& r) { return r.name == a.name; });
-  for (const std::string& x : best.e->excludes) s.excluded.push_back(x);
-  s.active.push_back(best.e);
-  NoteFit(s, "the fit that named " + a.name, best.f.summary);
-  s.Adopt(std::move(best.p), std::move(best.f));
-  s.effects.push_back(a);
-  if (!s.d.passes.empty()) UpdatePath(s);  // the directions improved with the model
-  return true;
+  return NameFromTrials(ctx, s, trials, scores, std::move(screened), baseline_excess);
 }
 
 }  // namespace quadsun::diagnosis
