@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "geometry/disc_area_batch.h"
 #include "models/quadrature.h"
 
 namespace quadsun {
@@ -144,15 +145,42 @@ OpticsResult EvaluateOptics(const OpticsParams& p, const DetectorLayout& layout,
   const Eigen::Vector3d e1 = (a - a.dot(s) * s).normalized();
   const Eigen::Vector3d e2 = s.cross(e1);
   const double eps = p.solar_disc.angular_radius_deg * kDeg;
+  // A round thin pinhole's node spots are discs of one radius: their areas go through the batch
+  // kernel (geometry/disc_area_batch.h) in chunks, accumulated in node order as below.
+  const bool discs = p.pinhole.shape == PinholeShape::kRound &&
+                     (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0);
+  constexpr size_t kChunk = 64;
+  double cx[kChunk], cy[kChunk], w[kChunk], wz[kChunk], areas[kChunk * kNumPieces];
+  size_t m = 0;
+  auto flush = [&] {
+    DiscPiecesBatch(m, cx, cy, 0.5 * p.pinhole.diameter_mm, layout, areas);
+    for (size_t j = 0; j < m; ++j)
+      for (int i = 0; i < kNumPieces; ++i) {
+        out.pieces.area_mm2[i] += w[j] * areas[j * kNumPieces + i];
+        out.pieces_cos.area_mm2[i] += wz[j] * areas[j * kNumPieces + i];
+      }
+    m = 0;
+  };
+  double rho = -1, cg = 0, sg = 0;  // the nodes of a ring share rho: one cos and sin per ring
   for (const auto& node : rule.nodes) {
-    const double g = eps * node.rho;
-    const Eigen::Vector3d sq =
-        std::cos(g) * s + std::sin(g) * (node.cos_az * e1 + node.sin_az * e2);
+    if (node.rho != rho) {
+      rho = node.rho;
+      cg = std::cos(eps * rho);
+      sg = std::sin(eps * rho);
+    }
+    const Eigen::Vector3d sq = cg * s + sg * (node.cos_az * e1 + node.sin_az * e2);
     if (!(sq.z() > 0)) continue;
+    if (discs) {
+      const Eigen::Vector2d c = DiscCentre_D(p, sq);
+      cx[m] = c.x(), cy[m] = c.y(), w[m] = node.weight, wz[m] = node.weight * sq.z();
+      if (++m == kChunk) flush();
+      continue;
+    }
     const SpotPieces pieces = ShapePieces(ProjectSpot(p, sq), layout);
     Accumulate(out.pieces, pieces, node.weight);
     Accumulate(out.pieces_cos, pieces, node.weight * sq.z());
   }
+  if (m > 0) flush();
   return out;
 }
 

@@ -21,6 +21,9 @@
 //   Pieces are the intensity-weighted average over the disc by a product rule: Gauss-Legendre in
 //   phi (rho = sin phi, which makes I rho drho = (1 - u + u cos phi) sin phi cos phi dphi smooth)
 //   and the trapezoid rule in azimuth. Accuracy: see tests/models/optics_test.cpp (SolarDisc*).
+//   With a round thin pinhole the nodes' spots are discs of one radius, computed by the batch area
+//   kernel (geometry/disc_area_batch.h: the same closed form, vector acos within 4 ulp) and summed
+//   in node order; other shapes take ShapePieces per node.
 #include <Eigen/Core>
 #include <string>
 

@@ -136,7 +136,12 @@ void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n
     T_C[k] = valid[k] ? at.T_C : kDefaultTemperature_C;
     pedestal[k] = Pedestal_V(cfg.irradiance, at.t_s);
     const double* a = b.areas_mm2 + k * kNumPieces;
-    b.lit[k] = (a[0] > 0) + (a[1] > 0) + (a[2] > 0) + (a[3] > 0);
+    // Lit: more than kLitAreaFraction of the spot's area on the element, so that the rounding residue
+    // (~1e-19 mm^2) of a closed form on an element the spot misses is not counted.
+    double spot = 0;
+    for (int i = 0; i < kNumPieces; ++i) spot += a[i];
+    const double lit_area = kLitAreaFraction * spot;
+    b.lit[k] = (a[0] > lit_area) + (a[1] > lit_area) + (a[2] > lit_area) + (a[3] > lit_area);
   }
   RunChain(cfg, n, b.ideal_V, pedestal, T_C, sun, cond, valid, noise ? normals : nullptr,
            b.electronics, /*adc=*/true);

@@ -15,11 +15,15 @@
 
 namespace quadsun {
 
+// An element is lit when it holds more than this fraction of the spot's area: a closed form on an
+// element the spot misses leaves a rounding residue (~1e-19 mm^2) that must not count.
+inline constexpr double kLitAreaFraction = 1e-12;
+
 // Per-point status bits.
 enum StatusBits : uint32_t {
   kStatusOk = 0,
   kStatusInvalidSun = 1u << 0,  // not a finite unit vector with sz > 0: nothing computed
-  kStatusSpotOff = 1u << 1,     // no element lit
+  kStatusSpotOff = 1u << 1,     // no element lit (lit: see kLitAreaFraction)
   kStatusCoarse = 1u << 2,      // fewer than 3 elements lit (outside fine mode)
   kStatusSaturated = 1u << 3,   // some channel at U_sat
   kStatusAdcClipped = 1u << 4,  // some channel outside [0, FS] before the ADC
@@ -40,7 +44,7 @@ struct Sample {
   std::array<int32_t, 4> counts{};
   Eigen::Vector2d spot_centre_D_mm = Eigen::Vector2d::Zero();
   double cos_theta = 0;
-  int lit_elements = 0;
+  int lit_elements = 0;  // elements holding more than kLitAreaFraction of the spot's area
   uint32_t status = kStatusOk;
 };
 

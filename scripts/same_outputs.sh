@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Do two quadsun binaries write the same numbers? For kernel work that must not change results
-# (issue 24: "files identical before and after"): runs 23 cases — simulate with every effect
-# switch (plain and per-point optics, saturation with crosstalk, wiring, temperature, stray light,
+# (issue 24: "files identical before and after"): runs 25 cases — simulate with every effect
+# switch (plain and per-point optics, the solar disc with and without a thick mask, saturation with crosstalk, wiring, temperature, stray light,
 # empirical rate term, ADC off), CSV, and errormap with every algorithm and the saturation
 # compensation — with each binary, then compares every dataset bit for bit (the files' one
 # timestamp aside) and the JSON/CSV text byte for byte.
@@ -33,6 +33,9 @@ run() {  # binary, output folder
   "$B" simulate "$S/horyu4.toml" "${G[@]}" --out "$O/nonoise.h5" --set effects.noise.enabled=false \
     --set effects.refraction.enabled=true
   "$B" simulate "$S/horyu4.toml" "${G[@]}" --out "$O/mask.h5" --set effects.mask_thickness.enabled=true
+  "$B" simulate "$S/horyu4.toml" "${G[@]}" --out "$O/sun.h5" --set effects.solar_disc.enabled=true
+  "$B" simulate "$S/horyu4.toml" "${G[@]}" --out "$O/sun_mask.h5" --set effects.solar_disc.enabled=true \
+    --set effects.mask_thickness.enabled=true
   "$B" simulate "$S/horyu4_spin.toml" --compression none --quiet --out "$O/spin.h5" \
     --set effects.stray_light.enabled=true --set effects.stray_light.pedestal_V=0.02 \
     --set 'effects.stray_light.cos_V=[0.01]'
@@ -72,6 +75,14 @@ for name in sorted(os.listdir(a)):
     else:
         diff = [] if open(pa, "rb").read() == open(pb, "rb").read() else ["text"]
     print(("same " if not diff else "DIFF ") + name + (" " + ",".join(diff) if diff else ""))
+    for k in diff if name.endswith(".h5") else []:  # how far, for the float datasets that differ
+        if k in da and k in db and da[k].dtype.kind == "f" and da[k].shape == db[k].shape:
+            x, y = da[k].astype(float), db[k].astype(float)
+            m = np.isfinite(x) & np.isfinite(y)
+            scale = max(np.abs(x[m]).max(), 1e-300) if m.any() else 1.0
+            print(f"     {k}: max |old - new| = {np.abs(x[m] - y[m]).max():.3g}"
+                  f" ({np.abs(x[m] - y[m]).max() / scale:.3g} of max |old|), NaN pattern "
+                  + ("same" if (np.isnan(x) == np.isnan(y)).all() else "DIFFERS"))
     bad += bool(diff)
 print(f"{bad} of {len(os.listdir(a))} files differ")
 sys.exit(1 if bad else 0)

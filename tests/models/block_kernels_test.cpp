@@ -201,11 +201,13 @@ TEST(SimulateBlock, EqualsItsStagesRunOneSampleAtATime) {
             RunElectronics(cfg.electronics, U, Pedestal_V(cfg.irradiance, at[k].t_s),
                            cfg.electronics.noise.enabled ? normals + 4 * k : nullptr, in);
         int lit = 0;
+        double spot = 0;
+        for (double a : pieces.area_mm2) spot += a;
         for (int i = 0; i < 4; ++i) {
           ASSERT_TRUE(SameBits(b.electronics.volts[i][k], e.volts[i]))
               << SimdName(level) << " trial " << trial << " sample " << k;
           ASSERT_EQ(b.electronics.counts[i][k], e.counts[i]);
-          lit += pieces.area_mm2[i] > 0;
+          lit += pieces.area_mm2[i] > kLitAreaFraction * spot;
         }
         uint32_t status = 0;
         if (lit == 0) status |= kStatusSpotOff;

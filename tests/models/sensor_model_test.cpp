@@ -137,6 +137,25 @@ TEST(SensorModel, StatusFlags) {
   EXPECT_TRUE(Simulate(sat, one, 1, 0).status & kStatusSaturated);
 }
 
+// A spot wholly in the upper half (centre y >= r + g/2 + 0.01 mm: A and B only, C and D exactly
+// 0 in exact arithmetic) lights at most two elements, wherever it falls along x: the closed form's
+// rounding residue on C and D (~1e-16 of the spot, the default grid had 216 such points of 6561)
+// is not counted as lit, nor flags the point as in the fine mode.
+TEST(SensorModel, LitIgnoresTheRoundingResidueOnElementsTheSpotMisses) {
+  const SensorConfig c;
+  const double h = c.optics.pinhole.height_mm, r = 0.5 * c.optics.pinhole.diameter_mm;
+  const double y = r + 0.5 * c.layout.gap_mm + 0.01;
+  int residues = 0;
+  for (int j = 0; j <= 2000; ++j) {
+    const double x = -0.6 + 1.2 * j / 2000;
+    const Sample smp = Simulate(c, Eigen::Vector3d(-x / h, -y / h, 1).normalized(), 1, j);
+    ASSERT_LE(smp.lit_elements, 2) << "x " << x;
+    EXPECT_TRUE(smp.status & kStatusCoarse) << "x " << x;
+    residues += smp.pieces.Element(2) > 0 || smp.pieces.Element(3) > 0;
+  }
+  RecordProperty("residues", residues);  // how many an "area > 0" rule would have counted
+}
+
 // The truthless diagnosis fits with NoiselessSignals: it must be the chain simulate runs (bit for bit
 // on the per-point path, here the solar disc; to the kernels' agreement beside the vectorised round
 // pinhole), saturation and crosstalk included; and the scale multiplies the ideal signals before

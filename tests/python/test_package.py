@@ -288,9 +288,9 @@ import sys, time, quadsun
 scenarios, call = sys.argv[1], sys.argv[2]
 s = quadsun.Scenario.load(scenarios + "/horyu4.toml", ["attitudes.alpha_x_deg.n=4001",
                                                         "attitudes.alpha_y_deg.n=4001"])
-if call == "diagnose":  # 17 500 samples of a spin with a planted offset: several seconds
+if call == "diagnose":  # 175 000 samples of a spin with a planted offset: several seconds
     spin = scenarios + "/horyu4_spin.toml"
-    recording = quadsun.Scenario.load(spin, ["attitudes.duration_s=20000",
+    recording = quadsun.Scenario.load(spin, ["attitudes.duration_s=200000",
                                              "effects.detector_offset.enabled=true",
                                              "effects.detector_offset.dx_mm=0.02"]).simulate(
         areas=False)
@@ -320,7 +320,7 @@ def test_ctrl_c_interrupts_a_long_call(call):
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
     waited = time.monotonic() - sent
-    # Uninterrupted: 1.6e7 points, tens of seconds; the diagnosis 6 s on 2 cores (1 thread here).
+    # Uninterrupted: 1.6e7 points, tens of seconds; the diagnosis ~10 s (1 thread here).
     assert out.startswith("interrupted"), out
     assert waited < 5, waited
 
