@@ -88,7 +88,24 @@ void BM_DiscPiecesScalar(benchmark::State& st) {
 }
 BENCHMARK(BM_DiscPiecesScalar)->Arg(0);
 
-void BM_ArcEngine(benchmark::State& st) {  // the general engine (lens, square, ...) on discs
+// The thick-mask lens (centres 0.01 mm apart): the general arc-polygon engine (squares, and
+// lenses before geometry/lens_area.h) and the lens's own closed form, on the same spots.
+void BM_ArcEngine(benchmark::State& st) {
+  const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
+  const std::array<double, 4> lines = kLayout.Lines();
+  size_t i = 0;
+  for (auto _ : st) {
+    const Spot& p = spots[i++ & 4095];
+    const LensSpot l{p.x, p.y, p.x + 0.01, p.y, kR};
+    double ax = 0, ay = 0;
+    const ArcPolygon<double> poly = ShapeToArcPolygon<double>(SpotShape(l), ax, ay);
+    benchmark::DoNotOptimize(RegionPieces<double>(poly, ax, ay, lines, ShapeArea(l)));
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_ArcEngine)->Arg(0);
+
+void BM_LensPieces(benchmark::State& st) {
   const auto spots = Spots(static_cast<int>(st.range(0)), 4096);
   size_t i = 0;
   for (auto _ : st) {
@@ -97,7 +114,7 @@ void BM_ArcEngine(benchmark::State& st) {  // the general engine (lens, square, 
   }
   st.SetItemsProcessed(st.iterations());
 }
-BENCHMARK(BM_ArcEngine)->Arg(0);
+BENCHMARK(BM_LensPieces)->Arg(0);
 
 void BM_CgalOracle(benchmark::State& st) {
   const auto spots = Spots(static_cast<int>(st.range(0)), 64);
@@ -114,6 +131,6 @@ BENCHMARK(BM_CgalOracle)->Arg(0)->MinTime(0.5);
 }  // namespace quadsun
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, {"BM_CgalOracle/0", "BM_DiscPiecesScalar/0"},
-                                       "spot");
+  return quadsun::bench::RunWithRatios(
+      argc, argv, {"BM_CgalOracle/0", "BM_DiscPiecesScalar/0", "BM_ArcEngine/0"}, "spot");
 }

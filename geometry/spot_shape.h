@@ -22,8 +22,8 @@ using SpotShape = std::variant<DiscSpot, LensSpot, SquareSpot>;
 
 // Exact area of the spot [mm^2].
 double ShapeArea(const SpotShape& shape);
-// The ten pieces; discs use the closed form (geometry/disc_area.h), other shapes the arc-polygon
-// engine. Pieces sum to ShapeArea up to rounding.
+// The ten pieces; discs use the closed form (geometry/disc_area.h), lenses theirs
+// (geometry/lens_area.h), squares the arc-polygon engine. Pieces sum to ShapeArea up to rounding.
 SpotPieces ShapePieces(const SpotShape& shape, const DetectorLayout& layout);
 
 // The shape as an arc polygon relative to its anchor point (returned in ax, ay).

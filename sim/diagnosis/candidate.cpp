@@ -26,6 +26,11 @@ double ArrayMean(const Candidate& e, const SensorConfig& c) {
 
 }  // namespace
 
+bool TriedTruthless(const Candidate& e, const SensorConfig& nominal, bool fit_intensity) {
+  if (!e.moves_spot_only) return true;
+  return e.truthless_via_cosine && nominal.irradiance.cosine.enabled && !fit_intensity;
+}
+
 bool InNominal(const Candidate& e, const SensorConfig& n) {
   if (!e.switch_key) return false;  // a design value: always in the model, a value to refine
   if (Get(n, e.switch_key) == 0) return false;

@@ -68,6 +68,7 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   const double sigma0 = ProvisionalSigma(nominal, opt);
   ctx.lit_V = std::max(10 * sigma0, 0.01 * ctx.G0);
   SelectSamples(rec, opt, ctx.lit_V, d);
+  if (opt.truthless) d.tan_bound = FineFieldTan(nom);
   ctx.facts.has_temperature = d.has_temperature;
   ctx.facts.has_time = !rec.t_s.empty();
   ctx.facts.t_span = d.t_span;
@@ -223,6 +224,14 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
   out.regions_after = Locate(s.d, s.Directions(), ForLocate(s.d, model), s.cur.v[0], out.map_after);
   out.samples_used = s.samples_used;
   out.untested = s.untested;
+  if (s.d.truthless) {
+    out.field_edge_tan = s.d.tan_bound;
+    for (size_t k = 0; k < s.cur.nuisance.size(); ++k)
+      if ((s.d.coarse.empty() || !s.d.coarse[k]) &&
+          std::max(std::abs(s.cur.nuisance[k][0]), std::abs(s.cur.nuisance[k][1])) >=
+              s.d.tan_bound * (1 - 1e-12))
+        ++out.at_field_edge;
+  }
   out.effects = s.effects;
   out.rejected = s.rejected;
   out.ambiguous = s.ambiguous;

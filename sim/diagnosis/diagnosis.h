@@ -32,7 +32,9 @@
 //    at every evaluation (variable projection); samples with at least three channels above
 //    max(10 sigma, 1 % G) are used (four with fit_intensity), and effects that only move the spot
 //    (offset, rotation, height, refraction) are not candidates: a direction absorbs them exactly
-//    or to first order. The noise comes from --noise or the nominal model's noise switch: without
+//    or to first order — except the detector offset when the cosine factor is on and the
+//    intensity is not fitted (Candidate::truthless_via_cosine: the cosine of the direction that
+//    puts the spot back differs to first order in the offset). The noise comes from --noise or the nominal model's noise switch: without
 //    sun vectors it cannot be told from model error sample by sample. With time stamps, samples with
 //    fewer lit channels are placed on the direction path in time of their pass (problem.h, Data),
 //    their weights carrying the path's own error.
@@ -217,6 +219,10 @@ struct Diagnosis {
   // Truthless: lit samples that could not be tested (no time stamps, or too far from the fine
   // samples of their pass to be placed on its direction path); the verdict says how many.
   size_t untested = 0;
+  // Truthless: fine samples whose final direction is held at the edge of the field where 3-4
+  // elements can be lit (Data::tan_bound): the model cannot place them inside it.
+  size_t at_field_edge = 0;
+  double field_edge_tan = 0;         // that bound on |tan alpha| (0 in truth mode)
   std::vector<std::string> skipped;  // reasons (first 20)
   FitQuality baseline, final;
   FittedParameter G_baseline, G_final;

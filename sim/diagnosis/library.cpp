@@ -56,6 +56,7 @@ const std::vector<Candidate> kRows = {
      .physics = "the detector is displaced from the pinhole axis (assembly tolerance)",
      .switch_key = "effects.detector_offset.enabled",
      .moves_spot_only = true,
+     .truthless_via_cosine = true,
      .params = {{.key = "effects.detector_offset.dx_mm",
                  .scale = 0.01,
                  .lo = -2,

@@ -86,7 +86,12 @@ struct Candidate {
   const char* switch_key = nullptr;
   // With a switch: also needs this value > 0 to be in the nominal model.
   const char* present_key = nullptr;
-  bool moves_spot_only = false;  // absorbed by a free direction (not a truthless candidate)
+  bool moves_spot_only = false;  // absorbed by a free direction (not a truthless candidate) ...
+  // ... except through the cosine factor: a detector offset (dx, dy) moves the spot against the
+  // direction, so a free direction that puts the spot back sees cos(theta) of another direction,
+  // T ~ 1 + (dx tan alpha_x + dy tan alpha_y) / h to first order. Tried truthless when the
+  // nominal has the cosine factor and the intensity is not fitted per sample (TruthlessTried).
+  bool truthless_via_cosine = false;
   std::vector<CandidateParam> params = {};
   // An array fitted with its mean fixed at 1 (the overall level is G): the parameters are its first
   // elements, this key the last, = (n + 1) - sum of the others; start values normalised to mean 1.
@@ -117,6 +122,10 @@ const Candidate* FindCandidate(const std::string& name);
 // The switches of models/effects.h that are not candidates, each with the reason.
 const std::vector<std::pair<std::string, std::string>>& ExcludedSwitches();
 
+// Whether e is a truthless candidate under the nominal model: not an effect a free direction
+// absorbs (moves_spot_only), or one the cosine factor reveals (truthless_via_cosine) with the
+// cosine on and no per-sample intensity.
+bool TriedTruthless(const Candidate& e, const SensorConfig& nominal, bool fit_intensity);
 // Whether the nominal model already carries the effect (so the generator cannot hide it).
 bool InNominal(const Candidate& e, const SensorConfig& nominal);
 // Start values of the parameters: the nominal model's (when it has the effect) or start_when_off.

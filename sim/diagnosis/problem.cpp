@@ -81,7 +81,9 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
             es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
         }
       };
-      stopped += SolveSampleDirections(res, q.data(), m, np, e.data()).stopped;
+      DirectionSolveOptions o;
+      o.tan_bound = d->tan_bound;
+      stopped += SolveSampleDirections(res, q.data(), m, np, e.data(), o).stopped;
       for (size_t j = 0; j < m; ++j) {
         const size_t k = idx[j];
         for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
@@ -192,6 +194,19 @@ Eigen::Vector3d StartDirection(const Channels& y, const SensorConfig& c) {
   };
   const double r = 0.5 * c.optics.pinhole.diameter_mm, h = c.optics.pinhole.height_mm;
   return Eigen::Vector3d(-r * inv(x0) / h, -r * inv(y0) / h, 1.0);
+}
+
+double FineFieldTan(const SensorConfig& c) {
+  const OpticsParams& o = c.optics;
+  const double rho = o.pinhole.shape == PinholeShape::kRound
+                         ? 0.5 * o.pinhole.diameter_mm
+                         : 0.5 * std::sqrt(2.0) * o.pinhole.diameter_mm;
+  double off = 0;
+  if (o.detector_offset.enabled)
+    off = std::max(std::abs(o.detector_offset.dx_mm), std::abs(o.detector_offset.dy_mm));
+  double h = o.pinhole.height_mm;
+  if (o.refraction.enabled) h -= o.refraction.window_thickness_mm * (1 - 1 / o.refraction.index);
+  return kFineFieldMargin * (rho + c.layout.HalfGap() + off) / std::max(h, 1e-9);
 }
 
 }  // namespace quadsun::diagnosis

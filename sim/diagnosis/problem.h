@@ -64,6 +64,9 @@ struct Data {
   // Per entry of a coarse sample: the noise with the path's own error added,
   // sqrt(sigma^2 + var_path (dV/du^2 + dV/dv^2)), var_path the path's held-out direction error.
   std::vector<double> coarse_sigma;
+  // Truthless: the largest |tan alpha_x|, |tan alpha_y| a fine sample's direction is solved at (the
+  // field where 3-4 elements can be lit, FineFieldTan); infinite in truth mode.
+  double tan_bound = INFINITY;
   // Lit samples the fit could not use (truthless: no time stamps, or not placeable on a path).
   std::vector<Channels> untested;
   // Drops every sample (and what is built on them: passes, coarse weights, untested), keeping the
@@ -137,5 +140,15 @@ std::vector<Channels> ModelValues(const Problem& p, const std::vector<double>& v
 
 // Initial directions for truthless mode from the ratios of a round spot (gap ignored).
 Eigen::Vector3d StartDirection(const Channels& y, const SensorConfig& c);
+
+// Margin on the fine field for the geometry the search may change (height, diameter, offset).
+inline constexpr double kFineFieldMargin = 1.5;
+// The largest |tan alpha| per axis at which a spot can light elements on both sides of a gap line
+// (3-4 lit: a fine sample) under c, with the margin: the spot's centre, at -h_eff tan alpha minus the
+// detector offset, must lie within its half-extent rho (r, or the square's half diagonal) plus g/2
+// of the line:
+//   |tan alpha| <= kFineFieldMargin (rho + g/2 + |offset|) / h_eff,
+// h_eff = h - w (1 - 1/n) with a window (refraction; small-angle).
+double FineFieldTan(const SensorConfig& c);
 
 }  // namespace quadsun::diagnosis

@@ -144,6 +144,10 @@ std::string DiagnosisJson(const Diagnosis& d) {
                   {"skipped", d.samples_skipped},
                   {"skipped_reasons", d.skipped},
                   {"untested", d.untested}};
+  if (d.truthless) {
+    j["samples"]["at_field_edge"] = d.at_field_edge;
+    j["samples"]["field_edge_tan"] = Num(d.field_edge_tan);
+  }
   j["samples_used"] = d.samples_used;
   j["samples_skipped"] = d.samples_skipped;
   j["baseline"] = Quality(d.baseline);

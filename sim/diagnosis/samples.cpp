@@ -58,6 +58,8 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
   if (!rec.t_s.empty())
     d.t_span = *std::max_element(rec.t_s.begin(), rec.t_s.end()) -
                *std::min_element(rec.t_s.begin(), rec.t_s.end());
+  // Time stamps that do not advance (a grid's t column of zeros) place nothing on a path.
+  const bool timed = !rec.t_s.empty() && d.t_span > 0;
   for (size_t k = 0; k < rec.sun.size(); ++k) {
     const Channels& y = rec.signals[k];
     if (opt.truthless) {
@@ -65,8 +67,8 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
       for (double v : light ? light(y) : y) lit += v > lit_V;
       const bool fine = lit >= (opt.fit_intensity ? 4 : 3);
       // A sample whose own channels do not determine its direction is placed on the direction path
-      // in time (needs time stamps, and light).
-      if (!fine && (rec.t_s.empty() || lit == 0)) {
+      // in time (needs time stamps that advance, and light).
+      if (!fine && (!timed || lit == 0)) {
         if (lit > 0) d.untested.push_back(y);
         continue;
       }
@@ -93,8 +95,71 @@ Data SubsampleAt(const Data& d, const std::vector<size_t>& keep) {
     s.at.push_back(d.at[k]);
     for (int i = 0; i < 4; ++i) s.use.push_back(d.use[4 * k + i]);
   }
+  // Truthless with direction paths: the kept coarse samples, their weights, and the passes
+  // renumbered (a coarse sample is placed through the kept fine samples of its pass).
+  const bool any_coarse = std::any_of(keep.begin(), keep.end(),
+                                      [&](size_t k) { return !d.coarse.empty() && d.coarse[k]; });
+  if (any_coarse) {
+    std::vector<size_t> at(d.y.size(), SIZE_MAX);
+    for (size_t j = 0; j < keep.size(); ++j) at[keep[j]] = j;
+    for (size_t k : keep) s.coarse.push_back(d.coarse[k]);
+    if (!d.coarse_sigma.empty())
+      for (size_t k : keep)
+        for (int i = 0; i < 4; ++i) s.coarse_sigma.push_back(d.coarse_sigma[4 * k + i]);
+    for (const Data::Pass& pass : d.passes) {
+      Data::Pass q;
+      q.t_mid = pass.t_mid, q.t_half = pass.t_half;
+      for (size_t k : pass.fine)
+        if (at[k] != SIZE_MAX) q.fine.push_back(at[k]);
+      for (size_t k : pass.coarse)
+        if (at[k] != SIZE_MAX) q.coarse.push_back(at[k]);
+      if (!q.coarse.empty()) s.passes.push_back(std::move(q));
+    }
+  }
   s.M = std::count(s.use.begin(), s.use.end(), 1);
   return s;
+}
+
+std::vector<size_t> WholePasses(const Data& d, const std::vector<size_t>& keep, size_t budget) {
+  const size_t N = d.y.size();
+  std::vector<uint8_t> chosen(N, 0);
+  for (size_t k : keep)
+    if (d.coarse.empty() || !d.coarse[k]) chosen[k] = 1;
+  const size_t P = d.passes.size();
+  auto size = [&](size_t p) { return d.passes[p].fine.size() + d.passes[p].coarse.size(); };
+  std::vector<uint8_t> taken(P, 0);
+  size_t used = 0;
+  auto take = [&](size_t p) {
+    if (taken[p] || used + size(p) > budget) return;
+    taken[p] = 1, used += size(p);
+    for (size_t k : d.passes[p].fine) chosen[k] = 1;
+    for (size_t k : d.passes[p].coarse) chosen[k] = 1;
+  };
+  // Half the budget: the passes with the brightest coarse samples (saturated elements and their
+  // neighbours' leaked signal), the brightest first ...
+  std::vector<double> peak(P, 0);
+  for (size_t p = 0; p < P; ++p)
+    for (size_t k : d.passes[p].coarse)
+      for (int i = 0; i < 4; ++i) peak[p] = std::max(peak[p], d.y[k][i]);
+  std::vector<size_t> order(P);
+  for (size_t p = 0; p < P; ++p) order[p] = p;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return peak[a] > peak[b]; });
+  for (size_t p : order) {
+    if (used >= budget / 2) break;
+    take(p);
+  }
+  // ... the rest evenly spaced in recording order (time, temperature, the orbit's phases).
+  const size_t room = budget - std::min(budget, used);
+  size_t mean = 0;
+  for (size_t p = 0; p < P; ++p) mean += size(p);
+  mean = P ? std::max<size_t>(1, mean / P) : 1;
+  const size_t want = std::min(P, room / mean);
+  for (size_t j = 0; j < want; ++j) take(j * P / want);
+  std::vector<size_t> out;
+  for (size_t k = 0; k < N; ++k)
+    if (chosen[k]) out.push_back(k);
+  return out;
 }
 
 Data Subsample(const Data& d, size_t n) {

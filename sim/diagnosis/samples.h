@@ -34,8 +34,15 @@ void SelectSamples(const Recording& rec, const DiagnosisOptions& opt, double lit
 
 // At most n of the samples that fix their own direction, evenly spaced (settings kept).
 Data Subsample(const Data& d, size_t n);
-// The samples `keep` (indices into d, ascending) with d's settings.
+// The samples `keep` (indices into d, ascending) with d's settings. Truthless with direction
+// paths: kept coarse samples keep their flag and weights, the passes are renumbered to the kept
+// samples; a coarse sample must be kept with the fine samples of its pass (WholePasses).
 Data SubsampleAt(const Data& d, const std::vector<size_t>& keep);
+// The fine samples of `keep` and whole passes (every fine and coarse sample of a pass, so that the
+// coarse ones are placed as in d), about `budget` samples of them: half the passes with the
+// brightest coarse samples, the brightest first, the rest evenly spaced in recording order.
+// Ascending indices; deterministic.
+std::vector<size_t> WholePasses(const Data& d, const std::vector<size_t>& keep, size_t budget);
 
 // At most n samples (fewer where the parts overlap) that keep what identifies the candidates, for
 // the screening of a selection round (sim/diagnosis/selection.cpp), none chosen for its own

@@ -18,7 +18,7 @@ namespace {
 constexpr double kScreenFraction = 0.1;
 
 // Screening on a subsample: a recording of more than DiagnosisOptions::screen_above_samples
-// samples (default 8000; truth mode, or truthless without direction paths) has each round's
+// samples (default 8000) has each round's
 // candidates fitted first on kScreenSamples of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
 // direction cells — none chosen for its own residual), the current model refitted there too, and
 // judged by the delta BIC there (nested fits on the same samples). Fitted on every sample: the
@@ -26,6 +26,8 @@ constexpr double kScreenFraction = 0.1;
 // The others are reported with the subsample's delta BIC (screened_on: on the subsample's scale,
 // not the recording's). An effect too weak to show on the subsample is missed: the price of a
 // cost that grows with the data only through the contenders' fits and the fixed stages.
+// Truthless with direction paths, half the subsample is whole passes (WholePasses: the coarse
+// samples placed through their pass's fine samples, as on every sample).
 constexpr size_t kScreenSamples = 4000, kContenders = 4;
 
 // Whether candidate e is tried in a round now.
@@ -33,7 +35,7 @@ bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
   const SensorConfig& nom = ctx.Nominal();
   if (std::find(s.active.begin(), s.active.end(), &e) != s.active.end()) return false;
   if (std::find(s.excluded.begin(), s.excluded.end(), e.name) != s.excluded.end()) return false;
-  if (ctx.opt->truthless && e.moves_spot_only) return false;
+  if (ctx.opt->truthless && !TriedTruthless(e, nom, ctx.opt->fit_intensity)) return false;
   if (e.alternatives) return false;  // a wiring row: WiringStep
   if (!NotTriedReason(ctx, e).empty()) return false;
   if (e.params.empty() && InNominal(e, nom)) return false;  // a switch already on: nothing to fit
@@ -100,8 +102,7 @@ struct Screen {
 };
 
 bool ScreensOnASubsample(const DiagnosisOptions& opt, const State& s) {
-  return opt.screen_above_samples > 0 && s.d.y.size() > opt.screen_above_samples &&
-         s.d.passes.empty();
+  return opt.screen_above_samples > 0 && s.d.y.size() > opt.screen_above_samples;
 }
 
 void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
@@ -110,7 +111,12 @@ void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
   for (size_t k = 0; k < misfit.size(); ++k)
     for (int i = 0; i < 4; ++i)
       if (s.d.use[4 * k + i]) misfit[k] += std::pow((s.d.y[k][i] - model[k][i]) / s.d.sigma, 2);
-  const std::vector<size_t> keep = ScreeningSamples(s.d, misfit, s.Directions(), kScreenSamples);
+  // With direction paths: half the subsample as whole passes, so that its coarse samples are
+  // placed as on every sample.
+  const bool paths = !s.d.passes.empty();
+  std::vector<size_t> keep =
+      ScreeningSamples(s.d, misfit, s.Directions(), paths ? kScreenSamples / 2 : kScreenSamples);
+  if (paths) keep = WholePasses(s.d, keep, kScreenSamples / 2);
   sc.d = SubsampleAt(s.d, keep);
   sc.p = MakeProblem(sc.d, s.base, s.cur.v[0], s.active, s.cur.v, ctx.Nominal());
   if (s.d.truthless)

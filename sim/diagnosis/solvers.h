@@ -70,6 +70,9 @@ struct DirectionSolveOptions {
   double lambda0 = 1e-3;    // initial Levenberg damping
   double ftol = 1e-10;      // relative cost reduction under which a sample is converged
   double xtol = 1e-10;      // step length under which a sample is converged
+  // |u|, |v| <= tan_bound: the start and every step are projected onto the box (the field a
+  // sample can be seen in, Data::tan_bound); infinite: unbounded.
+  double tan_bound = INFINITY;
 };
 
 struct DirectionSolveSummary {
@@ -100,6 +103,13 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
     es.resize(pts.size());
     if (!pts.empty()) res(pts.data(), ks.data(), pts.size(), es.data());
   };
+  const double b = o.tan_bound;
+  auto bound = [b](Eigen::Vector3d& x) {
+    x[0] = std::clamp(x[0], -b, b);
+    x[1] = std::clamp(x[1], -b, b);
+  };
+  if (std::isfinite(b))
+    for (size_t k = 0; k < n; ++k) bound(q[k]);
   pts.assign(q, q + n);
   ks.resize(n);
   for (size_t k = 0; k < n; ++k) ks[k] = k;
@@ -137,6 +147,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
         if (np < 3) delta[2] = 0;
         if (np < 2) delta[1] = 0;
         qn[k] = q[k] + delta;
+        if (std::isfinite(b)) bound(qn[k]);
         pts.push_back(qn[k]), ks.push_back(k);
       }
       if (pts.empty()) break;

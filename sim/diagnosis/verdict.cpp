@@ -179,7 +179,8 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
            "factor):";
       int n = 0;
       for (const Candidate& e : Candidates())
-        if (e.moves_spot_only) v << (n++ ? ", " : " ") << e.name;
+        if (!TriedTruthless(e, out.fitted.sensor, opt.fit_intensity))
+          v << (n++ ? ", " : " ") << e.name;
       v << ".";
     }
     if (!out.rejected.empty()) {
@@ -193,6 +194,11 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
     v << " (" << out.untested
       << " lit samples were not tested: too dim to fix their own direction, and not placeable on "
          "a direction path in time; what they hold, e.g. saturated elements, is not seen.)";
+  if (out.at_field_edge > 0)
+    v << " (" << out.at_field_edge
+      << " samples' directions were held at the edge of the field where three elements can be lit"
+         " (|tan alpha| <= "
+      << Fmt(out.field_edge_tan, 3) << "): the model does not place them inside it.)";
   out.verdict = v.str();
 }
 

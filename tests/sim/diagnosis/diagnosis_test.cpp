@@ -135,11 +135,56 @@ TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
   EXPECT_EQ(d.effects[0].name, "saturation");
   ExpectRecovered(d.effects[0], truth);
   ExpectNoiseLevel(d);
-  // Effects that only move the spot are not candidates: a free direction absorbs them.
-  for (const CandidateScore& c : d.rounds[0])
-    EXPECT_TRUE(c.name != "detector_offset" && c.name != "height" && c.name != "refraction" &&
-                c.name != "detector_rotation")
+  // Effects that only move the spot are not candidates: a free direction absorbs them — all but
+  // the detector offset, which the cosine factor reveals (the orbit's nominal has it on and the
+  // intensity is not fitted).
+  bool offset_tried = false;
+  for (const CandidateScore& c : d.rounds[0]) {
+    EXPECT_TRUE(c.name != "height" && c.name != "refraction" && c.name != "detector_rotation")
         << c.name;
+    offset_tried |= c.name == "detector_offset";
+  }
+  EXPECT_TRUE(offset_tried);
+}
+
+// Without attitude a detector offset (dx, dy) is absorbed by the direction up to the cosine
+// factor: the direction that puts the spot back has cos(theta) of another direction, a tilt
+// T ~ 1 + (dx tan alpha_x + dy tan alpha_y) / h. On a ±8° grid with only an offset planted, the
+// truthless search names it (or an effect the data cannot tell from it, with it among the
+// ambiguous), its value recovered where named; with the intensity fitted per sample (which absorbs
+// the cosine too) and with the cosine factor off it is not a candidate at all, and invisible.
+// (The grid's t column is all zeros: no direction path, the coarse samples left out.)
+TEST(Diagnosis, TruthlessSeesADetectorOffsetThroughTheCosineFactor) {
+  const Scenario nominal = LoadScenario(kScen + "grid.toml");
+  Scenario truth = nominal;
+  truth.sensor.optics.detector_offset = {true, 0.06, -0.04};
+  const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  const AddedEffect& first = d.effects[0];
+  const bool named = first.name == "detector_offset";
+  const bool ambiguous = std::find(first.ambiguous_with.begin(), first.ambiguous_with.end(),
+                                   "detector_offset") != first.ambiguous_with.end();
+  std::string scores;
+  for (const CandidateScore& c : d.rounds[0])
+    scores += c.name + " " + std::to_string(c.delta_bic) + "; ";
+  EXPECT_TRUE(named || ambiguous) << d.verdict << "\nround 1: " << scores;
+  if (named) ExpectRecovered(first, truth);
+  for (bool intensity : {true, false}) {
+    Scenario nom = nominal;
+    DiagnosisOptions opt;
+    opt.truthless = true;
+    opt.fit_intensity = intensity;
+    if (!intensity) nom.sensor.irradiance.cosine.enabled = false;
+    Scenario t = nom;
+    t.sensor.optics.detector_offset = {true, 0.06, -0.04};
+    Recording rec = Record(t);
+    for (auto& v : rec.sun) v = Eigen::Vector3d(0, 0, 1);
+    const Diagnosis e = Diagnose(nom, rec, opt);
+    for (const auto& round : e.rounds)
+      for (const CandidateScore& c : round) EXPECT_NE(c.name, "detector_offset") << intensity;
+    // And the offset is then invisible: the directions absorb it, the nominal model fits.
+    EXPECT_TRUE(e.effects.empty()) << e.verdict;
+  }
 }
 
 // The paper's own case without attitude: the saturated samples have one or two lit elements, so

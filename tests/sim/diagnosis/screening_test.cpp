@@ -98,5 +98,46 @@ TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
   }
 }
 
+// Truthless with direction paths: the subsample keeps whole passes, so the saturated samples (one
+// or two lit elements, placed on the path in time) are screened as on every sample. The paper's
+// in-orbit case without attitude, 9300 samples (12 000 s): the screened search names saturation and
+// crosstalk as the full search does, within the uncertainties, the planted values recovered.
+TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
+  const Scenario nominal =
+      LoadScenario(kScen + "diagnosis/orbit.toml", {"attitudes.duration_s=12000"});
+  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.2;
+  truth.sensor.electronics.saturation.crosstalk_k = 0.1;
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  ASSERT_GT(rec.sun.size(), 8000u);
+  DiagnosisOptions screened, full;
+  screened.threads = full.threads = 2;
+  screened.truthless = full.truthless = true;
+  full.screen_above_samples = 0;
+  const Diagnosis a = Diagnose(nominal, rec, screened), b = Diagnose(nominal, rec, full);
+  ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
+  ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.effects[i].name, b.effects[i].name);
+    EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
+    ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
+    for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
+      const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
+      EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma) + 1e-12)
+          << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
+          << " +- " << q.sigma;
+    }
+    ExpectRecovered(a.effects[i], truth);
+  }
+  size_t on_subsample = 0;
+  for (const StageCost& s : a.cost)
+    if (s.stage.find("on the subsample") != std::string::npos) {
+      ++on_subsample;
+      EXPECT_LE(s.samples, 4000u);
+    }
+  EXPECT_GT(on_subsample, 0u);
+}
+
 }  // namespace
 }  // namespace quadsun
