@@ -110,8 +110,7 @@ class ArcPolygon {
   ArcPolygon ClipHalfPlane(Real nx, Real ny, Real d) const {
     struct Kept {
       ArcEdge<Real> e;
-      Real qx, qy;     // end point
-      bool end_cross;  // the piece ends on the clip line (the boundary leaves the half-plane)
+      Real qx, qy;  // end point
     };
     InlineVector<Kept, 24> kept;
     const size_t n = edges.size();
@@ -123,24 +122,24 @@ class ArcPolygon {
       if (!e.arc) {
         const Real fp = nx * e.px + ny * e.py - d, fq = nx * qx + ny * qy - d;
         if (fp <= 0 && fq <= 0) {
-          kept.push_back({e, qx, qy, false});
+          kept.push_back({e, qx, qy});
         } else if (fp <= 0 || fq <= 0) {
           const Real t = fp / (fp - fq);
           const Real mx = e.px + (qx - e.px) * t, my = e.py + (qy - e.py) * t;
           if (fp <= 0) {
-            kept.push_back({e, mx, my, true});
+            kept.push_back({e, mx, my});
           } else {
             ArcEdge<Real> s = e;
             s.px = mx;
             s.py = my;
-            kept.push_back({s, qx, qy, false});
+            kept.push_back({s, qx, qy});
           }
         }
         continue;
       }
       const Real k = (d - (nx * e.cx + ny * e.cy)) / e.R;
       if (k >= 1) {  // whole circle inside
-        kept.push_back({e, qx, qy, false});
+        kept.push_back({e, qx, qy});
         continue;
       }
       if (k <= -1) continue;  // whole circle outside
@@ -181,20 +180,21 @@ class ArcPolygon {
           ex = e.cx + e.R * M::Cos(e.phi0 + b);
           ey = e.cy + e.R * M::Sin(e.phi0 + b);
         }
-        kept.push_back({s, ex, ey, cut});
+        kept.push_back({s, ex, ey});
       }
     }
     ArcPolygon out;
+    // A kept piece whose end is not where the next one starts is followed by a segment along the
+    // clip line — also when it ends on the line without being cut there (a vertex on the line: the
+    // next piece, cut, starts further on).
     for (size_t i = 0; i < kept.size(); ++i) {
       out.edges.push_back(kept[i].e);
-      if (kept[i].end_cross) {
-        const auto& nx_e = kept[(i + 1) % kept.size()].e;
-        if (nx_e.px != kept[i].qx || nx_e.py != kept[i].qy) {
-          ArcEdge<Real> s;  // closing segment along the clip line
-          s.px = kept[i].qx;
-          s.py = kept[i].qy;
-          out.edges.push_back(s);
-        }
+      const auto& nx_e = kept[(i + 1) % kept.size()].e;
+      if (nx_e.px != kept[i].qx || nx_e.py != kept[i].qy) {
+        ArcEdge<Real> s;  // closing segment along the clip line
+        s.px = kept[i].qx;
+        s.py = kept[i].qy;
+        out.edges.push_back(s);
       }
     }
     return out;
