@@ -43,6 +43,19 @@ std::vector<Case> Cases() {
   return out;
 }
 
+// The screened search's effect a is the full search's b: the same name, each parameter within half
+// their combined sigma.
+void ExpectSameEffect(const AddedEffect& a, const AddedEffect& b) {
+  EXPECT_EQ(a.name, b.name);
+  ASSERT_EQ(a.params.size(), b.params.size());
+  for (size_t j = 0; j < a.params.size(); ++j) {
+    const FittedParameter &p = a.params[j], &q = b.params[j];
+    EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma) + 1e-12)
+        << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value << " +- "
+        << q.sigma;
+  }
+}
+
 TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
   for (const Case& c : Cases()) {
     SCOPED_TRACE(c.name);
@@ -55,14 +68,7 @@ TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
     ASSERT_EQ(a.effects.size(), b.effects.size());
     ASSERT_FALSE(a.effects.empty());
     for (size_t i = 0; i < a.effects.size(); ++i) {
-      EXPECT_EQ(a.effects[i].name, b.effects[i].name);
-      ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
-      for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
-        const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
-        EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma) + 1e-12)
-            << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
-            << " +- " << q.sigma;
-      }
+      ExpectSameEffect(a.effects[i], b.effects[i]);
       ExpectRecovered(a.effects[i], c.truth);
       // The model choice: the last round fitted supersets of the final model on every sample;
       // with the truth in the library they move a found parameter by less than its sigma.
@@ -119,15 +125,8 @@ TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
   ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
   ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
   for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(a.effects[i].name, b.effects[i].name);
     EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
-    ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
-    for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
-      const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
-      EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma) + 1e-12)
-          << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
-          << " +- " << q.sigma;
-    }
+    ExpectSameEffect(a.effects[i], b.effects[i]);
     ExpectRecovered(a.effects[i], truth);
   }
   size_t on_subsample = 0;
