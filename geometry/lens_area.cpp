@@ -21,8 +21,7 @@ int Strip(double v, const double* L) {
   return (v >= L[1]) + (v >= L[2]);
 }
 
-// The chord [lo, hi] of a line at distance `off` from both circles' centres along it (centres at
-// `along` on the line), or empty.
+// The lens's chord [lo, hi] on one grid line (along the line), or none.
 struct Chord {
   bool hit = false;
   double lo = 0, hi = 0;
