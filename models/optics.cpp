@@ -45,6 +45,12 @@ Eigen::Vector2d ToDetector(const OpticsParams& p, const Eigen::Vector2d& q_S) {
   return q;
 }
 
+// Whether the spot is a disc (ProjectSpot's DiscSpot): a round hole without a thick mask.
+bool SpotIsDisc(const OpticsParams& p) {
+  return p.pinhole.shape == PinholeShape::kRound &&
+         (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0);
+}
+
 void Accumulate(SpotPieces& acc, const SpotPieces& p, double w) {
   for (int i = 0; i < kNumPieces; ++i) acc.area_mm2[i] += w * p.area_mm2[i];
 }
@@ -109,8 +115,7 @@ SpotShape ProjectSpot(const OpticsParams& p, const Eigen::Vector3d& s) {
     return SquareSpot{c1.x(), c1.y(), 0.5 * p.pinhole.diameter_mm, angle};
   }
   const double r = 0.5 * p.pinhole.diameter_mm;
-  if (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0)
-    return DiscSpot{c1.x(), c1.y(), r};
+  if (SpotIsDisc(p)) return DiscSpot{c1.x(), c1.y(), r};
   const Eigen::Vector2d c2 = ToDetector(p, Land(p, h + p.mask_thickness.thickness_mm, s));
   return LensSpot{c1.x(), c1.y(), c2.x(), c2.y(), r};
 }
@@ -147,8 +152,7 @@ OpticsResult EvaluateOptics(const OpticsParams& p, const DetectorLayout& layout,
   const double eps = p.solar_disc.angular_radius_deg * kDeg;
   // A round thin pinhole's node spots are discs of one radius: their areas go through the batch
   // kernel (geometry/disc_area_batch.h) in chunks, accumulated in node order as below.
-  const bool discs = p.pinhole.shape == PinholeShape::kRound &&
-                     (!p.mask_thickness.enabled || p.mask_thickness.thickness_mm == 0);
+  const bool discs = SpotIsDisc(p);
   constexpr size_t kChunk = 64;
   double cx[kChunk], cy[kChunk], w[kChunk], wz[kChunk], areas[kChunk * kNumPieces];
   size_t m = 0;

@@ -34,9 +34,9 @@
 //    (offset, rotation, height, refraction) are not candidates: a direction absorbs them exactly
 //    or to first order — except the detector offset when the cosine factor is on and the
 //    intensity is not fitted (Candidate::truthless_via_cosine: the cosine of the direction that
-//    puts the spot back differs to first order in the offset). The noise comes from --noise or the nominal model's noise switch: without
-//    sun vectors it cannot be told from model error sample by sample. With time stamps, samples with
-//    fewer lit channels are placed on the direction path in time of their pass (problem.h, Data),
+//    puts the spot back differs to first order in the offset). The noise comes from --noise or
+//    the nominal model's noise switch: without sun vectors it cannot be told from model error
+//    sample by sample. With time stamps, samples with fewer lit channels are placed on the direction path in time of their pass (problem.h, Data),
 //    their weights carrying the path's own error.
 #include <Eigen/Core>
 #include <functional>

@@ -90,7 +90,7 @@ struct Candidate {
   // ... except through the cosine factor: a detector offset (dx, dy) moves the spot against the
   // direction, so a free direction that puts the spot back sees cos(theta) of another direction,
   // T ~ 1 + (dx tan alpha_x + dy tan alpha_y) / h to first order. Tried truthless when the
-  // nominal has the cosine factor and the intensity is not fitted per sample (TruthlessTried).
+  // nominal has the cosine factor and the intensity is not fitted per sample (TriedTruthless).
   bool truthless_via_cosine = false;
   std::vector<CandidateParam> params = {};
   // An array fitted with its mean fixed at 1 (the overall level is G): the parameters are its first
