@@ -401,7 +401,7 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   ctx.Say("final model, maps, verdict");
   const std::vector<Channels> model = Finish(ctx, s, out);
   SensorConfig empirical;
-  Judge(s.d, model, opt, out, [&] {
+  Judge(s.d, model, opt, ctx.Nominal(), out, [&] {
     return Signatures(ctx, s, model, base, out.signatures_replace_partial, empirical,
                       out.map_signature);
   });

@@ -26,8 +26,10 @@ AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
 // (`model` the final model's values), and the verdict in words. Moves the effects to `partial`
 // when the recording is not explained.
 // `signatures` (may be empty) is called when the recording is not explained, for what is left
-// modelled from the data (its texts then make the pattern).
+// modelled from the data (its texts then make the pattern). `nominal`: what the candidates were
+// tried under (the list of effects not tried without sun vectors).
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           Diagnosis& out, const std::function<std::vector<SignatureFound>()>& signatures = {});
+           const SensorConfig& nominal, Diagnosis& out,
+           const std::function<std::vector<SignatureFound>()>& signatures = {});
 
 }  // namespace quadsun::diagnosis

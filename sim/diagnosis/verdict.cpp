@@ -91,7 +91,8 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
 }  // namespace
 
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           Diagnosis& out, const std::function<std::vector<SignatureFound>()>& signatures) {
+           const SensorConfig& nominal, Diagnosis& out,
+           const std::function<std::vector<SignatureFound>()>& signatures) {
   const double limit = 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
   const bool fits = out.final.chi2_dof <= limit && out.regions_after.empty();
   out.explained = fits;
@@ -179,8 +180,7 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
            "factor):";
       int n = 0;
       for (const Candidate& e : Candidates())
-        if (!TriedTruthless(e, out.fitted.sensor, opt.fit_intensity))
-          v << (n++ ? ", " : " ") << e.name;
+        if (!TriedTruthless(e, nominal, opt.fit_intensity)) v << (n++ ? ", " : " ") << e.name;
       v << ".";
     }
     if (!out.rejected.empty()) {
