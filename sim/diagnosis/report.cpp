@@ -128,6 +128,78 @@ std::string Figure(const Diagnosis& d, const std::string& file, const std::strin
   return "\n![" + alt + "](" + file + ")\n";
 }
 
+// DiagnosisJson's parts.
+nlohmann::json SamplesJson(const Diagnosis& d) {
+  nlohmann::json j = {{"total", d.samples_total},
+                      {"used", d.samples_used},
+                      {"skipped", d.samples_skipped},
+                      {"skipped_reasons", d.skipped},
+                      {"untested", d.untested}};
+  if (d.truthless) {
+    j["at_field_edge"] = d.at_field_edge;
+    j["field_edge_tan"] = Num(d.field_edge_tan);
+  }
+  return j;
+}
+
+nlohmann::json EffectsJson(const std::vector<AddedEffect>& list) {
+  nlohmann::json effects = nlohmann::json::array();
+  for (const AddedEffect& e : list) {
+    nlohmann::json spread = nlohmann::json::object();
+    for (const FittedParameter& p : e.params)
+      spread[p.key] = {{"half_range", Num(p.model_spread)}, {"variants", p.variants}};
+    effects.push_back({{"name", e.name},
+                       {"parameters", ParamsJson(e.params, false)},
+                       {"uncertainties", ParamsJson(e.params, true)},
+                       {"model_spread", spread},
+                       {"rms_after", Num(e.rms_after_V)},
+                       {"chi2_dof_after", Num(e.chi2_dof_after)},
+                       {"delta_bic", Num(e.delta_bic)},
+                       {"mismatch_removed", Num(e.mismatch_removed)},
+                       {"explanation", e.explanation},
+                       {"setting", e.setting},
+                       {"ambiguous_with", e.ambiguous_with}});
+  }
+  return effects;
+}
+
+nlohmann::json SignaturesJson(const std::vector<SignatureFound>& found) {
+  nlohmann::json signatures = nlohmann::json::array();
+  for (const SignatureFound& f : found) {
+    nlohmann::json channels = nlohmann::json::array();
+    for (char c : f.channels) channels.push_back(std::string(1, c));
+    signatures.push_back({{"variable", f.variable},
+                          {"channels", channels},
+                          {"form", f.form},
+                          {"common", f.common},
+                          {"source", f.source},
+                          {"held_out_removed", Num(f.held_out_removed)},
+                          {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
+                          {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
+                          {"size_V", Num(f.size_V)},
+                          {"text", f.text}});
+  }
+  return signatures;
+}
+
+nlohmann::json RoundsJson(const std::vector<std::vector<CandidateScore>>& list) {
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const auto& r : list) {
+    nlohmann::json jr = nlohmann::json::array();
+    for (const CandidateScore& c : r) {
+      jr.push_back({{"name", c.name},
+                    {"delta_bic", Num(c.delta_bic)},
+                    {"screened", c.screened},
+                    {"rms_V", Num(c.fit.rms_V)},
+                    {"chi2_dof", Num(c.fit.chi2_dof)},
+                    {"parameters", ParamsJson(c.params, false)}});
+      if (c.screened_on) jr.back()["screened_on_samples"] = c.screened_on;
+    }
+    rounds.push_back(jr);
+  }
+  return rounds;
+}
+
 }  // namespace
 
 std::string DiagnosisJson(const Diagnosis& d) {
@@ -139,46 +211,15 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["noise_sigma"] = Num(d.noise_sigma_V);
   j["noise_sigma_V"] = Num(d.noise_sigma_V);
   j["noise_method"] = d.noise_method;
-  j["samples"] = {{"total", d.samples_total},
-                  {"used", d.samples_used},
-                  {"skipped", d.samples_skipped},
-                  {"skipped_reasons", d.skipped},
-                  {"untested", d.untested}};
-  if (d.truthless) {
-    j["samples"]["at_field_edge"] = d.at_field_edge;
-    j["samples"]["field_edge_tan"] = Num(d.field_edge_tan);
-  }
+  j["samples"] = SamplesJson(d);
   j["samples_used"] = d.samples_used;
   j["samples_skipped"] = d.samples_skipped;
   j["baseline"] = Quality(d.baseline);
   j["baseline"]["G_V"] = Num(d.G_baseline.value);
   j["baseline"]["G_V_sigma"] = Num(d.G_baseline.sigma);
-  auto effects_json = [](const std::vector<AddedEffect>& list) {
-    nlohmann::json effects = nlohmann::json::array();
-    for (const AddedEffect& e : list)
-      effects.push_back(
-          {{"name", e.name},
-           {"parameters", ParamsJson(e.params, false)},
-           {"uncertainties", ParamsJson(e.params, true)},
-           {"model_spread",
-            [&] {
-              nlohmann::json j = nlohmann::json::object();
-              for (const FittedParameter& p : e.params)
-                j[p.key] = {{"half_range", Num(p.model_spread)}, {"variants", p.variants}};
-              return j;
-            }()},
-           {"rms_after", Num(e.rms_after_V)},
-           {"chi2_dof_after", Num(e.chi2_dof_after)},
-           {"delta_bic", Num(e.delta_bic)},
-           {"mismatch_removed", Num(e.mismatch_removed)},
-           {"explanation", e.explanation},
-           {"setting", e.setting},
-           {"ambiguous_with", e.ambiguous_with}});
-    return effects;
-  };
   j["explained"] = d.explained;
-  j["effects"] = effects_json(d.effects);
-  j["partial"] = effects_json(d.partial);
+  j["effects"] = EffectsJson(d.effects);
+  j["partial"] = EffectsJson(d.partial);
   j["unexplained"] = Regions(d.explained ? std::vector<Region>{} : d.regions_after);
   j["pattern"] = d.pattern;
   nlohmann::json rejected = nlohmann::json::array();
@@ -195,22 +236,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
     not_tried.push_back({{"name", name}, {"reason", why}});
   j["not_tried"] = not_tried;
   j["fit_notes"] = d.fit_notes;
-  nlohmann::json signatures = nlohmann::json::array();
-  for (const SignatureFound& f : d.signatures) {
-    nlohmann::json channels = nlohmann::json::array();
-    for (char c : f.channels) channels.push_back(std::string(1, c));
-    signatures.push_back({{"variable", f.variable},
-                          {"channels", channels},
-                          {"form", f.form},
-                          {"common", f.common},
-                          {"source", f.source},
-                          {"held_out_removed", Num(f.held_out_removed)},
-                          {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
-                          {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
-                          {"size_V", Num(f.size_V)},
-                          {"text", f.text}});
-  }
-  j["signatures"] = signatures;
+  j["signatures"] = SignaturesJson(d.signatures);
   j["signatures_replace_partial"] = d.signatures_replace_partial;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
@@ -222,21 +248,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["final"] = Quality(d.final);
   j["final"]["G_V"] = Num(d.G_final.value);
   j["final"]["G_V_sigma"] = Num(d.G_final.sigma);
-  nlohmann::json rounds = nlohmann::json::array();
-  for (const auto& r : d.rounds) {
-    nlohmann::json jr = nlohmann::json::array();
-    for (const CandidateScore& c : r) {
-      jr.push_back({{"name", c.name},
-                    {"delta_bic", Num(c.delta_bic)},
-                    {"screened", c.screened},
-                    {"rms_V", Num(c.fit.rms_V)},
-                    {"chi2_dof", Num(c.fit.chi2_dof)},
-                    {"parameters", ParamsJson(c.params, false)}});
-      if (c.screened_on) jr.back()["screened_on_samples"] = c.screened_on;
-    }
-    rounds.push_back(jr);
-  }
-  j["candidates_by_round"] = rounds;
+  j["candidates_by_round"] = RoundsJson(d.rounds);
   // What each stage used (deterministic: the wall times are in the command's summary).
   nlohmann::json stages = nlohmann::json::array();
   for (const StageCost& c : d.cost) stages.push_back({{"stage", c.stage}, {"samples", c.samples}});
