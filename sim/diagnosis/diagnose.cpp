@@ -169,8 +169,7 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
     base.model = ModelValues(s.p, s.cur.v);
     base.directions = s.Directions();
     base.config = s.p.Build(s.cur.v);
-    out.regions =
-        Locate(s.d, base.directions, ForLocate(s.d, base.model), s.cur.v[0], out.map_before);
+    out.regions = Locate(s.d, base.directions, base.model, s.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(s.cur));
     WiringStep(ctx, s, baseline_excess);
     for (int round = 0; round < opt.max_effects; ++round)
@@ -221,7 +220,7 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
   out.final = s.cur.quality;
   out.G_final = {kSignalKey, s.cur.v[0], s.cur.sigma[0]};
   std::vector<Channels> model = ModelValues(s.p, s.cur.v);
-  out.regions_after = Locate(s.d, s.Directions(), ForLocate(s.d, model), s.cur.v[0], out.map_after);
+  out.regions_after = Locate(s.d, s.Directions(), model, s.cur.v[0], out.map_after);
   out.samples_used = s.samples_used;
   out.untested = s.untested;
   if (s.d.truthless) {
@@ -348,7 +347,7 @@ std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
     }
   }
   if (!sigs.empty())
-    Locate(s.d, replaces_partial ? base.directions : s.Directions(), ForLocate(s.d, values),
+    Locate(s.d, replaces_partial ? base.directions : s.Directions(), values,
            replaces_partial ? base.config.irradiance.G_V : s.cur.v[0], map);
   empirical = replaces_partial ? base.config : s.p.Build(s.cur.v);
   empirical.electronics.empirical = EmpiricalEffect(sigs);

@@ -9,21 +9,31 @@
 #include <vector>
 
 #include "sim/diagnosis/problem.h"
+#include "sim/diagnosis/solvers.h"
 
 namespace quadsun::diagnosis {
 
 // The path of a pass fitted to the fine samples' q = (tan alpha_x, tan alpha_y, scale):
-// coefficients of s (and of the scale) per basis term. False with fewer fine samples than terms + 1.
+// coefficients of s (and of the scale) per basis term, and (when given) (A^T A)^-1 of the basis A
+// at the fine samples. False with fewer fine samples than terms + 1.
 bool PassPath(const Data& d, const Data::Pass& pass, const Nuisance& q,
-              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef);
+              const Data::PathModel& model, std::vector<Eigen::Vector4d>& coef,
+              Eigen::MatrixXd* inverse_normal = nullptr);
+// f(t)^T (A^T A)^-1 f(t): the path's prediction variance at t in units of the fine samples' own.
+double Leverage(const Data::Pass& pass, const Data::PathModel& model,
+                const Eigen::MatrixXd& inverse_normal, double t);
 // q on the path at time t.
 Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
                        const std::vector<Eigen::Vector4d>& coef, double t);
 
+// How far past the fine samples' time span a coarse sample is placed, in spans each way.
+inline constexpr double kPathReach = 1.0;
+
 // The passes (runs of samples without a gap over 3 median steps) and, in each, the coarse samples
-// placed on its direction path: those within the fine samples' time span extended by a tenth each
-// way, in a pass with at least 5 fine samples (a cubic path and one more). Other coarse samples are
-// left out (their entries unused, their signals in d.untested). Without coarse samples: no passes.
+// placed on its direction path: those within the fine samples' time span extended by kPathReach
+// spans each way, in a pass with at least 5 fine samples (a cubic path and one more). Other coarse
+// samples are left out (their entries unused, their signals in d.untested). Without coarse
+// samples: no passes.
 void BuildPasses(Data& d);
 
 // How well path model m extrapolates, which is its use (the coarse samples lie at the ends of the
@@ -32,17 +42,30 @@ void BuildPasses(Data& d);
 // held-out samples returned; 1e300 when no pass can be tested.
 double PathHoldOutError(const Data& d, const Nuisance& q, const Data::PathModel& m);
 
-// The path model that extrapolates best: polynomials of order 1-3, and the spin path at the rate
-// omega that predicts best (a scan of ln omega from a tenth of a turn to five turns per pass,
-// refined by golden section).
+// A spin about one axis common to all passes (Data::PathModel::shared) fitted to the fine
+// directions q: the axis as the normal of the planes the passes' directions lie in, the rate from
+// ds/dt = omega axis x s, both refined by least squares on every fine direction (each pass's s_p
+// profiled). False with fewer than 10 fine samples in passes of 3 or more, or no rotation.
+bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out);
+
+// The path model that extrapolates best: polynomials of order 1-3, the spin path per pass at the
+// rate omega that predicts best (a scan of ln omega from a hundredth of a turn to five turns per
+// pass, refined by golden section), and the spin shared by all passes (SharedSpin).
 Data::PathModel ChoosePath(const Data& d, const Nuisance& q);
 
-// The coarse samples' per-entry sigma (Data::coarse_sigma) from the path's held-out direction
-// variance per component `var_dir` and each sample's signal slopes in direction under model c.
-void CoarseSigma(Data& d, const SensorConfig& c, const Nuisance& q, double var_dir);
+// The path's error model (Data::path_var, path_kappa, path_drift) under d.path from the fine
+// directions q: the variance of the fine directions about their pass's path per component, pooled
+// over the passes (residual sum over fine samples minus terms); kappa and the drift D per component
+// from the outer fifths of every pass's fine samples held out (the path fitted to the rest): their
+// squared error beyond var (1 + f^T (A^T A)^-1 f), fitted as (kappa - 1) var f^T (A^T A)^-1 f +
+// D tau^2 (least squares, kappa >= 1, D >= 0).
+void PathErrors(Data& d, const Nuisance& q);
 
-// Locate weighs every entry with d.sigma: a coarse sample's residual is scaled to that unit,
-// (y - m) sigma / sigma_entry, as a model value.
-std::vector<Channels> ForLocate(const Data& d, std::vector<Channels> m);
+// The prior of every placed coarse sample (`placed`: their indices, passes in order, as the
+// residuals' prior entries are laid out, Problem::Values): mean the path through the fine
+// directions q at its time (scale 1 unless the intensity is fitted), covariance diagonal,
+// kappa var f^T (A^T A)^-1 f + D tau^2 per component. A pass whose path cannot be fitted places nothing.
+std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
+                                       std::vector<size_t>& placed);
 
 }  // namespace quadsun::diagnosis

@@ -43,56 +43,29 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
                         Nuisance* solved_out, size_t* unconverged) const {
   const SensorConfig c = Build(Natural(x));
   const size_t N = d->y.size();
-  r.resize(4 * N);
+  r.resize(Values());
   if (d->truthless) {
-    const int np = NuisancePerSample();
-    Nuisance solved(N);
     r.setZero();
-    // The samples that fix their own direction (coarse ones are placed on the path below), solved
-    // in blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
-    // simulate runs it, vectorised over the block's points.
+    // The samples that fix their own direction, from the warm start, kept in the sensor's field.
     std::vector<size_t> fine;
     for (size_t k = 0; k < N; ++k)
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
-    constexpr size_t kBlock = 64;
-    const long blocks = static_cast<long>((fine.size() + kBlock - 1) / kBlock);
-    size_t stopped = 0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads) reduction(+ : stopped)
-    for (long b = 0; b < blocks; ++b) {
-      const size_t j0 = b * kBlock, m = std::min(kBlock, fine.size() - j0);
-      const size_t* idx = fine.data() + j0;
-      std::vector<Eigen::Vector3d> q(m), sun;
-      std::vector<Eigen::Vector4d> e(m);
-      std::vector<double> scale;
-      std::vector<Conditions> at;
-      std::vector<Channels> V;
-      for (size_t j = 0; j < m; ++j) q[j] = warm[idx[j]];
-      auto res = [&](const Eigen::Vector3d* qs, const size_t* ks, size_t n, Eigen::Vector4d* es) {
-        sun.resize(n), scale.resize(n), at.resize(n), V.resize(n);
-        for (size_t a = 0; a < n; ++a) {
-          sun[a] = SunFromTan(qs[a][0], qs[a][1]);
-          scale[a] = qs[a][2];
-          at[a] = d->at[idx[ks[a]]];
-        }
-        NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), n, V.data());
-        for (size_t a = 0; a < n; ++a) {
-          const size_t k = idx[ks[a]];
-          for (int i = 0; i < 4; ++i)
-            es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
-        }
-      };
-      DirectionSolveOptions o;
-      o.tan_bound = d->tan_bound;
-      stopped += SolveSampleDirections(res, q.data(), m, np, e.data(), o).stopped;
-      for (size_t j = 0; j < m; ++j) {
-        const size_t k = idx[j];
-        for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
-        solved[k] = q[j];
-        if (solved_out) (*solved_out)[k] = q[j];
+    Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
+    size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
+    // The coarse ones from their pass's path through the fine directions, with its prior.
+    if (!d->passes.empty()) {
+      std::vector<size_t> placed;
+      const std::vector<DirectionPrior> priors = PathPriors(*d, solved, placed);
+      for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
+      stopped += SolveDirections(c, placed, solved, priors.data(), INFINITY, r);
+      const int np = NuisancePerSample();
+      for (size_t j = 0; j < placed.size(); ++j) {
+        const Eigen::Vector3d e = priors[j].Residual(solved[placed[j]], np);
+        for (int i = 0; i < np; ++i) r[4 * N + np * j + i] = e[i];
       }
     }
+    if (solved_out) *solved_out = solved;
     if (unconverged) *unconverged = stopped;
-    if (!d->passes.empty()) CoarseResiduals(c, solved, r, solved_out);
     return;
   }
   constexpr size_t kChunk = 256;
@@ -117,26 +90,51 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
   }
 }
 
-void Problem::CoarseResiduals(const SensorConfig& c, const Nuisance& fine_solved,
-                              Eigen::VectorXd& r, Nuisance* solved) const {
-  const long P = static_cast<long>(d->passes.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads)
-  for (long pi = 0; pi < P; ++pi) {
-    const Data::Pass& pass = d->passes[pi];
-    std::vector<Eigen::Vector4d> coef;
-    if (!PassPath(*d, pass, fine_solved, d->path, coef)) continue;  // not built so (BuildPasses)
-    for (size_t k : pass.coarse) {
-      Eigen::Vector3d q = PathAt(pass, d->path, coef, d->t[k]);
-      if (!d->intensity) q[2] = 1;
-      const Channels V = NoiselessSignals(c, SunFromTan(q[0], q[1]), q[2], d->at[k]);
-      for (int i = 0; i < 4; ++i)
-        r[4 * k + i] = d->use[4 * k + i]
-                           ? (d->y[k][i] - Expect(V[i])) /
-                                 (d->coarse_sigma.empty() ? d->sigma : d->coarse_sigma[4 * k + i])
-                           : 0.0;
-      if (solved) (*solved)[k] = q;
+size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& qs,
+                                const DirectionPrior* priors, double tan_bound,
+                                Eigen::VectorXd& r) const {
+  // In blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
+  // simulate runs it, vectorised over the block's points.
+  const int np = NuisancePerSample();
+  constexpr size_t kBlock = 64;
+  const long blocks = static_cast<long>((ks.size() + kBlock - 1) / kBlock);
+  size_t stopped = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d->threads) reduction(+ : stopped)
+  for (long b = 0; b < blocks; ++b) {
+    const size_t j0 = b * kBlock, m = std::min(kBlock, ks.size() - j0);
+    const size_t* idx = ks.data() + j0;
+    std::vector<Eigen::Vector3d> q(m), sun;
+    std::vector<Eigen::Vector4d> e(m);
+    std::vector<double> scale;
+    std::vector<Conditions> at;
+    std::vector<Channels> V;
+    for (size_t j = 0; j < m; ++j) q[j] = qs[idx[j]];
+    auto res = [&](const Eigen::Vector3d* pts, const size_t* js, size_t n, Eigen::Vector4d* es) {
+      sun.resize(n), scale.resize(n), at.resize(n), V.resize(n);
+      for (size_t a = 0; a < n; ++a) {
+        sun[a] = SunFromTan(pts[a][0], pts[a][1]);
+        scale[a] = pts[a][2];
+        at[a] = d->at[idx[js[a]]];
+      }
+      NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), n, V.data());
+      for (size_t a = 0; a < n; ++a) {
+        const size_t k = idx[js[a]];
+        for (int i = 0; i < 4; ++i)
+          es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
+      }
+    };
+    DirectionSolveOptions o;
+    o.tan_bound = tan_bound;
+    stopped +=
+        SolveSampleDirections(res, q.data(), m, np, e.data(), o, priors ? priors + j0 : nullptr)
+            .stopped;
+    for (size_t j = 0; j < m; ++j) {
+      const size_t k = idx[j];
+      for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
+      qs[k] = q[j];
     }
   }
+  return stopped;
 }
 
 Problem MakeProblem(const Data& d, const SensorConfig& base, double G,

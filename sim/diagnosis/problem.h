@@ -48,7 +48,11 @@ struct Data {
   //     (a rotation about any fixed axis at the rate omega, which extrapolates to the pass ends
   //     where the coarse samples are), omega one for the recording;
   //   otherwise a polynomial of order `order` in (t - t_mid) / t_half.
-  // The model is chosen by BIC on the fine samples' directions (ChoosePath).
+  // The model is chosen by how well it extrapolates the fine samples' directions (ChoosePath). A
+  // coarse sample's direction is then solved as a fine one is, with the path's prediction as a
+  // Gaussian prior (its covariance Data::path_var, path_kappa, path_drift): the component its own channels fix
+  // (across the lit pair's gap line) comes from its signals, the one they barely see (along it:
+  // only through cos theta) from the path.
   struct Pass {
     std::vector<size_t> fine, coarse;
     double t_mid = 0, t_half = 1;
@@ -56,14 +60,39 @@ struct Data {
   struct PathModel {
     double omega = 0;  // [rad/s]; 0: polynomial
     int order = 2;
-    int Terms() const { return omega > 0 ? 3 : order + 1; }
+    // Spin about one axis for the whole recording (omega and axis common to every pass, a unit
+    // vector in the sensor frame): per pass only the direction s_p at t_mid,
+    //   s(t) = R(axis, omega tau) s_p,
+    // so that the pass ends are predicted as well as the middle (a spinning satellite's sun, a
+    // turntable), where a pass's own spin or polynomial path extrapolates its noise.
+    bool shared = false;
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+    // The covariance of (the axis turned by x0 about axis x e1 ... : Moved) and omega, from the
+    // least-squares fit: its share of a prediction's error (PathPriors).
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    // The model with the axis tilted by x[0], x[1] (along two unit vectors normal to it) and omega
+    // moved by x[2].
+    PathModel Moved(const Eigen::Vector3d& x) const {
+      PathModel m = *this;
+      const Eigen::Vector3d e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+      m.axis = (axis + x[0] * e1 + x[1] * e2).normalized();
+      m.omega += x[2];
+      return m;
+    }
+    int Terms() const { return shared ? 1 : omega > 0 ? 3 : order + 1; }
   };
   std::vector<uint8_t> coarse;  // per sample (empty: none)
   std::vector<Pass> passes;
   PathModel path;
-  // Per entry of a coarse sample: the noise with the path's own error added,
-  // sqrt(sigma^2 + var_path (dV/du^2 + dV/dv^2)), var_path the path's held-out direction error.
-  std::vector<double> coarse_sigma;
+  // The error model of the path's prediction at a coarse sample (PathErrors, sim/diagnosis/path.h):
+  // per component (tan alpha_x, tan alpha_y, scale) the fine directions' variance about their
+  // pass's path, pooled; the prediction's variance at t is kappa var f(t)^T (A^T A)^-1 f(t) +
+  // D tau^2, A the pass's basis at its fine samples, tau = t - t_mid; kappa >= 1 (the fine
+  // directions' errors are not independent within a pass) and the drift D [1/s^2] (the path
+  // model's own error, growing with tau) from the held-out ends of the passes.
+  Eigen::Vector3d path_var = Eigen::Vector3d::Constant(1e-6);
+  Eigen::Vector3d path_kappa = Eigen::Vector3d::Ones();
+  Eigen::Vector3d path_drift = Eigen::Vector3d::Zero();
   // Truthless: the largest |tan alpha_x|, |tan alpha_y| a fine sample's direction is solved at (the
   // field where 3-4 elements can be lit, FineFieldTan); infinite in truth mode.
   double tan_bound = INFINITY;
@@ -73,8 +102,14 @@ struct Data {
   // settings (sigma, ADC, modes, threads, y_max): for a new selection of the same recording.
   void ClearSamples() {
     sun.clear(), y.clear(), t.clear(), at.clear(), use.clear();
-    coarse.clear(), passes.clear(), coarse_sigma.clear(), untested.clear();
+    coarse.clear(), passes.clear(), untested.clear();
     M = 0;
+  }
+  // Coarse samples placed on a pass's path (each has a prior: NuisancePerSample extra residuals).
+  size_t Placed() const {
+    size_t n = 0;
+    for (const Pass& p : passes) n += p.coarse.size();
+    return n;
   }
   size_t FreeSamples() const {
     size_t n = y.size();
@@ -94,6 +129,8 @@ inline Eigen::Vector3d SunFromTan(double u, double v) {
   return Eigen::Vector3d(u, v, 1).normalized();
 }
 
+struct DirectionPrior;  // sim/diagnosis/solvers.h
+
 struct Problem {
   const Data* d = nullptr;
   SensorConfig base;  // nominal without noise and ADC, G given
@@ -106,8 +143,11 @@ struct Problem {
 
   int n() const { return static_cast<int>(v0.size()); }
   int NuisancePerSample() const { return d->truthless ? (d->intensity ? 3 : 2) : 0; }
-  // Degrees of freedom of a fit: used entries minus parameters and nuisance (at least 1).
+  // Degrees of freedom of a fit: used entries minus parameters and nuisance (at least 1); a
+  // placed coarse sample's nuisance is offset by its prior's residuals.
   double Dof() const;
+  // Length of the residual vector: 4 per sample, then the placed coarse samples' prior residuals.
+  size_t Values() const { return 4 * d->y.size() + size_t(NuisancePerSample()) * d->Placed(); }
 
   // Natural values of scaled parameters x (clamped to the bounds).
   std::vector<double> Natural(const Eigen::VectorXd& x) const;
@@ -115,7 +155,7 @@ struct Problem {
   SensorConfig Build(const std::vector<double>& v) const;
   // The expected recorded value of a noiseless signal V (the ADC's clip when the nominal has one).
   double Expect(double V) const { return d->adc ? ClipMean(V, d->sigma, d->fs) : V; }
-  // Weighted residuals at scaled parameters x (length 4 * samples; unused entries 0). Truthless:
+  // Weighted residuals at scaled parameters x (length Values(); unused entries 0). Truthless:
   // each sample's direction is solved first, started from `warm` (the solved ones written to
   // `solved` when given, which may be `warm` itself; `unconverged` counts the direction solves that
   // stopped at their iteration limit).
@@ -124,9 +164,11 @@ struct Problem {
   void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r) const { Residuals(x, nuisance, r); }
 
  private:
-  // Truthless: the coarse samples' residuals on their passes' direction paths.
-  void CoarseResiduals(const SensorConfig& c, const Nuisance& fine_solved, Eigen::VectorXd& r,
-                       Nuisance* solved) const;
+  // Truthless: solves the directions of samples `ks` from q (in: the start, out: the solved),
+  // with priors when given, in blocks through the vectorised forward model; writes their residual
+  // entries and returns the number of solves that stopped at their iteration limit.
+  size_t SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& q,
+                         const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).

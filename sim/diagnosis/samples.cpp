@@ -103,9 +103,6 @@ Data SubsampleAt(const Data& d, const std::vector<size_t>& keep) {
     std::vector<size_t> at(d.y.size(), SIZE_MAX);
     for (size_t j = 0; j < keep.size(); ++j) at[keep[j]] = j;
     for (size_t k : keep) s.coarse.push_back(d.coarse[k]);
-    if (!d.coarse_sigma.empty())
-      for (size_t k : keep)
-        for (int i = 0; i < 4; ++i) s.coarse_sigma.push_back(d.coarse_sigma[4 * k + i]);
     for (const Data::Pass& pass : d.passes) {
       Data::Pass q;
       q.t_mid = pass.t_mid, q.t_half = pass.t_half;

@@ -91,10 +91,9 @@ std::string FitSummary::Describe() const {
 }
 
 FitOutcome Fit(const Problem& p, const FitOptions& options) {
-  const Data& d = *p.d;
   FitOutcome out;
   out.nuisance = p.nuisance;
-  LmFunctor f{&p, &options, &out.nuisance, static_cast<int>(4 * d.y.size())};
+  LmFunctor f{&p, &options, &out.nuisance, static_cast<int>(p.Values())};
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
   {  // the solver (its M x n Jacobian and QR) freed before the covariance's Jacobian is made
     Eigen::LevenbergMarquardt<LmFunctor> lm(f);

@@ -75,6 +75,21 @@ struct DirectionSolveOptions {
   double tan_bound = INFINITY;
 };
 
+// A Gaussian prior on a sample's nuisance: the extra residuals L (q - mean) over the first np
+// components (L's top-left np x np block: the inverse square root of the prior's covariance).
+// Truthless coarse samples' directions from the direction path of their pass (Data::Pass).
+struct DirectionPrior {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+  // L with the rows and columns past np zeroed.
+  Eigen::Matrix3d Over(int np) const {
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    m.topLeftCorner(np, np) = L.topLeftCorner(np, np);
+    return m;
+  }
+  Eigen::Vector3d Residual(const Eigen::Vector3d& q, int np) const { return Over(np) * (q - mean); }
+};
+
 struct DirectionSolveSummary {
   size_t converged = 0;  // by a tolerance, or no step that gains
   size_t stopped = 0;    // at max_iterations, still gaining
@@ -87,10 +102,12 @@ struct DirectionSolveSummary {
 // Each sample takes its own damped Gauss-Newton steps (forward-difference Jacobian, Levenberg
 // damping, up to max_iterations of up to max_tries tries), in lockstep with the others only in when
 // its points are evaluated: its result is what it would be alone. e[k] holds the final residuals.
+// With `prior` (n of them, or null) sample k minimises |e_k(q)|^2 + |prior[k].Residual(q, np)|^2
+// (the prior's residuals are linear in q: its Jacobian is added exactly).
 template <class Res>
 DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, size_t n, int np,
-                                            Eigen::Vector4d* e,
-                                            const DirectionSolveOptions& o = {}) {
+                                            Eigen::Vector4d* e, const DirectionSolveOptions& o = {},
+                                            const DirectionPrior* prior = nullptr) {
   DirectionSolveSummary summary;
   std::vector<double> cost(n), lambda(n, o.lambda0);
   std::vector<uint8_t> active(n, 1), accepted(n);
@@ -113,8 +130,12 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
   pts.assign(q, q + n);
   ks.resize(n);
   for (size_t k = 0; k < n; ++k) ks[k] = k;
+  // The prior's part of the cost, over the solved components.
+  auto prior_cost = [&](size_t k, const Eigen::Vector3d& x) {
+    return prior ? prior[k].Residual(x, np).squaredNorm() : 0.0;
+  };
   eval();
-  for (size_t k = 0; k < n; ++k) e[k] = es[k], cost[k] = es[k].squaredNorm();
+  for (size_t k = 0; k < n; ++k) e[k] = es[k], cost[k] = es[k].squaredNorm() + prior_cost(k, q[k]);
   const double h = o.step;
   for (int it = 0; it < o.max_iterations; ++it) {
     // The Jacobians of the active samples.
@@ -135,6 +156,11 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       for (int j = 0; j < np; ++j) J.col(j) = (es[a++] - e[k]) / h;
       JtJ[k] = J.transpose() * J;
       g[k] = J.transpose() * e[k];
+      if (prior) {
+        const Eigen::Matrix3d L = prior[k].Over(np);
+        JtJ[k] += L.transpose() * L;
+        g[k] += L.transpose() * prior[k].Residual(q[k], np);
+      }
       accepted[k] = 0;
     }
     for (int tries = 0; tries < o.max_tries; ++tries) {
@@ -154,7 +180,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       eval();
       for (size_t a = 0; a < pts.size(); ++a) {
         const size_t k = ks[a];
-        const double cn = es[a].squaredNorm();
+        const double cn = es[a].squaredNorm() + prior_cost(k, qn[k]);
         if (cn <= cost[k]) {
           const double step = (qn[k] - q[k]).norm();
           const bool done = cost[k] - cn < o.ftol * (1 + cost[k]) || step < o.xtol;

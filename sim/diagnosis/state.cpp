@@ -89,8 +89,7 @@ AddedEffect MakeAdded(const Candidate& e, const Problem& p, const Fitted& f, siz
 
 void UpdatePath(State& s) {
   s.d.path = ChoosePath(s.d, s.cur.nuisance);
-  CoarseSigma(s.d, s.p.Build(s.cur.v), s.cur.nuisance,
-              PathHoldOutError(s.d, s.cur.nuisance, s.d.path) / 2);
+  PathErrors(s.d, s.cur.nuisance);
   s.Refit();
 }
 

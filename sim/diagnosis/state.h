@@ -113,7 +113,7 @@ void NoteFit(State& s, const std::string& what, const FitSummary& summary);
 AddedEffect MakeAdded(const Candidate& e, const Problem& p, const Fitted& f, size_t first,
                       const State& s, double delta_bic, double baseline_excess);
 
-// Truthless with passes: the path model and the coarse samples' weights from the current fit's
+// Truthless with passes: the path model and its error model (the coarse samples' priors) from the current fit's
 // directions, then the current model refitted with them (every candidate of a round then shares
 // them, so their BIC stay comparable).
 void UpdatePath(State& s);

@@ -247,25 +247,49 @@ INSTANTIATE_TEST_SUITE_P(Recordings, TruthlessNoSun,
                                            TruthlessCase{"saturation_h5", {"saturation"}, true}),
                          [](const auto& info) { return info.param.name; });
 
-// The outside recording dev_saturation as telemetry t,A,B,C,D: its saturated samples lie at the ends
-// of the passes, beyond where a direction path can be trusted, so they cannot be tested without
-// attitude. The tested samples fit to the noise; the verdict must say how many were not tested.
-// (It does not yet say that saturation is undecided: docs/diagnosis.md, limits.)
-TEST(Truthless, OutsideSaturatedTelemetrySaysWhatItCouldNotTest) {
+// The outside recording dev_saturation (saturation at 1.7 V with crosstalk 0.08 on a spinning
+// satellite, made by another sensor model) as telemetry t,A,B,C,D: its saturated samples have two
+// lit elements and lie at the ends of the passes, where only the direction path in time places
+// them (a spin about one axis shared by all passes, its prediction a prior on their directions).
+// The paper's in-orbit case without attitude: saturation and crosstalk both named, in that order,
+// their planted values recovered, every sample used. Without the time column the same samples
+// cannot be placed: they are not tested and the verdict says how many.
+TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
   const std::string dir = QUADSUN_SOURCE_DIR "/tests/data/recordings/dev_saturation/";
   Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
   const std::string path = WriteWithoutSun(r, "dev_saturation", false);
   DiagnosisOptions opt;
   opt.truthless = true;
   opt.noise_sigma_V = 0.002;
-  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+  const Scenario nominal = LoadScenario(dir + "nominal.toml");
+  const Diagnosis d =
+      Diagnose(nominal, ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
   std::printf("dev_saturation telemetry: %s\n", d.verdict.c_str());
-  EXPECT_GT(d.untested, 100u);
-  EXPECT_NE(d.verdict.find(std::to_string(d.untested) + " lit samples were not tested"),
+  EXPECT_TRUE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  const Scenario truth = LoadScenario(dir + "truth.toml");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+  EXPECT_EQ(d.untested, 0u);
+  EXPECT_EQ(d.samples_used, d.samples_total);
+
+  const std::string no_t = (fs::temp_directory_path() / "quadsun_nosun_no_t.csv").string();
+  {
+    std::ofstream out(no_t);
+    out.precision(17);
+    out << "A,B,C,D\n";
+    for (const Channels& y : r.signals)
+      out << y[0] << "," << y[1] << "," << y[2] << "," << y[3] << "\n";
+  }
+  const Diagnosis u =
+      Diagnose(nominal, ReadRecording(no_t, true, {}, true, /*require_sun=*/false), opt);
+  EXPECT_GT(u.untested, 100u);
+  EXPECT_NE(u.verdict.find(std::to_string(u.untested) + " lit samples were not tested"),
             std::string::npos)
-      << d.verdict;
-  EXPECT_EQ(d.samples_used + d.untested, d.samples_total) << d.verdict;
+      << u.verdict;
+  EXPECT_EQ(u.samples_used + u.untested, u.samples_total) << u.verdict;
 }
 
 }  // namespace

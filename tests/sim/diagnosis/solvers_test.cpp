@@ -129,5 +129,39 @@ TEST(DiagnosisSolvers, SampleDirectionsStoppedAtTheIterationLimitAreCounted) {
   EXPECT_GT(e[0].norm(), 1e-6);
 }
 
+// Residuals that see only v (the u a lit pair barely fixes): e = (v - b) / s, 0, 0, 0.
+struct OnlyV {
+  double b, s;
+  void operator()(const Eigen::Vector3d* qs, const size_t*, size_t m, Eigen::Vector4d* es) const {
+    for (size_t j = 0; j < m; ++j) es[j] = Eigen::Vector4d((qs[j][1] - b) / s, 0, 0, 0);
+  }
+};
+
+// With a Gaussian prior the minimum of |e|^2 + |L (q - mean)|^2 is the precision-weighted mean:
+// u, which the residuals do not see, at the prior's; v between the data's b and the prior's,
+// (b / s^2 + m / p^2) / (1 / s^2 + 1 / p^2); the final cost the prior's share included.
+TEST(DiagnosisSolvers, APriorFixesTheComponentTheResidualsDoNotSee) {
+  const OnlyV res{0.05, 0.01};
+  DirectionPrior prior;
+  prior.mean = Eigen::Vector3d(0.2, 0.03, 1);
+  const double pu = 0.004, pv = 0.02;
+  prior.L.diagonal() << 1 / pu, 1 / pv, 1;
+  Eigen::Vector3d q(0, 0, 1);
+  Eigen::Vector4d e;
+  const DirectionSolveSummary sum = SolveSampleDirections(res, &q, 1, 2, &e, {}, &prior);
+  EXPECT_EQ(sum.converged, 1u);
+  const double wv = 1 / (res.s * res.s), wp = 1 / (pv * pv);
+  EXPECT_NEAR(q[0], 0.2, 1e-9);
+  EXPECT_NEAR(q[1], (res.b * wv + 0.03 * wp) / (wv + wp), 1e-9);
+  EXPECT_EQ(q[2], 1.0);
+  // Without the prior u stays where it started (no residual moves it) and v goes to b.
+  Eigen::Vector3d q0(0, 0, 1);
+  SolveSampleDirections(res, &q0, 1, 2, &e);
+  EXPECT_NEAR(q0[0], 0.0, 1e-12);
+  EXPECT_NEAR(q0[1], res.b, 1e-9);
+  // The prior's residuals over np components only: the scale's row is not counted with np = 2.
+  EXPECT_EQ(prior.Residual(Eigen::Vector3d(0.2, 0.03, 5), 2), Eigen::Vector3d::Zero());
+}
+
 }  // namespace
 }  // namespace quadsun::diagnosis
