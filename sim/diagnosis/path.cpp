@@ -253,9 +253,15 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
   Eigen::NumericalDiff<SharedSpinFunctor> nd0(f);
   nd0.df(x0, J);
   f(x0, r);
-  const double dof = double(f.m) - 3.0 * double(p.s.size()) - 3;
+  // Unit vectors' residuals have 2 free components of their 3.
+  const double dof = 2.0 / 3.0 * double(f.m) - 3.0 * double(p.s.size()) - 3;
   if (dof > 0) out.cov = (r.squaredNorm() / dof) * (J.transpose() * J).inverse();
-  if (!out.cov.allFinite()) out.cov.setZero();
+  const Eigen::LLT<Eigen::Matrix3d> llt(out.cov.inverse());
+  if (!out.cov.allFinite() || out.cov.isZero() || llt.info() != Eigen::Success) {
+    out.cov.setZero();
+  } else {
+    out.cov_U = llt.matrixU();
+  }
   return true;
 }
 
@@ -354,17 +360,22 @@ void PathErrors(Data& d, const Nuisance& q) {
 
 std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
                                        std::vector<size_t>& placed) {
+  return PathPriors(d, d.path, q, true, placed);
+}
+
+std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
+                                       bool global_error, std::vector<size_t>& placed) {
   placed.clear();
   std::vector<DirectionPrior> priors;
   // A shared spin's axis and rate moved by a step each (their error's share of the prediction's).
   constexpr double kMoveStep = 1e-6;
   std::vector<Data::PathModel> moved;
-  if (d.path.shared && !d.path.cov.isZero())
-    for (int i = 0; i < 3; ++i) moved.push_back(d.path.Moved(kMoveStep * Eigen::Vector3d::Unit(i)));
+  if (global_error && m.shared && !m.cov.isZero())
+    for (int i = 0; i < 3; ++i) moved.push_back(m.Moved(kMoveStep * Eigen::Vector3d::Unit(i)));
   for (const Data::Pass& pass : d.passes) {
     std::vector<Eigen::Vector4d> coef;
     Eigen::MatrixXd inv;
-    const bool path = PassPath(d, pass, q, d.path, coef, &inv);
+    const bool path = PassPath(d, pass, q, m, coef, &inv);
     std::vector<std::vector<Eigen::Vector4d>> mcoef(moved.size());
     for (size_t i = 0; i < moved.size(); ++i) PassPath(d, pass, q, moved[i], mcoef[i]);
     for (size_t k : pass.coarse) {
@@ -375,22 +386,45 @@ std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
         priors.push_back(p);
         continue;
       }
-      p.mean = PathAt(pass, d.path, coef, d.t[k]);
+      p.mean = PathAt(pass, m, coef, d.t[k]);
       if (!d.intensity) p.mean[2] = 1;
-      const double lev = Leverage(pass, d.path, inv, d.t[k]),
-                   tau2 = std::pow(d.t[k] - pass.t_mid, 2);
+      const double lev = Leverage(pass, m, inv, d.t[k]), tau2 = std::pow(d.t[k] - pass.t_mid, 2);
       Eigen::Vector3d var = d.path_kappa.cwiseProduct(d.path_var) * lev + d.path_drift * tau2;
       if (!moved.empty()) {  // the shared axis' and rate's own error, propagated
         Eigen::Matrix3d g;   // d q / d (x0, x1, omega)
         for (int i = 0; i < 3; ++i)
           g.col(i) = (PathAt(pass, moved[i], mcoef[i], d.t[k]) - p.mean) / kMoveStep;
-        var += (g * d.path.cov * g.transpose()).diagonal();
+        var += (g * m.cov * g.transpose()).diagonal();
       }
-      for (int c = 0; c < 3; ++c) p.L(c, c) = 1 / std::sqrt(std::max(var[c], 1e-30));
+      for (int c = 0; c < 3; ++c)
+        p.L(c, c) = 1 / std::sqrt(std::max({var[c], d.path_var[c], 1e-30}));
       priors.push_back(p);
     }
   }
   return priors;
+}
+
+Eigen::Vector3d GlobalPathStep(const Data& d, const Nuisance& q, const std::vector<size_t>& placed,
+                               const std::vector<DirectionPrior>& priors, const Eigen::Vector3d& x,
+                               int np) {
+  const size_t n = placed.size();
+  auto residuals = [&](const Eigen::Vector3d& at) {
+    std::vector<size_t> again;
+    const std::vector<DirectionPrior> mu = PathPriors(d, d.path.Moved(at), q, false, again);
+    Eigen::VectorXd r(np * n + 3);
+    for (size_t j = 0; j < n; ++j) {
+      const Eigen::Vector3d e = priors[j].Over(np) * (q[placed[j]] - mu[j].mean);
+      for (int c = 0; c < np; ++c) r[np * j + c] = e[c];
+    }
+    r.tail<3>() = d.path.cov_U * at;
+    return r;
+  };
+  const Eigen::VectorXd r0 = residuals(x);
+  Eigen::MatrixXd J(r0.size(), 3);
+  constexpr double h = 1e-7;
+  for (int i = 0; i < 3; ++i) J.col(i) = (residuals(x + h * Eigen::Vector3d::Unit(i)) - r0) / h;
+  const Eigen::Vector3d step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
+  return step.allFinite() ? Eigen::Vector3d(x + step) : x;
 }
 
 }  // namespace quadsun::diagnosis

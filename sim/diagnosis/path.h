@@ -27,7 +27,7 @@ Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
                        const std::vector<Eigen::Vector4d>& coef, double t);
 
 // How far past the fine samples' time span a coarse sample is placed, in spans each way.
-inline constexpr double kPathReach = 1.0;
+inline constexpr double kPathReach = 1.0 / 3;
 
 // The passes (runs of samples without a gap over 3 median steps) and, in each, the coarse samples
 // placed on its direction path: those within the fine samples' time span extended by kPathReach
@@ -67,5 +67,16 @@ void PathErrors(Data& d, const Nuisance& q);
 // kappa var f^T (A^T A)^-1 f + D tau^2 per component. A pass whose path cannot be fitted places nothing.
 std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
                                        std::vector<size_t>& placed);
+// The same under path model m; without `global_error` the shared axis' and rate's covariance is
+// left out of the priors (a fit then solves them as nuisances: GlobalPathStep).
+std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
+                                       bool global_error, std::vector<size_t>& placed);
+
+// With a shared spin path: one Gauss-Newton step for its axis tilts and rate x (Moved) from the
+// coarse samples' solved directions q (`placed`, their priors' weights held) and the prior
+// |cov_U x|^2 from the fine directions' fit, from x.
+Eigen::Vector3d GlobalPathStep(const Data& d, const Nuisance& q, const std::vector<size_t>& placed,
+                               const std::vector<DirectionPrior>& priors, const Eigen::Vector3d& x,
+                               int np);
 
 }  // namespace quadsun::diagnosis

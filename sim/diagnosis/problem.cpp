@@ -52,17 +52,31 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
     Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
     size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
-    // The coarse ones from their pass's path through the fine directions, with its prior.
+    // The coarse ones from their pass's path through the fine directions, with its prior. With a
+    // shared spin its axis and rate x are nuisances too, solved in turn with the coarse directions
+    // (one Gauss-Newton step between two solves: the step is nearly linear), their prior's
+    // residuals U x last. A coarse sample starts from its warm direction when that lies within 5
+    // sigma of its prior (as the fit moves), else from the prior's mean.
     if (!d->passes.empty()) {
-      std::vector<size_t> placed;
-      const std::vector<DirectionPrior> priors = PathPriors(*d, solved, placed);
-      for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
-      stopped += SolveDirections(c, placed, solved, priors.data(), INFINITY, r);
       const int np = NuisancePerSample();
+      const bool global = d->path.HasGlobal();
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      std::vector<size_t> placed;
+      std::vector<DirectionPrior> priors;
+      for (int round = 0; round < (global ? 2 : 1); ++round) {
+        if (round > 0) x = GlobalPathStep(*d, solved, placed, priors, x, np);
+        priors = PathPriors(*d, global ? d->path.Moved(x) : d->path, solved, !global, placed);
+        if (round == 0)
+          for (size_t j = 0; j < placed.size(); ++j)
+            if (!(priors[j].Residual(solved[placed[j]], np).squaredNorm() <= 25))
+              solved[placed[j]] = priors[j].mean;
+        stopped += SolveDirections(c, placed, solved, priors.data(), INFINITY, r);
+      }
       for (size_t j = 0; j < placed.size(); ++j) {
         const Eigen::Vector3d e = priors[j].Residual(solved[placed[j]], np);
         for (int i = 0; i < np; ++i) r[4 * N + np * j + i] = e[i];
       }
+      if (global && !placed.empty()) r.tail<3>() = d->path.cov_U * x;
     }
     if (solved_out) *solved_out = solved;
     if (unconverged) *unconverged = stopped;

@@ -67,9 +67,14 @@ struct Data {
     // turntable), where a pass's own spin or polynomial path extrapolates its noise.
     bool shared = false;
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
-    // The covariance of (the axis turned by x0 about axis x e1 ... : Moved) and omega, from the
-    // least-squares fit: its share of a prediction's error (PathPriors).
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    // The covariance of (the axis tilts and omega of Moved) from the least-squares fit to the fine
+    // directions, and its inverse square root U (cov^-1 = U^T U). The axis and rate are one for
+    // the recording, so their error is common to every coarse sample: in a fit they are nuisances
+    // (x of Moved, its prior U x appended to the residuals, Problem::Values), solved with the
+    // coarse samples' directions, not an independent error of each sample (which a model
+    // parameter would absorb as if it were coherent evidence).
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), cov_U = Eigen::Matrix3d::Zero();
+    bool HasGlobal() const { return shared && !cov_U.isZero(); }
     // The model with the axis tilted by x[0], x[1] (along two unit vectors normal to it) and omega
     // moved by x[2].
     PathModel Moved(const Eigen::Vector3d& x) const {
@@ -146,8 +151,13 @@ struct Problem {
   // Degrees of freedom of a fit: used entries minus parameters and nuisance (at least 1); a
   // placed coarse sample's nuisance is offset by its prior's residuals.
   double Dof() const;
-  // Length of the residual vector: 4 per sample, then the placed coarse samples' prior residuals.
-  size_t Values() const { return 4 * d->y.size() + size_t(NuisancePerSample()) * d->Placed(); }
+  // Length of the residual vector: 4 per sample, then the placed coarse samples' prior residuals
+  // and, with a shared spin path, the prior of its axis and rate (Data::PathModel::cov_U).
+  size_t Values() const {
+    const size_t placed = d->Placed();
+    return 4 * d->y.size() + size_t(NuisancePerSample()) * placed +
+           (placed && d->path.HasGlobal() ? 3 : 0);
+  }
 
   // Natural values of scaled parameters x (clamped to the bounds).
   std::vector<double> Natural(const Eigen::VectorXd& x) const;

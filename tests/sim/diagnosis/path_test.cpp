@@ -35,24 +35,24 @@ Data OnePass(double omega, Nuisance& q, int first = 20, int last = 179) {
   return d;
 }
 
-// Fine samples 80-119 span 39 s; kPathReach spans (39 s) each way, so coarse samples 41-79 and
-// 120-158 are placed (78), samples 0-40 and 159-199 are not (82, untested, their entries unused).
+// Fine samples 80-109 span 29 s; kPathReach spans (9.67 s) each way, so coarse samples 71-79 and
+// 110-118 are placed (18), samples 0-70 and 119-199 are not (152, untested, their entries unused).
 TEST(DiagnosisPath, PassesPlaceTheCoarseSamplesNearTheFineOnes) {
-  ASSERT_EQ(kPathReach, 1.0);
+  ASSERT_EQ(kPathReach, 1.0 / 3);
   Nuisance q;
-  Data d = OnePass(0.03, q, 80, 119);
+  Data d = OnePass(0.03, q, 80, 109);
   BuildPasses(d);
   ASSERT_EQ(d.passes.size(), 1u);
-  EXPECT_EQ(d.passes[0].fine.size(), 40u);
-  EXPECT_EQ(d.passes[0].coarse.size(), 78u);
-  EXPECT_EQ(d.Placed(), 78u);
-  EXPECT_EQ(d.untested.size(), 82u);
-  EXPECT_EQ(d.use[4 * 40], 0);
-  EXPECT_EQ(d.use[4 * 41], 1);
-  EXPECT_EQ(d.use[4 * 158], 1);
-  EXPECT_EQ(d.use[4 * 159], 0);
-  EXPECT_DOUBLE_EQ(d.passes[0].t_mid, 99.5);
-  EXPECT_DOUBLE_EQ(d.passes[0].t_half, 19.5);
+  EXPECT_EQ(d.passes[0].fine.size(), 30u);
+  EXPECT_EQ(d.passes[0].coarse.size(), 18u);
+  EXPECT_EQ(d.Placed(), 18u);
+  EXPECT_EQ(d.untested.size(), 152u);
+  EXPECT_EQ(d.use[4 * 70], 0);
+  EXPECT_EQ(d.use[4 * 71], 1);
+  EXPECT_EQ(d.use[4 * 118], 1);
+  EXPECT_EQ(d.use[4 * 119], 0);
+  EXPECT_DOUBLE_EQ(d.passes[0].t_mid, 94.5);
+  EXPECT_DOUBLE_EQ(d.passes[0].t_half, 14.5);
   // A gap of more than three median steps splits the recording into passes.
   Nuisance q2;
   Data g = OnePass(0.03, q2);
@@ -113,7 +113,7 @@ Data Passes(int passes, double noise, double wobble, Nuisance& q, Nuisance& trut
       const Eigen::Vector3d s = Eigen::AngleAxisd(omega * (t - t0 - 2), a) * s_mid;
       d.t.push_back(t);
       d.y.push_back({1, 1, 1, 1});
-      const bool coarse = j < 10 || j > 30;
+      const bool coarse = j < 10 || j > 30;  // a third of the fine span each way is placed
       d.coarse.push_back(coarse);
       for (int c = 0; c < 4; ++c) d.use.push_back(1);
       truth.push_back(Q(s));
@@ -139,10 +139,12 @@ TEST(DiagnosisPath, SharedSpinFindsTheAxisAndRate) {
   EXPECT_TRUE(ChoosePath(d, q).shared);
 }
 
-// The coarse samples' priors are honest: the true direction's distance from the prior's mean,
-// in the prior's sigma, has an RMS near 1 (not far below: an inflated prior hides nothing; not
-// above: a too tight prior would charge a model for the path's own error) — with the passes
-// sharing their axis, and with a wobble the shared path does not model (kappa and the drift take it up).
+// The coarse samples' priors are not too tight (a too tight prior would charge a model for the
+// path's own error): the true direction's distance from the prior's mean, in the prior's sigma,
+// has an RMS of at most 1.2 — with the passes sharing their axis, and with a wobble the shared path
+// does not model (kappa and the drift take it up). Measured: 0.32 without the wobble (the floor
+// at one fine direction's variance holds: the path is not trusted better than that), 1.04 with
+// it; without the floor 0.999 and 1.27. Nor uninformative: above 0.2.
 TEST(DiagnosisPath, CoarsePriorsCoverTheTruePath) {
   for (double wobble : {0.0, 0.003}) {
     Nuisance q, truth;
@@ -160,13 +162,10 @@ TEST(DiagnosisPath, CoarsePriorsCoverTheTruePath) {
     const double rms = std::sqrt(z2 / placed.size());
     std::printf("wobble %g: prior z RMS %.3f over %zu coarse samples\n", wobble, rms,
                 placed.size());
-    // Measured: 0.999 without the wobble; 1.27 with it (the held-out ends see the wobble's drift
-    // only through the held-out samples' own noise: the prior is a quarter too tight there).
-    EXPECT_GT(rms, 0.8) << "wobble " << wobble << " kappa " << d.path_kappa.transpose() << " drift "
+    EXPECT_GT(rms, 0.2) << "wobble " << wobble << " kappa " << d.path_kappa.transpose() << " drift "
                         << d.path_drift.transpose();
-    EXPECT_LT(rms, wobble > 0 ? 1.4 : 1.2)
-        << "wobble " << wobble << " kappa " << d.path_kappa.transpose() << " drift "
-        << d.path_drift.transpose();
+    EXPECT_LT(rms, 1.2) << "wobble " << wobble << " kappa " << d.path_kappa.transpose() << " drift "
+                        << d.path_drift.transpose();
   }
 }
 
