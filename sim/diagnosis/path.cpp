@@ -404,27 +404,4 @@ std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, 
   return priors;
 }
 
-Eigen::Vector3d GlobalPathStep(const Data& d, const Nuisance& q, const std::vector<size_t>& placed,
-                               const std::vector<DirectionPrior>& priors, const Eigen::Vector3d& x,
-                               int np) {
-  const size_t n = placed.size();
-  auto residuals = [&](const Eigen::Vector3d& at) {
-    std::vector<size_t> again;
-    const std::vector<DirectionPrior> mu = PathPriors(d, d.path.Moved(at), q, false, again);
-    Eigen::VectorXd r(np * n + 3);
-    for (size_t j = 0; j < n; ++j) {
-      const Eigen::Vector3d e = priors[j].Over(np) * (q[placed[j]] - mu[j].mean);
-      for (int c = 0; c < np; ++c) r[np * j + c] = e[c];
-    }
-    r.tail<3>() = d.path.cov_U * at;
-    return r;
-  };
-  const Eigen::VectorXd r0 = residuals(x);
-  Eigen::MatrixXd J(r0.size(), 3);
-  constexpr double h = 1e-7;
-  for (int i = 0; i < 3; ++i) J.col(i) = (residuals(x + h * Eigen::Vector3d::Unit(i)) - r0) / h;
-  const Eigen::Vector3d step = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
-  return step.allFinite() ? Eigen::Vector3d(x + step) : x;
-}
-
 }  // namespace quadsun::diagnosis

@@ -68,15 +68,8 @@ void PathErrors(Data& d, const Nuisance& q);
 std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
                                        std::vector<size_t>& placed);
 // The same under path model m; without `global_error` the shared axis' and rate's covariance is
-// left out of the priors (a fit then solves them as nuisances: GlobalPathStep).
+// left out of the priors (a fit profiles them: Problem::CoarseDirections).
 std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
                                        bool global_error, std::vector<size_t>& placed);
-
-// With a shared spin path: one Gauss-Newton step for its axis tilts and rate x (Moved) from the
-// coarse samples' solved directions q (`placed`, their priors' weights held) and the prior
-// |cov_U x|^2 from the fine directions' fit, from x.
-Eigen::Vector3d GlobalPathStep(const Data& d, const Nuisance& q, const std::vector<size_t>& placed,
-                               const std::vector<DirectionPrior>& priors, const Eigen::Vector3d& x,
-                               int np);
 
 }  // namespace quadsun::diagnosis

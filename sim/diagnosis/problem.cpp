@@ -52,32 +52,8 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
     Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
     size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
-    // The coarse ones from their pass's path through the fine directions, with its prior. With a
-    // shared spin its axis and rate x are nuisances too, solved in turn with the coarse directions
-    // (one Gauss-Newton step between two solves: the step is nearly linear), their prior's
-    // residuals U x last. A coarse sample starts from its warm direction when that lies within 5
-    // sigma of its prior (as the fit moves), else from the prior's mean.
-    if (!d->passes.empty()) {
-      const int np = NuisancePerSample();
-      const bool global = d->path.HasGlobal();
-      Eigen::Vector3d x = Eigen::Vector3d::Zero();
-      std::vector<size_t> placed;
-      std::vector<DirectionPrior> priors;
-      for (int round = 0; round < (global ? 2 : 1); ++round) {
-        if (round > 0) x = GlobalPathStep(*d, solved, placed, priors, x, np);
-        priors = PathPriors(*d, global ? d->path.Moved(x) : d->path, solved, !global, placed);
-        if (round == 0)
-          for (size_t j = 0; j < placed.size(); ++j)
-            if (!(priors[j].Residual(solved[placed[j]], np).squaredNorm() <= 25))
-              solved[placed[j]] = priors[j].mean;
-        stopped += SolveDirections(c, placed, solved, priors.data(), INFINITY, r);
-      }
-      for (size_t j = 0; j < placed.size(); ++j) {
-        const Eigen::Vector3d e = priors[j].Residual(solved[placed[j]], np);
-        for (int i = 0; i < np; ++i) r[4 * N + np * j + i] = e[i];
-      }
-      if (global && !placed.empty()) r.tail<3>() = d->path.cov_U * x;
-    }
+    // The coarse ones from their pass's path through the fine directions, with its prior.
+    if (!d->passes.empty()) stopped += CoarseDirections(c, solved, r);
     if (solved_out) *solved_out = solved;
     if (unconverged) *unconverged = stopped;
     return;
@@ -104,9 +80,72 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
   }
 }
 
+size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
+                                 Eigen::VectorXd& r) const {
+  // A coarse sample starts from its prior's mean, in every evaluation: its solution is then a
+  // smooth function of the parameters (started from the last evaluation's solution where that
+  // lay within 5 sigma of the prior, the fit took twice the evaluations: dev_saturation 2859
+  // against 1284).
+  const size_t N = d->y.size();
+  const int np = NuisancePerSample();
+  const bool global = d->path.HasGlobal();
+  std::vector<size_t> placed;
+  const std::vector<DirectionPrior> priors = PathPriors(*d, d->path, solved, !global, placed);
+  for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
+  std::vector<SampleJacobian> J(global ? placed.size() : 0);
+  const size_t stopped =
+      SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr);
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> G(placed.size(), Eigen::Matrix3d::Zero());
+  if (global) {
+    // The shared spin's axis and rate x, profiled with the coarse directions to second order:
+    // each sample's cost about its solution q* is |e* + J dq|^2 + |p* + P dq - P dmu|^2, dmu = G x
+    // the move of its prior's mean; minimised over dq (H dq = P'P dmu, H = J'J + P'P) it is
+    // -2 p*' P dmu + dmu' W dmu, W = P'P - P'P H^-1 P'P, so x solves
+    // (sum G'WG + U'U) x = sum G'P'p*, U the prior of the fine fit.
+    constexpr double h = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      std::vector<size_t> again;
+      const std::vector<DirectionPrior> moved =
+          PathPriors(*d, d->path.Moved(h * Eigen::Vector3d::Unit(i)), solved, false, again);
+      for (size_t j = 0; j < placed.size(); ++j) G[j].col(i) = (moved[j].mean - priors[j].mean) / h;
+    }
+    Eigen::Matrix3d A = d->path.cov_U.transpose() * d->path.cov_U;
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (size_t j = 0; j < placed.size(); ++j) {
+      const Eigen::Matrix3d P = priors[j].Over(np), PtP = P.transpose() * P;
+      Eigen::Matrix3d H = J[j].transpose() * J[j] + PtP;
+      for (int i = np; i < 3; ++i) H(i, i) = 1;
+      const Eigen::Matrix3d W = PtP - PtP * H.ldlt().solve(PtP);
+      A += G[j].transpose() * W * G[j];
+      b += G[j].transpose() * P.transpose() * priors[j].Residual(solved[placed[j]], np);
+    }
+    x = A.ldlt().solve(b);
+    if (!x.allFinite()) x.setZero();
+    // Each sample's direction and residuals moved with it, to first order.
+    for (size_t j = 0; j < placed.size(); ++j) {
+      const size_t k = placed[j];
+      const Eigen::Matrix3d P = priors[j].Over(np), PtP = P.transpose() * P;
+      Eigen::Matrix3d H = J[j].transpose() * J[j] + PtP;
+      for (int i = np; i < 3; ++i) H(i, i) = 1;
+      const Eigen::Vector3d dmu = G[j] * x, dq = H.ldlt().solve(PtP * dmu);
+      const Eigen::Vector4d e = r.segment<4>(4 * k) + J[j] * dq;
+      for (int i = 0; i < 4; ++i)
+        if (d->use[4 * k + i]) r[4 * k + i] = e[i];
+      solved[k] += dq;
+    }
+    r.tail<3>() = d->path.cov_U * x;
+  }
+  for (size_t j = 0; j < placed.size(); ++j) {
+    const Eigen::Vector3d e = priors[j].Over(np) * (solved[placed[j]] - priors[j].mean - G[j] * x);
+    for (int i = 0; i < np; ++i) r[4 * N + np * j + i] = e[i];
+  }
+  return stopped;
+}
+
 size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& qs,
-                                const DirectionPrior* priors, double tan_bound,
-                                Eigen::VectorXd& r) const {
+                                const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
+                                std::vector<SampleJacobian>* jac) const {
   // In blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
   // simulate runs it, vectorised over the block's points.
   const int np = NuisancePerSample();
@@ -146,6 +185,24 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
       const size_t k = idx[j];
       for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
       qs[k] = q[j];
+    }
+    if (jac) {  // the residuals' forward-difference Jacobian at the solution, as the solver's
+      constexpr double h = 1e-7;
+      std::vector<Eigen::Vector3d> pts;
+      std::vector<size_t> js;
+      for (size_t j = 0; j < m; ++j)
+        for (int i = 0; i < np; ++i) {
+          Eigen::Vector3d p = q[j];
+          p[i] += h;
+          pts.push_back(p), js.push_back(j);
+        }
+      std::vector<Eigen::Vector4d> es(pts.size());
+      res(pts.data(), js.data(), pts.size(), es.data());
+      for (size_t a = 0; a < pts.size(); ++a) {
+        SampleJacobian& J = (*jac)[j0 + js[a]];
+        if (a % np == 0) J.setZero();
+        J.col(int(a % np)) = (es[a] - e[js[a]]) / h;
+      }
     }
   }
   return stopped;

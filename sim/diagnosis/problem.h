@@ -69,10 +69,10 @@ struct Data {
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
     // The covariance of (the axis tilts and omega of Moved) from the least-squares fit to the fine
     // directions, and its inverse square root U (cov^-1 = U^T U). The axis and rate are one for
-    // the recording, so their error is common to every coarse sample: in a fit they are nuisances
-    // (x of Moved, its prior U x appended to the residuals, Problem::Values), solved with the
-    // coarse samples' directions, not an independent error of each sample (which a model
-    // parameter would absorb as if it were coherent evidence).
+    // the recording, so their error is common to every coarse sample: in every residual
+    // evaluation they are nuisances profiled with the coarse directions, U x their prior's
+    // residuals (Problem::CoarseDirections), not an independent error of each sample (which a
+    // model parameter would absorb as if it were coherent evidence).
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), cov_U = Eigen::Matrix3d::Zero();
     bool HasGlobal() const { return shared && !cov_U.isZero(); }
     // The model with the axis tilted by x[0], x[1] (along two unit vectors normal to it) and omega
@@ -177,8 +177,15 @@ struct Problem {
   // Truthless: solves the directions of samples `ks` from q (in: the start, out: the solved),
   // with priors when given, in blocks through the vectorised forward model; writes their residual
   // entries and returns the number of solves that stopped at their iteration limit.
+  // (jac, when given: each sample's residuals' Jacobian at its solution, ks.size() of them.)
+  using SampleJacobian = Eigen::Matrix<double, 4, 3>;
   size_t SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& q,
-                         const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r) const;
+                         const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
+                         std::vector<SampleJacobian>* jac = nullptr) const;
+  // Truthless with passes: the placed coarse samples' directions from `solved` (the fine ones
+  // solved), their residual entries and their priors' residuals; with a shared spin path its axis
+  // and rate profiled with them (Data::PathModel::cov_U), U x the last three residuals.
+  size_t CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).
