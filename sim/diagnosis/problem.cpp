@@ -10,6 +10,9 @@
 #include "sim/diagnosis/solvers.h"
 
 namespace quadsun::diagnosis {
+namespace {
+constexpr int kCoarseSteps = 2;  // Gauss-Newton steps of a coarse sample's direction
+}  // namespace
 
 double ClipMean(double mu, double s, double fs) {
   if (mu > 8 * s && mu < fs - 8 * s) return mu;
@@ -85,7 +88,7 @@ size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
   // A coarse sample starts from its prior's mean, in every evaluation: its solution is then a
   // smooth function of the parameters (started from the last evaluation's solution where that
   // lay within 5 sigma of the prior, the fit took twice the evaluations: dev_saturation 2859
-  // against 1284).
+  // against 1284). It takes kCoarseSteps Gauss-Newton steps (SolveDirections).
   const size_t N = d->y.size();
   const int np = NuisancePerSample();
   const bool global = d->path.HasGlobal();
@@ -93,8 +96,9 @@ size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
   const std::vector<DirectionPrior> priors = PathPriors(*d, d->path, solved, !global, placed);
   for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
   std::vector<SampleJacobian> J(global ? placed.size() : 0);
-  const size_t stopped =
-      SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr);
+  // Their solves stop after kCoarseSteps by design: not counted as unconverged.
+  SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr);
+  const size_t stopped = 0;
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   std::vector<Eigen::Matrix3d> G(placed.size(), Eigen::Matrix3d::Zero());
   if (global) {
@@ -178,6 +182,9 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
     };
     DirectionSolveOptions o;
     o.tan_bound = tan_bound;
+    // A coarse sample: two Gauss-Newton steps from its prior's mean (within the prior the cost is
+    // nearly quadratic; converged to 1e-10 they took ~5 and cost 1.5x the whole diagnosis).
+    if (priors) o.max_iterations = kCoarseSteps;
     stopped +=
         SolveSampleDirections(res, q.data(), m, np, e.data(), o, priors ? priors + j0 : nullptr)
             .stopped;

@@ -39,6 +39,17 @@ inline void ExpectRecovered(const AddedEffect& e, const Scenario& truth) {
   }
 }
 
+// The outside recording dev_saturation's verdict (with or without attitude): saturation then
+// crosstalk and nothing else, both recovered against the folder's truth.toml.
+inline void ExpectSaturationThenCrosstalk(const Diagnosis& d, const std::string& dir) {
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  const Scenario truth = LoadScenario(dir + "truth.toml");
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+}
+
 // The final model at the noise: chi^2/dof < 1.1 and RMS < 1.1 sigma.
 inline void ExpectNoiseLevel(const Diagnosis& d) {
   EXPECT_LT(d.final.chi2_dof, 1.1) << d.verdict;

@@ -288,12 +288,7 @@ TEST(Diagnosis, OutsideRecordingSaturationFindsSaturationAndCrosstalk) {
   const std::string dir = kData + "dev_saturation/";
   const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
                                ReadRecording(dir + "recording.csv", true, {}, true), {});
-  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
-  EXPECT_EQ(d.effects[0].name, "saturation");
-  EXPECT_EQ(d.effects[1].name, "crosstalk");
-  const Scenario truth = LoadScenario(dir + "truth.toml");
-  ExpectRecovered(d.effects[0], truth);
-  ExpectRecovered(d.effects[1], truth);
+  ExpectSaturationThenCrosstalk(d, dir);
   ExpectNoiseLevel(d);
 }
 

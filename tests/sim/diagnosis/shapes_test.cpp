@@ -266,12 +266,7 @@ TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
       Diagnose(nominal, ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
   std::printf("dev_saturation telemetry: %s\n", d.verdict.c_str());
   EXPECT_TRUE(d.explained) << d.verdict;
-  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
-  EXPECT_EQ(d.effects[0].name, "saturation");
-  EXPECT_EQ(d.effects[1].name, "crosstalk");
-  const Scenario truth = LoadScenario(dir + "truth.toml");
-  ExpectRecovered(d.effects[0], truth);
-  ExpectRecovered(d.effects[1], truth);
+  ExpectSaturationThenCrosstalk(d, dir);
   // All but the samples beyond a third of their pass's fine span (67 of 3000; 935 before the
   // path's prior), and the verdict says how many.
   EXPECT_LT(d.untested, d.samples_total / 20) << d.verdict;
