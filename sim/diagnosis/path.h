@@ -1,7 +1,8 @@
 #pragma once
 // Truthless mode with time stamps: the direction path in time of each pass (Data::Pass,
-// Data::PathModel in sim/diagnosis/problem.h), on which the samples too dimly lit to fix their own
-// direction are placed.
+// Data::PathModel in sim/diagnosis/problem.h), whose prediction is the prior of the directions of
+// the samples too dimly lit to fix their own (DirectionPrior, sim/diagnosis/solvers.h).
+//   shared spin:       s(t) = R(axis, omega tau) s_p, axis and omega one for the recording
 //   spin (omega > 0):  s(t) = c + A cos(omega tau) + B sin(omega tau),  tau = t - t_mid
 //   otherwise a polynomial of order `order` in (t - t_mid) / t_half,
 // fitted by least squares to the fine samples' solved directions (and signal scale), per pass.
