@@ -125,23 +125,36 @@ void BuildPasses(Data& d) {
   }
 }
 
-double PathHoldOutError(const Data& d, const Nuisance& q, const Data::PathModel& m) {
-  double err = 0;
-  size_t n = 0;
+namespace {
+
+// Every pass's outer fifth of fine samples at each end held out, the path fitted to the rest:
+// fn(pass, inner, coef, inverse_normal, k) for each held-out sample k.
+template <class Fn>
+void ForEachHeldOut(const Data& d, const Nuisance& q, const Data::PathModel& m, Fn fn) {
   for (const Data::Pass& pass : d.passes) {
     const size_t nf = pass.fine.size(), cut = nf / 5;
     Data::Pass inner = pass;
     inner.fine.assign(pass.fine.begin() + cut, pass.fine.end() - cut);
     std::vector<Eigen::Vector4d> coef;
-    if (cut == 0 || !PassPath(d, inner, q, m, coef)) continue;
-    for (size_t j = 0; j < nf; ++j) {
-      if (j >= cut && j < nf - cut) continue;
-      const size_t k = pass.fine[j];
-      const Eigen::Vector3d e = PathAt(inner, m, coef, d.t[k]) - q[k];
-      err += e[0] * e[0] + e[1] * e[1];
-      ++n;
-    }
+    Eigen::MatrixXd inv;
+    if (cut == 0 || !PassPath(d, inner, q, m, coef, &inv)) continue;
+    for (size_t j = 0; j < nf; ++j)
+      if (j < cut || j >= nf - cut) fn(pass, inner, coef, inv, pass.fine[j]);
   }
+}
+
+}  // namespace
+
+double PathHoldOutError(const Data& d, const Nuisance& q, const Data::PathModel& m) {
+  double err = 0;
+  size_t n = 0;
+  ForEachHeldOut(d, q, m,
+                 [&](const Data::Pass&, const Data::Pass& inner,
+                     const std::vector<Eigen::Vector4d>& coef, const Eigen::MatrixXd&, size_t k) {
+                   const Eigen::Vector3d e = PathAt(inner, m, coef, d.t[k]) - q[k];
+                   err += e[0] * e[0] + e[1] * e[1];
+                   ++n;
+                 });
   return n ? err / n : 1e300;
 }
 
@@ -255,13 +268,10 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
   f(x0, r);
   // Unit vectors' residuals have 2 free components of their 3.
   const double dof = 2.0 / 3.0 * double(f.m) - 3.0 * double(p.s.size()) - 3;
-  if (dof > 0) out.cov = (r.squaredNorm() / dof) * (J.transpose() * J).inverse();
-  const Eigen::LLT<Eigen::Matrix3d> llt(out.cov.inverse());
-  if (!out.cov.allFinite() || out.cov.isZero() || llt.info() != Eigen::Success) {
-    out.cov.setZero();
-  } else {
-    out.cov_U = llt.matrixU();
-  }
+  if (!(dof > 0)) return true;  // no prior for the axis and rate: they are not profiled
+  const Eigen::Matrix3d cov = (r.squaredNorm() / dof) * (J.transpose() * J).inverse();
+  const Eigen::LLT<Eigen::Matrix3d> llt(cov.inverse());
+  if (cov.allFinite() && !cov.isZero() && llt.info() == Eigen::Success) out.cov_U = llt.matrixU();
   return true;
 }
 
@@ -289,9 +299,9 @@ Data::PathModel ChoosePath(const Data& d, const Nuisance& q) {
     if (e < best_scan) best_scan = e, best_ln = x;
   }
   const double step = (hi - lo) / 90;
-  const double ln_w = GoldenMin(err_at, best_ln - step, best_ln + step);
-  if (err_at(ln_w) < best_err) best = Data::PathModel(), best.omega = std::exp(ln_w);
-  best_err = PathHoldOutError(d, q, best);
+  const double ln_w = GoldenMin(err_at, best_ln - step, best_ln + step), spin_err = err_at(ln_w);
+  if (spin_err < best_err)
+    best = Data::PathModel(), best.omega = std::exp(ln_w), best_err = spin_err;
   Data::PathModel shared;
   if (SharedSpin(d, q, shared) && PathHoldOutError(d, q, shared) < best_err) best = shared;
   return best;
@@ -314,25 +324,18 @@ void PathErrors(Data& d, const Nuisance& q) {
   // y = e^2 - var (1 + lev) as a var lev + D tau^2, a, D >= 0 (least squares).
   Eigen::Matrix3d S[3];  // per component: the normal equations of (var lev, tau^2 | y)
   for (Eigen::Matrix3d& m3 : S) m3.setZero();
-  for (const Data::Pass& pass : d.passes) {
-    const size_t nf = pass.fine.size(), cut = nf / 5;
-    Data::Pass inner = pass;
-    inner.fine.assign(pass.fine.begin() + cut, pass.fine.end() - cut);
-    std::vector<Eigen::Vector4d> coef;
-    Eigen::MatrixXd inv;
-    if (cut == 0 || !PassPath(d, inner, q, m, coef, &inv)) continue;
-    for (size_t j = 0; j < nf; ++j) {
-      if (j >= cut && j < nf - cut) continue;
-      const size_t k = pass.fine[j];
-      const Eigen::Vector3d e = PathAt(inner, m, coef, d.t[k]) - q[k];
-      const double lev = Leverage(inner, m, inv, d.t[k]), tau2 = std::pow(d.t[k] - pass.t_mid, 2);
-      for (int c = 0; c < 3; ++c) {
-        const Eigen::Vector3d row(d.path_var[c] * lev, tau2,
-                                  e[c] * e[c] - d.path_var[c] * (1 + lev));
-        S[c] += row * row.transpose();
-      }
-    }
-  }
+  ForEachHeldOut(
+      d, q, m,
+      [&](const Data::Pass& pass, const Data::Pass& inner, const std::vector<Eigen::Vector4d>& coef,
+          const Eigen::MatrixXd& inv, size_t k) {
+        const Eigen::Vector3d e = PathAt(inner, m, coef, d.t[k]) - q[k];
+        const double lev = Leverage(inner, m, inv, d.t[k]), tau2 = std::pow(d.t[k] - pass.t_mid, 2);
+        for (int c = 0; c < 3; ++c) {
+          const Eigen::Vector3d row(d.path_var[c] * lev, tau2,
+                                    e[c] * e[c] - d.path_var[c] * (1 + lev));
+          S[c] += row * row.transpose();
+        }
+      });
   for (int c = 0; c < 3; ++c) {
     const Eigen::Matrix3d& N = S[c];
     double a = 0, D = 0;
@@ -358,26 +361,14 @@ void PathErrors(Data& d, const Nuisance& q) {
   }
 }
 
-std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
-                                       std::vector<size_t>& placed) {
-  return PathPriors(d, d.path, q, true, placed);
-}
-
 std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
-                                       bool global_error, std::vector<size_t>& placed) {
+                                       std::vector<size_t>& placed) {
   placed.clear();
   std::vector<DirectionPrior> priors;
-  // A shared spin's axis and rate moved by a step each (their error's share of the prediction's).
-  constexpr double kMoveStep = 1e-6;
-  std::vector<Data::PathModel> moved;
-  if (global_error && m.shared && !m.cov.isZero())
-    for (int i = 0; i < 3; ++i) moved.push_back(m.Moved(kMoveStep * Eigen::Vector3d::Unit(i)));
   for (const Data::Pass& pass : d.passes) {
     std::vector<Eigen::Vector4d> coef;
     Eigen::MatrixXd inv;
     const bool path = PassPath(d, pass, q, m, coef, &inv);
-    std::vector<std::vector<Eigen::Vector4d>> mcoef(moved.size());
-    for (size_t i = 0; i < moved.size(); ++i) PassPath(d, pass, q, moved[i], mcoef[i]);
     for (size_t k : pass.coarse) {
       placed.push_back(k);
       DirectionPrior p;
@@ -389,13 +380,7 @@ std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, 
       p.mean = PathAt(pass, m, coef, d.t[k]);
       if (!d.intensity) p.mean[2] = 1;
       const double lev = Leverage(pass, m, inv, d.t[k]), tau2 = std::pow(d.t[k] - pass.t_mid, 2);
-      Eigen::Vector3d var = d.path_kappa.cwiseProduct(d.path_var) * lev + d.path_drift * tau2;
-      if (!moved.empty()) {  // the shared axis' and rate's own error, propagated
-        Eigen::Matrix3d g;   // d q / d (x0, x1, omega)
-        for (int i = 0; i < 3; ++i)
-          g.col(i) = (PathAt(pass, moved[i], mcoef[i], d.t[k]) - p.mean) / kMoveStep;
-        var += (g * m.cov * g.transpose()).diagonal();
-      }
+      const Eigen::Vector3d var = d.path_kappa.cwiseProduct(d.path_var) * lev + d.path_drift * tau2;
       for (int c = 0; c < 3; ++c)
         p.L(c, c) = 1 / std::sqrt(std::max({var[c], d.path_var[c], 1e-30}));
       priors.push_back(p);

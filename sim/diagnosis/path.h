@@ -66,11 +66,9 @@ void PathErrors(Data& d, const Nuisance& q);
 // residuals' prior entries are laid out, Problem::Values): mean the path through the fine
 // directions q at its time (scale 1 unless the intensity is fitted), covariance diagonal,
 // kappa var f^T (A^T A)^-1 f + D tau^2 per component. A pass whose path cannot be fitted places nothing.
-std::vector<DirectionPrior> PathPriors(const Data& d, const Nuisance& q,
-                                       std::vector<size_t>& placed);
-// The same under path model m; without `global_error` the shared axis' and rate's covariance is
-// left out of the priors (a fit profiles them: Problem::CoarseDirections).
+// Under path model m (d.path, or it Moved). A shared spin's axis and rate are not in these
+// priors: a fit profiles them (Problem::CoarseDirections).
 std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
-                                       bool global_error, std::vector<size_t>& placed);
+                                       std::vector<size_t>& placed);
 
 }  // namespace quadsun::diagnosis

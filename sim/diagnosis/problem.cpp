@@ -56,7 +56,7 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
     Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
     size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
     // The coarse ones from their pass's path through the fine directions, with its prior.
-    if (!d->passes.empty()) stopped += CoarseDirections(c, solved, r);
+    if (!d->passes.empty()) CoarseDirections(c, solved, r);  // stopped by design: not counted
     if (solved_out) *solved_out = solved;
     if (unconverged) *unconverged = stopped;
     return;
@@ -83,22 +83,20 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
   }
 }
 
-size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
-                                 Eigen::VectorXd& r) const {
+void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const {
   // A coarse sample starts from its prior's mean, in every evaluation: its solution is then a
   // smooth function of the parameters (started from the last evaluation's solution where that
   // lay within 5 sigma of the prior, the fit took twice the evaluations: dev_saturation 2859
-  // against 1284). It takes kCoarseSteps Gauss-Newton steps (SolveDirections).
+  // against 1284). It takes kCoarseSteps Gauss-Newton steps (SolveDirections), which by design
+  // stop there: they are not counted as unconverged.
   const size_t N = d->y.size();
   const int np = NuisancePerSample();
   const bool global = d->path.HasGlobal();
   std::vector<size_t> placed;
-  const std::vector<DirectionPrior> priors = PathPriors(*d, d->path, solved, !global, placed);
+  const std::vector<DirectionPrior> priors = PathPriors(*d, d->path, solved, placed);
   for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
   std::vector<SampleJacobian> J(global ? placed.size() : 0);
-  // Their solves stop after kCoarseSteps by design: not counted as unconverged.
   SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr);
-  const size_t stopped = 0;
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   std::vector<Eigen::Matrix3d> G(placed.size(), Eigen::Matrix3d::Zero());
   if (global) {
@@ -111,16 +109,20 @@ size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
     for (int i = 0; i < 3; ++i) {
       std::vector<size_t> again;
       const std::vector<DirectionPrior> moved =
-          PathPriors(*d, d->path.Moved(h * Eigen::Vector3d::Unit(i)), solved, false, again);
+          PathPriors(*d, d->path.Moved(h * Eigen::Vector3d::Unit(i)), solved, again);
       for (size_t j = 0; j < placed.size(); ++j) G[j].col(i) = (moved[j].mean - priors[j].mean) / h;
     }
     Eigen::Matrix3d A = d->path.cov_U.transpose() * d->path.cov_U;
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Matrix3d> PtP(placed.size());
+    std::vector<Eigen::LDLT<Eigen::Matrix3d>> H(placed.size());
     for (size_t j = 0; j < placed.size(); ++j) {
-      const Eigen::Matrix3d P = priors[j].Over(np), PtP = P.transpose() * P;
-      Eigen::Matrix3d H = J[j].transpose() * J[j] + PtP;
-      for (int i = np; i < 3; ++i) H(i, i) = 1;
-      const Eigen::Matrix3d W = PtP - PtP * H.ldlt().solve(PtP);
+      const Eigen::Matrix3d P = priors[j].Over(np);
+      PtP[j] = P.transpose() * P;
+      Eigen::Matrix3d Hj = J[j].transpose() * J[j] + PtP[j];
+      for (int i = np; i < 3; ++i) Hj(i, i) = 1;
+      H[j].compute(Hj);
+      const Eigen::Matrix3d W = PtP[j] - PtP[j] * H[j].solve(PtP[j]);
       A += G[j].transpose() * W * G[j];
       b += G[j].transpose() * P.transpose() * priors[j].Residual(solved[placed[j]], np);
     }
@@ -129,10 +131,7 @@ size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
     // Each sample's direction and residuals moved with it, to first order.
     for (size_t j = 0; j < placed.size(); ++j) {
       const size_t k = placed[j];
-      const Eigen::Matrix3d P = priors[j].Over(np), PtP = P.transpose() * P;
-      Eigen::Matrix3d H = J[j].transpose() * J[j] + PtP;
-      for (int i = np; i < 3; ++i) H(i, i) = 1;
-      const Eigen::Vector3d dmu = G[j] * x, dq = H.ldlt().solve(PtP * dmu);
+      const Eigen::Vector3d dmu = G[j] * x, dq = H[j].solve(PtP[j] * dmu);
       const Eigen::Vector4d e = r.segment<4>(4 * k) + J[j] * dq;
       for (int i = 0; i < 4; ++i)
         if (d->use[4 * k + i]) r[4 * k + i] = e[i];
@@ -144,7 +143,6 @@ size_t Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved,
     const Eigen::Vector3d e = priors[j].Over(np) * (solved[placed[j]] - priors[j].mean - G[j] * x);
     for (int i = 0; i < np; ++i) r[4 * N + np * j + i] = e[i];
   }
-  return stopped;
 }
 
 size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& qs,

@@ -44,15 +44,16 @@ struct Data {
   // two lit channels, e.g. the saturated ones) are placed on the direction path in time through the
   // solved directions of the fine samples of their pass (a run of samples without a gap). The path
   // of the sun unit vector s(t) is, per pass, a least-squares fit in a basis of time functions:
+  //   shared spin: s(t) = R(axis, omega tau) s_p, axis and omega one for the recording (PathModel);
   //   spin (omega > 0):  s(t) = c + A cos(omega tau) + B sin(omega tau),  tau = t - t_mid
   //     (a rotation about any fixed axis at the rate omega, which extrapolates to the pass ends
   //     where the coarse samples are), omega one for the recording;
   //   otherwise a polynomial of order `order` in (t - t_mid) / t_half.
   // The model is chosen by how well it extrapolates the fine samples' directions (ChoosePath). A
   // coarse sample's direction is then solved as a fine one is, with the path's prediction as a
-  // Gaussian prior (its covariance Data::path_var, path_kappa, path_drift): the component its own channels fix
-  // (across the lit pair's gap line) comes from its signals, the one they barely see (along it:
-  // only through cos theta) from the path.
+  // Gaussian prior (its covariance Data::path_var, path_kappa, path_drift): the component its own
+  // channels fix (across the lit pair's gap line) comes from its signals, the one they barely see
+  // (along it: only through cos theta) from the path.
   struct Pass {
     std::vector<size_t> fine, coarse;
     double t_mid = 0, t_half = 1;
@@ -67,13 +68,13 @@ struct Data {
     // turntable), where a pass's own spin or polynomial path extrapolates its noise.
     bool shared = false;
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
-    // The covariance of (the axis tilts and omega of Moved) from the least-squares fit to the fine
-    // directions, and its inverse square root U (cov^-1 = U^T U). The axis and rate are one for
+    // The inverse square root U (cov^-1 = U^T U) of the covariance of (the axis tilts and omega of
+    // Moved) from the least-squares fit to the fine directions; zero when it cannot be had. The axis and rate are one for
     // the recording, so their error is common to every coarse sample: in every residual
     // evaluation they are nuisances profiled with the coarse directions, U x their prior's
     // residuals (Problem::CoarseDirections), not an independent error of each sample (which a
     // model parameter would absorb as if it were coherent evidence).
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), cov_U = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d cov_U = Eigen::Matrix3d::Zero();
     bool HasGlobal() const { return shared && !cov_U.isZero(); }
     // The model with the axis tilted by x[0], x[1] (along two unit vectors normal to it) and omega
     // moved by x[2].
@@ -185,7 +186,7 @@ struct Problem {
   // Truthless with passes: the placed coarse samples' directions from `solved` (the fine ones
   // solved), their residual entries and their priors' residuals; with a shared spin path its axis
   // and rate profiled with them (Data::PathModel::cov_U), U x the last three residuals.
-  size_t CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const;
+  void CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).

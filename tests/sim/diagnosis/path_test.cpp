@@ -142,9 +142,11 @@ TEST(DiagnosisPath, SharedSpinFindsTheAxisAndRate) {
 // The coarse samples' priors are not too tight (a too tight prior would charge a model for the
 // path's own error): the true direction's distance from the prior's mean, in the prior's sigma,
 // has an RMS of at most 1.2 — with the passes sharing their axis, and with a wobble the shared path
-// does not model (kappa and the drift take it up). Measured: 0.32 without the wobble (the floor
-// at one fine direction's variance holds: the path is not trusted better than that), 1.04 with
-// it; without the floor 0.999 and 1.27. Nor uninformative: above 0.2.
+// does not model (kappa and the drift take it up). These are the priors a fit uses: the shared
+// axis' and rate's own error is not in them (a fit profiles it). Measured: 0.256 without the
+// wobble (the floor at one fine direction's variance holds: the path is not trusted better than
+// that), 0.931 with it; as first built, with the axis' covariance added and without the floor,
+// 0.999 and 1.27. Nor uninformative: above 0.2.
 TEST(DiagnosisPath, CoarsePriorsCoverTheTruePath) {
   for (double wobble : {0.0, 0.003}) {
     Nuisance q, truth;
@@ -152,7 +154,7 @@ TEST(DiagnosisPath, CoarsePriorsCoverTheTruePath) {
     d.path = ChoosePath(d, q);
     PathErrors(d, q);
     std::vector<size_t> placed;
-    const std::vector<DirectionPrior> priors = PathPriors(d, q, placed);
+    const std::vector<DirectionPrior> priors = PathPriors(d, d.path, q, placed);
     ASSERT_EQ(placed.size(), d.Placed());
     double z2 = 0;
     for (size_t j = 0; j < placed.size(); ++j) {
