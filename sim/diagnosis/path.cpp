@@ -307,6 +307,32 @@ Data::PathModel ChoosePath(const Data& d, const Nuisance& q) {
   return best;
 }
 
+bool DropPathlessPasses(Data& d, const Nuisance& q) {
+  bool dropped = false;
+  std::vector<Data::Pass> kept;
+  for (Data::Pass& pass : d.passes) {
+    std::vector<Eigen::Vector4d> coef;
+    double sum = 0;
+    if (PassPath(d, pass, q, d.path, coef))
+      for (size_t k : pass.fine) {
+        const Eigen::Vector3d e = PathAt(pass, d.path, coef, d.t[k]) - q[k];
+        sum += e[0] * e[0] + e[1] * e[1];
+      }
+    if (std::sqrt(sum / (2.0 * pass.fine.size())) <= kPathlessTan) {
+      kept.push_back(std::move(pass));
+      continue;
+    }
+    for (size_t k : pass.coarse) {
+      for (int i = 0; i < 4; ++i) d.use[4 * k + i] = 0;
+      d.untested.push_back(d.y[k]);
+    }
+    dropped = true;
+  }
+  d.passes = std::move(kept);
+  d.M = std::count(d.use.begin(), d.use.end(), 1);
+  return dropped;
+}
+
 void PathErrors(Data& d, const Nuisance& q) {
   const Data::PathModel& m = d.path;
   // The fine directions' scatter about their pass's path, pooled.

@@ -54,6 +54,13 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out);
 // pass, refined by golden section), and the spin shared by all passes (SharedSpin).
 Data::PathModel ChoosePath(const Data& d, const Nuisance& q);
 
+// A pass whose fine directions do not follow a path: their RMS about the pass's path under
+// d.path above this, in tan alpha per component (0.6 deg, ~40 times a fine direction's noise).
+// A raster scan with even time stamps is one "pass" whose direction jumps at every row's end.
+inline constexpr double kPathlessTan = 0.01;
+// Drops such passes (their coarse samples untested, entries unused, d.M recounted); true if any.
+bool DropPathlessPasses(Data& d, const Nuisance& q);
+
 // The path's error model (Data::path_var, path_kappa, path_drift) under d.path from the fine
 // directions q: the variance of the fine directions about their pass's path per component, pooled
 // over the passes (residual sum over fine samples minus terms); kappa and the drift D per component

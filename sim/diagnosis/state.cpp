@@ -89,6 +89,11 @@ AddedEffect MakeAdded(const Candidate& e, const Problem& p, const Fitted& f, siz
 
 void UpdatePath(State& s) {
   s.d.path = ChoosePath(s.d, s.cur.nuisance);
+  if (DropPathlessPasses(s.d, s.cur.nuisance)) {
+    s.samples_used = s.d.M / 4;  // every entry of a used sample is used
+    s.untested = s.d.untested.size();
+    if (!s.d.passes.empty()) s.d.path = ChoosePath(s.d, s.cur.nuisance);
+  }
   PathErrors(s.d, s.cur.nuisance);
   s.Refit();
 }

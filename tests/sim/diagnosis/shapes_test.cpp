@@ -289,5 +289,28 @@ TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
   EXPECT_EQ(u.samples_used + u.untested, u.samples_total) << u.verdict;
 }
 
+// The outside recording dev_null (nothing planted) as telemetry t,A,B,C,D: a 41 x 41 raster with
+// even time stamps, so one "pass" whose direction jumps at every row's end. No path runs through
+// it: its coarse samples are not placed (before DropPathlessPasses they were, on a polynomial
+// through the raster, and the verdict was "nothing in the library explains", 15.8 mV). The
+// nominal model fits to the noise and the verdict says how many samples were not tested.
+TEST(Truthless, OutsideRasterTelemetryPlacesNothingAndFitsTheNoise) {
+  const std::string dir = QUADSUN_SOURCE_DIR "/tests/data/recordings/dev_null/";
+  Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
+  const std::string path = WriteWithoutSun(r, "dev_null", false);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  opt.noise_sigma_V = 0.002;
+  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
+                               ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+  std::printf("dev_null telemetry: %s\n", d.verdict.c_str());
+  EXPECT_TRUE(d.effects.empty()) << d.verdict;
+  EXPECT_TRUE(d.explained) << d.verdict;
+  EXPECT_GT(d.untested, 0u);
+  EXPECT_NE(d.verdict.find(std::to_string(d.untested) + " lit samples were not tested"),
+            std::string::npos)
+      << d.verdict;
+}
+
 }  // namespace
 }  // namespace quadsun
