@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
@@ -157,6 +158,8 @@ void RunScale(benchmark::State& state, bool truthless) {
     return t;
   }();
   if (n == 6000 && !truthless) g_time_6000 = seconds;
+  std::fprintf(stderr, "%s %zu samples: %s\n", truthless ? "truthless" : "truth", n,
+               DiagnosisCostSummary(d, 6).c_str());
   state.counters["samples"] = static_cast<double>(c.rec.sun.size());
   state.counters["effects_found"] = static_cast<double>(d.effects.size());
   state.counters["peak_MB"] = PeakResidentMemory_MB();

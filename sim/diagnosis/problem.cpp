@@ -43,7 +43,7 @@ double Problem::Dof() const {
 }
 
 void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
-                        Nuisance* solved_out, size_t* unconverged) const {
+                        Nuisance* solved_out, size_t* unconverged, bool step) const {
   const SensorConfig c = Build(Natural(x));
   const size_t N = d->y.size();
   r.resize(Values());
@@ -54,7 +54,8 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
     for (size_t k = 0; k < N; ++k)
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
     Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
-    size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
+    size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r, nullptr, step);
+    if (step) stopped = 0;  // one step by design
     // The coarse ones from their pass's path through the fine directions, with its prior.
     if (!d->passes.empty()) CoarseDirections(c, solved, r);  // stopped by design: not counted
     if (solved_out) *solved_out = solved;
@@ -147,7 +148,7 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
 
 size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& qs,
                                 const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
-                                std::vector<SampleJacobian>* jac) const {
+                                std::vector<SampleJacobian>* jac, bool one_step) const {
   // In blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
   // simulate runs it, vectorised over the block's points.
   const int np = NuisancePerSample();
@@ -183,6 +184,7 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
     // A coarse sample: two Gauss-Newton steps from its prior's mean (within the prior the cost is
     // nearly quadratic; converged to 1e-10 they took ~5 and cost 1.5x the whole diagnosis).
     if (priors) o.max_iterations = kCoarseSteps;
+    o.one_step = one_step;
     stopped +=
         SolveSampleDirections(res, q.data(), m, np, e.data(), o, priors ? priors + j0 : nullptr)
             .stopped;

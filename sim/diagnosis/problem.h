@@ -170,8 +170,13 @@ struct Problem {
   // each sample's direction is solved first, started from `warm` (the solved ones written to
   // `solved` when given, which may be `warm` itself; `unconverged` counts the direction solves that
   // stopped at their iteration limit).
+  // With `step`, each fine sample's direction is not solved but moved by one Gauss-Newton step
+  // from `warm` (DirectionSolveOptions::one_step): from the solution at nearby parameters, the
+  // solution's first-order move, a smooth map of x, for one step's cost, not a solve's. The fit's
+  // forward-difference Jacobian takes its columns so (sim/diagnosis/solvers.cpp).
   void Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
-                 Nuisance* solved = nullptr, size_t* unconverged = nullptr) const;
+                 Nuisance* solved = nullptr, size_t* unconverged = nullptr,
+                 bool step = false) const;
   void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r) const { Residuals(x, nuisance, r); }
 
  private:
@@ -182,7 +187,7 @@ struct Problem {
   using SampleJacobian = Eigen::Matrix<double, 4, 3>;
   size_t SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& q,
                          const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
-                         std::vector<SampleJacobian>* jac = nullptr) const;
+                         std::vector<SampleJacobian>* jac = nullptr, bool one_step = false) const;
   // Truthless with passes: the placed coarse samples' directions from `solved` (the fine ones
   // solved), their residual entries and their priors' residuals; with a shared spin path its axis
   // and rate profiled with them (Data::PathModel::cov_U), U x the last three residuals.

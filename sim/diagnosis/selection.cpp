@@ -101,8 +101,28 @@ struct Screen {
   Fitted cur;
 };
 
+// Truthless, a round whose current fit is gross (chi^2/dof above kGrossChi2PerDof) is screened
+// the same way on a subsample of about kGrossScreenSamples, whatever the recording's size (above
+// twice that): its candidates' delta BICs then differ by 10^4 to 10^6 (the orbit case: saturation
+// 1.97e6, the next three 1.6e6 to 1.8e6, the rest under 2e5), which a thousand samples rank, while
+// a fit on every sample costs a direction solve per sample per evaluation and, on a gross misfit,
+// 20 to 60 evaluations (the 6000-sample orbit case's round 1 took 9 s of 13). Started from their
+// subsample fits, the contenders' fits on every sample converge in a few. Truth mode keeps its
+// fits on every sample: they cost ~0.1 s each.
+constexpr size_t kGrossScreenSamples = 1500;
+constexpr double kGrossChi2PerDof = 10;
+
+// The size of the round's screening subsample, 0 for none.
+size_t ScreenSize(const DiagnosisOptions& opt, const State& s) {
+  if (opt.screen_above_samples == 0) return 0;
+  if (s.d.y.size() > opt.screen_above_samples) return kScreenSamples;
+  if (s.d.truthless && s.cur.chi2 > kGrossChi2PerDof * s.cur.quality.dof &&
+      s.d.y.size() > 2 * kGrossScreenSamples)
+    return kGrossScreenSamples;
+  return 0;
+}
 bool ScreensOnASubsample(const DiagnosisOptions& opt, const State& s) {
-  return opt.screen_above_samples > 0 && s.d.y.size() > opt.screen_above_samples;
+  return ScreenSize(opt, s) > 0;
 }
 
 void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
@@ -114,9 +134,9 @@ void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
   // With direction paths: half the subsample as whole passes, so that its coarse samples are
   // placed as on every sample.
   const bool paths = !s.d.passes.empty();
-  std::vector<size_t> keep =
-      ScreeningSamples(s.d, misfit, s.Directions(), paths ? kScreenSamples / 2 : kScreenSamples);
-  if (paths) keep = WholePasses(s.d, keep, kScreenSamples / 2);
+  const size_t n = ScreenSize(*ctx.opt, s);
+  std::vector<size_t> keep = ScreeningSamples(s.d, misfit, s.Directions(), paths ? n / 2 : n);
+  if (paths) keep = WholePasses(s.d, keep, n / 2);
   sc.d = SubsampleAt(s.d, keep);
   sc.p = MakeProblem(sc.d, s.base, s.cur.v[0], s.active, s.cur.v, ctx.Nominal());
   if (s.d.truthless)
@@ -291,7 +311,15 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
         continue;
       }
       ctx.Say(round + ": " + c.e->name + " on every sample", s.d.y.size());
-      fit_on_every_sample(c.e, WithCandidate(ctx, s, s.d, c.f.v, s.p.nuisance, c.e));
+      Problem trial = WithCandidate(ctx, s, s.d, c.f.v, s.p.nuisance, c.e);
+      // From its subsample fit, a Gauss-Newton step on every sample first: a contender that the
+      // subsample's own samples favoured (the worst-fitted cells among them) but that gains
+      // nothing on every sample is rejected as a candidate is early, without its fit.
+      if (std::optional<CandidateScore> early = RejectedEarly(opt, *c.e, trial, s.cur)) {
+        screened.push_back(*early);
+        continue;
+      }
+      fit_on_every_sample(c.e, std::move(trial));
     }
   }
   if (trials.empty()) {

@@ -11,37 +11,50 @@ namespace {
 
 // The residuals f0 at x and their forward-difference Jacobian in scaled parameters. The directions
 // are solved from `warm` and stored back there at x (the accepted point: later evaluations start
-// from it, as the fit moves), then every column's evaluation starts from them.
+// from it, as the fit moves), unless `solved` says f0 and warm already hold them. Truthless, every
+// column's directions are then one Gauss-Newton step from that solution (Problem::Residuals'
+// `step`), and the difference is taken from the same step at x, in which the solution's own
+// convergence error cancels.
 void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, double step, Nuisance& warm,
-                     Eigen::VectorXd& f0, Eigen::MatrixXd& J) {
-  Eigen::VectorXd f1;
-  p.Residuals(x, warm, f0, &warm);
+                     Eigen::VectorXd& f0, Eigen::MatrixXd& J, bool solved = false) {
+  Eigen::VectorXd f1, fs;
+  if (!solved) p.Residuals(x, warm, f0, &warm);
+  const bool steps = p.d->truthless;
+  if (steps) p.Residuals(x, warm, fs, nullptr, nullptr, true);
   J.resize(f0.size(), x.size());
   for (int j = 0; j < x.size(); ++j) {
     Eigen::VectorXd xp = x;
     double h = step;
     if (p.v0[j] + p.scale[j] * (x[j] + h) > p.hi[j]) h = -h;
     xp[j] += h;
-    p.Residuals(xp, warm, f1);
-    J.col(j) = (f1 - f0) / h;
+    p.Residuals(xp, warm, f1, nullptr, nullptr, steps);
+    J.col(j) = (f1 - (steps ? fs : f0)) / h;
   }
 }
 
+// Eigen's LM evaluates the residuals at a point and, when it accepts it, asks for the Jacobian
+// there next: the last evaluation (its residuals and, truthless, its directions, solved from the
+// same warm start) is kept and reused, not recomputed.
 struct LmFunctor {
   typedef double Scalar;
   const Problem* p;
   const FitOptions* o;
   Nuisance* warm;  // the working warm start, moved to each Jacobian's point
   int m_values;
+  mutable Eigen::VectorXd last_x, last_f;
+  mutable Nuisance last_solved;
   int values() const { return m_values; }
   int inputs() const { return p->n(); }
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
-    p->Residuals(x, *warm, f);
+    p->Residuals(x, *warm, f, p->d->truthless ? &last_solved : nullptr);
+    last_x = x, last_f = f;
     return 0;
   }
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
-    Eigen::VectorXd f0;
-    ForwardJacobian(*p, x, o->jacobian_step, *warm, f0, J);
+    const bool kept = last_x.size() == x.size() && last_x == x;
+    if (kept && p->d->truthless) *warm = last_solved;
+    ForwardJacobian(*p, x, o->jacobian_step, *warm, last_f, J, kept);
+    last_x.resize(0);  // warm has moved: a later evaluation starts from it
     return 0;
   }
 };
@@ -110,13 +123,13 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   out.v = p.Natural(x);
   out.chi2 = r.squaredNorm();
   out.summary.final_cost = out.chi2;
-  r.resize(0);
   // Covariance from the SVD of J (scaled units), inflated when the fit is worse than the noise.
   // J's singular values and right vectors are R's, J = QR by Householder in place (no second M x n
   // copy: at 6e5 samples J is ~200 MB).
   const Eigen::MatrixXd R = [&] {
     Eigen::MatrixXd J;
-    f.df(x, J);
+    ForwardJacobian(p, x, options.jacobian_step, out.nuisance, r, J, true);  // r, directions at x
+    r.resize(0);
     Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(J);
     return Eigen::MatrixXd(qr.matrixQR()
                                .topRows(std::min<Eigen::Index>(J.rows(), p.n()))

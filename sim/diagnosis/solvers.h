@@ -73,6 +73,10 @@ struct DirectionSolveOptions {
   // |u|, |v| <= tan_bound: the start and every step are projected onto the box (the field a
   // sample can be seen in, Data::tan_bound); infinite: unbounded.
   double tan_bound = INFINITY;
+  // One undamped Gauss-Newton step, taken whatever it gains (max_iterations, max_tries and
+  // lambda0 ignored): from a solution at nearby parameters it moves the sample to first order as
+  // the solution moves, a smooth map of the parameters (the fit's Jacobian, Problem::Residuals).
+  bool one_step = false;
 };
 
 // A Gaussian prior on a sample's nuisance: the extra residuals L (q - mean) over the first np
@@ -137,7 +141,10 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
   eval();
   for (size_t k = 0; k < n; ++k) e[k] = es[k], cost[k] = es[k].squaredNorm() + prior_cost(k, q[k]);
   const double h = o.step;
-  for (int it = 0; it < o.max_iterations; ++it) {
+  if (o.one_step) std::fill(lambda.begin(), lambda.end(), 0.0);
+  const int iterations = o.one_step ? 1 : o.max_iterations,
+            max_tries = o.one_step ? 1 : o.max_tries;
+  for (int it = 0; it < iterations; ++it) {
     // The Jacobians of the active samples.
     pts.clear(), ks.clear();
     for (size_t k = 0; k < n; ++k)
@@ -163,7 +170,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       }
       accepted[k] = 0;
     }
-    for (int tries = 0; tries < o.max_tries; ++tries) {
+    for (int tries = 0; tries < max_tries; ++tries) {
       pts.clear(), ks.clear();
       for (size_t k = 0; k < n; ++k) {
         if (!active[k] || accepted[k]) continue;
@@ -181,7 +188,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       for (size_t a = 0; a < pts.size(); ++a) {
         const size_t k = ks[a];
         const double cn = es[a].squaredNorm() + prior_cost(k, qn[k]);
-        if (cn <= cost[k]) {
+        if (cn <= cost[k] || o.one_step) {
           const double step = (qn[k] - q[k]).norm();
           const bool done = cost[k] - cn < o.ftol * (1 + cost[k]) || step < o.xtol;
           q[k] = qn[k];

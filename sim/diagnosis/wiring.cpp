@@ -56,6 +56,23 @@ Channels LightUnder(const Wiring& w, const Wiring::Pick& pick, const std::vector
   return y;
 }
 
+// The first row a combination switches on.
+const Candidate* FirstOn(const Wiring& w, const Wiring::Pick& pick) {
+  for (size_t r = 0; r < w.rows.size(); ++r)
+    if (w.At(pick, r).on) return w.rows[r];
+  return nullptr;
+}
+
+// A combination's name: the first row switched on, with the labels of the alternatives.
+std::string Label(const Wiring& w, const Wiring::Pick& pick) {
+  std::string labels;
+  for (size_t r = 0; r < w.rows.size(); ++r) {
+    const Alternative& a = w.At(pick, r);
+    if (a.on && !a.label.empty()) labels += (labels.empty() ? "" : ", ") + a.label;
+  }
+  return FirstOn(w, pick)->name + (labels.empty() ? "" : " (" + labels + ")");
+}
+
 // The problem of a combination on data d (truthless: directions started from the light the
 // combination sees at the rows' start values).
 Problem WiredProblem(const Data& d, const Context& ctx, const State& s, const Wiring& w,
@@ -101,6 +118,35 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     if (i == 0 || chi2 < best_chi2) best_i = i, best_chi2 = chi2;
   }
   const Wiring::Pick& best = picks[best_i];
+  // The current model fitted on the same subsample: a best alternative that removes there under
+  // half the share of the mismatch a wiring fault must remove is rejected without its fits on
+  // every sample (its score the subsample's, on that scale; at 60 000 samples those fits took
+  // 0.5 s of a 4 s diagnosis, for a polarity that made the fit worse by a factor of 10^3).
+  {
+    Problem C = MakeProblem(sub, s.base, s.cur.v[0], s.active, s.cur.v, ctx.Nominal());
+    if (sub.truthless) {
+      C.nuisance.resize(sub.y.size());
+      for (size_t k = 0; k < sub.y.size(); ++k)
+        C.nuisance[k] = StartDirection(sub.y[k], ctx.Nominal());
+    }
+    const Fitted cur = FitAndAssess(C);
+    const double removed = Removed(cur.chi2, best_chi2, Excess(cur));
+    if (ExcessDetectable(cur) && removed < kWiringMaterial / 2) {
+      Problem B = WiredProblem(sub, ctx, s, w, best);
+      const Fitted f = FitAndAssess(B);
+      CandidateScore score{Label(w, best), cur.quality.bic - f.quality.bic, f.quality,
+                           Params(B, f, 1, FirstOn(w, best))};
+      score.screened_on = sub.y.size();
+      s.rounds.push_back({score});
+      NoteRejected(s, score,
+                   "removes only " + Fmt(100 * removed, 2) + " % of the mismatch on the " +
+                       std::to_string(sub.y.size()) +
+                       " samples the alternatives were compared on (a wiring fault explains all "
+                       "of it)",
+                   removed);
+      return false;
+    }
+  }
   Problem P = WiredProblem(s.d, ctx, s, w, best);
   Fitted f = FitAndAssess(P);
   // From a start this far off (a gross misfit), one fit may stop short (truthless: the directions
@@ -114,15 +160,6 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     if (g.chi2 < f.chi2) P = std::move(R), f = std::move(g);
     if (!gained) break;
   }
-  // The candidate's name: the first row switched on, with the labels of the alternatives.
-  const Candidate* first = nullptr;
-  std::string labels;
-  for (size_t r = 0; r < w.rows.size(); ++r) {
-    const Alternative& a = w.At(best, r);
-    if (!a.on) continue;
-    if (!first) first = w.rows[r];
-    if (!a.label.empty()) labels += (labels.empty() ? "" : ", ") + a.label;
-  }
   const double dbic = s.cur.quality.bic - f.quality.bic;
   const double removed = Removed(s.cur.chi2, f.chi2, Excess(s.cur));
   std::string why;
@@ -131,8 +168,7 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     if (why.empty()) why = Implausible(ctx, P, f, o, *e);
     o += e->params.size();
   }
-  CandidateScore score{first->name + (labels.empty() ? "" : " (" + labels + ")"), dbic, f.quality,
-                       Params(P, f, 1, first)};
+  CandidateScore score{Label(w, best), dbic, f.quality, Params(P, f, 1, FirstOn(w, best))};
   s.rounds.push_back({score});
   if (why.empty() && !(dbic > opt.significance_bic)) why = "not significant";
   if (why.empty() && removed < kWiringMaterial)

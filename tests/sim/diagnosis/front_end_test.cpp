@@ -71,6 +71,31 @@ TEST(FrontEnd, SwapWithADetectorOffset) {
   ExpectAtNoise(d);
 }
 
+// A gross misfit no wiring explains (a detector offset of 0.1, -0.08 mm): the wiring step runs,
+// its best alternative is judged on the subsample the alternatives were compared on, against the
+// current model fitted there, and rejected without a fit on every sample; the offset is named.
+TEST(FrontEnd, AWiringThatCannotExplainAGrossMisfitIsRejectedOnItsSubsample) {
+  const Scenario nominal = LoadScenario(kScen + "grid.toml");
+  Scenario truth = ConcealEffects(nominal, {"detector_offset"});
+  truth.sensor.optics.detector_offset.dx_mm = 0.1;
+  truth.sensor.optics.detector_offset.dy_mm = -0.08;
+  const Recording rec = Record(truth);
+  const Diagnosis d = Diagnose(nominal, rec, {});
+  ASSERT_FALSE(d.rounds.empty());
+  ASSERT_EQ(d.rounds[0].size(), 1u);  // the wiring step's one row
+  const CandidateScore& w = d.rounds[0][0];
+  EXPECT_GT(w.screened_on, 0u) << w.name;
+  EXPECT_LT(w.screened_on, rec.sun.size() / 2) << w.name;
+  const auto r = std::find_if(d.rejected.begin(), d.rejected.end(),
+                              [&](const RejectedCandidate& c) { return c.name == w.name; });
+  ASSERT_NE(r, d.rejected.end()) << w.name;
+  EXPECT_NE(r->reason.find("samples the alternatives were compared on"), std::string::npos)
+      << r->reason;
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "detector_offset") << d.verdict;
+  ExpectRecovered(d.effects[0], truth);
+}
+
 TEST(FrontEnd, InvertedOutputWithSwapAreFoundTogether) {
   const Scenario nominal = LoadScenario(kScen + "grid.toml");
   Scenario truth = ConcealEffects(nominal, {"inverted_output"});

@@ -4,7 +4,8 @@
 // in-orbit case (saturation with crosstalk: an effect of few, bright samples) at three times the
 // benchmark's length — the screened search names what the full search names, with parameters
 // within their uncertainties, the planted values recovered, and its report says what each stage
-// used.
+// used. Truthless, the same holds with whole passes in the subsample, and below the threshold for
+// a round on a gross misfit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -136,6 +137,50 @@ TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
       EXPECT_LE(s.samples, 4000u);
     }
   EXPECT_GT(on_subsample, 0u);
+}
+
+// Truthless below the threshold, a round on a gross misfit is screened too (~1500 samples, whole
+// passes among them), the later rounds on every sample. The in-orbit case without attitude at
+// 4600 s (~3600 samples, round 1 at chi^2/dof ~140): the names and parameters of the full search.
+TEST(Screening, TruthlessGrossRoundsAreScreenedBelowTheThreshold) {
+  const Scenario nominal =
+      LoadScenario(kScen + "diagnosis/orbit.toml", {"attitudes.duration_s=4600"});
+  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.3;
+  truth.sensor.electronics.saturation.crosstalk_k = 0.12;
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  ASSERT_GT(rec.sun.size(), 3000u);
+  ASSERT_LT(rec.sun.size(), 8000u);
+  DiagnosisOptions screened, full;
+  screened.threads = full.threads = 2;
+  screened.truthless = full.truthless = true;
+  full.screen_above_samples = 0;
+  const Diagnosis a = Diagnose(nominal, rec, screened), b = Diagnose(nominal, rec, full);
+  ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
+  ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
+    ExpectSameEffect(a.effects[i], b.effects[i]);
+    ExpectRecovered(a.effects[i], truth);
+  }
+  // Round 1 on the subsample, round 2 (after saturation, no longer gross) on every sample.
+  size_t round1 = 0, round2 = 0;
+  for (const StageCost& s : a.cost) {
+    if (s.stage.rfind("round 1: ", 0) == 0 &&
+        s.stage.find("on the subsample") != std::string::npos) {
+      ++round1;
+      EXPECT_LE(s.samples, 1500u);
+    }
+    if (s.stage.rfind("round 2: ", 0) == 0) {
+      ++round2;
+      EXPECT_EQ(s.stage.find("on the subsample"), std::string::npos) << s.stage;
+    }
+  }
+  EXPECT_GT(round1, 5u);
+  EXPECT_GT(round2, 0u);
+  for (const StageCost& s : b.cost)
+    EXPECT_EQ(s.stage.find("on the subsample"), std::string::npos) << s.stage;
 }
 
 }  // namespace
