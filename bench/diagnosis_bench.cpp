@@ -211,10 +211,11 @@ void BM_OutsideLibrary(benchmark::State& state) {
   }
   DiagnosisOptions opt;
   opt.threads = 2;
-  size_t effects = 0;
-  for (auto _ : state) effects = Diagnose(c.nominal, c.rec, opt).effects.size();
+  Diagnosis d;
+  for (auto _ : state) d = Diagnose(c.nominal, c.rec, opt);
+  std::fprintf(stderr, "outside-library fault %d: %s\n", fault, DiagnosisCostSummary(d, 6).c_str());
   state.SetItemsProcessed(state.iterations());
-  state.counters["effects_found"] = static_cast<double>(effects);
+  state.counters["effects_found"] = static_cast<double>(d.effects.size());
 }
 BENCHMARK(BM_OutsideLibrary)
     ->DenseRange(0, 3)

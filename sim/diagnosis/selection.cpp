@@ -29,6 +29,9 @@ constexpr double kScreenFraction = 0.1;
 // Truthless with direction paths, half the subsample is whole passes (WholePasses: the coarse
 // samples placed through their pass's fine samples, as on every sample).
 constexpr size_t kScreenSamples = 4000, kContenders = 4;
+// A contender predicted (from its subsample fit, on every sample) to fall short of the best one
+// fitted on every sample by more than this share of its delta BIC is not fitted there.
+constexpr double kContenderMargin = 0.05;
 
 // Whether candidate e is tried in a round now.
 bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
@@ -157,20 +160,29 @@ Problem WithCandidate(const Context& ctx, const State& s, const Data& d,
   return trial;
 }
 
-// Early rejection: a candidate whose first Gauss-Newton step from its start predicts under a
-// tenth of the chi^2 gain over the current fit `cur` (on trial's data, M its entries) that naming
-// needs is not fitted: its score, marked screened, with the predicted delta BIC. Not for a start
-// on a kink (saturation starts at the largest recorded value, where the gradient is zero whatever
-// the data).
-std::optional<CandidateScore> RejectedEarly(const DiagnosisOptions& opt, const Candidate& e,
-                                            Problem& trial, const Fitted& cur) {
+// The delta BIC over the current fit `cur` (on trial's data, M its entries) that the first
+// Gauss-Newton step from trial's start predicts, as a screened score; none for a candidate without
+// parameters or with a start on a kink (saturation starts at the largest recorded value, where the
+// gradient is zero whatever the data).
+std::optional<CandidateScore> Predicted(const Candidate& e, Problem& trial, const Fitted& cur) {
   if (e.params.empty() || e.start_at_largest_recorded) return std::nullopt;
   const double k = double(e.params.size()), lnM = std::log(double(std::max<size_t>(trial.d->M, 2)));
-  const double gain = cur.chi2 - PredictedChi2(trial, &trial.nuisance),
-               needed = opt.significance_bic + k * lnM;
-  if (!(std::isfinite(gain) && gain < kScreenFraction * needed)) return std::nullopt;
+  const double gain = cur.chi2 - PredictedChi2(trial, &trial.nuisance);
+  if (!std::isfinite(gain)) return std::nullopt;
   CandidateScore sc{e.name, gain - k * lnM, cur.quality, {}};
   sc.screened = true;
+  return sc;
+}
+
+// Early rejection: a candidate whose predicted chi^2 gain is under a tenth of what naming needs is
+// not fitted: its predicted score.
+std::optional<CandidateScore> RejectedEarly(const DiagnosisOptions& opt, const Candidate& e,
+                                            Problem& trial, const Fitted& cur) {
+  std::optional<CandidateScore> sc = Predicted(e, trial, cur);
+  if (!sc) return std::nullopt;
+  const double k = double(e.params.size()), lnM = std::log(double(std::max<size_t>(trial.d->M, 2)));
+  const double gain = sc->delta_bic + k * lnM, needed = opt.significance_bic + k * lnM;
+  if (!(gain < kScreenFraction * needed)) return std::nullopt;
   return sc;
 }
 
@@ -295,6 +307,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
     const double bic = sc.cur.quality.bic - f.quality.bic;
     pre.push_back({e, std::move(f), bic, std::move(trial)});
   }
+  double best_fitted = -INFINITY;  // the best delta BIC of the contenders fitted on every sample
   if (screen && !pre.empty()) {
     // The contenders, fitted on every sample from their subsample fits; the others reported as
     // the subsample found them.
@@ -312,14 +325,27 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
       }
       ctx.Say(round + ": " + c.e->name + " on every sample", s.d.y.size());
       Problem trial = WithCandidate(ctx, s, s.d, c.f.v, s.p.nuisance, c.e);
-      // From its subsample fit, a Gauss-Newton step on every sample first: a contender that the
-      // subsample's own samples favoured (the worst-fitted cells among them) but that gains
-      // nothing on every sample is rejected as a candidate is early, without its fit.
-      if (std::optional<CandidateScore> early = RejectedEarly(opt, *c.e, trial, s.cur)) {
-        screened.push_back(*early);
-        continue;
+      // From its subsample fit, a Gauss-Newton step on every sample first (near the optimum, the
+      // quadratic model holds): a contender that gains nothing there (the subsample's own samples
+      // favoured it), or whose predicted delta BIC falls short of the best one fitted by more
+      // than kContenderMargin of it and the ambiguity margin, can be neither named nor ambiguous
+      // with what is: its predicted score, without its fit.
+      if (std::optional<CandidateScore> pred = Predicted(*c.e, trial, s.cur)) {
+        const double k = double(c.e->params.size()),
+                     lnM = std::log(double(std::max<size_t>(s.d.M, 2)));
+        const bool no_gain =
+            pred->delta_bic + k * lnM < kScreenFraction * (opt.significance_bic + k * lnM);
+        const bool behind =
+            !trials.empty() &&
+            pred->delta_bic <
+                best_fitted - std::max(opt.ambiguity_bic, kContenderMargin * best_fitted);
+        if (no_gain || behind) {
+          screened.push_back(*pred);
+          continue;
+        }
       }
       fit_on_every_sample(c.e, std::move(trial));
+      best_fitted = std::max(best_fitted, scores.back().delta_bic);
     }
   }
   if (trials.empty()) {
