@@ -275,6 +275,23 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
   return true;
 }
 
+Eigen::Vector3d SharedSpinShift(const Data& d, const Nuisance& q) {
+  if (!d.path.shared) return Eigen::Vector3d::Zero();
+  const PassDirections p = Directions(d, q);
+  SharedSpinFunctor f;
+  f.p = &p, f.m = 0;
+  for (const auto& s : p.s) f.m += 3 * int(s.size());
+  f.a0 = d.path.axis, f.e1 = d.path.axis.unitOrthogonal(), f.e2 = d.path.axis.cross(f.e1);
+  Eigen::VectorXd x0(3), r;
+  x0 << 0, 0, d.path.omega;
+  Eigen::MatrixXd J(f.m, 3);
+  Eigen::NumericalDiff<SharedSpinFunctor> nd(f);
+  nd.df(x0, J);
+  f(x0, r);
+  const Eigen::Vector3d step = -(J.transpose() * J).ldlt().solve(J.transpose() * r);
+  return step.allFinite() ? step : Eigen::Vector3d::Zero();
+}
+
 Data::PathModel ChoosePath(const Data& d, const Nuisance& q) {
   Data::PathModel best;
   double best_err = 1e300;

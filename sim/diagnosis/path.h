@@ -78,4 +78,11 @@ void PathErrors(Data& d, const Nuisance& q);
 std::vector<DirectionPrior> PathPriors(const Data& d, const Data::PathModel& m, const Nuisance& q,
                                        std::vector<size_t>& placed);
 
+// Where the fine directions q put a shared spin's axis and rate, relative to d.path's (in
+// PathModel::Moved's parameters): one Gauss-Newton step of the spin's fit to them (SharedSpin's
+// residuals, s_p per pass profiled) from d.path. d.path was fitted under the model of its time;
+// a fit that moves the model moves the fine directions, and with them the centre of the prior that
+// they give the axis and rate (Problem::CoarseDirections). Zero without a shared spin.
+Eigen::Vector3d SharedSpinShift(const Data& d, const Nuisance& q);
+
 }  // namespace quadsun::diagnosis

@@ -105,7 +105,10 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
     // each sample's cost about its solution q* is |e* + J dq|^2 + |p* + P dq - P dmu|^2, dmu = G x
     // the move of its prior's mean; minimised over dq (H dq = P'P dmu, H = J'J + P'P) it is
     // -2 p*' P dmu + dmu' W dmu, W = P'P - P'P H^-1 P'P, so x solves
-    // (sum G'WG + U'U) x = sum G'P'p*, U the prior of the fine fit.
+    // (sum G'WG + U'U) x = sum G'P'p* + U'U c, U the prior of the fine fit and c its centre: where
+    // the fine directions as now solved put the axis and rate (SharedSpinShift; centred on the
+    // path's own values, fitted under the model of its time, the prior held a fit to that model:
+    // a detector offset fitted from 0 stopped at dy -0.017 mm for -0.02 planted, 900 in chi^2 short).
     constexpr double h = 1e-6;
     for (int i = 0; i < 3; ++i) {
       std::vector<size_t> again;
@@ -113,8 +116,11 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
           PathPriors(*d, d->path.Moved(h * Eigen::Vector3d::Unit(i)), solved, again);
       for (size_t j = 0; j < placed.size(); ++j) G[j].col(i) = (moved[j].mean - priors[j].mean) / h;
     }
-    Eigen::Matrix3d A = d->path.cov_U.transpose() * d->path.cov_U;
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    // The prior's centre where the fine directions, as now solved, put the axis and rate.
+    const Eigen::Matrix3d& U = d->path.cov_U;
+    const Eigen::Vector3d centre = SharedSpinShift(*d, solved);
+    Eigen::Matrix3d A = U.transpose() * U;
+    Eigen::Vector3d b = A * centre;
     std::vector<Eigen::Matrix3d> PtP(placed.size());
     std::vector<Eigen::LDLT<Eigen::Matrix3d>> H(placed.size());
     for (size_t j = 0; j < placed.size(); ++j) {
@@ -138,7 +144,7 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
         if (d->use[4 * k + i]) r[4 * k + i] = e[i];
       solved[k] += dq;
     }
-    r.tail<3>() = d->path.cov_U * x;
+    r.tail<3>() = U * (x - centre);
   }
   for (size_t j = 0; j < placed.size(); ++j) {
     const Eigen::Vector3d e = priors[j].Over(np) * (solved[placed[j]] - priors[j].mean - G[j] * x);

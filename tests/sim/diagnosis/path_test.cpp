@@ -139,6 +139,31 @@ TEST(DiagnosisPath, SharedSpinFindsTheAxisAndRate) {
   EXPECT_TRUE(ChoosePath(d, q).shared);
 }
 
+// The shift of a shared spin under moved fine directions: the spin fitted to 30 passes, then the
+// directions of a spin whose axis is tilted by (2e-3, -1e-3) along the path's own tangent vectors
+// and whose rate is 1 % faster: SharedSpinShift returns that move (one Gauss-Newton step of a fit
+// that is nearly linear there), and zero for the directions the path was fitted to.
+TEST(DiagnosisPath, SharedSpinShiftFollowsTheFineDirections) {
+  Nuisance q, truth;
+  Data d = Passes(30, 0, 0, q, truth);
+  ASSERT_TRUE(SharedSpin(d, q, d.path));
+  EXPECT_LT(SharedSpinShift(d, q).norm(), 1e-8);
+  const Eigen::Vector3d move(2e-3, -1e-3, 0.01 * d.path.omega);
+  const Data::PathModel m = d.path.Moved(move);
+  Nuisance moved = q;
+  for (const Data::Pass& pass : d.passes) {
+    // The pass's middle direction kept: the spin about the new axis at the new rate through it.
+    const Eigen::Vector3d mid =
+        SunFromTan(q[pass.fine[pass.fine.size() / 2]][0], q[pass.fine[pass.fine.size() / 2]][1]);
+    const double t_mid = d.t[pass.fine[pass.fine.size() / 2]];
+    for (size_t k : pass.fine)
+      moved[k] = Q(Eigen::AngleAxisd(m.omega * (d.t[k] - t_mid), m.axis) * mid);
+  }
+  const Eigen::Vector3d shift = SharedSpinShift(d, moved);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(shift[i], move[i], 0.02 * std::abs(move[i])) << i << ": " << shift.transpose();
+}
+
 // The coarse samples' priors are not too tight (a too tight prior would charge a model for the
 // path's own error): the true direction's distance from the prior's mean, in the prior's sigma,
 // has an RMS of at most 1.2 — with the passes sharing their axis, and with a wobble the shared path

@@ -289,6 +289,36 @@ TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
   EXPECT_EQ(u.samples_used + u.untested, u.samples_total) << u.verdict;
 }
 
+// A fit moves the fine directions, and with them where they put a shared spin's axis and rate: the
+// spin's prior is centred there in every evaluation (SharedSpinShift), not at the path fitted under
+// the model before. The 6000-sample spin without attitude, its dark offsets known (nominal), the
+// detector offset (0.03, -0.02) mm the one candidate: the round's fit has dy within 2 sigma of
+// the planted value (with the prior held at the old path it stopped at -0.0176 +- 0.0007, 3.5
+// sigma off, delta BIC 610 against 718: at 60 000 samples that lost its round to gain_mismatch).
+TEST(Truthless, ADetectorOffsetFitMovesTheSpinPathWithIt) {
+  const Scenario spin =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml", {"attitudes.duration_s=6857"});
+  const Scenario truth = ConcealEffects(spin, {"detector_offset", "dark_offset"});
+  Scenario nominal = spin;
+  nominal.sensor.electronics.dark_offset = truth.sensor.electronics.dark_offset;
+  Recording r = Record(truth);
+  for (auto& s : r.sun) s = Eigen::Vector3d(0, 0, 1);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  opt.library = {"detector_offset"};
+  opt.max_effects = 1;
+  const Diagnosis d = Diagnose(nominal, r, opt);
+  ASSERT_FALSE(d.rounds.empty());
+  ASSERT_EQ(d.rounds[0].size(), 1u);
+  const CandidateScore& c = d.rounds[0][0];
+  ASSERT_EQ(c.params.size(), 2u) << d.verdict;
+  const FittedParameter& dy = c.params[1];
+  ASSERT_EQ(dy.key, "effects.detector_offset.dy_mm");
+  EXPECT_NEAR(dy.value, truth.sensor.optics.detector_offset.dy_mm, 2 * dy.sigma)
+      << dy.value << " +- " << dy.sigma;
+  EXPECT_GT(c.delta_bic, 100) << d.verdict;
+}
+
 // The outside recording dev_null (nothing planted) as telemetry t,A,B,C,D: a 41 x 41 raster with
 // even time stamps, so one "pass" whose direction jumps at every row's end. No path runs through
 // it: its coarse samples are not placed (before DropPathlessPasses they were, on a polynomial
