@@ -196,14 +196,19 @@ struct SharedSpinFunctor {
     const Eigen::Vector3d a = Axis(x);
     f.resize(m);
     int o = 0;
+    std::vector<Eigen::Matrix3d> R;  // each sample's rotation, once (R^T its inverse)
     for (size_t i = 0; i < p->s.size(); ++i) {
       const auto& s = p->s[i];
       const auto& tau = p->tau[i];
+      R.resize(s.size());
       Eigen::Vector3d sp = Eigen::Vector3d::Zero();
-      for (size_t j = 0; j < s.size(); ++j) sp += Eigen::AngleAxisd(-x[2] * tau[j], a) * s[j];
+      for (size_t j = 0; j < s.size(); ++j) {
+        R[j] = Eigen::AngleAxisd(x[2] * tau[j], a).toRotationMatrix();
+        sp += R[j].transpose() * s[j];
+      }
       sp /= std::max<double>(1, s.size());
       for (size_t j = 0; j < s.size(); ++j) {
-        f.segment<3>(o) = Eigen::AngleAxisd(x[2] * tau[j], a) * sp - s[j];
+        f.segment<3>(o) = R[j] * sp - s[j];
         o += 3;
       }
     }
