@@ -105,31 +105,45 @@ TEST(Screening, NamesWhatTheFullSearchNamesWithinTheUncertainties) {
   }
 }
 
+// The paper's in-orbit case without attitude (saturation at u_sat with crosstalk k, `duration_s`
+// of the orbit series), diagnosed screened (a) and with every candidate on every sample (b): both
+// name saturation then crosstalk, the same within the uncertainties, the planted values recovered.
+struct ScreenedAndFull {
+  Diagnosis a, b;
+};
+ScreenedAndFull TruthlessOrbit(double duration_s, double u_sat, double k, size_t min_samples,
+                               size_t max_samples) {
+  const Scenario nominal = LoadScenario(kScen + "diagnosis/orbit.toml",
+                                        {"attitudes.duration_s=" + std::to_string(duration_s)});
+  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth.sensor.electronics.saturation.U_sat_V = u_sat;
+  truth.sensor.electronics.saturation.crosstalk_k = k;
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  EXPECT_GT(rec.sun.size(), min_samples);
+  EXPECT_LT(rec.sun.size(), max_samples);
+  DiagnosisOptions screened, full;
+  screened.threads = full.threads = 2;
+  screened.truthless = full.truthless = true;
+  full.screen_above_samples = 0;
+  ScreenedAndFull out{Diagnose(nominal, rec, screened), Diagnose(nominal, rec, full)};
+  const Diagnosis &a = out.a, &b = out.b;
+  EXPECT_EQ(a.effects.size(), 2u) << a.verdict;
+  EXPECT_EQ(b.effects.size(), 2u) << b.verdict;
+  for (size_t i = 0; i < 2 && i < a.effects.size() && i < b.effects.size(); ++i) {
+    EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
+    ExpectSameEffect(a.effects[i], b.effects[i]);
+    ExpectRecovered(a.effects[i], truth);
+  }
+  return out;
+}
+
 // Truthless with direction paths: the subsample keeps whole passes, so the saturated samples (one
 // or two lit elements, placed on the path in time) are screened as on every sample. The paper's
 // in-orbit case without attitude, 9300 samples (12 000 s): the screened search names saturation and
 // crosstalk as the full search does, within the uncertainties, the planted values recovered.
 TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
-  const Scenario nominal =
-      LoadScenario(kScen + "diagnosis/orbit.toml", {"attitudes.duration_s=12000"});
-  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
-  truth.sensor.electronics.saturation.U_sat_V = 1.2;
-  truth.sensor.electronics.saturation.crosstalk_k = 0.1;
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
-  ASSERT_GT(rec.sun.size(), 8000u);
-  DiagnosisOptions screened, full;
-  screened.threads = full.threads = 2;
-  screened.truthless = full.truthless = true;
-  full.screen_above_samples = 0;
-  const Diagnosis a = Diagnose(nominal, rec, screened), b = Diagnose(nominal, rec, full);
-  ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
-  ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
-  for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
-    ExpectSameEffect(a.effects[i], b.effects[i]);
-    ExpectRecovered(a.effects[i], truth);
-  }
+  const Diagnosis a = TruthlessOrbit(12000, 1.2, 0.1, 8000, 100000).a;
   size_t on_subsample = 0;
   for (const StageCost& s : a.cost)
     if (s.stage.find("on the subsample") != std::string::npos) {
@@ -143,27 +157,8 @@ TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
 // passes among them), the later rounds on every sample. The in-orbit case without attitude at
 // 4600 s (~3600 samples, round 1 at chi^2/dof ~140): the names and parameters of the full search.
 TEST(Screening, TruthlessGrossRoundsAreScreenedBelowTheThreshold) {
-  const Scenario nominal =
-      LoadScenario(kScen + "diagnosis/orbit.toml", {"attitudes.duration_s=4600"});
-  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
-  truth.sensor.electronics.saturation.U_sat_V = 1.3;
-  truth.sensor.electronics.saturation.crosstalk_k = 0.12;
-  Recording rec = Record(truth);
-  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
-  ASSERT_GT(rec.sun.size(), 3000u);
-  ASSERT_LT(rec.sun.size(), 8000u);
-  DiagnosisOptions screened, full;
-  screened.threads = full.threads = 2;
-  screened.truthless = full.truthless = true;
-  full.screen_above_samples = 0;
-  const Diagnosis a = Diagnose(nominal, rec, screened), b = Diagnose(nominal, rec, full);
-  ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
-  ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
-  for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(a.effects[i].name, i == 0 ? "saturation" : "crosstalk");
-    ExpectSameEffect(a.effects[i], b.effects[i]);
-    ExpectRecovered(a.effects[i], truth);
-  }
+  const ScreenedAndFull r = TruthlessOrbit(4600, 1.3, 0.12, 3000, 8000);
+  const Diagnosis &a = r.a, &b = r.b;
   // Round 1 on the subsample, round 2 (after saturation, no longer gross) on every sample.
   size_t round1 = 0, round2 = 0;
   for (const StageCost& s : a.cost) {
