@@ -4,7 +4,9 @@
 // warm starts an explicit input and output. They minimise; choosing between models (the BIC) is
 // the caller's (sim/diagnosis/state.h).
 //  - Fit: Levenberg-Marquardt over the model parameters (Eigen's MINPACK port,
-//    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters;
+//    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters
+//    (truthless: each column's directions one Gauss-Newton step from the solution, Problem::
+//    Residuals' `step`; the LM's last evaluation reused at the point it accepts);
 //    covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by max(1, chi^2/dof).
 //  - SolveSampleDirections: damped Gauss-Newton for each sample's nuisance (u, v[, a]) in truthless
 //    mode, run inside every residual evaluation (variable projection), samples batched.
