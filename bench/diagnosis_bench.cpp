@@ -226,6 +226,7 @@ BENCHMARK(BM_OutsideLibrary)
 }  // namespace
 
 int main(int argc, char** argv) {
+  quadsun::KeepLargeFreedBlocks();  // as the CLI does (sim/resources.h)
   std::map<std::string, double> medians;
   const int rc =
       quadsun::bench::RunWithRatios(argc, argv, {"BM_ForwardModel6000"}, "diagnosis", &medians);

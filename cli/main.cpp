@@ -1,6 +1,4 @@
 // quadsun: simulator of pinhole sun sensors on a quadrant photodiode.
-#include <malloc.h>
-
 #include <iostream>
 #include <map>
 #include <new>
@@ -8,12 +6,10 @@
 
 #include "cli/commands.h"
 #include "sim/io/errors.h"
+#include "sim/resources.h"
 
 int main(int argc, char** argv) {
-  // Keep freed blocks up to 64 MiB on the heap: repeated calibrations and maps (trade studies)
-  // otherwise mmap and fault fresh pages for every temporary.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  quadsun::KeepLargeFreedBlocks();  // sim/resources.h
   CLI::App app{"quadsun: physics-based simulator of quadrant-photodiode pinhole sun sensors"};
   app.require_subcommand(1);
   std::map<CLI::App*, quadsun::cli::Action> actions;

@@ -1,5 +1,6 @@
 #include "sim/resources.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <cmath>
@@ -52,6 +53,11 @@ SweepEstimate EstimateSweep(const AttitudeSpec& spec, double points, SweepJob jo
     e.seconds = points * 0.4e-6;  // 0.36 us at 4e6, 0.38 us at 1e8 and 4e8 (stream_bench)
   }
   return e;
+}
+
+void KeepLargeFreedBlocks() {
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 double PeakResidentMemory_MB() {

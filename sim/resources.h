@@ -36,6 +36,14 @@ double ShardPoints(double points, const std::string& shard);
 // what a run used, for reports and benchmarks.
 double PeakResidentMemory_MB();
 
+// Keeps freed blocks up to 64 MiB on the heap (glibc's mallopt: mmap threshold 64 MiB, trim
+// threshold 256 MiB), called first in a program's main: repeated calibrations, maps and the
+// diagnosis' residual vectors and Jacobians otherwise mmap and fault fresh pages for every
+// temporary until glibc's own threshold has adapted. Measured on the diagnosis of a 60 000-sample
+// spin: 2.11 s in a process without it (the bench, until 2026-12-19), 1.68-1.74 s with it, as
+// the CLI, which had it; 600 000 samples 30.8 -> 28 s, peak memory unchanged (872 MB).
+void KeepLargeFreedBlocks();
+
 enum class SweepJob { kSimulate, kErrorMap };
 // errormap without --calibration first calibrates on the scenario's own set, held in memory:
 // measured 892 MB and 24.7 s for 2000 x 2000 (poly), 234 MB and 4.0 s for 1000 x 1000.
