@@ -216,6 +216,28 @@ struct SharedSpinFunctor {
   }
 };
 
+// The functor over all of p's fine directions, its axis perturbed about `axis`.
+SharedSpinFunctor SpinAbout(const PassDirections& p, const Eigen::Vector3d& axis) {
+  SharedSpinFunctor f;
+  f.p = &p, f.a0 = axis, f.m = 0;
+  for (const auto& s : p.s) f.m += 3 * int(s.size());
+  f.e1 = axis.unitOrthogonal(), f.e2 = axis.cross(f.e1);
+  return f;
+}
+
+// The residuals r and their forward-difference Jacobian J in PathModel::Moved's parameters at the
+// spin (axis, omega).
+void SpinLinearised(const PassDirections& p, const Eigen::Vector3d& axis, double omega,
+                    Eigen::MatrixXd& J, Eigen::VectorXd& r) {
+  const SharedSpinFunctor f = SpinAbout(p, axis);
+  Eigen::VectorXd x0(3);
+  x0 << 0, 0, omega;
+  J.resize(f.m, 3);
+  Eigen::NumericalDiff<SharedSpinFunctor> nd(f);
+  nd.df(x0, J);
+  f(x0, r);
+}
+
 }  // namespace
 
 bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
@@ -247,10 +269,7 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
   double omega = num / den;
   if (omega < 0) a = -a, omega = -omega;
   // Refined on every fine direction (axis and rate common, s_p per pass).
-  SharedSpinFunctor f;
-  f.p = &p, f.a0 = a, f.m = 0;
-  for (const auto& s : p.s) f.m += 3 * int(s.size());
-  f.e1 = a.unitOrthogonal(), f.e2 = a.cross(f.e1);
+  const SharedSpinFunctor f = SpinAbout(p, a);
   Eigen::VectorXd x(3);
   x << 0, 0, omega;
   Eigen::NumericalDiff<SharedSpinFunctor> nd(f);
@@ -264,13 +283,9 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
   out.axis = f.Axis(x);
   // The covariance of the fit, in Moved's parameters about the fitted axis (the residuals' own
   // variance, the passes' directions profiled: 3 per pass and the 3 parameters fitted).
-  f.a0 = out.axis, f.e1 = out.axis.unitOrthogonal(), f.e2 = out.axis.cross(f.e1);
-  Eigen::VectorXd x0(3), r;
-  x0 << 0, 0, out.omega;
-  Eigen::MatrixXd J(f.m, 3);
-  Eigen::NumericalDiff<SharedSpinFunctor> nd0(f);
-  nd0.df(x0, J);
-  f(x0, r);
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r;
+  SpinLinearised(p, out.axis, out.omega, J, r);
   // Unit vectors' residuals have 2 free components of their 3.
   const double dof = 2.0 / 3.0 * double(f.m) - 3.0 * double(p.s.size()) - 3;
   if (!(dof > 0)) return true;  // no prior for the axis and rate: they are not profiled
@@ -283,16 +298,9 @@ bool SharedSpin(const Data& d, const Nuisance& q, Data::PathModel& out) {
 Eigen::Vector3d SharedSpinShift(const Data& d, const Nuisance& q) {
   if (!d.path.shared) return Eigen::Vector3d::Zero();
   const PassDirections p = Directions(d, q);
-  SharedSpinFunctor f;
-  f.p = &p, f.m = 0;
-  for (const auto& s : p.s) f.m += 3 * int(s.size());
-  f.a0 = d.path.axis, f.e1 = d.path.axis.unitOrthogonal(), f.e2 = d.path.axis.cross(f.e1);
-  Eigen::VectorXd x0(3), r;
-  x0 << 0, 0, d.path.omega;
-  Eigen::MatrixXd J(f.m, 3);
-  Eigen::NumericalDiff<SharedSpinFunctor> nd(f);
-  nd.df(x0, J);
-  f(x0, r);
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r;
+  SpinLinearised(p, d.path.axis, d.path.omega, J, r);
   const Eigen::Vector3d step = -(J.transpose() * J).ldlt().solve(J.transpose() * r);
   return step.allFinite() ? step : Eigen::Vector3d::Zero();
 }
@@ -329,18 +337,27 @@ Data::PathModel ChoosePath(const Data& d, const Nuisance& q) {
   return best;
 }
 
+namespace {
+
+// Adds the squared residuals of a pass's fine directions about its path under m to sum, per
+// component; false (nothing added) when the path cannot be fitted.
+bool PassScatter(const Data& d, const Data::Pass& pass, const Nuisance& q, const Data::PathModel& m,
+                 Eigen::Vector3d& sum) {
+  std::vector<Eigen::Vector4d> coef;
+  if (!PassPath(d, pass, q, m, coef)) return false;
+  for (size_t k : pass.fine) sum += (PathAt(pass, m, coef, d.t[k]) - q[k]).cwiseAbs2();
+  return true;
+}
+
+}  // namespace
+
 bool DropPathlessPasses(Data& d, const Nuisance& q) {
   bool dropped = false;
   std::vector<Data::Pass> kept;
   for (Data::Pass& pass : d.passes) {
-    std::vector<Eigen::Vector4d> coef;
-    double sum = 0;
-    if (PassPath(d, pass, q, d.path, coef))
-      for (size_t k : pass.fine) {
-        const Eigen::Vector3d e = PathAt(pass, d.path, coef, d.t[k]) - q[k];
-        sum += e[0] * e[0] + e[1] * e[1];
-      }
-    if (std::sqrt(sum / (2.0 * pass.fine.size())) <= kPathlessTan) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    PassScatter(d, pass, q, d.path, sum);
+    if (std::sqrt((sum[0] + sum[1]) / (2.0 * pass.fine.size())) <= kPathlessTan) {
       kept.push_back(std::move(pass));
       continue;
     }
@@ -361,9 +378,7 @@ void PathErrors(Data& d, const Nuisance& q) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double dof = 0;
   for (const Data::Pass& pass : d.passes) {
-    std::vector<Eigen::Vector4d> coef;
-    if (!PassPath(d, pass, q, m, coef)) continue;
-    for (size_t k : pass.fine) sum += (PathAt(pass, m, coef, d.t[k]) - q[k]).cwiseAbs2();
+    if (!PassScatter(d, pass, q, m, sum)) continue;
     dof += double(pass.fine.size()) - m.Terms();
   }
   if (!(dof > 0)) return;

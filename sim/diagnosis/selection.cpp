@@ -124,11 +124,9 @@ size_t ScreenSize(const DiagnosisOptions& opt, const State& s) {
     return kGrossScreenSamples;
   return 0;
 }
-bool ScreensOnASubsample(const DiagnosisOptions& opt, const State& s) {
-  return ScreenSize(opt, s) > 0;
-}
 
-void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
+// The round's screening subsample of about n samples (ScreenSize) and the current model on it.
+void MakeScreen(const Context& ctx, const State& s, size_t n, Screen& sc) {
   const std::vector<Channels> model = ModelValues(s.p, s.cur.v);
   std::vector<double> misfit(s.d.y.size(), 0);
   for (size_t k = 0; k < misfit.size(); ++k)
@@ -137,7 +135,6 @@ void MakeScreen(const Context& ctx, const State& s, Screen& sc) {
   // With direction paths: half the subsample as whole passes, so that its coarse samples are
   // placed as on every sample.
   const bool paths = !s.d.passes.empty();
-  const size_t n = ScreenSize(*ctx.opt, s);
   std::vector<size_t> keep = ScreeningSamples(s.d, misfit, s.Directions(), paths ? n / 2 : n);
   if (paths) keep = WholePasses(s.d, keep, n / 2);
   sc.d = SubsampleAt(s.d, keep);
@@ -174,15 +171,20 @@ std::optional<CandidateScore> Predicted(const Candidate& e, Problem& trial, cons
   return sc;
 }
 
+// Whether predicted score sc of candidate e (on M entries) gains under a tenth of the chi^2 that
+// naming needs.
+bool GainsTooLittle(const DiagnosisOptions& opt, const Candidate& e, const CandidateScore& sc,
+                    size_t M) {
+  const double k = double(e.params.size()), lnM = std::log(double(std::max<size_t>(M, 2)));
+  return sc.delta_bic + k * lnM < kScreenFraction * (opt.significance_bic + k * lnM);
+}
+
 // Early rejection: a candidate whose predicted chi^2 gain is under a tenth of what naming needs is
 // not fitted: its predicted score.
 std::optional<CandidateScore> RejectedEarly(const DiagnosisOptions& opt, const Candidate& e,
                                             Problem& trial, const Fitted& cur) {
   std::optional<CandidateScore> sc = Predicted(e, trial, cur);
-  if (!sc) return std::nullopt;
-  const double k = double(e.params.size()), lnM = std::log(double(std::max<size_t>(trial.d->M, 2)));
-  const double gain = sc->delta_bic + k * lnM, needed = opt.significance_bic + k * lnM;
-  if (!(gain < kScreenFraction * needed)) return std::nullopt;
+  if (!sc || !GainsTooLittle(opt, e, *sc, trial.d->M)) return std::nullopt;
   return sc;
 }
 
@@ -260,7 +262,8 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
   std::vector<Trial> trials;
   std::vector<CandidateScore> scores, screened;
   const std::string round = "round " + std::to_string(s.rounds.size() + 1);
-  const bool screen = ScreensOnASubsample(opt, s);
+  const size_t screen_n = ScreenSize(opt, s);
+  const bool screen = screen_n > 0;
   Screen sc;
   struct Contender {
     const Candidate* e;
@@ -279,7 +282,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
   };
   if (screen) {
     ctx.Say(round + ": screening on a subsample", 0);
-    MakeScreen(ctx, s, sc);
+    MakeScreen(ctx, s, screen_n, sc);
     ctx.cost.stages.back().samples = sc.d.y.size();
   }
   size_t tried = 0;
@@ -331,10 +334,7 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
       // than kContenderMargin of it and the ambiguity margin, can be neither named nor ambiguous
       // with what is: its predicted score, without its fit.
       if (std::optional<CandidateScore> pred = Predicted(*c.e, trial, s.cur)) {
-        const double k = double(c.e->params.size()),
-                     lnM = std::log(double(std::max<size_t>(s.d.M, 2)));
-        const bool no_gain =
-            pred->delta_bic + k * lnM < kScreenFraction * (opt.significance_bic + k * lnM);
+        const bool no_gain = GainsTooLittle(opt, *c.e, *pred, s.d.M);
         const bool behind =
             !trials.empty() &&
             pred->delta_bic <

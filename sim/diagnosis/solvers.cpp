@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <unsupported/Eigen/NonLinearOptimization>
+#include <utility>
 
 namespace quadsun::diagnosis {
 namespace {
@@ -52,7 +53,7 @@ struct LmFunctor {
   }
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
     const bool kept = last_x.size() == x.size() && last_x == x;
-    if (kept && p->d->truthless) *warm = last_solved;
+    if (kept && p->d->truthless) std::swap(*warm, last_solved);  // last_solved is rewritten next
     ForwardJacobian(*p, x, o->jacobian_step, *warm, last_f, J, kept);
     last_x.resize(0);  // warm has moved: a later evaluation starts from it
     return 0;

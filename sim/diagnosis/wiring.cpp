@@ -112,12 +112,13 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
   const std::vector<Wiring::Pick> picks = w.Combinations();
   if (picks.empty()) return false;
   size_t best_i = 0;
-  double best_chi2 = 0;
+  Fitted best_fit;  // the best alternative's fit on the subsample
   for (size_t i = 0; i < picks.size(); ++i) {
-    const double chi2 = Fit(WiredProblem(sub, ctx, s, w, picks[i])).chi2;
-    if (i == 0 || chi2 < best_chi2) best_i = i, best_chi2 = chi2;
+    Fitted f = FitAndAssess(WiredProblem(sub, ctx, s, w, picks[i]));
+    if (i == 0 || f.chi2 < best_fit.chi2) best_i = i, best_fit = std::move(f);
   }
   const Wiring::Pick& best = picks[best_i];
+  const double best_chi2 = best_fit.chi2;
   // The current model fitted on the same subsample: a best alternative that removes there under
   // half the share of the mismatch a wiring fault must remove is rejected without its fits on
   // every sample (its score the subsample's, on that scale; at 60 000 samples those fits took
@@ -132,10 +133,9 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     const Fitted cur = FitAndAssess(C);
     const double removed = Removed(cur.chi2, best_chi2, Excess(cur));
     if (ExcessDetectable(cur) && removed < kWiringMaterial / 2) {
-      Problem B = WiredProblem(sub, ctx, s, w, best);
-      const Fitted f = FitAndAssess(B);
-      CandidateScore score{Label(w, best), cur.quality.bic - f.quality.bic, f.quality,
-                           Params(B, f, 1, FirstOn(w, best))};
+      CandidateScore score{
+          Label(w, best), cur.quality.bic - best_fit.quality.bic, best_fit.quality,
+          Params(WiredProblem(sub, ctx, s, w, best), best_fit, 1, FirstOn(w, best))};
       score.screened_on = sub.y.size();
       s.rounds.push_back({score});
       NoteRejected(s, score,

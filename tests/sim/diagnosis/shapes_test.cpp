@@ -184,6 +184,19 @@ std::string WriteWithoutSun(const Recording& r, const std::string& name, bool hd
   return path;
 }
 
+// The outside recordings (tests/data/recordings/<name>/, made by another sensor model).
+const std::string kRecordings = QUADSUN_SOURCE_DIR "/tests/data/recordings/";
+
+// Outside recording `name`'s telemetry, written to `path` without its sun columns, diagnosed
+// truthless against its nominal model at its noise (2 mV).
+Diagnosis DiagnoseTelemetry(const std::string& name, const std::string& path) {
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  opt.noise_sigma_V = 0.002;
+  return Diagnose(LoadScenario(kRecordings + name + "/nominal.toml"),
+                  ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+}
+
 TEST(Truthless, RecordingsWithoutSunColumnsAreReadWithTheirAuxiliaryColumns) {
   const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=100"});
   const Recording r = Record(nominal);
@@ -255,15 +268,10 @@ INSTANTIATE_TEST_SUITE_P(Recordings, TruthlessNoSun,
 // their planted values recovered, nearly every sample used. Without the time column the same samples
 // cannot be placed: they are not tested and the verdict says how many.
 TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
-  const std::string dir = QUADSUN_SOURCE_DIR "/tests/data/recordings/dev_saturation/";
-  Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
-  const std::string path = WriteWithoutSun(r, "dev_saturation", false);
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  opt.noise_sigma_V = 0.002;
-  const Scenario nominal = LoadScenario(dir + "nominal.toml");
+  const std::string dir = kRecordings + "dev_saturation/";
+  const Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
   const Diagnosis d =
-      Diagnose(nominal, ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+      DiagnoseTelemetry("dev_saturation", WriteWithoutSun(r, "dev_saturation", false));
   std::printf("dev_saturation telemetry: %s\n", d.verdict.c_str());
   EXPECT_TRUE(d.explained) << d.verdict;
   ExpectSaturationThenCrosstalk(d, dir);
@@ -280,8 +288,7 @@ TEST(Truthless, OutsideSaturatedTelemetryNamesSaturationAndCrosstalk) {
     for (const Channels& y : r.signals)
       out << y[0] << "," << y[1] << "," << y[2] << "," << y[3] << "\n";
   }
-  const Diagnosis u =
-      Diagnose(nominal, ReadRecording(no_t, true, {}, true, /*require_sun=*/false), opt);
+  const Diagnosis u = DiagnoseTelemetry("dev_saturation", no_t);
   EXPECT_GT(u.untested, 100u);
   EXPECT_NE(u.verdict.find(std::to_string(u.untested) + " lit samples were not tested"),
             std::string::npos)
@@ -325,14 +332,8 @@ TEST(Truthless, ADetectorOffsetFitMovesTheSpinPathWithIt) {
 // through the raster, and the verdict was "nothing in the library explains", 15.8 mV). The
 // nominal model fits to the noise and the verdict says how many samples were not tested.
 TEST(Truthless, OutsideRasterTelemetryPlacesNothingAndFitsTheNoise) {
-  const std::string dir = QUADSUN_SOURCE_DIR "/tests/data/recordings/dev_null/";
-  Recording r = ReadRecording(dir + "recording.csv", true, {}, true);
-  const std::string path = WriteWithoutSun(r, "dev_null", false);
-  DiagnosisOptions opt;
-  opt.truthless = true;
-  opt.noise_sigma_V = 0.002;
-  const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(path, true, {}, true, /*require_sun=*/false), opt);
+  const Recording r = ReadRecording(kRecordings + "dev_null/recording.csv", true, {}, true);
+  const Diagnosis d = DiagnoseTelemetry("dev_null", WriteWithoutSun(r, "dev_null", false));
   std::printf("dev_null telemetry: %s\n", d.verdict.c_str());
   EXPECT_TRUE(d.effects.empty()) << d.verdict;
   EXPECT_TRUE(d.explained) << d.verdict;
