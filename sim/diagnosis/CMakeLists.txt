@@ -16,6 +16,7 @@ add_library(quadsun_sim_diagnosis
   wiring.cpp
   selection.cpp
   signature.cpp
+  classify.cpp
   diagnose.cpp
   accuracy.cpp
   report.cpp

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "sim/diagnosis/classify.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/internal.h"
 #include "sim/diagnosis/library.h"
@@ -151,6 +152,7 @@ struct BaselineView {
   std::vector<Channels> model;
   std::vector<Eigen::Vector3d> directions;
   SensorConfig config;  // its model (G included)
+  double dof = 0;       // its fit's degrees of freedom
 };
 
 void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& base) {
@@ -169,6 +171,7 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
     base.model = ModelValues(s.p, s.cur.v);
     base.directions = s.Directions();
     base.config = s.p.Build(s.cur.v);
+    base.dof = s.cur.quality.dof;
     out.regions = Locate(s.d, base.directions, base.model, s.cur.v[0], out.map_before);
     const double baseline_excess = std::max(0.0, Excess(s.cur));
     WiringStep(ctx, s, baseline_excess);
@@ -257,36 +260,54 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
   return model;
 }
 
-// What a model leaves, modelled from the data (sim/diagnosis/signature.h).
-// `values`: the model plus the signatures' values (the empirical model at the samples).
-std::vector<Signature> Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
-                            const std::vector<Eigen::Vector3d>& directions, double& left,
-                            std::vector<Channels>& values) {
+// A model and the signatures of what it leaves (sim/diagnosis/signature.h), with the score the
+// classification compares (sim/diagnosis/classify.h).
+struct SignatureSet {
+  SignatureData data;
+  std::vector<Signature> sigs;
+  std::vector<Channels> values;  // the model plus the signatures' values at the samples
+  std::vector<Eigen::Vector3d> directions;
+  SensorConfig config;  // the model (G included)
+  DescribedScore score;
+};
+
+// The signatures of `model` (its fit's degrees of freedom `dof`: the held-out figures' scale).
+SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
+                  const std::vector<Eigen::Vector3d>& directions, const SensorConfig& config,
+                  double dof) {
   const Data& d = s.d;
-  SignatureData sd;
+  SignatureSet set;
+  set.directions = directions;
+  set.config = config;
+  SignatureData& sd = set.data;
   sd.y = d.y;
   sd.model = model;
   sd.use = d.use;
   sd.sigma = d.sigma;
+  sd.dof = dof;
   sd.t = d.t;
   sd.threads = d.threads;
   if (d.has_temperature)
     for (const Conditions& c : d.at) sd.T.push_back(c.T_C);
   for (const Eigen::Vector3d& u : directions) sd.tan.push_back({u.x() / u.z(), u.y() / u.z()});
   ctx.Say("signatures of what is left");
-  std::vector<Signature> sigs = FindSignatures(sd);
-  double ss = 0, M = 0;
+  set.sigs = FindSignatures(sd);
+  double chi2 = 0, M = 0;
   for (size_t k = 0; k < d.y.size(); ++k)
     for (int i = 0; i < 4; ++i)
-      if (d.use[4 * k + i]) ss += std::pow((d.y[k][i] - model[k][i]) / d.sigma, 2), ++M;
-  left = sigs.empty() ? ss / std::max(M, 1.0) : sigs.back().chi2_dof_held_out_after;
-  values = model;
-  for (const Signature& g : sigs) {
+      if (d.use[4 * k + i]) chi2 += std::pow((d.y[k][i] - model[k][i]) / d.sigma, 2), ++M;
+  set.score.any = !set.sigs.empty();
+  set.score.chi2_held_out = chi2;
+  set.score.parameters = std::max(0.0, M - dof);
+  set.values = model;
+  for (const Signature& g : set.sigs) {
+    set.score.chi2_held_out -= g.gain;
+    set.score.parameters += g.parameters;
     const std::vector<Channels> v = SignatureValues(g, sd);
-    for (size_t k = 0; k < values.size(); ++k)
-      for (int i = 0; i < 4; ++i) values[k][i] += v[k][i];
+    for (size_t k = 0; k < set.values.size(); ++k)
+      for (int i = 0; i < 4; ++i) set.values[k][i] += v[k][i];
   }
-  return sigs;
+  return set;
 }
 
 // The signature's function sampled for its figure (101 points; direction, 41 x 41).
@@ -326,33 +347,16 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
   }
 }
 
-// The signatures reported: those of what the final model leaves, or, when they leave less on
-// held-out samples, those of what the nominal model leaves (the library's partial fits are then
-// not needed: `replaces_partial`).
-// `empirical`: the model they were found on with them as its empirical effect; `map`: the
-// residuals that model leaves.
-std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
-                                       const std::vector<Channels>& model, const BaselineView& base,
-                                       bool& replaces_partial, SensorConfig& empirical,
-                                       ResidualMap& map) {
-  double left_final = 0, left_base = 1e300;
-  std::vector<Channels> values, base_values;
-  std::vector<Signature> sigs = Find(ctx, s, model, s.Directions(), left_final, values);
-  replaces_partial = false;
-  if (!s.active.empty() && base.model.size() == s.d.y.size()) {
-    std::vector<Signature> b = Find(ctx, s, base.model, base.directions, left_base, base_values);
-    if (!b.empty() && left_base < left_final) {
-      sigs = std::move(b), replaces_partial = true;
-      values = std::move(base_values);
-    }
-  }
-  if (!sigs.empty())
-    Locate(s.d, replaces_partial ? base.directions : s.Directions(), values,
-           replaces_partial ? base.config.irradiance.G_V : s.cur.v[0], map);
-  empirical = replaces_partial ? base.config : s.p.Build(s.cur.v);
-  empirical.electronics.empirical = EmpiricalEffect(sigs);
+// The signatures reported (the set the classification chose), `map` the residuals the model with
+// them leaves; `empirical` their model with them as its empirical effect.
+std::vector<SignatureFound> Signatures(const Data& d, const SignatureSet& set,
+                                       SensorConfig& empirical, ResidualMap& map) {
+  if (!set.sigs.empty())
+    Locate(d, set.directions, set.values, set.config.irradiance.G_V, map);
+  empirical = set.config;
+  empirical.electronics.empirical = EmpiricalEffect(set.sigs);
   std::vector<SignatureFound> out;
-  for (const Signature& g : sigs) {
+  for (const Signature& g : set.sigs) {
     SignatureFound f;
     f.variable = VariableName(g.variable);
     f.form = FormName(g.form);
@@ -362,7 +366,13 @@ std::vector<SignatureFound> Signatures(const Context& ctx, const State& s,
     f.held_out_removed = g.held_out_removed;
     f.chi2_dof_held_out_before = g.chi2_dof_held_out_before;
     f.chi2_dof_held_out_after = g.chi2_dof_held_out_after;
+    f.held_out_removed_interleaved = g.held_out_removed_interleaved;
+    f.chi2_dof_held_out_after_interleaved = g.chi2_dof_held_out_after_interleaved;
+    f.validation = BlocksName(g.blocks);
+    f.blocks = g.block_count;
+    f.parameters = g.parameters;
     f.size_V = g.size_V;
+    for (int i = 0; i < 4; ++i) f.channel_size_V[i] = g.channel_size_V[i];
     f.text = g.text;
     SampleForFigure(g, f);
     out.push_back(f);
@@ -399,11 +409,26 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   LocateAndName(ctx, s, out, base);
   ctx.Say("final model, maps, verdict");
   const std::vector<Channels> model = Finish(ctx, s, out);
+  // Not explained: what the final model leaves described, and what the nominal one does (the
+  // like-with-like comparison of the classification).
+  out.explained = FitsToNoise(out);
+  SignatureSet final_set, nominal_set;
+  if (!out.explained) {
+    final_set = Find(ctx, s, model, s.Directions(), s.p.Build(s.cur.v), out.final.dof);
+    if (!s.active.empty() && base.model.size() == s.d.y.size())
+      nominal_set = Find(ctx, s, base.model, base.directions, base.config, base.dof);
+  }
+  ClassifyInputs in;
+  in.fits = out.explained;
+  for (const AddedEffect& e : out.effects) in.mismatch_removed.push_back(e.mismatch_removed);
+  in.entries = double(s.d.M);
+  in.final_described = final_set.score;
+  in.nominal_described = nominal_set.score;
+  const Classification c = Classify(in);
   SensorConfig empirical;
-  Judge(s.d, model, opt, ctx.Nominal(), out, [&] {
-    return Signatures(ctx, s, model, base, out.signatures_replace_partial, empirical,
-                      out.map_signature);
-  });
+  out.signatures = Signatures(s.d, c.nominal_signatures ? nominal_set : final_set, empirical,
+                              out.map_signature);
+  Judge(s.d, model, opt, ctx.Nominal(), c, out);
   // With signatures, fitted.toml is the model they were found on with them as its empirical
   // effect, the noise and ADC as the fitted scenario has them.
   const bool signatures = empirical.electronics.empirical.enabled;

@@ -162,9 +162,19 @@ struct SignatureFound {
   std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
   bool common = false;          // one function for all its channels (else one each)
   std::string source;           // other_channel: the channel whose modelled signal it follows
-  double held_out_removed = 0;  // share of the recording's held-out excess chi^2 it removes
+  // Held-out figures on the report's scale (the final model's used entries, noise and dof, so a
+  // model at the noise reads chi^2/dof ~ 1): the share of the model's excess chi^2 it removes, in
+  // [0, 1], and chi^2/dof before and after, on held-out blocks that are whole regions of the
+  // recording (`validation`: whole lines or passes, tiles of the direction field, spans of the
+  // order; `blocks` of them) and, beside them, on interleaved blocks of 16 consecutive samples.
+  double held_out_removed = 0;
   double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0;
-  double size_V = 0;  // RMS of its values over its entries
+  double held_out_removed_interleaved = 0, chi2_dof_held_out_after_interleaved = 0;
+  std::string validation;
+  size_t blocks = 0;
+  double parameters = 0;         // its coefficients (and the common gain when fitted)
+  double size_V = 0;             // RMS of its values over its entries
+  double channel_size_V[4] = {}; // the same per channel A-D (0 outside it)
   std::string text;   // in words
   // The function itself, for its figure: 1-D, its x values and each function's values (V when
   // additive, a fraction of the model when multiplicative), labelled by channel; direction, a map
@@ -233,6 +243,9 @@ struct Diagnosis {
   // are found only when each removes at least 90 % of the mismatch (a remainder is left, described
   // by `signatures`); the others are moved to `partial` (what the library explains of it).
   bool explained = false;
+  // The verdict's tier (sim/diagnosis/classify.h): explained, found, partial, described or
+  // unexplained.
+  std::string classification;
   std::vector<AddedEffect> effects, partial;
   std::vector<RejectedCandidate> rejected;  // first reason per candidate
   // Library candidates that were not tried on this recording, each with the reason (a temperature

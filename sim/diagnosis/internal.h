@@ -1,6 +1,5 @@
 #pragma once
 // Steps of the diagnosis that live in files of their own (sim/diagnosis/accuracy.cpp).
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,15 +20,17 @@ AngleAccuracy ComputeAccuracy(const Data& d, const std::string& recording_path,
                               const SensorConfig& nominal_model, const SensorConfig& fitted_model,
                               const SensorConfig* empirical_model = nullptr);
 
-// The honest verdict (sim/diagnosis/verdict.cpp): whether the final model explains the recording
-// (fits to the noise, no region left, plausible effects), what the unexplained residual looks like
-// (`model` the final model's values), and the verdict in words. Moves the effects to `partial`
-// when the recording is not explained.
-// `signatures` (may be empty) is called when the recording is not explained, for what is left
-// modelled from the data (its texts then make the pattern). `nominal`: what the candidates were
-// tried under (the list of effects not tried without sun vectors).
+// The final model fits to the noise: chi^2/dof within 1 + 5 sqrt(2/dof) + 0.05 and no region
+// left (sim/diagnosis/verdict.cpp).
+bool FitsToNoise(const Diagnosis& out);
+
+// The verdict in words (sim/diagnosis/verdict.cpp), from the classification `c` of the scores
+// (sim/diagnosis/classify.h): moves the named effects that are not found to `partial`, sets the
+// pattern (the signatures' texts, or the shape of the residual in `model`, the final model's
+// values) and the verdict. `nominal`: what the candidates were tried under (the list of effects
+// not tried without sun vectors). Calls nothing of the search.
+struct Classification;
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           const SensorConfig& nominal, Diagnosis& out,
-           const std::function<std::vector<SignatureFound>()>& signatures = {});
+           const SensorConfig& nominal, const Classification& c, Diagnosis& out);
 
 }  // namespace quadsun::diagnosis

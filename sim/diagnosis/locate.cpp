@@ -275,6 +275,9 @@ std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& di
     for (size_t k = 0; k < T.size(); ++k) T[k] = d.at[k].T_C;
     LocateAlong(d, T, "temperature", "T", "deg C", model, out);
   }
+  // Most significant first, whatever the kind: the verdict's "first" is the worst.
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Region& a, const Region& b) { return a.significance > b.significance; });
   return out;
 }
 

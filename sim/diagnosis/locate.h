@@ -12,7 +12,7 @@ namespace quadsun::diagnosis {
 ResidualMap MakeMap(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
                     const std::vector<Channels>& model, int n = 15);
 
-// The regions, most significant first within each kind; `map` receives the attitude map.
+// The regions, most significant first (whatever their kind); `map` receives the attitude map.
 std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
                            const std::vector<Channels>& model, double G, ResidualMap& map);
 

@@ -176,7 +176,24 @@ nlohmann::json SignaturesJson(const std::vector<SignatureFound>& found) {
                           {"held_out_removed", Num(f.held_out_removed)},
                           {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
                           {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
+                          {"interleaved",
+                           {{"held_out_removed", Num(f.held_out_removed_interleaved)},
+                            {"chi2_dof_held_out_after",
+                             Num(f.chi2_dof_held_out_after_interleaved)}}},
+                          {"validation",
+                           {{"blocks", f.validation},
+                            {"count", f.blocks},
+                            {"computed_on",
+                             "the final model's used entries, its noise sigma and its degrees of "
+                             "freedom (as chi2_dof of the report); held_out_removed is the share "
+                             "of its excess chi2 over the dof"}}},
+                          {"parameters", Num(f.parameters)},
                           {"size_V", Num(f.size_V)},
+                          {"channel_size_V",
+                           {{"A", Num(f.channel_size_V[0])},
+                            {"B", Num(f.channel_size_V[1])},
+                            {"C", Num(f.channel_size_V[2])},
+                            {"D", Num(f.channel_size_V[3])}}},
                           {"text", f.text}});
   }
   return signatures;
@@ -238,6 +255,7 @@ std::string DiagnosisJson(const Diagnosis& d) {
   j["fit_notes"] = d.fit_notes;
   j["signatures"] = SignaturesJson(d.signatures);
   j["signatures_replace_partial"] = d.signatures_replace_partial;
+  j["classification"] = d.classification;
   nlohmann::json figures = nlohmann::json::object();
   for (const auto& [name, why] : d.figures)
     figures[name] = why.empty() ? "written" : "skipped: " + why;
@@ -368,9 +386,11 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
          "samples; docs/diagnosis.md, Signatures):\n\n";
     for (const SignatureFound& f : d.signatures)
       m << "- " << f.variable << ", " << f.form << ", channels " << f.channels << ": " << f.text
-        << " (removes " << F(100 * f.held_out_removed, 3) << " % of the held-out excess; chi2/dof "
-        << "held out " << F(f.chi2_dof_held_out_before, 4) << " -> "
-        << F(f.chi2_dof_held_out_after, 4) << ")\n";
+        << " (held out on " << f.blocks << " " << f.validation << ": removes "
+        << F(100 * f.held_out_removed, 3) << " % of the excess, chi2/dof "
+        << F(f.chi2_dof_held_out_before, 4) << " -> " << F(f.chi2_dof_held_out_after, 4)
+        << "; on interleaved blocks " << F(100 * f.held_out_removed_interleaved, 3) << " %, -> "
+        << F(f.chi2_dof_held_out_after_interleaved, 4) << ")\n";
     m << Figure(d, "signature.png", "the winning signature");
   }
   if (!d.fit_notes.empty()) {

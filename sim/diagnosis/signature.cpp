@@ -16,8 +16,101 @@ constexpr size_t kFoldBlock = 16;  // consecutive samples per fold block
 constexpr double kPenalty = 1e-4;  // second-difference penalty, relative to the mean diagonal
 constexpr int kComplexity1[] = {4, 6, 9, 14};  // B-spline coefficients, 1-D
 constexpr int kComplexity2[] = {4, 6, 9, 13};  // per axis, direction
+// A signature is reported only when it removes at least this share of the held-out excess.
+constexpr double kMaterial = 0.1;
+// Runs of samples: a step longer than kJump median steps, a time gap over kJump median gaps or a
+// turn sharper than kTurnCos (cosine between consecutive steps) starts a new run; runs make the
+// held-out blocks when there are at least kMinRuns of them with a median length of kMinRunLength.
+constexpr double kJump = 4, kTurnCos = 0.5;
+constexpr size_t kMinRuns = 2 * kFolds, kMinRunLength = 4;
+// Tiles per axis of the direction field (2-D), bands along a line (1-D), spans of the order.
+constexpr int kTiles2 = 8, kBands = 20;
 
 double MinGain(double M) { return 25 + 2 * std::sqrt(M); }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+struct Folds {
+  std::vector<int> of;  // per sample
+  ValidationBlocks blocks = ValidationBlocks::kLines;
+  size_t count = 0;
+};
+
+// The held-out blocks from the recording's shape (signature.h): runs, else tiles, else spans.
+Folds ShapeFolds(const SignatureData& d) {
+  const size_t N = d.y.size();
+  Folds f;
+  f.of.assign(N, 0);
+  // Runs: consecutive samples along a smooth path.
+  std::vector<double> steps, gaps;
+  for (size_t k = 1; k < N; ++k) {
+    const double s = (d.tan[k] - d.tan[k - 1]).norm();
+    if (s > 1e-12) steps.push_back(s);
+    if (!d.t.empty() && d.t[k] > d.t[k - 1]) gaps.push_back(d.t[k] - d.t[k - 1]);
+  }
+  const double step = Median(steps), gap = Median(gaps);
+  std::vector<size_t> run(N, 0);
+  size_t runs = N ? 1 : 0;
+  Eigen::Vector2d last_step(0, 0);  // the run's last nonzero step (0: none yet)
+  for (size_t k = 1; k < N; ++k) {
+    const Eigen::Vector2d st = d.tan[k] - d.tan[k - 1];
+    const double s = st.norm();
+    bool jump = (step > 0 && s > kJump * step) ||
+                (!d.t.empty() && gap > 0 && d.t[k] - d.t[k - 1] > kJump * gap);
+    if (!jump && s > 1e-12 && last_step.norm() > 0)
+      jump = st.dot(last_step) < kTurnCos * s * last_step.norm();
+    if (jump) ++runs, last_step.setZero();
+    else if (s > 1e-12) last_step = st;
+    run[k] = runs - 1;
+  }
+  std::vector<double> lengths(runs, 0);
+  for (size_t k = 0; k < N; ++k) ++lengths[run[k]];
+  const double longest = runs ? *std::max_element(lengths.begin(), lengths.end()) : 0;
+  if (runs >= kMinRuns && Median(lengths) >= kMinRunLength && longest <= double(N) / kFolds) {
+    for (size_t k = 0; k < N; ++k) f.of[k] = int(run[k] % kFolds);
+    f.blocks = ValidationBlocks::kLines, f.count = runs;
+    return f;
+  }
+  // Tiles of the direction field: 2-D when it spans both axes, bands along the longer one else.
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const Eigen::Vector2d& u : d.tan) lo = lo.cwiseMin(u), hi = hi.cwiseMax(u);
+  const Eigen::Vector2d ext = N ? Eigen::Vector2d(hi - lo) : Eigen::Vector2d(0, 0);
+  const double big = ext.maxCoeff();
+  if (big > 1e-6) {
+    const bool two_d = ext.minCoeff() > 0.02 * big;
+    const int n = two_d ? kTiles2 : kBands;
+    auto cell = [&](double x, int a) {
+      return ext[a] > 0 ? std::min(n - 1, int((x - lo[a]) / ext[a] * n)) : 0;
+    };
+    std::vector<uint8_t> seen(size_t(n) * n, 0);
+    for (size_t k = 0; k < N; ++k) {
+      const int i = cell(d.tan[k][0], 0), j = cell(d.tan[k][1], 1);
+      // Neighbouring tiles in different folds: (i + 2 j) mod 5 is a Latin pattern.
+      f.of[k] = two_d ? (i + 2 * j) % kFolds : (ext[0] >= ext[1] ? i : j) % kFolds;
+      seen[size_t(j) * n + i] = 1;
+    }
+    f.count = std::count(seen.begin(), seen.end(), 1);
+    if (f.count >= size_t(kFolds)) {
+      f.blocks = ValidationBlocks::kTiles;
+      return f;
+    }
+  }
+  // Spans of the sample order (time).
+  for (size_t k = 0; k < N; ++k) f.of[k] = int((k * kBands / std::max<size_t>(N, 1)) % kFolds);
+  f.blocks = ValidationBlocks::kSpans, f.count = std::min<size_t>(N, kBands);
+  return f;
+}
+
+// Interleaved blocks of kFoldBlock consecutive samples dealt round-robin (interpolation).
+std::vector<int> InterleavedFolds(size_t N) {
+  std::vector<int> of(N);
+  for (size_t k = 0; k < N; ++k) of[k] = int((k / kFoldBlock) % kFolds);
+  return of;
+}
 
 // A basis row's nonzero entries: 4 in 1-D, 16 for direction.
 struct SparseRow {
@@ -38,6 +131,8 @@ struct Prepared {
   std::vector<double> time, rate;  // time per sample; rate per entry (4 per sample)
   double range[6][2] = {};         // per variable: the range of x (direction: u)
   double v_range[2] = {};          // direction: the range of v
+  Folds folds;                     // the held-out blocks (ShapeFolds)
+  std::vector<int> interleaved;    // interleaved blocks, the winner's second score
 };
 
 double X(const Prepared& p, SignatureVariable v, size_t k, int i, int source) {
@@ -84,6 +179,8 @@ Prepared Prepare(const SignatureData& d) {
       p.v_range[0] = std::min(p.v_range[0], d.tan[k][1]);
       p.v_range[1] = std::max(p.v_range[1], d.tan[k][1]);
     }
+  p.folds = ShapeFolds(d);
+  p.interleaved = InterleavedFolds(p.N);
   return p;
 }
 
@@ -186,14 +283,15 @@ struct NormalEquations {
   std::vector<Eigen::VectorXd> b, c;
   double g[kFolds] = {}, h[kFolds] = {};
 };
-NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vector<double>& r) {
+NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                              const std::vector<int>& folds) {
   const SignatureData& d = *p.d;
   const int P = t.P(), F = t.Functions();
   NormalEquations n{std::vector<Eigen::MatrixXd>(F * kFolds, Eigen::MatrixXd::Zero(P, P)),
                     std::vector<Eigen::VectorXd>(F * kFolds, Eigen::VectorXd::Zero(P)),
                     std::vector<Eigen::VectorXd>(F * kFolds, Eigen::VectorXd::Zero(P))};
   for (size_t k = 0; k < p.N; ++k) {
-    const int fold = int((k / kFoldBlock) % kFolds);
+    const int fold = folds[k];
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i]) continue;
       const double m = t.FitsGain() ? d.model[k][i] : 0.0, e = r[4 * k + i];
@@ -243,32 +341,38 @@ void SolveFolds(const NormalEquations& n, const Trial& t, const Eigen::MatrixXd&
   for (int f = 0; f < F; ++f) beta[f] = u[f] - a * w[f];
 }
 
-// The held-out gain of trial t, in units of sigma^2, and (when `coef` is given) each function's
-// coefficients and the common gain fitted on all entries.
+// The held-out gain of trial t, in units of sigma^2, on the blocks `folds`; `per_function`
+// (when given) receives each function's share (the common gain's terms in none: with more than
+// one function there is no common gain), and `coef` (when given) each function's coefficients and
+// the common gain fitted on all entries.
 double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                   const std::vector<int>& folds, std::vector<double>* per_function = nullptr,
                    std::vector<Eigen::VectorXd>* coef = nullptr, double* scale = nullptr) {
-  const NormalEquations n = Accumulations(p, t, r);
+  const NormalEquations n = Accumulations(p, t, r, folds);
   const int F = t.Functions();
   const Eigen::MatrixXd R = Penalty(t);
+  const double s2 = p.d->sigma * p.d->sigma;
   double gain = 0;
+  if (per_function) per_function->assign(F, 0.0);
   std::vector<Eigen::VectorXd> beta;
   double a = 0;
   for (int q = 0; q < kFolds; ++q) {
     SolveFolds(n, t, R, q, beta, a);
     // sum over the fold's entries of 2 pred r - pred^2, pred = row . beta_f + a m
-    double fit = a * n.h[q], sq = a * a * n.g[q];
+    gain += 2 * a * n.h[q] - a * a * n.g[q];
     for (int f = 0; f < F; ++f) {
       const Eigen::MatrixXd& Aq = n.A[f * kFolds + q];
-      fit += beta[f].dot(n.b[f * kFolds + q]);
-      sq += beta[f].dot(Aq * beta[f]) + 2 * a * beta[f].dot(n.c[f * kFolds + q]);
+      const double fit = beta[f].dot(n.b[f * kFolds + q]),
+                   sq = beta[f].dot(Aq * beta[f]) + 2 * a * beta[f].dot(n.c[f * kFolds + q]);
+      gain += 2 * fit - sq;
+      if (per_function) (*per_function)[f] += (2 * fit - sq) / s2;
     }
-    gain += 2 * fit - sq;
   }
   if (coef) {
     SolveFolds(n, t, R, -1, *coef, a);
     if (scale) *scale = a;
   }
-  return gain / (p.d->sigma * p.d->sigma);
+  return gain / s2;
 }
 
 // The trial fitted on all entries.
@@ -283,17 +387,20 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
-  HeldOutGain(p, t, r, &s.coef, &s.scale);
+  HeldOutGain(p, t, r, p.folds.of, nullptr, &s.coef, &s.scale);
+  s.parameters = double(t.P()) * t.Functions() + (t.FitsGain() ? 1 : 0);
   return s;
 }
 
 Trial TrialOf(const Signature& s);
 
 // The signature's value at entry (k, i), prepared data p.
+// Functions are in the order of s.channels (one when common), as the forward model reads them.
 double Value(const Prepared& p, const Signature& s, size_t k, int i) {
-  if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) return 0;
+  const auto at = std::find(s.channels.begin(), s.channels.end(), i);
+  if (at == s.channels.end()) return 0;
   const Trial t = TrialOf(s);
-  return Row(p, t, &s, k, i).Dot(s.coef[t.Function(i)]);
+  return Row(p, t, &s, k, i).Dot(s.coef[s.common ? 0 : size_t(at - s.channels.begin())]);
 }
 
 Trial TrialOf(const Signature& s) {
@@ -345,8 +452,10 @@ const char* kCh = "ABCD";
 
 std::string ChannelsWords(const Signature& s) {
   if (s.channels.size() == 4) return s.common ? "all channels alike" : "each channel its own";
-  std::string c = "channel ";
-  for (int i : s.channels) c += kCh[i];
+  std::string c = s.channels.size() > 1 ? "channels " : "channel ";
+  for (size_t a = 0; a < s.channels.size(); ++a)
+    c += std::string(a == 0 ? "" : a + 1 == s.channels.size() ? " and " : ", ") + kCh[s.channels[a]];
+  if (s.channels.size() > 1) c += s.common ? " alike" : ", each its own";
   return c;
 }
 
@@ -482,39 +591,86 @@ EmpiricalParams EmpiricalEffect(const std::vector<Signature>& signatures) {
   return e;
 }
 
+const char* BlocksName(ValidationBlocks b) {
+  switch (b) {
+    case ValidationBlocks::kLines:
+      return "whole lines or passes";
+    case ValidationBlocks::kTiles:
+      return "contiguous tiles of the direction field";
+    case ValidationBlocks::kSpans:
+      return "contiguous spans of the sample order";
+  }
+  return "";
+}
+
 std::vector<Signature> FindSignatures(const SignatureData& d) {
   std::vector<Signature> out;
   const Prepared p = Prepare(d);
   if (p.N < 2 * kFolds * kFoldBlock || !(d.sigma > 0)) return out;
   std::vector<double> r(4 * p.N, 0.0);
-  double M = 0;
+  double M = 0, M_channel[4] = {0, 0, 0, 0};
   for (size_t k = 0; k < p.N; ++k)
     for (int i = 0; i < 4; ++i)
-      if (d.use[4 * k + i]) r[4 * k + i] = d.y[k][i] - d.model[k][i], ++M;
+      if (d.use[4 * k + i]) r[4 * k + i] = d.y[k][i] - d.model[k][i], ++M, ++M_channel[i];
   const std::vector<Trial> trials = Trials(d);
-  // The held-out chi^2 before the first signature (no parameters: the in-sample one), and after
-  // each: the previous one less its gain. A signature's share is of the recording's excess.
-  double held_out = 0;
+  // The held-out chi^2 before the first signature (the model's own: its parameters were fitted on
+  // every entry, as the report's chi^2 is) and after each: the previous one less its gain, on the
+  // report's scale (its dof); a signature's share is of the model's excess over the dof.
+  const double dof = d.dof > 0 ? d.dof : M;
+  double held_out = 0, interleaved = 0;
   for (double v : r) held_out += v * v;
   held_out /= d.sigma * d.sigma;
-  const double excess = held_out - M;
+  interleaved = held_out;
+  const double excess = held_out - dof;
+  auto share = [&](double gain) { return excess > 0 ? std::clamp(gain / excess, 0.0, 1.0) : 0.0; };
   for (int round = 0; round < 2; ++round) {
     // Every trial's held-out gain (in parallel; the winner then chosen in trial order, so the
     // result does not depend on the thread count).
     std::vector<double> gains(trials.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, d.threads))
-    for (long j = 0; j < long(trials.size()); ++j) gains[j] = HeldOutGain(p, trials[j], r);
+    for (long j = 0; j < long(trials.size()); ++j)
+      gains[j] = HeldOutGain(p, trials[j], r, p.folds.of);
     Scored best;
     for (size_t j = 0; j < trials.size(); ++j)
       if (gains[j] > best.gain) best = {trials[j], gains[j]};
-    if (!(best.gain > MinGain(M))) break;
+    // Material and significant: above the noise's spread and a tenth of the excess.
+    if (!(best.gain > MinGain(M)) || !(best.gain >= kMaterial * excess)) break;
     Signature s = FitAll(p, best.t, r);
+    // Each channel its own: the channels whose function does not matter are dropped.
+    if (best.t.Functions() == 4) {
+      std::vector<double> per;
+      HeldOutGain(p, best.t, r, p.folds.of, &per);
+      std::vector<int> keep;
+      for (int i = 0; i < 4; ++i)
+        if (per[i] > MinGain(M_channel[i])) keep.push_back(i);
+      if (keep.size() < 4 && !keep.empty()) {
+        std::vector<Eigen::VectorXd> coef;
+        double kept = 0;
+        for (int i : keep) coef.push_back(s.coef[i]), kept += per[i];
+        s.coef = std::move(coef);
+        s.channels = keep;
+        s.parameters = double(best.t.P()) * keep.size();
+        best.gain = kept;
+      }
+    }
     s.gain = best.gain;
-    s.chi2_dof_held_out_before = held_out / M;
+    s.blocks = p.folds.blocks;
+    s.block_count = p.folds.count;
+    s.chi2_dof_held_out_before = held_out / dof;
     held_out -= best.gain;
-    s.chi2_dof_held_out_after = held_out / M;
-    s.held_out_removed = excess > 0 ? best.gain / excess : 0;
-    double ss = 0, n = 0;
+    s.chi2_dof_held_out_after = held_out / dof;
+    s.held_out_removed = share(best.gain);
+    // The interleaved score beside it (a kept subset of channels: their functions' share).
+    std::vector<double> per_interleaved;
+    s.gain_interleaved = HeldOutGain(p, best.t, r, p.interleaved, &per_interleaved);
+    if (best.t.Functions() == 4 && s.channels.size() < 4) {
+      s.gain_interleaved = 0;
+      for (int i : s.channels) s.gain_interleaved += per_interleaved[i];
+    }
+    interleaved -= s.gain_interleaved;
+    s.chi2_dof_held_out_after_interleaved = interleaved / dof;
+    s.held_out_removed_interleaved = share(s.gain_interleaved);
+    double ss = 0, n = 0, ss_channel[4] = {0, 0, 0, 0}, n_channel[4] = {0, 0, 0, 0};
     for (size_t k = 0; k < p.N; ++k)
       for (int i = 0; i < 4; ++i) {
         if (!d.use[4 * k + i]) continue;
@@ -522,9 +678,12 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
         if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) continue;
         const double v = Value(p, s, k, i);
         ss += v * v, ++n;
+        ss_channel[i] += v * v, ++n_channel[i];
         r[4 * k + i] -= v;
       }
     s.size_V = n > 0 ? std::sqrt(ss / n) : 0;
+    for (int i = 0; i < 4; ++i)
+      s.channel_size_V[i] = n_channel[i] > 0 ? std::sqrt(ss_channel[i] / n_channel[i]) : 0;
     s.text = Words(s, p);
     out.push_back(std::move(s));
   }

@@ -21,12 +21,22 @@
 // entry: the G the library fitted was pulled by the mismatch itself, so a dead channel would
 // otherwise read as every channel's fault; with every channel in scope the gain has no anchor
 // and is not fitted). The complexity and the winner (variable, form, scope) are chosen by K-fold
-// cross-validation, never by the in-sample chi^2: the folds are blocks of kFoldBlock consecutive
-// samples dealt round-robin, and a candidate's score is the held-out chi^2 it removes,
+// cross-validation, never by the in-sample chi^2, on held-out blocks that are whole regions of the
+// recording (ValidationBlocks, chosen from its shape): whole scan lines or passes dealt round-robin
+// when the samples form such runs, else contiguous tiles of the direction field (bands along a
+// line), else contiguous spans of the sample order. A function that only interpolates between
+// neighbouring samples does not predict a whole held-out line or tile; physics does. A candidate's
+// score is the held-out chi^2 it removes,
 //   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
+// The winner's score on the interleaved blocks (kFoldBlock consecutive samples dealt round-robin,
+// which measure interpolation) is kept beside it (docs/diagnosis.md, "Signatures").
 // A signature is reported when its gain exceeds MinGain(M) = 25 + 2 sqrt(M) (M used entries: the
-// spread of the best of a few hundred candidates' gains on noise alone stays far under it); a
-// second one is sought on what the first leaves and reported when it gains as much again.
+// spread of the best of a few hundred candidates' gains on noise alone stays far under it) and
+// removes at least kMaterial of the held-out excess; a second one is sought on what the first
+// leaves under the same rules. With each channel its own function, the channels whose function
+// gains less than MinGain on its own entries are dropped.
+// The held-out figures are on the report's scale: the model's chi^2 over the same entries, noise
+// and degrees of freedom (SignatureData::dof), so a model at the noise reads chi^2/dof ~ 1.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -37,6 +47,11 @@ namespace quadsun::diagnosis {
 
 enum class SignatureVariable { kLevel, kDirection, kTime, kTemperature, kRate, kOtherChannel };
 enum class SignatureForm { kAdditive, kMultiplicative };
+// The held-out blocks of the cross-validation: whole runs of samples (scan lines, turntable lines,
+// passes), contiguous tiles of the direction field (bands along a single line), or contiguous spans
+// of the sample order (one direction throughout).
+enum class ValidationBlocks { kLines, kTiles, kSpans };
+const char* BlocksName(ValidationBlocks b);  // "whole lines or passes", ...
 const char* VariableName(SignatureVariable v);  // "level", "direction", ...
 const char* FormName(SignatureForm f);          // "additive", "multiplicative"
 
@@ -48,6 +63,9 @@ struct SignatureData {
   std::vector<double> t;             // [s]; empty: none (time is then the sample order)
   std::vector<double> T;             // [deg C]; empty: no temperature
   double sigma = 0;                  // noise per entry [V]
+  // Degrees of freedom of the model's fit (used entries less its parameters): the held-out
+  // figures' denominator, as the report's chi^2/dof; 0: the used entries.
+  double dof = 0;
   int threads = 1;                   // the search's (its result does not depend on them)
 };
 
@@ -67,12 +85,19 @@ struct Signature {
   // channel or not: the residual model is scale * m_ki + f(x_ki) (the baseline's G was fitted
   // against the mismatch); 0 for a signature on every channel.
   double scale = 0;
-  // Held-out figures: chi^2 per held-out entry before and after (a second signature's before is
-  // the first's after), and the share of the recording's held-out excess over the noise it
-  // removes; its size: the RMS of its values over the entries [V].
+  // Held-out figures on the report's scale: chi^2 / dof before and after (a second signature's
+  // before is the first's after) and the share of the model's excess chi^2 over its dof that it
+  // removes, in [0, 1]; on the blocks of `blocks` and, beside them, on interleaved blocks of
+  // consecutive samples (which measure interpolation).
   double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0, held_out_removed = 0;
-  double gain = 0;  // held-out chi^2 removed
+  double chi2_dof_held_out_after_interleaved = 0, held_out_removed_interleaved = 0;
+  ValidationBlocks blocks = ValidationBlocks::kLines;
+  size_t block_count = 0;  // lines, tiles or spans the recording was divided into
+  double gain = 0, gain_interleaved = 0;  // held-out chi^2 removed
+  double parameters = 0;                  // coefficients (and the common gain when fitted)
+  // Its size: the RMS of its values over its entries, overall and per channel (0 outside it) [V].
   double size_V = 0;
+  double channel_size_V[4] = {0, 0, 0, 0};
   std::string text;  // in words
 };
 

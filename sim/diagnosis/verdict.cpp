@@ -3,15 +3,13 @@
 #include <set>
 #include <sstream>
 
+#include "sim/diagnosis/classify.h"
 #include "sim/diagnosis/internal.h"
 #include "sim/diagnosis/library.h"
 #include "sim/io/format.h"
 
 namespace quadsun::diagnosis {
 namespace {
-
-// A named effect that removes this share of the mismatch is found, even with a remainder left.
-constexpr double kDecisive = 0.9;
 
 // Least-squares slope of the residual against the model level, per channel, over the used entries
 // above 5 % of the largest level: (slope as a fraction of the level, its z).
@@ -90,12 +88,21 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
 
 }  // namespace
 
+// The chi^2/dof the noise alone stays under (five standard deviations and a 5 % model margin).
+double NoiseLimit(const Diagnosis& out) {
+  return 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
+}
+
+bool FitsToNoise(const Diagnosis& out) {
+  return out.final.chi2_dof <= NoiseLimit(out) && out.regions_after.empty();
+}
+
 void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOptions& opt,
-           const SensorConfig& nominal, Diagnosis& out,
-           const std::function<std::vector<SignatureFound>()>& signatures) {
-  const double limit = 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
-  const bool fits = out.final.chi2_dof <= limit && out.regions_after.empty();
-  out.explained = fits;
+           const SensorConfig& nominal, const Classification& c, Diagnosis& out) {
+  const double limit = NoiseLimit(out);
+  out.explained = c.tier == Tier::kExplained;
+  out.classification = TierName(c.tier);
+  out.signatures_replace_partial = c.nominal_signatures;
   std::ostringstream v;
   if (out.explained && out.effects.empty()) {
     v << "The nominal model fits the recording to the noise (chi2/dof " << Fmt(out.final.chi2_dof)
@@ -126,16 +133,11 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
     }
     if (listed) v << ".";
   } else {
-    // A named effect that removes most of the mismatch is found even though a remainder is left
-    // (the verdict's tiers), unless the nominal model's own signature models the recording better
-    // held out; the others are partial.
+    // The classification's split: found (decisive) and partial.
     std::vector<AddedEffect> named = std::move(out.effects);
     out.effects.clear();
-    if (signatures) out.signatures = signatures();
-    for (AddedEffect& e : named)
-      (e.mismatch_removed >= kDecisive && !out.signatures_replace_partial ? out.effects
-                                                                          : out.partial)
-          .push_back(std::move(e));
+    for (size_t i = 0; i < named.size(); ++i)
+      (c.found[i] ? out.effects : out.partial).push_back(std::move(named[i]));
     out.pattern.clear();
     for (const SignatureFound& f : out.signatures)
       out.pattern += (out.pattern.empty() ? "" : "; and, in what it leaves, ") + f.text;

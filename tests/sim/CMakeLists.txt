@@ -7,7 +7,8 @@ endforeach()
 
 foreach(t io/recording_reader io/row_filter io/shard_set calibration/calibration calibration/process_recording calibration/errormap_stream studies/trade diagnosis/diagnosis diagnosis/library
     diagnosis/shapes diagnosis/honesty diagnosis/front_end diagnosis/problem diagnosis/solvers
-    diagnosis/noise diagnosis/locate diagnosis/path diagnosis/signature diagnosis/screening)
+    diagnosis/noise diagnosis/locate diagnosis/path diagnosis/signature diagnosis/screening
+    diagnosis/classify)
   get_filename_component(name ${t} NAME)
   get_filename_component(dir ${t} DIRECTORY)
   quadsun_test(sim_${dir}_${name}_test ${t}_test.cpp)

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "sim/diagnosis/diagnosis.h"
+#include "models/optics.h"
 #include "sim/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 
@@ -254,6 +256,119 @@ TEST(Honesty, RefractionIndexIsTriedAndItsAmbiguityWithHeightIsSaid) {
   EXPECT_NE(std::find(g.begin(), g.end(), "refraction_index"), g.end()) << d.verdict;
   EXPECT_NE(std::find(g.begin(), g.end(), "height"), g.end()) << d.verdict;
   EXPECT_NE(d.verdict.find("cannot tell"), std::string::npos) << d.verdict;
+}
+
+
+// A recording shaped like the real turntable one (a PSD sun sensor): 29 beta lines from -18 to
+// 18 deg, alpha -20..20 deg in 1 deg steps, 10 samples a step (11 890 samples); the detector's
+// position response linear where the quadrant's is not (an ideal pin-cushion PSD's corner currents,
+// written here: I = S/4 (1 + sx xi + sy eta + sx sy xi eta), xi = 2x/L, the elements' places as
+// the quadrant's), read through an inverting front end on a 2 V reference, 3 mV noise; the nominal
+// model a quadrant sensor of the same size. Lines of the recording: `line` per sample.
+struct Twin {
+  Scenario nominal;
+  Recording rec;
+  std::vector<int> line;
+};
+Twin TurntableTwin() {
+  Twin tw;
+  tw.nominal = LoadScenario(kScen + "grid.toml", {"sensor.height_mm=1.5", "effects.noise.sigma_V=0.003",
+                                                  "effects.adc.enabled=false"});
+  SensorConfig c = tw.nominal.sensor;
+  c.electronics.noise.enabled = false;
+  c.irradiance.derive_G = false;
+  const double L = 3.2, ref = 2.0, d = M_PI / 180;  // [mm] (S5990-01: 4.5 for 4 mm), [V]
+  std::mt19937_64 rng(33);
+  std::normal_distribution<double> noise(0, 0.003);
+  tw.rec.path = "turntable twin (test)";
+  for (int b = 0; b < 29; ++b)
+    for (int a = -20; a <= 20; ++a)
+      for (int r = 0; r < 10; ++r) {
+        const double beta = (-18 + 36.0 * b / 28) * d, alpha = a * d;
+        const Eigen::Vector3d sun(std::sin(alpha) * std::cos(beta), std::sin(beta),
+                                  std::cos(alpha) * std::cos(beta));
+        const Channels q = NoiselessSignals(c, sun);
+        const double S = q[0] + q[1] + q[2] + q[3];
+        const Eigen::Vector2d x = SpotCentre_D(c.optics, sun);
+        const double xi = 2 * x.x() / L, eta = 2 * x.y() / L;
+        const int sx[4] = {-1, 1, 1, -1}, sy[4] = {1, 1, -1, -1};  // A -x+y, B +x+y, C +x-y, D
+        Channels v;
+        for (int i = 0; i < 4; ++i)
+          v[i] = ref - S / 4 * (1 + sx[i] * xi + sy[i] * eta + sx[i] * sy[i] * xi * eta) +
+                 noise(rng);
+        tw.rec.sun.push_back(sun);
+        tw.rec.signals.push_back(v);
+        tw.rec.t_s.push_back(0.1 * double(tw.rec.sun.size()));
+        tw.line.push_back(b);
+      }
+  tw.rec.has_sun = true;
+  return tw;
+}
+
+// The lines of the twin whose index has the parity `odd`.
+Recording Lines(const Twin& tw, bool odd) {
+  Recording r = tw.rec;
+  r.sun.clear(), r.signals.clear(), r.t_s.clear();
+  for (size_t k = 0; k < tw.rec.sun.size(); ++k)
+    if ((tw.line[k] % 2 == 1) == odd) {
+      r.sun.push_back(tw.rec.sun[k]);
+      r.signals.push_back(tw.rec.signals[k]);
+      r.t_s.push_back(tw.rec.t_s[k]);
+    }
+  return r;
+}
+
+// The decisive physics is kept whatever a description of the nominal residual scores: the inversion
+// is found with its reference, the PSD's response (outside the library) described, and the fitted
+// scenario, trained on the even lines, predicts the odd lines better than the nominal model and
+// than the same model without its signatures.
+TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
+  const Twin tw = TurntableTwin();
+  const Recording train = Lines(tw, false), test = Lines(tw, true);
+  Diagnosis d = Diagnose(tw.nominal, train, {});
+  std::printf("turntable twin: %s\n", d.verdict.c_str());
+  EXPECT_EQ(d.classification, "found") << d.verdict;
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "inverted_output") << d.verdict;
+  // The reference is not asserted: the remainder's description (a free function of the direction
+  // per channel) absorbs any constant per channel, so the reference is identified only through the
+  // library model, whose G trades against it when the remainder lies in the difference signals
+  // (docs/diagnosis.md, "Limits"). It is printed.
+  for (const FittedParameter& p : d.effects[0].params)
+    std::printf("%s %.5f +- %.5f (truth 2 V)\n", p.key.c_str(), p.value, p.sigma);
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  EXPECT_FALSE(d.signatures_replace_partial);
+  EXPECT_EQ(d.signatures[0].validation, "whole lines or passes");
+  EXPECT_EQ(d.signatures[0].blocks, 15u);  // the even lines
+  EXPECT_GE(d.signatures[0].held_out_removed, 0.9) << d.signatures[0].text;
+  // fitted.toml on the held-out lines, against the nominal model (G as the baseline fitted it).
+  const std::string dir = (std::filesystem::temp_directory_path() / "quadsun_twin").string();
+  std::filesystem::remove_all(dir);
+  WriteDiagnosisReport(dir, d);
+  SensorConfig with = LoadScenario(dir + "/fitted.toml", {"attitudes.kind=grid"}).sensor;
+  std::filesystem::remove_all(dir);
+  with.electronics.noise.enabled = with.electronics.adc.enabled = false;
+  SensorConfig without = with;
+  without.electronics.empirical.enabled = false;
+  SensorConfig nominal = tw.nominal.sensor;
+  nominal.electronics.noise.enabled = nominal.electronics.adc.enabled = false;
+  nominal.irradiance.derive_G = false;
+  nominal.irradiance.G_V = d.G_baseline.value;
+  AttitudeSet set;
+  for (const Eigen::Vector3d& s : test.sun) set.sun.push_back(s);
+  auto chi2_dof = [&](const SensorConfig& c) {
+    const SweepResults m = RunSweep(c, set, 1, 2, false);
+    double ss = 0;
+    for (size_t k = 0; k < test.signals.size(); ++k)
+      for (int i = 0; i < 4; ++i)
+        ss += std::pow((test.signals[k][i] - m.signals_V[4 * k + i]) / 0.003, 2);
+    return ss / (4.0 * test.signals.size());
+  };
+  const double a = chi2_dof(with), b = chi2_dof(without), n = chi2_dof(nominal);
+  std::printf("held-out lines: chi2/dof nominal %.4g, fitted without signatures %.4g, with %.4g\n",
+              n, b, a);
+  EXPECT_LT(a, b) << d.signatures[0].text;
+  EXPECT_LT(b, n);
 }
 
 }  // namespace
