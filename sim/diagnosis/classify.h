@@ -25,7 +25,8 @@ struct DescribedScore {
 };
 
 struct ClassifyPolicy {
-  double decisive = 0.9;  // share of the mismatch a named effect removes to be found with a remainder
+  double decisive =
+      0.9;  // share of the mismatch a named effect removes to be found with a remainder
 };
 
 struct ClassifyInputs {

@@ -351,8 +351,7 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
 // them leaves; `empirical` their model with them as its empirical effect.
 std::vector<SignatureFound> Signatures(const Data& d, const SignatureSet& set,
                                        SensorConfig& empirical, ResidualMap& map) {
-  if (!set.sigs.empty())
-    Locate(d, set.directions, set.values, set.config.irradiance.G_V, map);
+  if (!set.sigs.empty()) Locate(d, set.directions, set.values, set.config.irradiance.G_V, map);
   empirical = set.config;
   empirical.electronics.empirical = EmpiricalEffect(set.sigs);
   std::vector<SignatureFound> out;
@@ -426,8 +425,8 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   in.nominal_described = nominal_set.score;
   const Classification c = Classify(in);
   SensorConfig empirical;
-  out.signatures = Signatures(s.d, c.nominal_signatures ? nominal_set : final_set, empirical,
-                              out.map_signature);
+  out.signatures =
+      Signatures(s.d, c.nominal_signatures ? nominal_set : final_set, empirical, out.map_signature);
   Judge(s.d, model, opt, ctx.Nominal(), c, out);
   // With signatures, fitted.toml is the model they were found on with them as its empirical
   // effect, the noise and ADC as the fitted scenario has them.

@@ -157,11 +157,11 @@ struct ResidualMap {
 // What the library leaves, modelled from the data (sim/diagnosis/signature.h): the residual as a
 // smooth function of one variable, chosen and scored on held-out samples.
 struct SignatureFound {
-  std::string variable;         // level | direction | time | temperature | rate | other_channel
-  std::string form;             // additive | multiplicative
-  std::string channels;         // the channels it applies to, e.g. "C" or "ABCD"
-  bool common = false;          // one function for all its channels (else one each)
-  std::string source;           // other_channel: the channel whose modelled signal it follows
+  std::string variable;  // level | direction | time | temperature | rate | other_channel
+  std::string form;      // additive | multiplicative
+  std::string channels;  // the channels it applies to, e.g. "C" or "ABCD"
+  bool common = false;   // one function for all its channels (else one each)
+  std::string source;    // other_channel: the channel whose modelled signal it follows
   // Held-out figures on the report's scale (the final model's used entries, noise and dof, so a
   // model at the noise reads chi^2/dof ~ 1): the share of the model's excess chi^2 it removes, in
   // [0, 1], and chi^2/dof before and after, on held-out blocks that are whole regions of the
@@ -172,10 +172,10 @@ struct SignatureFound {
   double held_out_removed_interleaved = 0, chi2_dof_held_out_after_interleaved = 0;
   std::string validation;
   size_t blocks = 0;
-  double parameters = 0;         // its coefficients (and the common gain when fitted)
-  double size_V = 0;             // RMS of its values over its entries
-  double channel_size_V[4] = {}; // the same per channel A-D (0 outside it)
-  std::string text;   // in words
+  double parameters = 0;          // its coefficients (and the common gain when fitted)
+  double size_V = 0;              // RMS of its values over its entries
+  double channel_size_V[4] = {};  // the same per channel A-D (0 outside it)
+  std::string text;               // in words
   // The function itself, for its figure: 1-D, its x values and each function's values (V when
   // additive, a fraction of the model when multiplicative), labelled by channel; direction, a map
   // over (alpha_x, alpha_y) of the first function.

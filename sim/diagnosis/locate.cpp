@@ -276,8 +276,9 @@ std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& di
     LocateAlong(d, T, "temperature", "T", "deg C", model, out);
   }
   // Most significant first, whatever the kind: the verdict's "first" is the worst.
-  std::stable_sort(out.begin(), out.end(),
-                   [](const Region& a, const Region& b) { return a.significance > b.significance; });
+  std::stable_sort(out.begin(), out.end(), [](const Region& a, const Region& b) {
+    return a.significance > b.significance;
+  });
   return out;
 }
 

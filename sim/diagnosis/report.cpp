@@ -168,33 +168,34 @@ nlohmann::json SignaturesJson(const std::vector<SignatureFound>& found) {
   for (const SignatureFound& f : found) {
     nlohmann::json channels = nlohmann::json::array();
     for (char c : f.channels) channels.push_back(std::string(1, c));
-    signatures.push_back({{"variable", f.variable},
-                          {"channels", channels},
-                          {"form", f.form},
-                          {"common", f.common},
-                          {"source", f.source},
-                          {"held_out_removed", Num(f.held_out_removed)},
-                          {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
-                          {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
-                          {"interleaved",
-                           {{"held_out_removed", Num(f.held_out_removed_interleaved)},
-                            {"chi2_dof_held_out_after",
-                             Num(f.chi2_dof_held_out_after_interleaved)}}},
-                          {"validation",
-                           {{"blocks", f.validation},
-                            {"count", f.blocks},
-                            {"computed_on",
-                             "the final model's used entries, its noise sigma and its degrees of "
-                             "freedom (as chi2_dof of the report); held_out_removed is the share "
-                             "of its excess chi2 over the dof"}}},
-                          {"parameters", Num(f.parameters)},
-                          {"size_V", Num(f.size_V)},
-                          {"channel_size_V",
-                           {{"A", Num(f.channel_size_V[0])},
-                            {"B", Num(f.channel_size_V[1])},
-                            {"C", Num(f.channel_size_V[2])},
-                            {"D", Num(f.channel_size_V[3])}}},
-                          {"text", f.text}});
+    signatures.push_back(
+        {{"variable", f.variable},
+         {"channels", channels},
+         {"form", f.form},
+         {"common", f.common},
+         {"source", f.source},
+         {"held_out_removed", Num(f.held_out_removed)},
+         {"chi2_dof_held_out_before", Num(f.chi2_dof_held_out_before)},
+         {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after)},
+         {"interleaved",
+          {{"held_out_removed", Num(f.held_out_removed_interleaved)},
+           {"chi2_dof_held_out_after", Num(f.chi2_dof_held_out_after_interleaved)}}},
+         {"validation",
+          {{"blocks", f.validation},
+           {"count", f.blocks},
+           {"computed_on",
+            "the used entries, noise sigma and degrees of freedom of the model it was "
+            "found on (the final model, or the nominal one when "
+            "signatures_replace_partial), as the report's chi2_dof; held_out_removed is "
+            "the share of that model's excess chi2 over its dof"}}},
+         {"parameters", Num(f.parameters)},
+         {"size_V", Num(f.size_V)},
+         {"channel_size_V",
+          {{"A", Num(f.channel_size_V[0])},
+           {"B", Num(f.channel_size_V[1])},
+           {"C", Num(f.channel_size_V[2])},
+           {"D", Num(f.channel_size_V[3])}}},
+         {"text", f.text}});
   }
   return signatures;
 }

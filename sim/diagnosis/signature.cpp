@@ -63,8 +63,10 @@ Folds ShapeFolds(const SignatureData& d) {
                 (!d.t.empty() && gap > 0 && d.t[k] - d.t[k - 1] > kJump * gap);
     if (!jump && s > 1e-12 && last_step.norm() > 0)
       jump = st.dot(last_step) < kTurnCos * s * last_step.norm();
-    if (jump) ++runs, last_step.setZero();
-    else if (s > 1e-12) last_step = st;
+    if (jump)
+      ++runs, last_step.setZero();
+    else if (s > 1e-12)
+      last_step = st;
     run[k] = runs - 1;
   }
   std::vector<double> lengths(runs, 0);
@@ -454,7 +456,10 @@ std::string ChannelsWords(const Signature& s) {
   if (s.channels.size() == 4) return s.common ? "all channels alike" : "each channel its own";
   std::string c = s.channels.size() > 1 ? "channels " : "channel ";
   for (size_t a = 0; a < s.channels.size(); ++a)
-    c += std::string(a == 0 ? "" : a + 1 == s.channels.size() ? " and " : ", ") + kCh[s.channels[a]];
+    c += std::string(a == 0                       ? ""
+                     : a + 1 == s.channels.size() ? " and "
+                                                  : ", ") +
+         kCh[s.channels[a]];
   if (s.channels.size() > 1) c += s.common ? " alike" : ", each its own";
   return c;
 }

@@ -51,7 +51,7 @@ enum class SignatureForm { kAdditive, kMultiplicative };
 // passes), contiguous tiles of the direction field (bands along a single line), or contiguous spans
 // of the sample order (one direction throughout).
 enum class ValidationBlocks { kLines, kTiles, kSpans };
-const char* BlocksName(ValidationBlocks b);  // "whole lines or passes", ...
+const char* BlocksName(ValidationBlocks b);     // "whole lines or passes", ...
 const char* VariableName(SignatureVariable v);  // "level", "direction", ...
 const char* FormName(SignatureForm f);          // "additive", "multiplicative"
 
@@ -66,7 +66,7 @@ struct SignatureData {
   // Degrees of freedom of the model's fit (used entries less its parameters): the held-out
   // figures' denominator, as the report's chi^2/dof; 0: the used entries.
   double dof = 0;
-  int threads = 1;                   // the search's (its result does not depend on them)
+  int threads = 1;  // the search's (its result does not depend on them)
 };
 
 struct Signature {
@@ -92,7 +92,7 @@ struct Signature {
   double chi2_dof_held_out_before = 0, chi2_dof_held_out_after = 0, held_out_removed = 0;
   double chi2_dof_held_out_after_interleaved = 0, held_out_removed_interleaved = 0;
   ValidationBlocks blocks = ValidationBlocks::kLines;
-  size_t block_count = 0;  // lines, tiles or spans the recording was divided into
+  size_t block_count = 0;                 // lines, tiles or spans the recording was divided into
   double gain = 0, gain_interleaved = 0;  // held-out chi^2 removed
   double parameters = 0;                  // coefficients (and the common gain when fitted)
   // Its size: the RMS of its values over its entries, overall and per channel (0 outside it) [V].

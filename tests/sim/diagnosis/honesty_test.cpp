@@ -7,10 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <random>
 
-#include "sim/diagnosis/diagnosis.h"
 #include "models/optics.h"
+#include "sim/diagnosis/diagnosis.h"
 #include "sim/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 
@@ -258,7 +259,6 @@ TEST(Honesty, RefractionIndexIsTriedAndItsAmbiguityWithHeightIsSaid) {
   EXPECT_NE(d.verdict.find("cannot tell"), std::string::npos) << d.verdict;
 }
 
-
 // A recording shaped like the real turntable one (a PSD sun sensor): 29 beta lines from -18 to
 // 18 deg, alpha -20..20 deg in 1 deg steps, 10 samples a step (11 890 samples); the detector's
 // position response linear where the quadrant's is not (an ideal pin-cushion PSD's corner currents,
@@ -272,8 +272,9 @@ struct Twin {
 };
 Twin TurntableTwin() {
   Twin tw;
-  tw.nominal = LoadScenario(kScen + "grid.toml", {"sensor.height_mm=1.5", "effects.noise.sigma_V=0.003",
-                                                  "effects.adc.enabled=false"});
+  tw.nominal = LoadScenario(
+      kScen + "grid.toml",
+      {"sensor.height_mm=1.5", "effects.noise.sigma_V=0.003", "effects.adc.enabled=false"});
   SensorConfig c = tw.nominal.sensor;
   c.electronics.noise.enabled = false;
   c.irradiance.derive_G = false;
@@ -294,8 +295,8 @@ Twin TurntableTwin() {
         const int sx[4] = {-1, 1, 1, -1}, sy[4] = {1, 1, -1, -1};  // A -x+y, B +x+y, C +x-y, D
         Channels v;
         for (int i = 0; i < 4; ++i)
-          v[i] = ref - S / 4 * (1 + sx[i] * xi + sy[i] * eta + sx[i] * sy[i] * xi * eta) +
-                 noise(rng);
+          v[i] =
+              ref - S / 4 * (1 + sx[i] * xi + sy[i] * eta + sx[i] * sy[i] * xi * eta) + noise(rng);
         tw.rec.sun.push_back(sun);
         tw.rec.signals.push_back(v);
         tw.rec.t_s.push_back(0.1 * double(tw.rec.sun.size()));
@@ -369,6 +370,83 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
               n, b, a);
   EXPECT_LT(a, b) << d.signatures[0].text;
   EXPECT_LT(b, n);
+}
+
+// A channel stuck at 0.9 V on a spinning-satellite recording (6000 samples): the signature gives its
+// size per channel, channel C's the largest by far. (The other channels' level functions are not
+// at the noise here, 21-83 mV: the baseline G was fitted against the stuck channel, and the
+// one-channel trial with its common gain does not win on held-out passes; the channels listed are
+// those whose function gains above the noise on its own entries.)
+TEST(Honesty, StuckChannelOnASpinIsDescribedOnItsChannel) {
+  const Scenario nominal = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml");
+  Recording r = Record(nominal);
+  for (Channels& s : r.signals) s[2] = 0.9;
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("stuck channel on a spin: %s\n", d.verdict.c_str());
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  const SignatureFound& f = d.signatures[0];
+  std::printf("channels %s, sizes A %.4g B %.4g C %.4g D %.4g V\n", f.channels.c_str(),
+              f.channel_size_V[0], f.channel_size_V[1], f.channel_size_V[2], f.channel_size_V[3]);
+  EXPECT_NE(f.channels.find('C'), std::string::npos) << f.text;
+  for (int i : {0, 1, 3}) EXPECT_LT(f.channel_size_V[i], 0.5 * f.channel_size_V[2]) << f.text;
+  EXPECT_GT(f.channel_size_V[2], 100 * d.noise_sigma_V) << f.text;
+}
+
+// Causes outside the library on a 25 x 25 grid with time stamps: the held-out figures are on the
+// report's scale — the first signature starts from the final model's chi^2/dof, a held-out model
+// cannot beat the noise beyond its spread, the shares lie in [0, 1], and the interleaved score is
+// reported beside.
+TEST(Honesty, HeldOutFiguresAreOnTheReportsScale) {
+  const Scenario nominal = Grid();
+  const Recording clean = Record(nominal);
+  const size_t N = clean.signals.size();
+  std::vector<std::pair<std::string, Recording>> cases;
+  auto add = [&](const std::string& name, const std::function<void(Recording&)>& f) {
+    Recording r = clean;
+    r.t_s.clear();
+    for (size_t k = 0; k < N; ++k) r.t_s.push_back(double(k));
+    f(r);
+    cases.push_back({name, r});
+  };
+  add("converter nonlinearity", [](Recording& r) {
+    for (Channels& s : r.signals)
+      for (double& v : s) v += 0.06 * v * v;
+  });
+  add("linear crosstalk B into C", [](Recording& r) {
+    for (Channels& s : r.signals) s[2] += 0.08 * s[1];
+  });
+  add("gain drift of channel B", [N](Recording& r) {
+    for (size_t k = 0; k < N; ++k) r.signals[k][1] *= 1 + 0.05 * double(k) / double(N);
+  });
+  add("multiplexed converter skew", [&clean, N](Recording& r) {  // channel i read i/4 sample late
+    for (size_t k = 0; k + 1 < N; ++k)
+      for (int i = 1; i < 4; ++i)
+        r.signals[k][i] += 0.25 * i * (clean.signals[k + 1][i] - clean.signals[k][i]);
+  });
+  for (const auto& [name, r] : cases) {
+    const Diagnosis d = Diagnose(nominal, r, {});
+    std::printf("%s: %s\n", name.c_str(), d.pattern.c_str());
+    for (size_t j = 0; j < d.signatures.size(); ++j) {
+      const SignatureFound& f = d.signatures[j];
+      std::printf(
+          "  %s on %s: held out on %zu %s, chi2/dof %.4g -> %.4g, removed %.4g; "
+          "interleaved -> %.4g, removed %.4g\n",
+          f.variable.c_str(), f.channels.c_str(), f.blocks, f.validation.c_str(),
+          f.chi2_dof_held_out_before, f.chi2_dof_held_out_after, f.held_out_removed,
+          f.chi2_dof_held_out_after_interleaved, f.held_out_removed_interleaved);
+      if (j == 0 && !d.signatures_replace_partial)
+        EXPECT_NEAR(f.chi2_dof_held_out_before, d.final.chi2_dof, 1e-9 * d.final.chi2_dof) << name;
+      const double spread = 5 * std::sqrt(2 / d.final.dof);
+      EXPECT_GE(f.chi2_dof_held_out_after, 1 - spread) << name;
+      EXPECT_GE(f.chi2_dof_held_out_after_interleaved, 1 - spread) << name;
+      EXPECT_LT(f.chi2_dof_held_out_after, f.chi2_dof_held_out_before) << name;
+      for (double share : {f.held_out_removed, f.held_out_removed_interleaved}) {
+        EXPECT_GE(share, 0.0) << name;
+        EXPECT_LE(share, 1.0) << name;
+      }
+      EXPECT_GE(f.held_out_removed, 0.1) << name;  // reported only when material
+    }
+  }
 }
 
 }  // namespace
