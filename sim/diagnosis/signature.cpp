@@ -204,6 +204,9 @@ struct Trial {
   bool FitsGain() const { return channel >= 0; }
 };
 
+// Fitted coefficients of a trial (its functions' and the common gain when fitted).
+double Parameters(const Trial& t) { return double(t.P()) * t.Functions() + (t.FitsGain() ? 1 : 0); }
+
 // The basis row of entry (k, i), multiplied by the model for a multiplicative form; the ranges of
 // x are the fitted signature's when given, else the data's.
 SparseRow Row(const Prepared& p, const Trial& t, const Signature* fit, size_t k, int i) {
@@ -390,7 +393,7 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
   HeldOutGain(p, t, r, p.folds.of, nullptr, &s.coef, &s.scale);
-  s.parameters = double(t.P()) * t.Functions() + (t.FitsGain() ? 1 : 0);
+  s.parameters = Parameters(t);
   return s;
 }
 
@@ -635,9 +638,18 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, d.threads))
     for (long j = 0; j < long(trials.size()); ++j)
       gains[j] = HeldOutGain(p, trials[j], r, p.folds.of);
+    // The simplest trial whose gain is within the noise's spread (MinGain) of the best one's:
+    // cross-validation's one-standard-error rule (a stuck channel's own function with the common
+    // gain, not each channel's, when both model it).
+    double top = -1e300;
+    for (double g : gains) top = std::max(top, g);
     Scored best;
-    for (size_t j = 0; j < trials.size(); ++j)
-      if (gains[j] > best.gain) best = {trials[j], gains[j]};
+    double fewest = 1e300;
+    for (size_t j = 0; j < trials.size(); ++j) {
+      const double P = Parameters(trials[j]);
+      if (gains[j] >= top - MinGain(M) && P < fewest) best = {trials[j], gains[j]}, fewest = P;
+    }
+
     // Material and significant: above the noise's spread and a tenth of the excess.
     if (!(best.gain > MinGain(M)) || !(best.gain >= kMaterial * excess)) break;
     Signature s = FitAll(p, best.t, r);

@@ -30,7 +30,9 @@
 //   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
 // The winner's score on the interleaved blocks (kFoldBlock consecutive samples dealt round-robin,
 // which measure interpolation) is kept beside it (docs/diagnosis.md, "Signatures").
-// A signature is reported when its gain exceeds MinGain(M) = 25 + 2 sqrt(M) (M used entries: the
+// The trial chosen is the one with the fewest coefficients among those whose gain is within
+// MinGain(M) of the best (the one-standard-error rule). It is reported when its gain exceeds
+// MinGain(M) = 25 + 2 sqrt(M) (M used entries: the
 // spread of the best of a few hundred candidates' gains on noise alone stays far under it) and
 // removes at least kMaterial of the held-out excess; a second one is sought on what the first
 // leaves under the same rules. With each channel its own function, the channels whose function

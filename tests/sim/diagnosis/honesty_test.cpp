@@ -372,11 +372,9 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
   EXPECT_LT(b, n);
 }
 
-// A channel stuck at 0.9 V on a spinning-satellite recording (6000 samples): the signature gives its
-// size per channel, channel C's the largest by far. (The other channels' level functions are not
-// at the noise here, 21-83 mV: the baseline G was fitted against the stuck channel, and the
-// one-channel trial with its common gain does not win on held-out passes; the channels listed are
-// those whose function gains above the noise on its own entries.)
+// A channel stuck at 0.9 V on a spinning-satellite recording (6000 samples): the signature names
+// channel C alone (the simplest trial within the noise's spread of the best: C's own function with
+// the common gain, not each channel's with the baseline's G error in the other three), its size C's.
 TEST(Honesty, StuckChannelOnASpinIsDescribedOnItsChannel) {
   const Scenario nominal = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml");
   Recording r = Record(nominal);
@@ -387,8 +385,8 @@ TEST(Honesty, StuckChannelOnASpinIsDescribedOnItsChannel) {
   const SignatureFound& f = d.signatures[0];
   std::printf("channels %s, sizes A %.4g B %.4g C %.4g D %.4g V\n", f.channels.c_str(),
               f.channel_size_V[0], f.channel_size_V[1], f.channel_size_V[2], f.channel_size_V[3]);
-  EXPECT_NE(f.channels.find('C'), std::string::npos) << f.text;
-  for (int i : {0, 1, 3}) EXPECT_LT(f.channel_size_V[i], 0.5 * f.channel_size_V[2]) << f.text;
+  EXPECT_EQ(f.channels, "C") << f.text;
+  for (int i : {0, 1, 3}) EXPECT_EQ(f.channel_size_V[i], 0.0) << f.text;
   EXPECT_GT(f.channel_size_V[2], 100 * d.noise_sigma_V) << f.text;
 }
 
