@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "sim/diagnosis/internal.h"
+#include "sim/diagnosis/noise.h"
 #include "sim/io/sun_angles.h"
 
 namespace quadsun::diagnosis {
@@ -27,12 +28,6 @@ constexpr size_t kMinRuns = 2 * kFolds, kMinRunLength = 4;
 constexpr int kTiles2 = 8, kBands = 20;
 
 double MinGain(double M) { return 25 + 2 * std::sqrt(M); }
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 struct Folds {
   std::vector<int> of;  // per sample
