@@ -30,25 +30,6 @@ double Removed(double before, double after, double excess) {
   return excess > 0 ? (before - after) / excess : 0;
 }
 
-State& State::operator=(const State& o) {
-  if (this == &o) return *this;
-  d = o.d;
-  base = o.base;
-  p = o.p;
-  if (o.p.d == &o.d) p.d = &d;
-  cur = o.cur;
-  active = o.active;
-  excluded = o.excluded;
-  effects = o.effects;
-  rejected = o.rejected;
-  ambiguous = o.ambiguous;
-  rounds = o.rounds;
-  fit_notes = o.fit_notes;
-  samples_used = o.samples_used;
-  untested = o.untested;
-  return *this;
-}
-
 void State::Adopt(Problem np, Fitted f) {
   p = std::move(np);
   p.d = &d;

@@ -71,11 +71,32 @@ bool ExcessDetectable(const Fitted& f);
 // removes (0 when there is no excess).
 double Removed(double before, double after, double excess);
 
-struct State {
+// The data and the current model's problem, which points into them (p.d is &d): a copy points
+// the copied problem at the copied data. The one hand-written copy of the selection state, and
+// only of the pair that needs it: every other member of State is copied by the compiler.
+struct DataAndProblem {
   Data d;
+  Problem p;  // the current model's problem
+
+  DataAndProblem() = default;
+  DataAndProblem(const DataAndProblem& o) : d(o.d), p(o.p) { Repoint(o); }
+  DataAndProblem& operator=(const DataAndProblem& o) {
+    if (this == &o) return *this;
+    d = o.d;
+    p = o.p;
+    Repoint(o);
+    return *this;
+  }
+
+ private:
+  void Repoint(const DataAndProblem& o) {
+    if (o.p.d == &o.d) p.d = &d;
+  }
+};
+
+struct State : DataAndProblem {
   SensorConfig base;  // nominal without noise and ADC, G at 1 AU, wiring found
-  Problem p;          // the current model's problem (p.d is &d)
-  Fitted cur;         // its fit; p.nuisance == cur.nuisance
+  Fitted cur;         // the current model's fit; p.nuisance == cur.nuisance
   std::vector<const Candidate*> active;
   std::vector<std::string> excluded;
   // What the Diagnosis reports of the selection.
@@ -93,9 +114,10 @@ struct State {
   std::vector<Variant> variants;
   size_t samples_used = 0, untested = 0;
 
+  // Copies whole (every member, DataAndProblem's p pointed at this state's d).
   State() = default;
-  State(const State& o) { *this = o; }
-  State& operator=(const State& o);  // copies whole; p.d then points at this state's d
+  State(const State&) = default;
+  State& operator=(const State&) = default;
 
   // Makes (p, f) the current model (the warm start of what follows is f's directions).
   void Adopt(Problem p, Fitted f);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sim/diagnosis/state.h"
 #include "sim/io/errors.h"
 #include "sim/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
@@ -282,6 +283,50 @@ TEST(Diagnosis, OutsideRecordingOffsetFindsTheDetectorOffset) {
   EXPECT_GT(d.accuracy.recording_nominal, 3 * d.accuracy.nominal_predicted);
   EXPECT_NEAR(d.accuracy.fitted_predicted, d.accuracy.recording_nominal,
               0.1 * d.accuracy.recording_nominal);
+}
+
+// When the noise is re-estimated after the fit and the selection runs again, the model-choice
+// spread counts only the fits of that last selection: it equals a one-pass run given the same
+// noise (dev_offset: 2.25 mV from the baseline's second differences, 1.98 mV from the final
+// model's). A restore that kept the first selection's fits, made under the other noise, counted
+// them too.
+TEST(Diagnosis, ModelSpreadCountsOnlyTheFitsOfTheFinalSelection) {
+  const std::string dir = kData + "dev_offset/";
+  const Scenario nominal = LoadScenario(dir + "nominal.toml");
+  const Recording rec = ReadRecording(dir + "recording.csv", true, {}, true);
+  const Diagnosis twice = Diagnose(nominal, rec, {});
+  ASSERT_NE(twice.noise_method.find("re-estimated"), std::string::npos) << twice.noise_method;
+  const double lsb =
+      nominal.sensor.electronics.adc.enabled ? nominal.sensor.electronics.adc.Lsb_V() : 0.0;
+  DiagnosisOptions given;
+  given.noise_sigma_V = std::sqrt(twice.noise_sigma_V * twice.noise_sigma_V - lsb * lsb / 12);
+  const Diagnosis once = Diagnose(nominal, rec, given);
+  ASSERT_EQ(once.effects.size(), twice.effects.size()) << once.verdict;
+  for (size_t i = 0; i < once.effects.size(); ++i)
+    for (size_t j = 0; j < once.effects[i].params.size(); ++j) {
+      const FittedParameter &a = once.effects[i].params[j], &b = twice.effects[i].params[j];
+      EXPECT_EQ(b.variants, a.variants) << b.key;
+      EXPECT_NEAR(b.model_spread, a.model_spread, 1e-6 * std::abs(a.value) + 1e-12) << b.key;
+    }
+}
+
+// The selection state copies whole: every member (the fitted variants among them), its problem
+// pointed at the copy's own data.
+TEST(Diagnosis, SelectionStateCopiesWholeAndPointsItsProblemAtItsOwnData) {
+  diagnosis::State a;
+  a.p.d = &a.d;
+  a.d.sigma = 0.002;
+  a.variants.push_back({1.5, {"sensor.height_mm"}, {3.2}});
+  const diagnosis::State b = a;
+  EXPECT_EQ(b.p.d, &b.d);
+  EXPECT_EQ(b.d.sigma, 0.002);
+  ASSERT_EQ(b.variants.size(), 1u);
+  EXPECT_EQ(b.variants[0].v[0], 3.2);
+  diagnosis::State c;
+  c.variants.push_back({}), c.variants.push_back({});
+  c = b;
+  EXPECT_EQ(c.p.d, &c.d);
+  EXPECT_EQ(c.variants.size(), 1u);
 }
 
 TEST(Diagnosis, OutsideRecordingSaturationFindsSaturationAndCrosstalk) {
