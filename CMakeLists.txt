@@ -32,14 +32,34 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(CGAL REQUIRED)
+if(QUADSUN_BUILD_TESTS OR QUADSUN_BUILD_BENCH)
+  find_package(CGAL REQUIRED)  # the geometry oracle of the tests and benchmarks only
+endif()
 find_package(muparser REQUIRED)
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)  # libdeflate-dev (no CMake package)
 
 # Warnings and sanitizers travel with one INTERFACE target.
 add_library(quadsun_options INTERFACE)
-target_compile_options(quadsun_options INTERFACE -Wall -Wextra -Wno-unused-parameter)
-target_include_directories(quadsun_options INTERFACE ${PROJECT_SOURCE_DIR})
+# -Wno-missing-field-initializers: the code initialises aggregates whose members have defaults by
+# naming only some of them (designated initializers, trailing members left out), which GCC 12
+# reports though the members are initialised (GCC bug 96868 for designated initializers, fixed in
+# GCC 14).
+target_compile_options(quadsun_options INTERFACE -Wall -Wextra -Wno-unused-parameter
+  -Wno-missing-field-initializers)
+# GCC 12 reports -Wrestrict inside libstdc++'s char_traits for std::string assignment and
+# operator+ at -O2 and above, a false positive (GCC bug 105329, fixed in GCC 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(quadsun_options INTERFACE -Wno-restrict)
+endif()
+# QUADSUN_WERROR: every warning an error (the test command and CI build with it).
+option(QUADSUN_WERROR "Treat warnings as errors" OFF)
+if(QUADSUN_WERROR)
+  target_compile_options(quadsun_options INTERFACE -Werror)
+endif()
+target_include_directories(quadsun_options INTERFACE ${PROJECT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR}/generated)
+# quadsun/version.h: the project's version for what the code writes (sim/version.h.in).
+configure_file(sim/version.h.in ${PROJECT_BINARY_DIR}/generated/quadsun/version.h @ONLY)
 # Sanitizers: any report is fatal (-fno-sanitize-recover), so a test that triggers one fails.
 if(QUADSUN_SANITIZE OR QUADSUN_FUZZ)
   target_compile_options(quadsun_options INTERFACE -fsanitize=address,undefined

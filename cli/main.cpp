@@ -5,12 +5,14 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "quadsun/version.h"
 #include "sim/io/errors.h"
 #include "sim/resources.h"
 
 int main(int argc, char** argv) {
   quadsun::KeepLargeFreedBlocks();  // sim/resources.h
   CLI::App app{"quadsun: physics-based simulator of quadrant-photodiode pinhole sun sensors"};
+  app.set_version_flag("--version", std::string("quadsun ") + quadsun::kVersion);
   app.require_subcommand(1);
   std::map<CLI::App*, quadsun::cli::Action> actions;
   auto add = [&](auto adder) {
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "quadsun: error: " << e.what() << "\n";

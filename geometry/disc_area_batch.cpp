@@ -29,6 +29,14 @@ struct BlockConsts {
 };
 
 // ---- AVX-512 path -------------------------------------------------------------------------------
+// GCC 12's AVX-512 intrinsics pass _mm512_undefined_*() as their pass-through operand, which
+// -Wuninitialized and -Wmaybe-uninitialized report at every inlined call (GCC bug 105593, fixed in
+// GCC 13): silenced for the AVX-512 functions of this file only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #define QS_AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) inline
 
 // Whether libmvec's acos gives +0 at 1 and the double nearest pi at -1 (checked once at start-up,
@@ -160,6 +168,9 @@ __attribute__((target("avx512f,avx512dq"))) void Block512(const BlockConsts& k, 
       _mm512_max_pd(_mm512_min_pd(_mm512_sub_pd(disc, inner), disc), zero);
   StoreRows512(p, out);
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 // ---- AVX2 path: the same formulas 4 lanes at a time (libmvec's 4-lane AVX2 acos) -------------
 #define QS_AVX2 __attribute__((target("avx2,fma"), always_inline)) inline

@@ -25,6 +25,14 @@ void Uniforms(uint64_t seed, uint64_t index0, double* u1, double* u2) {
   }
 }
 
+// GCC 12's AVX-512 intrinsics pass _mm512_undefined_*() as their pass-through operand, which
+// -Wuninitialized and -Wmaybe-uninitialized report at every inlined call (GCC bug 105593, fixed in
+// GCC 13): silenced for the AVX-512 functions of this file only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #define QS_AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) inline
 
 QS_AVX512 __m512i SplitMix512(__m512i z) {
@@ -63,6 +71,9 @@ __attribute__((target("avx512f,avx512dq"))) void Block512(uint64_t seed, uint64_
   for (int p = 0; p < kPoints; ++p)
     for (int c = 0; c < 4; ++c) out[4 * p + c] = normal[c][p];
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 void BlockScalar(uint64_t seed, uint64_t index0, double* out) {
   double u1[kDraws], u2[kDraws];

@@ -104,7 +104,7 @@ void SimulateBlock(const SensorConfig& cfg, const Eigen::Vector3d* sun, size_t n
   const Conditions default_conditions;
   b.n = n;
   double normals[4 * B], pedestal[B] = {}, T_C[B] = {};
-  bool valid[B];
+  bool valid[B] = {};
   const bool noise = cfg.electronics.noise.enabled;
   if (noise) CounterNormals(seed, index0, n, normals);
   for (size_t k = 0; k < n; ++k) valid[k] = ValidSun(sun[k]);

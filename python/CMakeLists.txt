@@ -11,10 +11,12 @@ endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 REQUIRED CONFIG)
 pybind11_add_module(quadsun_python MODULE quadsun_module.cpp)
+# pybind11 links the module with -flto; -flto=auto lets the LTO step use the make job server (else
+# it runs its partitions one after another and says so in a warning).
+target_link_options(quadsun_python PRIVATE -flto=auto)
 set(_quadsun_package_dir ${CMAKE_BINARY_DIR}/python/quadsun)
 set_target_properties(quadsun_python PROPERTIES OUTPUT_NAME _quadsun
   LIBRARY_OUTPUT_DIRECTORY ${_quadsun_package_dir})
-target_compile_definitions(quadsun_python PRIVATE QUADSUN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(quadsun_python PRIVATE quadsun_sim)
 set(_quadsun_package_files __init__.py _api.py py.typed)
 foreach(f ${_quadsun_package_files})

@@ -22,6 +22,7 @@
 #include "geometry/disc_area_batch.h"
 #include "models/effects.h"
 #include "models/processing/ratios.h"
+#include "quadsun/version.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/calibration/process_recording.h"
@@ -54,8 +55,10 @@ std::vector<double> Broadcast(const Array& a, size_t n, const char* what) {
   if (a.ndim() == 0 || a.size() == 1) return std::vector<double>(n, *a.data());
   if (a.ndim() != 1 || static_cast<size_t>(a.size()) != n) {
     std::string shape;
-    for (py::ssize_t i = 0; i < a.ndim(); ++i)
-      shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+      if (i) shape += ", ";
+      shape += std::to_string(a.shape(i));
+    }
     throw InputError(std::string(what) + ": expected a scalar or " + std::to_string(n) +
                      " values, got shape (" + shape + ")");
   }
@@ -552,7 +555,7 @@ PYBIND11_MODULE(_quadsun, m) {
       PyErr_SetNone(PyExc_KeyboardInterrupt);  // another thread's Ctrl-C (sim/cancel.h)
     }
   });
-  m.attr("__version__") = QUADSUN_VERSION;
+  m.attr("__version__") = kVersion;
   py::list pieces;
   for (int i = 0; i < 10; ++i) pieces.append(PieceName(Piece(i)));
   m.attr("PIECES") = py::tuple(pieces);

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "quadsun/version.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_stream.h"
@@ -37,7 +38,7 @@ void WriteSweepAxes(H5::Group& root, const AttitudeSet& set) {
   }
   H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
   root.createAttribute("quadsun_version", st, H5::DataSpace(H5S_SCALAR))
-      .write(st, std::string("0.1.0"));
+      .write(st, std::string(kVersion));
 }
 
 void WriteCsvHeader(std::ostream& out, const Scenario& sc, const AttitudeSet& set, bool areas) {

@@ -209,9 +209,10 @@ TEST_F(Reliability, SweepsKilledRepeatedlyThenResumedEqualTheUninterruptedFile) 
     for (int i = 0; i < 6; ++i) {
       const double at = std::uniform_real_distribution<double>(0.1 * t, 0.7 * t)(rng);
       landed += RunKilledAfter(args + out.string() + " --resume", at);
-      if (fs::exists(out))  // only ever the complete file
+      if (fs::exists(out)) {  // only ever the complete file
         EXPECT_EQ(std::system(("h5diff -q " + ref.string() + " " + out.string()).c_str()), 0)
             << cmd << ": a kill at " << at << " s left an incomplete file at the output name";
+      }
       resumable += fs::exists(out.string() + ".tmp");
     }
     EXPECT_GE(landed, 3) << cmd;
@@ -260,7 +261,9 @@ TEST_F(Reliability, TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile) 
   for (int i = 0; i < 6; ++i) {  // each attempt resumes the previous one's checkpoint
     const double at = std::uniform_real_distribution<double>(0.05, 0.5 * t)(rng);
     landed += RunKilledAfter(args + out.string() + " --resume", at);
-    if (fs::exists(out)) EXPECT_EQ(Slurp(out), Slurp(ref)) << "an incomplete file after a kill";
+    if (fs::exists(out)) {
+      EXPECT_EQ(Slurp(out), Slurp(ref)) << "an incomplete file after a kill";
+    }
   }
   EXPECT_GE(landed, 3);
   ASSERT_EQ(Quadsun(args + out.string() + " --resume"), 0);

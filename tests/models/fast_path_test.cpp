@@ -94,7 +94,9 @@ void ExpectBothPathsAgree(const SensorConfig& c, const std::string& what) {
     for (int i = 0; i < 4; ++i) {
       EXPECT_NEAR(many[k].ideal_V[i], ideal[i], 1e-13) << what << " sample " << k;
       EXPECT_NEAR(noiseless[k][i], one[i], 1e-13) << what << " sample " << k;
-      if (!noisy) EXPECT_NEAR(many[k].volts[i], one[i], 1e-13) << what << " sample " << k;
+      if (!noisy) {
+        EXPECT_NEAR(many[k].volts[i], one[i], 1e-13) << what << " sample " << k;
+      }
     }
   }
 }

@@ -38,7 +38,9 @@ TEST(Scenario, DefaultHoryu4Loads) {
 
 TEST(Scenario, EveryShippedScenarioLoads) {
   for (const auto& e : std::filesystem::directory_iterator(kScenarios))
-    if (e.path().extension() == ".toml") EXPECT_EQ(ErrorOf(e.path().string()), "") << e.path();
+    if (e.path().extension() == ".toml") {
+      EXPECT_EQ(ErrorOf(e.path().string()), "") << e.path();
+    }
 }
 
 TEST(Scenario, SetOverridesAnyKey) {

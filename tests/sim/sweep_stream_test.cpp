@@ -41,7 +41,7 @@ std::string Slurp(const std::string& p) {
 std::map<std::string, std::vector<double>> Datasets(const std::string& path) {
   std::map<std::string, std::vector<double>> out;
   H5::H5File f(path, H5F_ACC_RDONLY);
-  for (const std::string& name :
+  for (const std::string name :
        {"sun", "t", "temp_C", "alpha_x", "alpha_y", "areas", "ideal", "signals", "counts",
         "spot_centre", "status", "lit", "axes/alpha_x_deg", "axes/alpha_y_deg"}) {
     if (!H5Lexists(f.getId(), name.substr(0, name.find('/')).c_str(), H5P_DEFAULT)) continue;

@@ -50,7 +50,9 @@ TEST(Calibration, EveryAlgorithmReachesItsAccuracyOnTheDefaultSensor) {
     const double err = MeanAngleError_deg(cal, eval, &used);
     EXPECT_LT(err, 0.2) << AlgorithmName(a);
     EXPECT_GT(used, 800u) << AlgorithmName(a);
-    if (a == Algorithm::kPolyGap) EXPECT_NEAR(cal.k_G, 1.0, 0.1);  // the simulated gaps are exact
+    if (a == Algorithm::kPolyGap) {  // the simulated gaps are exact
+      EXPECT_NEAR(cal.k_G, 1.0, 0.1);
+    }
   }
 }
 
@@ -165,7 +167,9 @@ TEST(ErrorMap, FovAtAccuracyIsTheLargestCleanDisc) {
   for (size_t k = 0; k < m.set.Size(); ++k) {
     const double th = std::acos(m.set.sun[k].z()) * 180 / std::numbers::pi;
     const bool bad = std::isnan(m.error_deg[k]) || m.error_deg[k] >= 0.15;
-    if (th < m.fov_at_accuracy_deg) EXPECT_FALSE(bad) << k;
+    if (th < m.fov_at_accuracy_deg) {
+      EXPECT_FALSE(bad) << k;
+    }
     if (bad) nearest_bad = std::min(nearest_bad, th);
   }
   EXPECT_DOUBLE_EQ(nearest_bad, m.fov_at_accuracy_deg);

@@ -49,7 +49,9 @@ TEST_P(Concealed, PlantedEffectNamedFirstParametersRecoveredResidualAtNoise) {
     if (d.effects[i].name == c.planted[i]) ExpectRecovered(d.effects[i], truth);
     EXPECT_GT(d.effects[i].delta_bic, 10);
   }
-  if (c.located) EXPECT_FALSE(d.regions.empty());  // the mismatch was located before it was named
+  if (c.located) {  // the mismatch was located before it was named
+    EXPECT_FALSE(d.regions.empty());
+  }
   EXPECT_TRUE(d.explained) << d.verdict;
   ExpectNoiseLevel(d);
   EXPECT_TRUE(d.regions_after.empty()) << d.regions_after.front().text;

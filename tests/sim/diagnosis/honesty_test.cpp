@@ -432,8 +432,9 @@ TEST(Honesty, HeldOutFiguresAreOnTheReportsScale) {
           f.variable.c_str(), f.channels.c_str(), f.blocks, f.validation.c_str(),
           f.chi2_dof_held_out_before, f.chi2_dof_held_out_after, f.held_out_removed,
           f.chi2_dof_held_out_after_interleaved, f.held_out_removed_interleaved);
-      if (j == 0 && !d.signatures_replace_partial)
+      if (j == 0 && !d.signatures_replace_partial) {
         EXPECT_NEAR(f.chi2_dof_held_out_before, d.final.chi2_dof, 1e-9 * d.final.chi2_dof) << name;
+      }
       const double spread = 5 * std::sqrt(2 / d.final.dof);
       EXPECT_GE(f.chi2_dof_held_out_after, 1 - spread) << name;
       EXPECT_GE(f.chi2_dof_held_out_after_interleaved, 1 - spread) << name;

@@ -34,7 +34,9 @@ TEST(DiagnosisLibrary, EverySwitchIsACandidateOrExcludedWithAReason) {
         std::find_if(x.begin(), x.end(), [&](const auto& p) { return p.first == name; });
     EXPECT_TRUE(candidate != (excluded != x.end()))
         << name << ": must be a candidate or excluded, not both nor neither";
-    if (excluded != x.end()) EXPECT_GT(excluded->second.size(), 20u) << name;
+    if (excluded != x.end()) {
+      EXPECT_GT(excluded->second.size(), 20u) << name;
+    }
   }
   for (const auto& [name, reason] : ExcludedSwitches())
     EXPECT_NE(std::find(EffectSwitchNames().begin(), EffectSwitchNames().end(), name),
@@ -46,17 +48,27 @@ TEST(DiagnosisLibrary, RowsNameScenarioKeysAndPlausibleStarts) {
   const SensorConfig n = Nominal();
   EXPECT_EQ(EffectLibrary().size(), Candidates().size());
   for (const Candidate& e : Candidates()) {
-    if (e.switch_key) EXPECT_TRUE(IsKey(n, e.switch_key)) << e.name;
-    if (e.present_key) EXPECT_TRUE(IsKey(n, e.present_key)) << e.name;
-    if (e.dependent_key) EXPECT_TRUE(IsKey(n, e.dependent_key)) << e.name;
-    if (e.needs) EXPECT_NE(FindCandidate(e.needs), nullptr) << e.name;
+    if (e.switch_key) {
+      EXPECT_TRUE(IsKey(n, e.switch_key)) << e.name;
+    }
+    if (e.present_key) {
+      EXPECT_TRUE(IsKey(n, e.present_key)) << e.name;
+    }
+    if (e.dependent_key) {
+      EXPECT_TRUE(IsKey(n, e.dependent_key)) << e.name;
+    }
+    if (e.needs) {
+      EXPECT_NE(FindCandidate(e.needs), nullptr) << e.name;
+    }
     for (const std::string& x : e.excludes) EXPECT_NE(FindCandidate(x), nullptr) << e.name;
     std::vector<double> v(e.params.size());
     if (!v.empty()) StartValues(e, n, 1.9, v.data());
     for (size_t j = 0; j < e.params.size(); ++j) {
       const CandidateParam& p = e.params[j];
       EXPECT_TRUE(IsKey(n, p.key)) << e.name << ": " << p.key;
-      if (p.at_most) EXPECT_TRUE(IsKey(n, p.at_most)) << e.name;
+      if (p.at_most) {
+        EXPECT_TRUE(IsKey(n, p.at_most)) << e.name;
+      }
       EXPECT_GT(p.scale, 0) << p.key;
       EXPECT_LE(p.lo, v[j]) << p.key << " starts below its range";
       EXPECT_GE(p.hi, v[j]) << p.key << " starts above its range";
@@ -72,7 +84,9 @@ TEST(DiagnosisLibrary, ApplyThenReadGivesTheValuesBack) {
     for (size_t j = 0; j < v.size(); ++j)  // inside the range, away from the start
       v[j] = e.params[j].lo + (0.37 + 0.05 * j) * (std::min(e.params[j].hi, 1.0) - e.params[j].lo);
     Apply(e, c, v.data());
-    if (e.switch_key) EXPECT_TRUE(InNominal(e, c) || e.present_key) << e.name;
+    if (e.switch_key) {
+      EXPECT_TRUE(InNominal(e, c) || e.present_key) << e.name;
+    }
     if (!v.empty()) Read(e, c, back.data());
     for (size_t j = 0; j < v.size(); ++j) {
       const double expected =
@@ -100,7 +114,9 @@ TEST(DiagnosisLibrary, PlantingSwitchesTheEffectOnAtTheRowsMagnitude) {
     if (e.needs) Plant(*FindCandidate(e.needs), c);
     const SensorConfig before = c;
     Plant(e, c);
-    if (e.switch_key) EXPECT_TRUE(InNominal(e, c)) << e.name << " not on after planting";
+    if (e.switch_key) {
+      EXPECT_TRUE(InNominal(e, c)) << e.name << " not on after planting";
+    }
     for (const PlantStep& s : e.plant) {
       double was = 0, now = 0;
       GetSensorNumber(before, s.key, &was);

@@ -39,7 +39,9 @@ TEST(DiagnosisLocate, NoiseAloneLocatesNothing) {
   EXPECT_TRUE(Locate(d, dirs, model, 2.0, map).empty());
   EXPECT_EQ(map.dims, 2);
   for (double v : map.value)
-    if (!std::isnan(v)) EXPECT_NEAR(v, 1.0, 1e-12);
+    if (!std::isnan(v)) {
+      EXPECT_NEAR(v, 1.0, 1e-12);
+    }
 }
 
 // Channel C at +-2 sigma: its chi^2 per entry is 4, z = 3 / sqrt(2 / 200) = 42; the map's cells

@@ -82,7 +82,9 @@ void ExpectFound(const std::vector<Signature>& sigs, SignatureVariable v,
   for (size_t k = 0; k < d.y.size(); ++k)
     for (int i : s.channels) ss += std::pow(d.y[k][i] - d.model[k][i], 2), ++n;
   EXPECT_LE(s.size_V, 1.05 * std::sqrt(ss / n)) << s.text;
-  if (s.channels.size() > 1) EXPECT_EQ(s.scale, 0.0) << s.text;
+  if (s.channels.size() > 1) {
+    EXPECT_EQ(s.scale, 0.0) << s.text;
+  }
   std::printf("%s\n", s.text.c_str());
 }
 
