@@ -1,5 +1,5 @@
 #!/bin/bash
-# Regenerates the results table of docs/diagnosis.md: every effect of the library concealed in a
+# Regenerates the results table of docs/diagnosis_results.md: every effect of the library concealed in a
 # recording (quadsun conceal), then diagnosed (quadsun diagnose). Usage: scripts/diagnosis_table.sh
 # [build dir]. Prints a markdown table; the recordings and reports go to a temporary directory.
 set -euo pipefail

@@ -1,6 +1,6 @@
 #pragma once
 // The verdict's decision as a pure step: from the scores the search produced to a tier, the named
-// effects found, and whose signatures describe what is left (docs/diagnosis.md, "The verdict").
+// effects found, and whose signatures describe what is left (docs/diagnosis_signatures.md, "The verdict").
 // Nothing here calls back into the search; the words (verdict.cpp) and the report (report.cpp)
 // follow from its result.
 //

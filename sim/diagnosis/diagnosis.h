@@ -136,8 +136,13 @@ struct RejectedCandidate {
   std::vector<FittedParameter> params;
 };
 
+// Where a region of disagreement lies: one channel, a band of a channel's level, a part of the
+// field, a span of time, a span of temperature.
+enum class RegionKind { kChannel, kLevel, kAttitude, kTime, kTemperature };
+const char* RegionKindName(RegionKind k);  // "channel", "level", "attitude", "time", "temperature"
+
 struct Region {
-  std::string kind;         // channel | level | attitude | time | temperature
+  RegionKind kind = RegionKind::kChannel;
   std::string text;         // in words and numbers
   double significance = 0;  // how many standard errors (or sigma) the residual is off
   char channel = 0;         // 'A'..'D' for channel and level regions, else 0

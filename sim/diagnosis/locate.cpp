@@ -33,7 +33,7 @@ void LocateChannels(const Data& d, const std::vector<Channels>& model, std::vect
     const double chi = ss / (n * d.sigma * d.sigma);
     const double z = (chi - 1) / std::sqrt(2.0 / n);
     if (z > 5)
-      out.push_back({"channel",
+      out.push_back({RegionKind::kChannel,
                      std::string("channel ") + ch[i] + ": residual RMS " + Fmt(std::sqrt(chi), 3) +
                          " sigma (" + Fmt(1e3 * std::sqrt(ss / n), 3) + " mV) over " +
                          std::to_string(n) + " samples, mean " + Fmt(1e3 * sum / n, 3) + " mV",
@@ -116,7 +116,7 @@ void LocateLevels(const Data& d, const std::vector<Channels>& model, double G,
                     (mo2 > 0 ? Pct(mm / (mo2 / no)) : Fmt(1e3 * mm, 3) + " mV");
       }
       if (!others.empty()) t << "; in the same samples " << others;
-      out.push_back({"level", t.str(), std::abs(z), ch[i]});
+      out.push_back({RegionKind::kLevel, t.str(), std::abs(z), ch[i]});
       b = e + 1;
     }
   }
@@ -158,16 +158,15 @@ void LocateAttitude(const ResidualMap& map, std::vector<Region>& out) {
       else
         where = "at the one direction of the recording (alpha = (" + Fmt(cx, 3) + ", " +
                 Fmt(cy, 3) + ") deg): residual RMS " + Fmt(worst, 3) + " sigma";
-      out.push_back({"attitude", where, worst});
+      out.push_back({RegionKind::kAttitude, where, worst});
     }
   }
 }
 
 // Along a per-sample axis (time, temperature): runs of hot bins, as kind `kind` with the axis
 // written "<label> a-b <unit>".
-void LocateAlong(const Data& d, const std::vector<double>& axis, const char* kind,
-                 const char* label, const char* unit, const std::vector<Channels>& model,
-                 std::vector<Region>& out) {
+void LocateAlong(const Data& d, const std::vector<double>& axis, RegionKind kind, const char* label,
+                 const char* unit, const std::vector<Channels>& model, std::vector<Region>& out) {
   const size_t N = d.y.size();
   auto res = [&](size_t k, int i) { return d.y[k][i] - model[k][i]; };
   if (axis.size() != N) return;
@@ -262,6 +261,30 @@ ResidualMap MakeMap(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
   return m;
 }
 
+}  // namespace quadsun::diagnosis
+
+namespace quadsun {
+
+const char* RegionKindName(RegionKind k) {
+  switch (k) {
+    case RegionKind::kChannel:
+      return "channel";
+    case RegionKind::kLevel:
+      return "level";
+    case RegionKind::kAttitude:
+      return "attitude";
+    case RegionKind::kTime:
+      return "time";
+    case RegionKind::kTemperature:
+      return "temperature";
+  }
+  return "";
+}
+
+}  // namespace quadsun
+
+namespace quadsun::diagnosis {
+
 std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& dirs,
                            const std::vector<Channels>& model, double G, ResidualMap& map) {
   std::vector<Region> out;
@@ -269,11 +292,11 @@ std::vector<Region> Locate(const Data& d, const std::vector<Eigen::Vector3d>& di
   LocateLevels(d, model, G, out);
   map = MakeMap(d, dirs, model);
   LocateAttitude(map, out);
-  if (!d.t.empty()) LocateAlong(d, d.t, "time", "t", "s", model, out);
+  if (!d.t.empty()) LocateAlong(d, d.t, RegionKind::kTime, "t", "s", model, out);
   if (d.has_temperature) {
     std::vector<double> T(d.at.size());
     for (size_t k = 0; k < T.size(); ++k) T[k] = d.at[k].T_C;
-    LocateAlong(d, T, "temperature", "T", "deg C", model, out);
+    LocateAlong(d, T, RegionKind::kTemperature, "T", "deg C", model, out);
   }
   // Most significant first, whatever the kind: the verdict's "first" is the worst.
   std::stable_sort(out.begin(), out.end(), [](const Region& a, const Region& b) {

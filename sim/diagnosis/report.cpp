@@ -32,7 +32,9 @@ nlohmann::json ParamsJson(const std::vector<FittedParameter>& ps, bool sigma) {
 nlohmann::json Regions(const std::vector<Region>& rs) {
   nlohmann::json j = nlohmann::json::array();
   for (const Region& r : rs)
-    j.push_back({{"kind", r.kind}, {"text", r.text}, {"significance", Num(r.significance)}});
+    j.push_back({{"kind", RegionKindName(r.kind)},
+                 {"text", r.text},
+                 {"significance", Num(r.significance)}});
   return j;
 }
 
@@ -384,7 +386,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d) {
   }
   if (!d.signatures.empty()) {
     m << "\nWhat the library leaves, modelled from the data (chosen and scored on held-out "
-         "samples; docs/diagnosis.md, Signatures):\n\n";
+         "samples; docs/diagnosis_signatures.md):\n\n";
     for (const SignatureFound& f : d.signatures)
       m << "- " << f.variable << ", " << f.form << ", channels " << f.channels << ": " << f.text
         << " (held out on " << f.blocks << " " << f.validation << ": removes "

@@ -1,6 +1,6 @@
 #pragma once
 // Signatures: when the library leaves a mismatch, what is left described as a smooth function of
-// one explanatory variable at a time, chosen on held-out samples (docs/diagnosis.md, "Signatures").
+// one explanatory variable at a time, chosen on held-out samples (docs/diagnosis_signatures.md).
 //
 // For entry (sample k, channel i) with recorded value y_ki and the final model's expected value
 // m_ki, the residual r_ki = y_ki - m_ki is modelled as
@@ -29,7 +29,7 @@
 // score is the held-out chi^2 it removes,
 //   gain = sum over held-out entries of (r^2 - (r - f_-fold)^2) / sigma^2.
 // The winner's score on the interleaved blocks (kFoldBlock consecutive samples dealt round-robin,
-// which measure interpolation) is kept beside it (docs/diagnosis.md, "Signatures").
+// which measure interpolation) is kept beside it (docs/diagnosis_signatures.md).
 // The trial chosen is the one with the fewest coefficients among those whose gain is within
 // MinGain(M) of the best (the one-standard-error rule). It is reported when its gain exceeds
 // MinGain(M) = 25 + 2 sqrt(M) (M used entries: the

@@ -43,11 +43,11 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
   std::set<char> level_channels, channel_channels;
   bool time = false, attitude = false, temperature = false;
   for (const Region& r : left) {
-    temperature = temperature || r.kind == "temperature";
-    if (r.kind == "level") level_channels.insert(r.channel);
-    if (r.kind == "channel") channel_channels.insert(r.channel);
-    time = time || r.kind == "time";
-    attitude = attitude || r.kind == "attitude";
+    temperature = temperature || r.kind == RegionKind::kTemperature;
+    if (r.kind == RegionKind::kLevel) level_channels.insert(r.channel);
+    if (r.kind == RegionKind::kChannel) channel_channels.insert(r.channel);
+    time = time || r.kind == RegionKind::kTime;
+    attitude = attitude || r.kind == RegionKind::kAttitude;
   }
   std::vector<std::string> says;
   if (level_channels.size() >= 3 || up >= 3 || down >= 3) {

@@ -78,7 +78,7 @@ std::vector<ConcealCase> Cases() {
                    /*located=*/false});
     } else if (e == "mask_thickness") {
       // Lens spots and the solar-disc quadrature cost 10-30x a plain disc (50x more under ASan):
-      // a 25 x 25 grid keeps the sanitized suite short; docs/diagnosis.md's table uses 41 x 41.
+      // a 25 x 25 grid keeps the sanitized suite short; docs/diagnosis_results.md's table uses 41 x 41.
       v.push_back(
           {e, "grid.toml", {e}, {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25"}});
     } else if (e == "dark_temperature" || e == "gain_temperature" || e == "stray_light_orbit") {
@@ -122,15 +122,15 @@ TEST(Diagnosis, PaperCaseSaturationThenCrosstalkOnAnOrbitTimeSeries) {
   // Located: a saturated channel's level band and the time bins.
   bool level = false, time = false;
   for (const Region& r : d.regions) {
-    level = level || (r.kind == "level" && r.text.find("-1.") != std::string::npos);
-    time = time || r.kind == "time";
+    level = level || (r.kind == RegionKind::kLevel && r.text.find("-1.") != std::string::npos);
+    time = time || r.kind == RegionKind::kTime;
   }
   EXPECT_TRUE(level && time);
 }
 
 TEST(Diagnosis, TruthlessFindsSaturationFromTheSignalsAlone) {
   // Half the orbit's duration (465 samples): a per-sample solve at every evaluation is slow under
-  // the sanitizers; docs/diagnosis.md's table runs the whole 1200 s.
+  // the sanitizers; docs/diagnosis_results.md's table runs the whole 1200 s.
   const Scenario nominal = LoadScenario(kScen + "orbit.toml", {"attitudes.duration_s=600"});
   const Scenario truth = OrbitTruth(nominal);
   const Diagnosis d = DiagnoseWithoutAttitude(nominal, truth);

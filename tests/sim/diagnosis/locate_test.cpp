@@ -54,7 +54,7 @@ TEST(DiagnosisLocate, OneChannelOffIsThatChannel) {
   ResidualMap map;
   const std::vector<Region> r = Locate(d, dirs, model, 2.0, map);
   ASSERT_EQ(r.size(), 1u);
-  EXPECT_EQ(r[0].kind, "channel");
+  EXPECT_EQ(r[0].kind, RegionKind::kChannel);
   EXPECT_EQ(r[0].channel, 'C');
   EXPECT_NEAR(r[0].significance, 3 / std::sqrt(2.0 / 200), 1e-9);
   EXPECT_NE(r[0].text.find("residual RMS 2 sigma"), std::string::npos) << r[0].text;
@@ -72,7 +72,7 @@ TEST(DiagnosisLocate, ABurstInTimeIsThatStretch) {
   const std::vector<Region> r = Locate(d, dirs, model, 2.0, map);
   int time_regions = 0;
   for (const Region& g : r) {
-    if (g.kind != "time") continue;
+    if (g.kind != RegionKind::kTime) continue;
     ++time_regions;
     EXPECT_NE(g.text.find("t 99.5-119.4 s"), std::string::npos) << g.text;
     EXPECT_NEAR(g.significance, 4.0, 1e-12);
