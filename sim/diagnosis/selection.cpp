@@ -221,8 +221,8 @@ bool NameFromTrials(const Context& ctx, State& s, std::vector<Trial>& trials,
     const double removed = Removed(s.cur.chi2, t.f.chi2, Excess(s.cur));
     std::string why = Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e);
     if (why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction)
-      why = "removes only " + Fmt(100 * removed, 2) + " % of the mismatch (delta BIC " +
-            Fmt(scores[i].delta_bic, 3) + " on " + std::to_string(s.d.M) + " residuals)";
+      why = RemovesOnly(removed, "(delta BIC " + Fmt(scores[i].delta_bic, 3) + " on " +
+                                     std::to_string(s.d.M) + " residuals)");
     if (why.empty())
       ok.push_back(i);
     else

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sim/diagnosis/internal.h"
 #include "sim/diagnosis/path.h"
 
 namespace quadsun::diagnosis {
@@ -28,6 +29,11 @@ double Excess(const Fitted& f) { return f.chi2 - f.quality.dof; }
 bool ExcessDetectable(const Fitted& f) { return Excess(f) > 3 * std::sqrt(2 * f.quality.dof); }
 double Removed(double before, double after, double excess) {
   return excess > 0 ? (before - after) / excess : 0;
+}
+
+std::string RemovesOnly(double removed, const std::string& context) {
+  return "removes only " + Fmt(100 * removed, 2) + " % of the mismatch" +
+         (context.empty() ? std::string() : " " + context);
 }
 
 void State::Adopt(Problem np, Fitted f) {

@@ -70,6 +70,9 @@ bool ExcessDetectable(const Fitted& f);
 // The share of `excess` (a chi^2 excess over the noise) that going from chi^2 `before` to `after`
 // removes (0 when there is no excess).
 double Removed(double before, double after, double excess);
+// A rejection for too small a share: "removes only 3.2 % of the mismatch" and, when given, " " +
+// `context` (where it was measured, what explains the rest).
+std::string RemovesOnly(double removed, const std::string& context = "");
 
 // The data and the current model's problem, which points into them (p.d is &d): a copy points
 // the copied problem at the copied data. The one hand-written copy of the selection state, and

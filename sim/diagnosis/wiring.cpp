@@ -139,10 +139,9 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
       score.screened_on = sub.y.size();
       s.rounds.push_back({score});
       NoteRejected(s, score,
-                   "removes only " + Fmt(100 * removed, 2) + " % of the mismatch on the " +
-                       std::to_string(sub.y.size()) +
-                       " samples the alternatives were compared on (a wiring fault explains all "
-                       "of it)",
+                   RemovesOnly(removed, "on the " + std::to_string(sub.y.size()) +
+                                            " samples the alternatives were compared on (a "
+                                            "wiring fault explains all of it)"),
                    removed);
       return false;
     }
@@ -172,8 +171,7 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
   s.rounds.push_back({score});
   if (why.empty() && !(dbic > opt.significance_bic)) why = "not significant";
   if (why.empty() && removed < kWiringMaterial)
-    why = "removes only " + Fmt(100 * removed, 2) +
-          " % of the mismatch (a wiring fault explains all of it)";
+    why = RemovesOnly(removed, "(a wiring fault explains all of it)");
   if (!why.empty()) {
     NoteRejected(s, score, why, Removed(s.cur.chi2, f.chi2, baseline_excess));
     return false;
