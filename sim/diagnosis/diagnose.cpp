@@ -410,15 +410,15 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   const std::vector<Channels> model = Finish(ctx, s, out);
   // Not explained: what the final model leaves described, and what the nominal one does (the
   // like-with-like comparison of the classification).
-  out.explained = FitsToNoise(out);
+  const bool fits = FitsToNoise(out);
   SignatureSet final_set, nominal_set;
-  if (!out.explained) {
+  if (!fits) {
     final_set = Find(ctx, s, model, s.Directions(), s.p.Build(s.cur.v), out.final.dof);
     if (!s.active.empty() && base.model.size() == s.d.y.size())
       nominal_set = Find(ctx, s, base.model, base.directions, base.config, base.dof);
   }
   ClassifyInputs in;
-  in.fits = out.explained;
+  in.fits = fits;
   for (const AddedEffect& e : out.effects) in.mismatch_removed.push_back(e.mismatch_removed);
   in.entries = double(s.d.M);
   in.final_described = final_set.score;

@@ -375,8 +375,10 @@ double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>&
   return gain / s2;
 }
 
-// The trial fitted on all entries.
-Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r) {
+// The trial fitted on all entries; `per_function` (when given) its held-out gain per function, as
+// HeldOutGain gives it on the recording's blocks.
+Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                 std::vector<double>* per_function = nullptr) {
   Signature s;
   s.variable = t.variable;
   s.form = t.form;
@@ -387,7 +389,7 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
-  HeldOutGain(p, t, r, p.folds.of, nullptr, &s.coef, &s.scale);
+  HeldOutGain(p, t, r, p.folds.of, per_function, &s.coef, &s.scale);
   s.parameters = Parameters(t);
   return s;
 }
@@ -644,14 +646,12 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
       const double P = Parameters(trials[j]);
       if (gains[j] >= top - MinGain(M) && P < fewest) best = {trials[j], gains[j]}, fewest = P;
     }
-
     // Material and significant: above the noise's spread and a tenth of the excess.
     if (!(best.gain > MinGain(M)) || !(best.gain >= kMaterial * excess)) break;
-    Signature s = FitAll(p, best.t, r);
+    std::vector<double> per;
+    Signature s = FitAll(p, best.t, r, &per);
     // Each channel its own: the channels whose function does not matter are dropped.
     if (best.t.Functions() == 4) {
-      std::vector<double> per;
-      HeldOutGain(p, best.t, r, p.folds.of, &per);
       std::vector<int> keep;
       for (int i = 0; i < 4; ++i)
         if (per[i] > MinGain(M_channel[i])) keep.push_back(i);

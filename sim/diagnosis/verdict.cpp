@@ -86,12 +86,12 @@ std::string Pattern(const Data& d, const std::vector<Channels>& model,
   return out;
 }
 
-}  // namespace
-
 // The chi^2/dof the noise alone stays under (five standard deviations and a 5 % model margin).
 double NoiseLimit(const Diagnosis& out) {
   return 1 + 5 * std::sqrt(2 / std::max(out.final.dof, 1.0)) + 0.05;
 }
+
+}  // namespace
 
 bool FitsToNoise(const Diagnosis& out) {
   return out.final.chi2_dof <= NoiseLimit(out) && out.regions_after.empty();
