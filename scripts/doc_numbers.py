@@ -23,9 +23,9 @@ def bad_input_cases(build):
     return str(sum(1 for l in lines if l.strip() and not l.lstrip().startswith("#")))
 
 
-def tests(build):
+def tests(build, *label):
     """Tests of the suite: ctest -N in the build."""
-    out = subprocess.run(["ctest", "--test-dir", str(build), "-N"], check=True,
+    out = subprocess.run(["ctest", "--test-dir", str(build), "-N", *label], check=True,
                          capture_output=True, text=True).stdout
     m = re.search(r"Total Tests: (\d+)", out)
     if not m:
@@ -33,7 +33,12 @@ def tests(build):
     return m.group(1)
 
 
-GENERATORS = {"bad_input_cases": bad_input_cases, "tests": tests}
+def long_tests(build):
+    """Tests labelled "long" (tests/CMakeLists.txt), which the sanitized suite leaves out."""
+    return tests(build, "-L", "long")
+
+
+GENERATORS = {"bad_input_cases": bad_input_cases, "tests": tests, "long_tests": long_tests}
 MARK = re.compile(r"<!--n:(\w+)-->(.*?)<!--/n-->")
 
 

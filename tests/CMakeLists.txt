@@ -1,10 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test programs whose every test is a whole diagnosis search of minutes (the screening comparisons):
+# labelled "long", which the sanitized suite (scripts/sanitize.sh) leaves out -- the code they run is
+# run sanitized by the shorter diagnosis tests, and under ASan they alone would take ~15 min of CI.
+set(QUADSUN_LONG_TESTS sim_diagnosis_screening_test)
+
 function(quadsun_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE quadsun_test_utils GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(name IN_LIST QUADSUN_LONG_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_library(quadsun_test_utils INTERFACE)
