@@ -14,9 +14,9 @@
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/diagnosis/signature.h"
-#include "sim/resources.h"
-#include "sim/sweep.h"
+#include "sim/diagnosis/signature/signature.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/run/resources.h"
 
 namespace {
 
@@ -29,6 +29,16 @@ Recording Record(const Scenario& truth) {
 }
 
 constexpr int kCases = 9;
+// The cases' names (the benchmark's label: docs/diagnosis_results.md's speed table).
+constexpr const char* kCaseNames[kCases] = {"orbit, saturation + crosstalk",
+                                            "grid with a detector offset",
+                                            "null grid",
+                                            "channels B and D swapped",
+                                            "inverted output",
+                                            "thick mask",
+                                            "thermal raster, dark temperature + saturation",
+                                            "orbit without attitude (truthless)",
+                                            "the real sun at 0.5 mV"};
 
 // The cases above: the nominal model, the recording, and whether it is truthless.
 struct Case {
@@ -77,6 +87,7 @@ void BM_Diagnose(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.counters["samples"] = static_cast<double>(rec.sun.size());
   state.counters["effects_found"] = static_cast<double>(effects);
+  state.SetLabel(kCaseNames[state.range(0)]);
 }
 BENCHMARK(BM_Diagnose)
     ->DenseRange(0, kCases - 1)
@@ -84,7 +95,7 @@ BENCHMARK(BM_Diagnose)
     ->UseRealTime()
     ->Iterations(1);
 
-// The signature stage alone (sim/diagnosis/signature.h) on the 78 x 78 grid (6084 samples) with a
+// The signature stage alone (sim/diagnosis/signature/signature.h) on the 78 x 78 grid (6084 samples) with a
 // channel that no longer follows the light (C at 0.9 V), 2 threads: two rounds of the search (the
 // target: at most 1 s added to a 6000-sample diagnosis).
 void BM_SignatureSearch6000(benchmark::State& state) {
@@ -226,7 +237,7 @@ BENCHMARK(BM_OutsideLibrary)
 }  // namespace
 
 int main(int argc, char** argv) {
-  quadsun::KeepLargeFreedBlocks();  // as the CLI does (sim/resources.h)
+  quadsun::KeepLargeFreedBlocks();  // as the CLI does (sim/run/resources.h)
   std::map<std::string, double> medians;
   const int rc =
       quadsun::bench::RunWithRatios(argc, argv, {"BM_ForwardModel6000"}, "diagnosis", &medians);

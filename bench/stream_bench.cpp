@@ -1,7 +1,7 @@
 // The whole `quadsun simulate` and `quadsun errormap` commands against their compute-only paths,
 // from 1e5 to 4e6 points (1e7 and 1e8 with QUADSUN_BENCH_LARGE=1): wall time per point (linear in
 // the size when the memory is flat) and the command's peak memory (flat: the sweeps stream,
-// sim/sweep_stream.h, sim/calibration/errormap_stream.h).
+// sim/pipeline/sweep_stream.h, sim/calibration/errormap_stream.h).
 //   Command/<compression>[_float32]/<n>
 //                              build/quadsun simulate on an n-point grid to an HDF5 file in /tmp,
 //                              spawned, timed and its peak RSS read with wait4
@@ -26,8 +26,8 @@
 #include "bench/bench_report.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 extern char** environ;
 

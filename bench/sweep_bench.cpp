@@ -10,9 +10,9 @@
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
-#include "sim/resources.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/run/resources.h"
 
 namespace quadsun {
 namespace {

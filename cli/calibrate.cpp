@@ -11,8 +11,8 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun::cli {
 
@@ -62,7 +62,7 @@ Action AddCalibrate(CLI::App& app) {
     CalibrationSet set;
     if (!o->recording.empty()) {
       line.Stage("reading " + o->recording);
-      Recording rec = ReadRecording(o->recording, true, o->rec.Map());
+      Recording rec = ReadRecording(o->recording, {.map = o->rec.Map()});
       SelectRows(rec, o->rec.rows, SplitRole::kTrain);
       set.sun = rec.sun;
       set.signals = rec.signals;

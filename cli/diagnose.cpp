@@ -13,10 +13,10 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
-#include "sim/sweep_output.h"
-#include "sim/sweep_stream.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/pipeline/sweep_output.h"
+#include "sim/pipeline/sweep_stream.h"
 
 namespace quadsun::cli {
 
@@ -78,13 +78,15 @@ Action AddDiagnose(CLI::App& app) {
     const ChannelMap map = o->rec.Map();
     Recording rec = [&] {
       try {
-        return ReadRecording(o->recording, /*require_signals=*/true, map, /*skip_nan_rows=*/true,
-                             /*require_sun=*/!o->d.truthless);
+        return ReadRecording(o->recording,
+                             {.map = map, .skip_nan_rows = true, .require_sun = !o->d.truthless});
       } catch (const InputError& e) {
         if (o->d.truthless) throw;
         bool without_sun = false;  // telemetry without attitude: say how to diagnose it
         try {
-          without_sun = !ReadRecording(o->recording, true, map, true, false).has_sun;
+          without_sun = !ReadRecording(o->recording,
+                                       {.map = map, .skip_nan_rows = true, .require_sun = false})
+                             .has_sun;
         } catch (const InputError&) {
         }
         if (!without_sun) throw;

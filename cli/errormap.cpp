@@ -12,8 +12,8 @@
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap_stream.h"
 #include "sim/io/errors.h"
-#include "sim/resources.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/run/resources.h"
 
 namespace quadsun::cli {
 
@@ -100,7 +100,7 @@ Action AddErrormap(CLI::App& app) {
         throw InputError("--maps: expected signals and/or ratios, got '" + m + "'");
       maps.push_back(m);
     }
-    if ((png != "none" || !maps.empty()) && sc.attitudes.kind != "grid")
+    if ((png != "none" || !maps.empty()) && !sc.attitudes.As<GridAttitudes>())
       throw InputError(o->scenario + ": PNG maps need attitudes.kind = \"grid\" (use --png none)");
     line.Stage("error map: " + est.Summary());
     ErrorMapStreamOptions so;

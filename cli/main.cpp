@@ -7,10 +7,10 @@
 #include "cli/commands.h"
 #include "quadsun/version.h"
 #include "sim/io/errors.h"
-#include "sim/resources.h"
+#include "sim/run/resources.h"
 
 int main(int argc, char** argv) {
-  quadsun::KeepLargeFreedBlocks();  // sim/resources.h
+  quadsun::KeepLargeFreedBlocks();  // sim/run/resources.h
   CLI::App app{"quadsun: physics-based simulator of quadrant-photodiode pinhole sun sensors"};
   app.set_version_flag("--version", std::string("quadsun ") + quadsun::kVersion);
   app.require_subcommand(1);

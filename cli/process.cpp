@@ -45,7 +45,7 @@ Action AddProcess(CLI::App& app) {
     ProgressLine line("quadsun process", o->quiet);
     const Calibration cal = ReadCalibration(o->calibration);
     line.Stage("reading " + o->recording);
-    Recording rec = ReadRecording(o->recording, true, o->rec.Map(), false, /*require_sun=*/false);
+    Recording rec = ReadRecording(o->recording, {.map = o->rec.Map(), .require_sun = false});
     SelectRows(rec, o->rec.rows, SplitRole::kTest);
     if (!o->png.empty() && !rec.has_sun)
       throw InputError(o->recording +

@@ -8,11 +8,11 @@
 #include "cli/progress.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
-#include "sim/resources.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
-#include "sim/sweep_output.h"
-#include "sim/sweep_stream.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/pipeline/sweep_output.h"
+#include "sim/pipeline/sweep_stream.h"
+#include "sim/run/resources.h"
 
 namespace quadsun::cli {
 
@@ -58,7 +58,7 @@ Action AddSimulate(CLI::App& app) {
     const Scenario sc = LoadScenario(o->scenario, o->sets);
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
-    // Refused before anything is generated when it cannot be done (sim/resources.h).
+    // Refused before anything is generated when it cannot be done (sim/run/resources.h).
     const SweepEstimate est =
         EstimateSweep(sc.attitudes, ShardPoints(AttitudeCount(sc.attitudes), o->shard),
                       SweepJob::kSimulate, !o->no_areas, o->out);

@@ -17,7 +17,8 @@
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap_stream.h"
 #include "sim/io/errors.h"
-#include "sim/sweep_stream.h"
+#include "sim/pipeline/sweep_stream.h"
+#include "sim/run/merge.h"
 
 namespace quadsun::cli {
 Action AddTrade(CLI::App& app) {
@@ -63,7 +64,7 @@ Action AddTrade(CLI::App& app) {
     sets.push_back("attitudes.alpha_x_deg.n=" + std::to_string(o->grid));
     sets.push_back("attitudes.alpha_y_deg.n=" + std::to_string(o->grid));
     const Scenario base = LoadScenario(o->scenario, sets);
-    if (base.attitudes.kind != "grid")
+    if (!base.attitudes.As<GridAttitudes>())
       throw InputError(o->scenario + ": trade studies need attitudes.kind = \"grid\"");
     auto axis = [&](const char* name, const std::string& spec_text, double fallback,
                     const char* option) {

@@ -1,7 +1,7 @@
 #pragma once
 // The conditions of one sample besides the sun direction: its time (for time laws such as the orbit
 // stray light) and the detector temperature (for the temperature effects). They come with the
-// attitude set (sim/attitudes.h: a recording's t and temp_C columns, or the scenario's
+// attitude set (sim/pipeline/attitudes.h: a recording's t and temp_C columns, or the scenario's
 // [temperature] law) and are passed through the forward model with the sun vector.
 // `rate_V_s` is only read by the empirical effect's rate term (models/empirical.h): the sweep fills
 // it from the time series.

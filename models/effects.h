@@ -1,7 +1,7 @@
 #pragma once
 // The closed set of effect switches of the forward model, in chain order, and the scenario keys of
-// every parameter. This is the one list: the scenario reader and writer (sim/scenario.cpp), the
-// diagnosis library (sim/diagnosis/library.cpp, by key), the concealed-effect generator and the
+// every parameter. This is the one list: the scenario reader and writer (sim/pipeline/scenario.cpp), the
+// diagnosis library (sim/diagnosis/model/library.cpp, by key), the concealed-effect generator and the
 // closed-set test (tests/sim/effect_table_test.cpp) all walk it, so a new effect is one parameter
 // struct with its equation and `Fields`, and one line below.
 //

@@ -1,6 +1,6 @@
 #pragma once
 // The empirical effect: one or two signatures that the diagnosis modelled from a recording's
-// residual (sim/diagnosis/signature.h), applied by the forward model as a switch like any other,
+// residual (sim/diagnosis/signature/signature.h), applied by the forward model as a switch like any other,
 // so that `quadsun simulate fitted.toml` reproduces the improved model.
 //
 // Stage 2c of the electronics (models/electronics.h), after the wiring and before the noise: with
@@ -16,7 +16,7 @@
 //   temperature    x = T [deg C]
 //   rate           x_i = dV_i/dt [V/s], central differences of the noiseless signals along the
 //                  attitude set's time series (one-sided at its ends; 0 without time stamps):
-//                  the sweep fills it (sim/sweep.h), a single sample cannot know it
+//                  the sweep fills it (sim/pipeline/sweep.h), a single sample cannot know it
 //   other_channel  x = V_j, the signal of channel j = `source`
 // f is a uniform cubic B-spline with nb coefficients on [range[0], range[1]], x clamped to the range
 // (direction: the tensor product of two, nb per axis, the second axis on [range[2], range[3]],
@@ -95,7 +95,7 @@ void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& 
 double EmpiricalTermFunction(const EmpiricalTerm& t, int f, double x, double x2 = 0);
 // The rate term's definition: the time derivative of signals V along time stamps t (n each) by
 // central differences, one-sided at the ends, 0 where the times do not advance; all 0 when t is
-// empty or n < 3. The sweep (sim/sweep.h), the diagnosis' signatures and its accuracy use it.
+// empty or n < 3. The sweep (sim/pipeline/sweep.h), the diagnosis' signatures and its accuracy use it.
 std::vector<Channels> SignalRatesAlong(const std::vector<Channels>& V,
                                        const std::vector<double>& t);
 // The uniform cubic B-spline basis of nb >= 4 functions on [lo, hi], x clamped: the four functions

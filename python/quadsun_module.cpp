@@ -2,7 +2,8 @@
 // numpy). Every function is the library call the CLI makes, with numpy arrays in and out; the GIL
 // is released around the C++ work (OpenMP threads as in the CLI: `threads` = 0 is OpenMP's
 // default), which long calls run on a worker thread so that Ctrl-C is honoured (Interruptible); an
-// InputError becomes _quadsun.Error with the CLI's one-line message, which the package
+// InputError becomes _quadsun.Error with the CLI's one-line message and its data as attributes
+// (kind: "bad_value" | "bad_type" | "unknown_key" | "missing_file", file, line, key), which the package
 // (python/quadsun/_api.py: signatures, numpydoc, exceptions by kind, result types) wraps.
 // Reference: docs/python.md.
 #include <pybind11/numpy.h>
@@ -26,13 +27,13 @@
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/errormap.h"
 #include "sim/calibration/process_recording.h"
-#include "sim/cancel.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
 #include "sim/io/row_filter.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/cancel.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace py = pybind11;
 
@@ -74,7 +75,7 @@ void CheckShape(const Array& a, py::ssize_t m, const char* what) {
 
 // Runs f (C++ only: no Python object may be touched) with the GIL released. interruptible: on a
 // worker thread, while this thread polls Python's signal handlers every 50 ms; a Ctrl-C (the
-// handler raising KeyboardInterrupt) requests a cancel (sim/cancel.h), waits for the worker to
+// handler raising KeyboardInterrupt) requests a cancel (sim/pipeline/cancel.h), waits for the worker to
 // stop at its next checkpoint, and raises the KeyboardInterrupt here. f's exceptions are rethrown
 // here either way. (A worker thread costs ~50 us: short calls run directly.)
 void Released(bool interruptible, const std::function<void()>& f) {
@@ -292,7 +293,8 @@ Recording RecordingOf(const py::object& rec, const std::string& channels, bool i
     ChannelMap map = channels.empty() ? ChannelMap{} : ParseChannelMap(channels);
     map.invert = invert;
     map.reference_V = reference_V;
-    r = ReadRecording(FsPath(rec), true, map, skip_nan_rows, require_sun);
+    r = ReadRecording(FsPath(rec),
+                      {.map = map, .skip_nan_rows = skip_nan_rows, .require_sun = require_sun});
   } else if (py::isinstance<py::dict>(rec)) {
     const py::dict d = rec.cast<py::dict>();
     if (!d.contains("signals")) throw InputError("recording: the dict needs 'signals' (n, 4)");
@@ -517,8 +519,9 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
   std::string json;
   Released(true, [&] {
     Diagnosis d = Diagnose(sc, rec, o);
-    if (!report.empty()) WriteDiagnosisReport(report, d);  // the CLI's directory; sets figures
-    json = DiagnosisJson(d);
+    const ReportFigures figures =
+        report.empty() ? ReportFigures{} : WriteDiagnosisReport(report, d);
+    json = DiagnosisJson(d, figures);
   });
   return Json(json);
 }
@@ -550,9 +553,16 @@ PYBIND11_MODULE(_quadsun, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
-      PyErr_SetString(error.ptr(), e.what());
+      // The exception object made here, its attributes set, so Python chooses its class from
+      // `kind` (python/quadsun/_api.py, _call) instead of reading the message.
+      py::object err = py::reinterpret_borrow<py::object>(error.ptr())(e.what());
+      err.attr("kind") = InputErrorKindName(e.kind());
+      err.attr("file") = e.where().file;
+      err.attr("line") = e.where().line;
+      err.attr("key") = e.where().key;
+      PyErr_SetObject(error.ptr(), err.ptr());
     } catch (const Cancelled&) {
-      PyErr_SetNone(PyExc_KeyboardInterrupt);  // another thread's Ctrl-C (sim/cancel.h)
+      PyErr_SetNone(PyExc_KeyboardInterrupt);  // another thread's Ctrl-C (sim/pipeline/cancel.h)
     }
   });
   m.attr("__version__") = kVersion;

@@ -1,25 +1,14 @@
 # Everything that drives the models, one library per job; dependencies point one way:
-#   quadsun_sim_io  <-  quadsun_sim_pipeline  <-  quadsun_sim_calibration  <-  quadsun_sim_studies
-#                                                                           <-  quadsun_sim_diagnosis
+#   quadsun_sim_io  <-  quadsun_sim_pipeline  <-  quadsun_sim_run  <-  quadsun_sim_calibration
+#   quadsun_sim_calibration  <-  quadsun_sim_studies,  quadsun_sim_diagnosis
 # quadsun_sim is all of them, for the command-line tool, the tests and the benchmarks.
 add_subdirectory(io)
-
-# The pipeline: scenario (TOML <-> Scenario, from the effect table), attitude sets, the sweep and its
-# writers.
-add_library(quadsun_sim_pipeline
-  scenario.cpp
-  attitudes.cpp
-  sweep.cpp
-  sweep_output.cpp
-  resources.cpp
-  sweep_stream.cpp
-  cancel.cpp)
-target_link_libraries(quadsun_sim_pipeline PUBLIC quadsun_sim_io quadsun_models OpenMP::OpenMP_CXX PRIVATE ${LIBDEFLATE_LIBRARY})
-
+add_subdirectory(pipeline)
+add_subdirectory(run)
 add_subdirectory(calibration)
 add_subdirectory(studies)
 add_subdirectory(diagnosis)
 
 add_library(quadsun_sim INTERFACE)
-target_link_libraries(quadsun_sim INTERFACE quadsun_sim_io quadsun_sim_pipeline
+target_link_libraries(quadsun_sim INTERFACE quadsun_sim_io quadsun_sim_pipeline quadsun_sim_run
   quadsun_sim_calibration quadsun_sim_studies quadsun_sim_diagnosis)

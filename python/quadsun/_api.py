@@ -51,7 +51,20 @@ class Error(Exception):
 
     Catch it to handle every refusal; catch the builtin (``ValueError``, ``TypeError``,
     ``KeyError``, ``FileNotFoundError``) to handle one kind, as with any numpy or scipy call.
+
+    Attributes
+    ----------
+    file : str or None
+        The file (or text name) the refusal is about, when it is about one.
+    line : int or None
+        Its 1-based line, when known.
+    key : str or None
+        The scenario key (``"sensor.height_mm"``) or the Python parameter it is about.
     """
+
+    file: str | None = None
+    line: int | None = None
+    key: str | None = None
 
 
 class BadValueError(Error, ValueError):
@@ -110,14 +123,24 @@ def _python_names(message: str) -> str:
 
 
 def _call(fn, *args):
-    """Calls the core, its refusals raised as the kind of error they are."""
+    """Calls the core, its refusals raised as the kind of error they are: the class from the
+    refusal's ``kind``, its ``file``, ``line`` and ``key`` (the Python parameter for an option)
+    kept as attributes."""
     try:
         return fn(*args)
     except _core.Error as e:
+        kind = getattr(e, "kind", "bad_value")
         message = _python_names(str(e))
-        if "cannot open" in message or "no such file" in message.lower():
-            raise MissingFileError(errno.ENOENT, message) from None
-        raise BadValueError(message) from None
+        if kind == "missing_file":
+            err = MissingFileError(errno.ENOENT, message)
+        else:
+            err = {"bad_type": BadTypeError, "unknown_key": BadKeyError}.get(
+                kind, BadValueError)(message)
+        key = getattr(e, "key", "")
+        err.file = getattr(e, "file", "") or None
+        err.line = getattr(e, "line", 0) or None
+        err.key = _PARAMETER_OF_OPTION.get(key, key) or None
+        raise err from None
 
 
 # ---------------------------------------------------------------------------------------------

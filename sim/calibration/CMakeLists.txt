@@ -7,5 +7,5 @@ add_library(quadsun_sim_calibration
   errormap_stream.cpp
   streamed_stats.cpp
   process_recording.cpp)
-target_link_libraries(quadsun_sim_calibration PUBLIC quadsun_sim_pipeline quadsun_processing
+target_link_libraries(quadsun_sim_calibration PUBLIC quadsun_sim_run quadsun_processing
   nlohmann_json::nlohmann_json)

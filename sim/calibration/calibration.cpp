@@ -11,7 +11,7 @@
 #include "sim/io/errors.h"
 #include "sim/io/sun_angles.h"
 #include "sim/io/toml_reader.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 namespace {

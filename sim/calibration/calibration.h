@@ -25,7 +25,7 @@
 
 #include "models/processing/processor.h"
 #include "models/sensor_model.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun {
 

@@ -13,10 +13,10 @@
 #include <sstream>
 
 #include "sim/calibration/calibration.h"
-#include "sim/cancel.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
+#include "sim/pipeline/cancel.h"
 
 namespace quadsun {
 
@@ -123,7 +123,7 @@ void MapPoints(const Scenario& sc, const Calibration& cal, const Eigen::Vector3d
   const long long chunks = (static_cast<long long>(n) + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(nt)
   for (long long c = 0; c < chunks; ++c) {
-    if (CancelRequested()) continue;  // sim/cancel.h: thrown after the loop
+    if (CancelRequested()) continue;  // sim/pipeline/cancel.h: thrown after the loop
     const size_t k0 = static_cast<size_t>(c * kChunk), cnt = std::min<size_t>(kChunk, n - k0);
     SampleBlock b;
     EstimateBlock e;

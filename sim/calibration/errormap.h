@@ -14,8 +14,8 @@
 
 #include "models/processing/processor.h"
 #include "sim/calibration/calibration.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 

@@ -14,8 +14,8 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
-#include "sim/sweep_output.h"
-#include "sim/sweep_stream.h"
+#include "sim/pipeline/sweep_output.h"
+#include "sim/pipeline/sweep_stream.h"
 
 namespace quadsun {
 namespace {
@@ -266,7 +266,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
 
 void ReadMapPreview(const H5::Group& root, const AttitudeSpec& spec, size_t preview_max,
                     ErrorMap& m) {
-  if (spec.kind != "grid") return;
+  if (!spec.As<GridAttitudes>()) return;
   const StreamedDataset error(root, "error", Compression{}), fine(root, "fine", Compression{}),
       flags(root, "flags", Compression{}), status(root, "status", Compression{}),
       ex(root, "estimate_alpha_x", Compression{}), ey(root, "estimate_alpha_y", Compression{});
@@ -300,9 +300,10 @@ ErrorMap MergeErrorMapShards(const std::vector<std::string>& inputs, const std::
     H5::H5File f(inputs.at(0), H5F_ACC_RDONLY);
     const Scenario sc =
         ParseScenario(ReadStringDataset(f.openGroup("/"), "config_toml"), inputs[0]);
-    if (sc.attitudes.kind != "grid")
-      throw InputError("--png: the map's attitude set is not a grid (attitudes.kind = \"" +
-                       sc.attitudes.kind + "\")");
+    if (!sc.attitudes.As<GridAttitudes>())
+      throw InputError(
+          std::string("--png: the map's attitude set is not a grid (attitudes.kind = \"") +
+          sc.attitudes.Kind() + "\")");
   }
   MergeSweepShards(
       inputs, out, threads, c, {"stats_json"},

@@ -1,7 +1,7 @@
 #pragma once
 // `quadsun errormap` in bounded memory: the map of a calibrated algorithm computed block by block
 // (MapPoints, the fused forward model + flight algorithm) and written as it goes, like the
-// streamed sweep (sim/sweep_stream.h): the same chunked datasets, compression, shards, --resume.
+// streamed sweep (sim/pipeline/sweep_stream.h): the same chunked datasets, compression, shards, --resume.
 // The values equal ComputeErrorMap's on the whole set, bit for bit, for any block size, thread
 // count and shard split (tests/sim/calibration/errormap_stream_test.cpp).
 //   File: alpha_x, alpha_y, error, estimate_alpha_x, estimate_alpha_y [deg], flags, status
@@ -21,6 +21,7 @@
 #include "sim/calibration/errormap.h"
 #include "sim/calibration/streamed_stats.h"
 #include "sim/io/hdf5_stream.h"
+#include "sim/run/merge.h"
 
 namespace quadsun {
 

@@ -11,12 +11,12 @@
 #include <set>
 #include <sstream>
 
-#include "sim/attitudes.h"
 #include "sim/calibration/calibration.h"
 #include "sim/calibration/stats_json.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
+#include "sim/pipeline/attitudes.h"
 
 namespace quadsun {
 

@@ -1,6 +1,6 @@
 // The concealed-effect generator (quadsun conceal) and the planted truth, from the library rows.
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/diagnosis/library.h"
+#include "sim/diagnosis/model/library.h"
 #include "sim/io/errors.h"
 
 namespace quadsun {

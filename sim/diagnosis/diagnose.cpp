@@ -7,28 +7,23 @@
 #include <cmath>
 #include <filesystem>
 
-#include "sim/diagnosis/classify.h"
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/diagnosis/internal.h"
-#include "sim/diagnosis/library.h"
-#include "sim/diagnosis/locate.h"
-#include "sim/diagnosis/noise.h"
-#include "sim/diagnosis/path.h"
-#include "sim/diagnosis/samples.h"
-#include "sim/diagnosis/signature.h"
-#include "sim/diagnosis/state.h"
+#include "sim/diagnosis/fit/locate.h"
+#include "sim/diagnosis/fit/noise.h"
+#include "sim/diagnosis/fit/path.h"
+#include "sim/diagnosis/fit/samples.h"
+#include "sim/diagnosis/fmt.h"
+#include "sim/diagnosis/model/library.h"
+#include "sim/diagnosis/policy.h"
+#include "sim/diagnosis/report/classify.h"
+#include "sim/diagnosis/report/report.h"
+#include "sim/diagnosis/select/state.h"
+#include "sim/diagnosis/signature/signature.h"
 #include "sim/io/errors.h"
 
 namespace quadsun {
 namespace diagnosis {
 namespace {
-
-// Minimum samples that fix their own direction (more than the parameters of any model).
-constexpr size_t kMinSamples = 10, kMinSamplesTruthless = 20;
-// Repeats that exceed the neighbouring samples' second differences by this factor hold a drift.
-constexpr double kRepeatDrift = 1.2;
-// The selection is run again when the re-estimated noise differs by more than this share.
-constexpr double kNoiseChange = 0.03;
 
 // The context, the data, the base model and the provisional sigma; fills the sample counts.
 void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptions& opt,
@@ -77,7 +72,7 @@ void Prepare(const Scenario& nominal, const Recording& rec, const DiagnosisOptio
   ctx.facts.inverted_given = opt.inverted_given;
   s.samples_used = d.M / 4;  // every entry of a used sample is used
   s.untested = d.untested.size();
-  const size_t min_samples = opt.truthless ? kMinSamplesTruthless : kMinSamples;
+  const size_t min_samples = opt.truthless ? kPolicy.min_samples_truthless : kPolicy.min_samples;
   if (d.FreeSamples() < min_samples)
     throw InputError(rec.path + ": " + std::to_string(d.FreeSamples()) + " usable samples" +
                      (opt.truthless ? " with enough lit channels" : "") +
@@ -96,10 +91,7 @@ void BaselineAndNoise(const Context& ctx, State& s, Diagnosis& out) {
   const DiagnosisOptions& opt = *ctx.opt;
   const SensorConfig& nom = ctx.Nominal();
   Problem p = MakeProblem(s.d, s.base, ctx.G0, {}, {}, nom);
-  if (opt.truthless) {
-    p.nuisance.resize(s.d.y.size());
-    for (size_t k = 0; k < s.d.y.size(); ++k) p.nuisance[k] = StartDirection(s.d.y[k], nom);
-  }
+  if (opt.truthless) StartDirections(p, s.d.y, nom);
   Fitted f = FitAndAssess(p);
   s.Adopt(std::move(p), std::move(f));
   if (!s.d.passes.empty()) UpdatePath(s);  // the path order from the data, then the baseline again
@@ -124,7 +116,7 @@ void BaselineAndNoise(const Context& ctx, State& s, Diagnosis& out) {
   // Repeats taken at other times hold whatever the model leaves out that changes between the
   // visits (a drift): when they exceed the neighbouring samples' second differences by a fifth, the
   // latter are the noise, and the report says why.
-  if (sigma > 0 && s2 > 0 && sigma > kRepeatDrift * s2) {
+  if (sigma > 0 && s2 > 0 && sigma > kPolicy.repeat_drift * s2) {
     neighbours += " (the pooled variance of the residuals at repeated sun vectors gave " +
                   Fmt(1e3 * sigma) + " mV: the recording changes between visits beyond the model)";
     sigma = 0;
@@ -144,7 +136,7 @@ void BaselineAndNoise(const Context& ctx, State& s, Diagnosis& out) {
 
 // Locate and name, in at most two passes: when sigma came from second differences of the
 // *baseline* residuals a large model error can leak into it; it is estimated again from the final
-// model's residuals and, if that differs by more than kNoiseChange, the selection reruns with it
+// model's residuals and, if that differs by more than kPolicy.noise_change, the selection reruns with it
 // from the baseline state, restored whole.
 // The nominal model as the last pass began (G refitted): what signatures are also sought in, so
 // that a partial library fit does not bend what is left.
@@ -186,7 +178,7 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
     const double s1 = out.noise_source == NoiseMethod::kRepeats
                           ? RepeatSigma(s.d, fitted, dark, method)
                           : SecondDifferenceSigma(s.d, fitted, dark, method);
-    if (!(s1 > 0) || std::abs(s1 / s.d.sigma - 1) <= kNoiseChange) break;
+    if (!(s1 > 0) || std::abs(s1 / s.d.sigma - 1) <= kPolicy.noise_change) break;
     const auto at = method.find("baseline residuals");
     if (at != std::string::npos) method.replace(at, 18, "fitted model's residuals");
     out.noise_method = method + ", re-estimated after the fit (the baseline's gave " +
@@ -251,17 +243,15 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
       std::sqrt(std::max(0.0, s.d.sigma * s.d.sigma - ctx.lsb * ctx.lsb / 12));
   out.fitted.sensor.electronics.adc = nom.electronics.adc;
   if (!ctx.opt->truthless) {
-    out.fitted.attitudes = AttitudeSpec{};
-    out.fitted.attitudes.kind = "file";
     std::error_code ec;
     const auto abs = std::filesystem::absolute(ctx.rec->path, ec);
-    out.fitted.attitudes.path = ec ? ctx.rec->path : abs.string();
+    out.fitted.attitudes = AttitudeSpec{FileAttitudes{ec ? ctx.rec->path : abs.string()}, {}};
   }
   return model;
 }
 
-// A model and the signatures of what it leaves (sim/diagnosis/signature.h), with the score the
-// classification compares (sim/diagnosis/classify.h).
+// A model and the signatures of what it leaves (sim/diagnosis/signature/signature.h), with the score the
+// classification compares (sim/diagnosis/report/classify.h).
 struct SignatureSet {
   SignatureData data;
   std::vector<Signature> sigs;

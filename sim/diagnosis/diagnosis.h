@@ -44,11 +44,11 @@
 #include <vector>
 
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun {
 
-// Names of the candidate effects, in the order they are tried (sim/diagnosis/library.h).
+// Names of the candidate effects, in the order they are tried (sim/diagnosis/model/library.h).
 const std::vector<std::string>& EffectLibrary();
 
 struct DiagnosisOptions {
@@ -70,7 +70,7 @@ struct DiagnosisOptions {
   std::string selection;
   int threads = 0;  // 0: OpenMP default
   // Recordings of more samples than this have each selection round screened on a subsample
-  // (sim/diagnosis/selection.cpp), and truthless ones each round whose current fit is gross
+  // (sim/diagnosis/select/selection.cpp), and truthless ones each round whose current fit is gross
   // (chi^2/dof above 10); 0: never (every candidate fitted on every sample).
   size_t screen_above_samples = 8000;
   // Called with the current stage ("round 2: fitting detector_offset (3/14)") from the calling
@@ -106,7 +106,7 @@ struct CandidateScore {
   bool screened = false;
   // Fitted (or predicted) only on the round's screening subsample of this many samples (a
   // recording above DiagnosisOptions::screen_above_samples, or a truthless round on a gross
-  // misfit, sim/diagnosis/selection.cpp):
+  // misfit, sim/diagnosis/select/selection.cpp):
   // delta_bic and the fit quality are then the subsample's, on its scale. 0: on every sample.
   size_t screened_on = 0;
 };
@@ -159,7 +159,7 @@ struct ResidualMap {
   std::vector<double> value;                  // ny x nx, NaN where empty
 };
 
-// What the library leaves, modelled from the data (sim/diagnosis/signature.h): the residual as a
+// What the library leaves, modelled from the data (sim/diagnosis/signature/signature.h): the residual as a
 // smooth function of one variable, chosen and scored on held-out samples.
 struct SignatureFound {
   std::string variable;  // level | direction | time | temperature | rate | other_channel
@@ -248,7 +248,7 @@ struct Diagnosis {
   // are found only when each removes at least 90 % of the mismatch (a remainder is left, described
   // by `signatures`); the others are moved to `partial` (what the library explains of it).
   bool explained = false;
-  // The verdict's tier (sim/diagnosis/classify.h): explained, found, partial, described or
+  // The verdict's tier (sim/diagnosis/report/classify.h): explained, found, partial, described or
   // unexplained.
   std::string classification;
   std::vector<AddedEffect> effects, partial;
@@ -267,7 +267,7 @@ struct Diagnosis {
   std::vector<std::vector<std::string>> ambiguous;
   std::vector<std::vector<CandidateScore>> rounds;  // every candidate's score, round by round
   // The fits the result relies on (baseline, each named effect's, the final) that did not
-  // converge, with how they stopped (sim/diagnosis/solvers.h, FitSummary).
+  // converge, with how they stopped (sim/diagnosis/fit/solvers.h, FitSummary).
   std::vector<std::string> fit_notes;
   std::vector<Region> regions, regions_after;
   ResidualMap map_before, map_after;
@@ -275,24 +275,26 @@ struct Diagnosis {
   AngleAccuracy accuracy;
   Scenario fitted;
   std::string verdict;
-  // Figures of the report: (file, "" when written, else why it was skipped). Set by
-  // WriteDiagnosisReport.
-  std::vector<std::pair<std::string, std::string>> figures;
 };
+
+// The figures of a report: (file, "" when written, else why it was skipped), in the order drawn.
+using ReportFigures = std::vector<std::pair<std::string, std::string>>;
 
 // Throws InputError for a recording the diagnosis cannot use (dark, saturated throughout, too few
 // samples, no sun vectors where they are needed).
 Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const DiagnosisOptions& opt);
 
-std::string DiagnosisJson(const Diagnosis& d);
-std::string DiagnosisMarkdown(const Diagnosis& d);
+// report.json and report.md: functions of the result and of which figures were drawn (none: the
+// figures object empty, each image line as if drawn).
+std::string DiagnosisJson(const Diagnosis& d, const ReportFigures& figures = {});
+std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures = {});
 // The run's cost in one line: total wall time, peak memory and the `slowest` stages with their
 // times ("61.6 s, peak memory 963 MB; slowest stages: round 4: gap_width on every sample 9.4 s, ...").
 std::string DiagnosisCostSummary(const Diagnosis& d, size_t slowest = 3);
 // report.json, report.md, fitted.toml, residuals_before.png, residuals_after.png into `dir`
-// (created), each file written atomically; d.figures says which figures were written (report.json
-// is DiagnosisJson(d) afterwards).
-void WriteDiagnosisReport(const std::string& dir, Diagnosis& d);
+// (created), each file written atomically; returns which figures were drawn (report.json is
+// DiagnosisJson(d, the returned figures)). Changes nothing of `d`.
+ReportFigures WriteDiagnosisReport(const std::string& dir, const Diagnosis& d);
 
 // The concealed-effect generator: the nominal scenario with `effects` planted at the library's
 // example magnitudes (values that leave the processed angles plausible, docs/diagnosis.md).

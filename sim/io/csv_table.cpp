@@ -78,7 +78,7 @@ double CsvTable::Number(size_t row, int col) const {
 
 CsvTable ReadCsv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError(path + ": cannot open file", InputErrorKind::kMissingFile, {path});
   // The parser, freed however the read ends.
   struct Parser {
     csv_parser p;

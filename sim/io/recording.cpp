@@ -44,8 +44,10 @@ ChannelMap ParseChannelMap(const std::string& spec) {
   return m;
 }
 
-Recording ReadRecordingCsv(const std::string& path, bool require_signals, const ChannelMap& map,
-                           bool skip_nan_rows, bool require_sun) {
+Recording ReadRecordingCsv(const std::string& path, const RecordingReadOptions& o) {
+  const bool require_signals = o.require_signals, skip_nan_rows = o.skip_nan_rows,
+             require_sun = o.require_sun;
+  const ChannelMap& map = o.map;
   const CsvTable t = ReadCsv(path);
   Recording rec;
   rec.path = path;
@@ -186,8 +188,10 @@ void ReadAuxDatasets(H5::H5File& f, size_t n, const ChannelMap& map, Recording& 
 }
 
 // The HDF5 reader proper; runs in a child process (ReadRecordingHdf5).
-Recording ReadHdf5InProcess(const std::string& path, bool require_signals, const ChannelMap& map,
-                            bool skip_nan_rows, bool require_sun) {
+Recording ReadHdf5InProcess(const std::string& path, const RecordingReadOptions& o) {
+  const bool require_signals = o.require_signals, skip_nan_rows = o.skip_nan_rows,
+             require_sun = o.require_sun;
+  const ChannelMap& map = o.map;
   Recording rec;
   rec.path = path;
   try {
@@ -356,8 +360,7 @@ Recording Deserialise(Wire& w, const std::string& path) {
 
 }  // namespace
 
-Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const ChannelMap& map,
-                            bool skip_nan_rows, bool require_sun) {
+Recording ReadRecordingHdf5(const std::string& path, const RecordingReadOptions& o) {
   // libhdf5 1.10 can crash on a corrupt file (fuzzing found a SEGV inside H5Lexists,
   // tests/fuzz/regressions/recording_hdf5/): the file is read in a child process, so a crash there
   // becomes a one-line error instead of taking quadsun down.
@@ -378,7 +381,7 @@ Recording ReadRecordingHdf5(const std::string& path, bool require_signals, const
     if (null >= 0) dup2(null, 2);  // the library's own diagnostics stay out of the one-line error
     std::string out;
     try {
-      out = Serialise(ReadHdf5InProcess(path, require_signals, map, skip_nan_rows, require_sun));
+      out = Serialise(ReadHdf5InProcess(path, o));
     } catch (const InputError& e) {
       Wire w;
       w.Put<uint8_t>(1);
@@ -433,12 +436,9 @@ void CheckChannelMap(const ChannelMap& map) {
         "from (signal = reference - raw), > 0 V");
 }
 
-Recording ReadRecording(const std::string& path, bool require_signals, const ChannelMap& map,
-                        bool skip_nan_rows, bool require_sun) {
-  CheckChannelMap(map);
-  if (IsHdf5Path(path))
-    return ReadRecordingHdf5(path, require_signals, map, skip_nan_rows, require_sun);
-  return ReadRecordingCsv(path, require_signals, map, skip_nan_rows, require_sun);
+Recording ReadRecording(const std::string& path, const RecordingReadOptions& o) {
+  CheckChannelMap(o.map);
+  return IsHdf5Path(path) ? ReadRecordingHdf5(path, o) : ReadRecordingCsv(path, o);
 }
 
 }  // namespace quadsun

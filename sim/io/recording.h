@@ -39,26 +39,29 @@ ChannelMap ParseChannelMap(const std::string& spec);
 // read as dark). ReadRecording calls it; so does any other source of recorded signals.
 void CheckChannelMap(const ChannelMap& map);
 
-// require_sun = false: sun columns are optional (has_sun false without them; read and checked as
-// usual when present).
-// Strict: any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is an error
-// naming file, line and column. With skip_nan_rows a row whose used field is empty or NaN is left
-// out and recorded in `skipped` instead (the diagnosis counts them); infinities, text and bad sun
-// vectors stay errors.
-Recording ReadRecordingCsv(const std::string& path, bool require_signals = true,
-                           const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
-                           bool require_sun = true);
+// How a recording is read.
+struct RecordingReadOptions {
+  // false: the channels are not read (`signals` empty; the sun vectors of an attitude file).
+  bool require_signals = true;
+  ChannelMap map;  // the channels' columns and polarity
+  // Strict (false): any non-numeric, non-finite, non-unit (|norm - 1| > 1e-6) or sz <= 0 row is
+  // an error naming file, line and column. true: a row whose used field is empty or NaN is left
+  // out and recorded in `skipped` instead (the diagnosis counts them); infinities, text and bad
+  // sun vectors stay errors.
+  bool skip_nan_rows = false;
+  // false: sun columns are optional (has_sun false without them; read and checked as usual when
+  // present).
+  bool require_sun = true;
+};
+
+Recording ReadRecordingCsv(const std::string& path, const RecordingReadOptions& o = {});
 
 // HDF5 recordings: 1-D datasets named like the CSV columns (t optional, sun_x, sun_y, sun_z and the
 // channel names), or quadsun simulate's own layout (/sun n x 3, /signals n x 4, /t). The same
 // checks as the CSV reader; rows are numbered from 0 in messages.
-Recording ReadRecordingHdf5(const std::string& path, bool require_signals = true,
-                            const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
-                            bool require_sun = true);
+Recording ReadRecordingHdf5(const std::string& path, const RecordingReadOptions& o = {});
 // By extension: .h5/.hdf5 -> HDF5, otherwise CSV. An inverting map needs reference_V > 0
 // (InputError naming --reference-V: without it every sample would read as dark).
-Recording ReadRecording(const std::string& path, bool require_signals = true,
-                        const ChannelMap& map = ChannelMap{}, bool skip_nan_rows = false,
-                        bool require_sun = true);
+Recording ReadRecording(const std::string& path, const RecordingReadOptions& o = {});
 
 }  // namespace quadsun

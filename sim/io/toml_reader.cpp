@@ -13,15 +13,20 @@ TomlSection::TomlSection(const toml::table* table, std::string path,
                          std::shared_ptr<const std::string> file)
     : table_(table), path_(std::move(path)), file_(std::move(file)) {}
 
-std::string TomlSection::Where(const std::string& key) const {
+InputWhere TomlSection::Place(const std::string& key) const {
   int line = 0;
   if (table_) {
     if (const toml::node* n = table_->get(key)) line = static_cast<int>(n->source().begin.line);
     if (line == 0) line = static_cast<int>(table_->source().begin.line);
   }
+  return {*file_, line, Key(key)};
+}
+
+std::string TomlSection::Where(const std::string& key) const {
+  const InputWhere w = Place(key);
   std::ostringstream m;
-  m << *file_;
-  if (line > 0) m << ":" << line;
+  m << w.file;
+  if (w.line > 0) m << ":" << w.line;
   m << ": ";
   return m.str();
 }
@@ -34,7 +39,8 @@ const toml::node* TomlSection::Get(const std::string& key) {
 }
 
 void TomlSection::TypeError(const std::string& key, const char* expected) const {
-  throw InputError(Where(key) + "key '" + Key(key) + "': expected " + expected);
+  throw InputError(Where(key) + "key '" + Key(key) + "': expected " + expected,
+                   InputErrorKind::kBadType, Place(key));
 }
 
 double TomlSection::Double(const std::string& key, double fallback) {
@@ -48,7 +54,9 @@ double TomlSection::Double(const std::string& key, double fallback) {
   } else {
     TypeError(key, "a number");
   }
-  if (!std::isfinite(v)) throw InputError(Where(key) + "key '" + Key(key) + "': must be finite");
+  if (!std::isfinite(v))
+    throw InputError(Where(key) + "key '" + Key(key) + "': must be finite",
+                     InputErrorKind::kBadValue, Place(key));
   return v;
 }
 
@@ -97,7 +105,8 @@ std::vector<double> TomlSection::Doubles(const std::string& key) {
       TypeError(key, "an array of numbers");
     }
     if (!std::isfinite(out.back()))
-      throw InputError(Where(key) + "key '" + Key(key) + "': elements must be finite");
+      throw InputError(Where(key) + "key '" + Key(key) + "': elements must be finite",
+                       InputErrorKind::kBadValue, Place(key));
   }
   return out;
 }
@@ -146,14 +155,15 @@ void TomlSection::CheckAllUsed() const {
   for (auto&& [k, v] : *table_) {
     const std::string key(k.str());
     if (!used_.count(key)) {
-      throw InputError(Where(key) + "unknown key '" + Key(key) + "'");
+      throw InputError(Where(key) + "unknown key '" + Key(key) + "'", InputErrorKind::kUnknownKey,
+                       Place(key));
     }
   }
 }
 
 toml::table ParseTomlFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError(path + ": cannot open file", InputErrorKind::kMissingFile, {path});
   std::stringstream ss;
   ss << in.rdbuf();
   return ParseTomlText(ss.str(), path);

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/io/errors.h"
+
 namespace quadsun {
 
 class TomlSection {
@@ -26,10 +28,14 @@ class TomlSection {
   std::vector<double> Doubles(const std::string& key);
   std::vector<std::string> Strings(const std::string& key);  // missing: empty
   TomlSection& Sub(const std::string& key);                  // missing sub-table reads as empty
+  // Records `key` as read without reading it (a key accepted and ignored).
+  void MarkUsed(const std::string& key) { used_.insert(key); }
   // Throws InputError for the first key of this table (recursively) that was never read.
   void CheckAllUsed() const;
   // "file:line: " for a key of this table (or "file: " when unknown).
   std::string Where(const std::string& key) const;
+  // The same as data: file, line and the full key (InputError's `where`).
+  InputWhere Place(const std::string& key) const;
   std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
  private:

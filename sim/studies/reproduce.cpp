@@ -11,8 +11,8 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/format.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 namespace {
@@ -156,7 +156,7 @@ std::string RunReproduction(const ReproductionOptions& o) {
 
 void ReplaceGeneratedSection(const std::string& path, const std::string& section) {
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open file");
+  if (!in) throw InputError(path + ": cannot open file", InputErrorKind::kMissingFile, {path});
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();

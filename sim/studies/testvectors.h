@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "models/processing/processor.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun {
 

@@ -18,7 +18,7 @@
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
 #include "sim/io/hdf5_util.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 namespace {

@@ -26,7 +26,7 @@
 
 #include "models/processing/processor.h"
 #include "sim/io/hdf5_stream.h"  // ParseShard
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun {
 

@@ -12,7 +12,7 @@
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun::fuzz {
 
@@ -41,7 +41,7 @@ inline std::string Rewrite(const std::string& scratch, const std::string& text) 
 inline void Scenario(const std::string& path, const std::string& scratch) {
   Guard([&] {
     const quadsun::Scenario s = LoadScenario(path);
-    if (s.attitudes.kind == "file") return;  // its path is relative to the input's folder
+    if (s.attitudes.As<FileAttitudes>()) return;  // its path is relative to the input's folder
     const std::string text = ScenarioToToml(s);
     try {
       if (ScenarioToToml(LoadScenario(Rewrite(scratch, text))) != text) std::abort();
@@ -54,16 +54,16 @@ inline void Scenario(const std::string& path, const std::string& scratch) {
 
 // Strict, and with NaN rows skipped as diagnose reads.
 inline void RecordingCsv(const std::string& path) {
-  Guard([&] { ReadRecordingCsv(path, true, {}, false); });
+  Guard([&] { ReadRecordingCsv(path); });
   Guard([&] {
-    const Recording r = ReadRecordingCsv(path, true, {}, true);
+    const Recording r = ReadRecordingCsv(path, {.skip_nan_rows = true});
     if (r.signals.size() != r.sun.size()) std::abort();
   });
 }
 
 inline void RecordingHdf5(const std::string& path) {
   Guard([&] {
-    const Recording r = ReadRecordingHdf5(path, true, {}, true);
+    const Recording r = ReadRecordingHdf5(path, {.skip_nan_rows = true});
     if (r.signals.size() != r.sun.size()) std::abort();
   });
 }

@@ -131,6 +131,23 @@ def test_errors_are_of_their_kind_and_name_the_python_parameter(tmp_path):
     assert isinstance(e.value, quadsun.Error) and "height_mm" in str(e.value)
 
 
+def test_a_refusal_carries_its_kind_file_line_and_key_as_data(tmp_path):
+    # The class from the core's kind, not from its words; where, as attributes.
+    bad = tmp_path / "typo.toml"
+    bad.write_text('[sensor]\nheight_mm = 1.5\npinhole_diamter_mm = 0.3\n')
+    with pytest.raises(quadsun.BadKeyError) as e:
+        quadsun.Scenario.load(bad)
+    assert (e.value.file, e.value.line, e.value.key) == (str(bad), 3, "sensor.pinhole_diamter_mm")
+    bad.write_text('[sensor]\nheight_mm = "high"\n')
+    with pytest.raises(quadsun.BadTypeError) as e:
+        quadsun.Scenario.load(bad)
+    assert (e.value.line, e.value.key) == (2, "sensor.height_mm")
+    bad.write_text('[sensor]\nheight_mm = nan\n')
+    with pytest.raises(quadsun.BadValueError) as e:
+        quadsun.Scenario.load(bad)
+    assert (e.value.line, e.value.key) == (2, "sensor.height_mm")
+
+
 def test_conflicting_arguments_are_refused():
     s = small()
     cal = quadsun.calibrate(s, algorithm="poly2d")

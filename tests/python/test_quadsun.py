@@ -190,27 +190,27 @@ def test_diagnose_returns_report_json(tmp_path):
     assert "verdict" in d
 
 
-@pytest.mark.parametrize("what,call,cli_args", [
-    ("scenario with an unknown key",
+@pytest.mark.parametrize("what,builtin,call,cli_args", [
+    ("scenario with an unknown key", KeyError,
      lambda: quadsun.Scenario.load(str(SRC / "tests/bad_inputs/scen_unknown_key.toml")),
      ["simulate", SRC / "tests/bad_inputs/scen_unknown_key.toml", "--out", "/tmp/never.h5"]),
-    ("recording with a missing column",
+    ("recording with a missing column", ValueError,
      lambda: quadsun.calibrate(quadsun.Scenario.load(HORYU4),
                                str(SRC / "tests/bad_inputs/rec_missing_column.csv")),
      ["calibrate", HORYU4, "--recording", SRC / "tests/bad_inputs/rec_missing_column.csv",
       "--out", "/tmp/never.toml"]),
-    ("--invert without a reference",
+    ("--invert without a reference", ValueError,
      lambda: quadsun.calibrate(quadsun.Scenario.load(HORYU4), str(DEV_NULL / "recording.csv"),
                                invert=True),
      ["calibrate", HORYU4, "--recording", DEV_NULL / "recording.csv", "--invert", "--out",
       "/tmp/never.toml"]),
-    ("a where naming no column",
+    ("a where naming no column", ValueError,
      lambda: quadsun.calibrate(quadsun.Scenario.load(HORYU4), str(DEV_NULL / "recording.csv"),
                                where="alpah_x_deg < 2"),
      ["calibrate", HORYU4, "--recording", DEV_NULL / "recording.csv", "--where",
       "alpah_x_deg < 2", "--out", "/tmp/never.toml"]),
 ])
-def test_bad_input_raises_the_clis_message(what, call, cli_args):
+def test_bad_input_raises_the_clis_message(what, builtin, call, cli_args):
     r = cli(*cli_args, check=False)
     assert r.returncode == 2, what
     message = r.stderr.strip().removeprefix("quadsun: error: ")
@@ -222,7 +222,7 @@ def test_bad_input_raises_the_clis_message(what, call, cli_args):
         message = message.replace(option, parameter)
     assert str(e.value) == message, what
     assert "--" not in str(e.value), what
-    assert isinstance(e.value, ValueError)
+    assert isinstance(e.value, builtin), what
 
 
 def test_bad_values_raise_and_leave_the_scenario_as_it_was():

@@ -10,7 +10,7 @@
 
 #include "models/effects.h"
 #include "sim/io/errors.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
 
 namespace quadsun {
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 namespace {

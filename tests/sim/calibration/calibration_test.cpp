@@ -11,10 +11,10 @@
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/pipeline/sweep_output.h"
 #include "sim/studies/reproduce.h"
-#include "sim/sweep.h"
-#include "sim/sweep_output.h"
 
 namespace quadsun {
 namespace {
@@ -208,7 +208,7 @@ TEST(Recording, ChannelMapAndPolarity) {
   ChannelMap m = ParseChannelMap("A=V4,B=V2,C=V3,D=V1");
   m.invert = true;
   m.reference_V = 3.3;
-  const Recording r = ReadRecordingCsv(p, true, m);
+  const Recording r = ReadRecordingCsv(p, {.map = m});
   EXPECT_DOUBLE_EQ(r.signals[0][0], 3.3 - 0.4);
   EXPECT_DOUBLE_EQ(r.signals[0][3], 3.3 - 0.1);
 }

@@ -14,8 +14,8 @@
 #include "sim/calibration/errormap.h"
 #include "sim/io/errors.h"
 #include "sim/io/format.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun {
 namespace {

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 
 namespace quadsun::testing_diagnosis {
 

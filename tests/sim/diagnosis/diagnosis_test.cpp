@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sim/diagnosis/state.h"
+#include "sim/diagnosis/select/state.h"
 #include "sim/io/errors.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {
@@ -267,7 +267,7 @@ TEST(Diagnosis, ReportIsIdenticalForOneAndTwoThreads) {
 TEST(Diagnosis, OutsideRecordingNullReportsNothing) {
   const std::string dir = kData + "dev_null/";
   const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+                               ReadRecording(dir + "recording.csv", {.skip_nan_rows = true}), {});
   EXPECT_TRUE(d.effects.empty()) << d.verdict;
   EXPECT_NEAR(d.noise_sigma_V, 0.002, 0.0002) << d.noise_method;
 }
@@ -275,7 +275,7 @@ TEST(Diagnosis, OutsideRecordingNullReportsNothing) {
 TEST(Diagnosis, OutsideRecordingOffsetFindsTheDetectorOffset) {
   const std::string dir = kData + "dev_offset/";
   const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+                               ReadRecording(dir + "recording.csv", {.skip_nan_rows = true}), {});
   ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "detector_offset");
   ExpectRecovered(d.effects[0], LoadScenario(dir + "truth.toml"));
@@ -295,7 +295,7 @@ TEST(Diagnosis, OutsideRecordingOffsetFindsTheDetectorOffset) {
 TEST(Diagnosis, ModelSpreadCountsOnlyTheFitsOfTheFinalSelection) {
   const std::string dir = kData + "dev_offset/";
   const Scenario nominal = LoadScenario(dir + "nominal.toml");
-  const Recording rec = ReadRecording(dir + "recording.csv", true, {}, true);
+  const Recording rec = ReadRecording(dir + "recording.csv", {.skip_nan_rows = true});
   const Diagnosis twice = Diagnose(nominal, rec, {});
   ASSERT_NE(twice.noise_method.find("re-estimated"), std::string::npos) << twice.noise_method;
   const double lsb =
@@ -334,7 +334,7 @@ TEST(Diagnosis, SelectionStateCopiesWholeAndPointsItsProblemAtItsOwnData) {
 TEST(Diagnosis, OutsideRecordingSaturationFindsSaturationAndCrosstalk) {
   const std::string dir = kData + "dev_saturation/";
   const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+                               ReadRecording(dir + "recording.csv", {.skip_nan_rows = true}), {});
   ExpectSaturationThenCrosstalk(d, dir);
   ExpectNoiseLevel(d);
 }
@@ -342,7 +342,7 @@ TEST(Diagnosis, OutsideRecordingSaturationFindsSaturationAndCrosstalk) {
 TEST(Diagnosis, FittedScenarioIsReadBackAndReproducesTheFit) {
   const std::string dir = kData + "dev_offset/";
   const Diagnosis d = Diagnose(LoadScenario(dir + "nominal.toml"),
-                               ReadRecording(dir + "recording.csv", true, {}, true), {});
+                               ReadRecording(dir + "recording.csv", {.skip_nan_rows = true}), {});
   const std::string path =
       (std::filesystem::temp_directory_path() / "quadsun_diagnosis_fitted.toml").string();
   std::ofstream(path) << ScenarioToToml(d.fitted);
@@ -367,7 +367,7 @@ TEST(Diagnosis, NaNRowsAreSkippedAndCounted) {
     ++n;
   }
   out.close();
-  const Recording rec = ReadRecording(path, true, {}, /*skip_nan_rows=*/true);
+  const Recording rec = ReadRecording(path, {.skip_nan_rows = true});
   EXPECT_EQ(rec.skipped.size(), 3u);
   const Diagnosis d = Diagnose(LoadScenario(kData + "dev_null/nominal.toml"), rec, {});
   EXPECT_EQ(d.samples_skipped, 3u);
@@ -375,7 +375,7 @@ TEST(Diagnosis, NaNRowsAreSkippedAndCounted) {
   EXPECT_NE(DiagnosisJson(d).find("\"skipped\": 3"), std::string::npos);
   // Without skipping, the same file is an error naming line and column.
   try {
-    ReadRecording(path, true, {}, false);
+    ReadRecording(path, {.skip_nan_rows = false});
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(":11: column 'D'"), std::string::npos) << e.what();

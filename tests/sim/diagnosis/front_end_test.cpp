@@ -10,7 +10,7 @@
 #include <set>
 
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {

@@ -12,7 +12,7 @@
 
 #include "models/optics.h"
 #include "sim/diagnosis/diagnosis.h"
-#include "sim/sweep.h"
+#include "sim/pipeline/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 
 namespace quadsun {
@@ -47,10 +47,10 @@ TEST(Honesty, ConverterNonlinearityIsNotExplained) {
   // The signature's figure is drawn: a transfer curve over the level (a 1-D signature).
   const std::string dir = (std::filesystem::temp_directory_path() / "quadsun_honesty_nl").string();
   std::filesystem::remove_all(dir);
-  WriteDiagnosisReport(dir, d);
+  const ReportFigures figures = WriteDiagnosisReport(dir, d);
   bool drawn = false;
-  for (const auto& [name, why] : d.figures) drawn |= name == "signature.png" && why.empty();
-  EXPECT_TRUE(drawn) << d.figures.back().second;
+  for (const auto& [name, why] : figures) drawn |= name == "signature.png" && why.empty();
+  EXPECT_TRUE(drawn) << figures.back().second;
   EXPECT_TRUE(std::filesystem::exists(dir + "/signature.png"));
   std::filesystem::remove_all(dir);
 }

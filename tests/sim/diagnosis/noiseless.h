@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "models/sensor_model.h"
-#include "sim/diagnosis/problem.h"
+#include "sim/diagnosis/fit/problem.h"
 
 namespace quadsun::testing_diagnosis {
 

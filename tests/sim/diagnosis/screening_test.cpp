@@ -1,4 +1,4 @@
-// Screening on a subsample (sim/diagnosis/selection.cpp): a recording above the threshold has each
+// Screening on a subsample (sim/diagnosis/select/selection.cpp): a recording above the threshold has each
 // round's candidates fitted on ~4000 samples and only the contenders on every sample. On
 // recordings generated here — a spin with a displaced detector and dark offsets, and the paper's
 // in-orbit case (saturation with crosstalk: an effect of few, bright samples) at three times the

@@ -5,9 +5,9 @@
 
 #include "sim/io/errors.h"
 #include "sim/io/recording.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
-#include "sim/sweep_output.h"
+#include "sim/pipeline/scenario.h"
+#include "sim/pipeline/sweep.h"
+#include "sim/pipeline/sweep_output.h"
 
 namespace quadsun {
 namespace {

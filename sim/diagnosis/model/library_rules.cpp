@@ -1,0 +1,151 @@
+#include "sim/diagnosis/model/library_rules.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "models/effects.h"
+#include "sim/diagnosis/fmt.h"
+#include "sim/io/sun_angles.h"
+
+namespace quadsun::diagnosis {
+
+std::string NeedsTemperature(const SensorConfig&, const RecordingFacts& f) {
+  return f.has_temperature ? "" : "a temperature effect: the recording has no temp_C column";
+}
+
+// An orbit law needs time stamps spanning `periods` periods of the nominal stray light's period.
+std::function<std::string(const SensorConfig&, const RecordingFacts&)> SpansOrbits(int periods) {
+  return [periods](const SensorConfig& n, const RecordingFacts& f) -> std::string {
+    double P = 0;
+    GetSensorNumber(n, "effects.stray_light.period_s", &P);
+    if (!(f.t_span < periods * P)) return "";
+    return "an orbit law of period effects.stray_light.period_s = " + Fmt(P, 5) +
+           " s: the recording spans " +
+           (f.has_time ? Fmt(f.t_span, 4) + " s" : std::string("no time (no t column)")) +
+           (periods == 1 ? std::string(", less than one period")
+                         : ", less than " + std::to_string(periods) +
+                               " periods (the period is fitted only then)");
+  };
+}
+
+std::string NotWhenInvertedOnReading(const SensorConfig&, const RecordingFacts& f) {
+  return f.inverted_given ? "the recording was inverted on reading (--invert)" : "";
+}
+
+// Stray light adds light: the pedestal p(t) >= -2 sigma at every recorded time.
+std::string PedestalNonNegative(const FittedEffect& e) {
+  size_t worst = 0;
+  double pmin = 1e300;
+  for (size_t k = 0; k < e.at.size(); ++k) {
+    const double p = Pedestal_V(e.model.irradiance, e.at[k].t_s);
+    if (p < pmin) pmin = p, worst = k;
+  }
+  if (pmin < -2 * e.sigma_V)
+    return "needs a stray-light pedestal of " + Fmt(pmin, 3) +
+           " V at t = " + Fmt(e.at[worst].t_s, 6) + " s (light adds, never subtracts)";
+  return "";
+}
+
+// An angular response: the transmission within 1 +- kMaxTransmissionChange at every recorded
+// direction.
+constexpr double kMaxTransmissionChange = 0.3;
+std::string TransmissionNearOne(const FittedEffect& e) {
+  double worst = 0, ax = 0, ay = 0;
+  for (size_t k = 0; k < e.directions.size(); ++k) {
+    const Eigen::Vector3d& s = e.directions[k];
+    const double T = e.model.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
+    if (std::abs(T - 1) > std::abs(worst - 1) || k == 0)
+      worst = T, ax = AlphaX_deg(s), ay = AlphaY_deg(s);
+  }
+  if (std::abs(worst - 1) > kMaxTransmissionChange)
+    return "needs a transmission of " + Fmt(worst, 3) + " at (" + Fmt(ax, 3) + ", " + Fmt(ay, 3) +
+           ") deg (plausible " + Fmt(1 - kMaxTransmissionChange, 3) + " to " +
+           Fmt(1 + kMaxTransmissionChange, 3) + " over the recorded field)";
+  return "";
+}
+
+// The polarity: the output as designed, or inverted on the reference (the row's parameter).
+std::vector<Alternative> Polarities(bool) {
+  Alternative as_designed;
+  as_designed.to_light = [](Channels&, const double*) {};
+  Alternative inverted;
+  inverted.on = true;
+  inverted.to_light = [](Channels& y, const double* v) {
+    for (double& c : y) c = v[0] - c;
+  };
+  inverted.light_differs = true;
+  return {as_designed, inverted};
+}
+
+namespace {
+
+using Mapping = std::array<int, 4>;  // m[recorded] = true channel
+
+std::vector<Mapping> Permutations() {
+  std::vector<Mapping> all;
+  Mapping m{0, 1, 2, 3};
+  do all.push_back(m);
+  while (std::next_permutation(m.begin(), m.end()));
+  return all;  // identity first
+}
+
+// Whether m keeps the ring A-B-C-D-A (a rotation or reflection of the square).
+bool RingSymmetry(const Mapping& m) {
+  const int d = (m[1] - m[0] + 4) % 4;
+  if (d != 1 && d != 3) return false;
+  for (int i = 0; i < 4; ++i)
+    if ((m[(i + 1) % 4] - m[i] + 4) % 4 != d) return false;
+  return true;
+}
+
+// The mappings a free direction cannot tell from m: sigma(m(i)) for the 8 symmetries sigma of the
+// square (a rotated or mirrored sun path lights the elements as sigma relabels them). In truthless
+// mode the 24 orders fall into 3 such classes: the identity's (which holds the diagonal swaps A-C,
+// B-D and the double swap A-B with C-D), that of C-D (and A-B), and that of B-C (and D-A).
+std::vector<Mapping> Equivalents(const Mapping& m) {
+  std::vector<Mapping> out;
+  for (const Mapping& sigma : Permutations())
+    if (RingSymmetry(sigma)) out.push_back({sigma[m[0]], sigma[m[1]], sigma[m[2]], sigma[m[3]]});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+// The harness: the 24 orders of the channels, identity (the switch off) first; truthless, one per
+// class a free direction can tell apart.
+std::vector<Alternative> HarnessOrders(bool truthless) {
+  const Mapping kIdentity{0, 1, 2, 3};
+  std::vector<Alternative> out;
+  for (const Mapping& m : Permutations()) {
+    const bool identity = m == kIdentity;
+    if (truthless && !identity) {
+      const std::vector<Mapping> eq = Equivalents(m);
+      if (eq.front() != m || std::binary_search(eq.begin(), eq.end(), kIdentity)) continue;
+    }
+    Alternative a;
+    a.to_light = [m](Channels& y, const double*) {
+      Channels t;
+      for (int i = 0; i < 4; ++i) t[m[i]] = y[i];
+      y = t;
+    };
+    if (!identity) {
+      a.on = true;
+      a.label = ChannelMappingText(m);
+      a.text = {{kMappingKey, a.label}};
+      a.setting = std::string(kMappingKey) + " = \"" + a.label + "\"";
+      if (truthless) {
+        a.setting += " or one of its equivalents under a rotation or reflection of the detector (";
+        int n = 0;
+        for (const Mapping& e : Equivalents(m))
+          if (e != m) a.setting += (n++ ? ", " : "") + ChannelMappingText(e);
+        a.setting += "): without attitude a rotated or mirrored sun path absorbs the difference";
+      }
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+}  // namespace quadsun::diagnosis

@@ -1,0 +1,33 @@
+#pragma once
+// The rules library rows carry (Candidate's hooks, sim/diagnosis/model/library.h), written once here
+// and named by the rows of sim/diagnosis/model/library.cpp.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sim/diagnosis/model/library.h"
+
+namespace quadsun::diagnosis {
+
+// not_tried: a temperature effect needs a temp_C column.
+std::string NeedsTemperature(const SensorConfig& nominal, const RecordingFacts& f);
+// not_tried: an orbit law needs time stamps spanning `periods` periods of the nominal stray
+// light's period_s (the period itself is fitted only over two).
+std::function<std::string(const SensorConfig&, const RecordingFacts&)> SpansOrbits(int periods);
+// not_tried: the polarity is not a candidate when the recording was inverted on reading.
+std::string NotWhenInvertedOnReading(const SensorConfig& nominal, const RecordingFacts& f);
+
+// implausible: stray light adds light, p(t) >= -2 sigma at every recorded time.
+std::string PedestalNonNegative(const FittedEffect& e);
+// implausible: an angular response's transmission within 1 +- 0.3 at every recorded direction.
+std::string TransmissionNearOne(const FittedEffect& e);
+
+// alternatives: the output as designed or inverted on the reference (the row's parameter).
+std::vector<Alternative> Polarities(bool truthless);
+// alternatives: the 24 orders of the channels, identity (the switch off) first; truthless, one per
+// class a free direction can tell apart (the others differ from it by a rotation or reflection of
+// the square, which a free sun path absorbs).
+inline constexpr const char* kMappingKey = "effects.channel_swap.mapping";
+std::vector<Alternative> HarnessOrders(bool truthless);
+
+}  // namespace quadsun::diagnosis

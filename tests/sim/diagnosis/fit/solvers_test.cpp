@@ -1,0 +1,167 @@
+// The solvers of the diagnosis (sim/diagnosis/fit/solvers.h) against cases with known answers: a model
+// linear in G (one Gauss-Newton step is exact, the covariance is sigma^2 / sum V^2), the
+// evaluation limit reported, and the per-sample direction solver on analytic residuals.
+#include "sim/diagnosis/fit/solvers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/diagnosis/model/library.h"
+#include "tests/sim/diagnosis/noiseless.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
+
+// Data made by `truth` at a 9 x 9 grid within +-4 deg, plus a fixed +-0.5 mV pattern.
+Data MakeData(const SensorConfig& truth, double sigma, bool pattern) {
+  Data d = testing_diagnosis::GridData(truth, sigma, 4, 0.0175);
+  int n = 0;
+  if (pattern)
+    for (Channels& y : d.y)
+      for (double& v : y) v += ((n++ % 3) - 1) * 0.0005;
+  return d;
+}
+
+TEST(DiagnosisSolvers, FitRecoversGAndItsCovarianceIsSigmaSquaredOverSumVSquared) {
+  const double sigma = 0.002;
+  const Data d = MakeData(Base(1.9), sigma, false);
+  const Problem p = MakeProblem(d, Base(2.0), 2.0, {}, {}, Base(2.0));
+  const FitOutcome f = Fit(p);
+  EXPECT_TRUE(f.summary.Converged()) << f.summary.Describe();
+  EXPECT_NEAR(f.v[0], 1.9, 1e-9);
+  EXPECT_LT(f.chi2, 1e-12);
+  EXPECT_EQ(f.summary.final_cost, f.chi2);
+  EXPECT_GT(f.summary.evaluations, 0);
+  // chi^2/dof < 1: no inflation; sigma_G = sigma / sqrt(sum over entries of V(G = 1)^2).
+  double sum = 0;
+  for (const Eigen::Vector3d& s : d.sun)
+    for (double v : NoiselessSignals(Base(1.0), s)) sum += v * v;
+  EXPECT_NEAR(f.sigma[0], sigma / std::sqrt(sum), 1e-6 * sigma / std::sqrt(sum));
+}
+
+// Linear in G: the Gauss-Newton prediction from the start is the minimum the fit reaches.
+TEST(DiagnosisSolvers, PredictedChi2OfALinearModelIsTheFittedChi2) {
+  const Data d = MakeData(Base(1.9), 0.002, true);
+  const Problem p = MakeProblem(d, Base(2.0), 2.0, {}, {}, Base(2.0));
+  const double predicted = PredictedChi2(p, nullptr);
+  const FitOutcome f = Fit(p);
+  EXPECT_GT(f.chi2, 1.0);  // the pattern is left
+  EXPECT_NEAR(predicted, f.chi2, 1e-6 * f.chi2);
+}
+
+TEST(DiagnosisSolvers, AFitStoppedAtItsEvaluationLimitSaysSo) {
+  SensorConfig truth = Base(2.0);
+  truth.optics.detector_offset = {true, 0.08, -0.05};
+  const Data d = MakeData(truth, 0.002, false);
+  const Problem p =
+      MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
+  FitOptions tight;
+  tight.max_evaluations = 2;
+  const FitOutcome stopped = Fit(p, tight);
+  EXPECT_EQ(stopped.summary.termination, FitTermination::kEvaluationLimit);
+  EXPECT_FALSE(stopped.summary.Converged());
+  EXPECT_NE(stopped.summary.Describe().find("limit of"), std::string::npos)
+      << stopped.summary.Describe();
+  const FitOutcome full = Fit(p);
+  EXPECT_TRUE(full.summary.Converged()) << full.summary.Describe();
+  EXPECT_NEAR(full.v[1], 0.08, 1e-7);
+  EXPECT_NEAR(full.v[2], -0.05, 1e-7);
+  EXPECT_LT(full.chi2, stopped.chi2);
+}
+
+// Residuals e = (u - a, v - b, 0.3 (u - a)^2, 0): the minimum is (a, b), cost 0.
+struct Quadratic {
+  std::vector<Eigen::Vector2d> target;
+  void operator()(const Eigen::Vector3d* qs, const size_t* ks, size_t m,
+                  Eigen::Vector4d* es) const {
+    for (size_t j = 0; j < m; ++j) {
+      const Eigen::Vector2d& t = target[ks[j]];
+      const double du = qs[j][0] - t[0], dv = qs[j][1] - t[1];
+      es[j] = Eigen::Vector4d(du, dv, 0.3 * du * du, 0);
+    }
+  }
+};
+
+TEST(DiagnosisSolvers, SampleDirectionsConvergeEachAsIfAlone) {
+  Quadratic res;
+  const size_t n = 7;
+  std::vector<Eigen::Vector3d> q(n), start(n);
+  for (size_t k = 0; k < n; ++k) {
+    res.target.push_back(Eigen::Vector2d(0.01 * k - 0.03, 0.05 - 0.02 * k));
+    start[k] = q[k] = Eigen::Vector3d(0.2, -0.1, 1.0);
+  }
+  std::vector<Eigen::Vector4d> e(n);
+  const DirectionSolveSummary sum = SolveSampleDirections(res, q.data(), n, 2, e.data());
+  EXPECT_EQ(sum.converged, n);
+  EXPECT_EQ(sum.stopped, 0u);
+  for (size_t k = 0; k < n; ++k) {
+    EXPECT_NEAR(q[k][0], res.target[k][0], 1e-6);
+    EXPECT_NEAR(q[k][1], res.target[k][1], 1e-6);
+    EXPECT_EQ(q[k][2], 1.0);  // the third component is not solved with np = 2
+    EXPECT_LT(e[k].norm(), 1e-6);
+  }
+  // Alone, a sample takes the same steps: the same bits.
+  for (size_t k : {size_t(0), size_t(4)}) {
+    Quadratic one;
+    one.target = {res.target[k]};
+    Eigen::Vector3d q1 = start[k];
+    Eigen::Vector4d e1;
+    SolveSampleDirections(one, &q1, 1, 2, &e1);
+    EXPECT_EQ(q1, q[k]) << k;
+  }
+}
+
+TEST(DiagnosisSolvers, SampleDirectionsStoppedAtTheIterationLimitAreCounted) {
+  Quadratic res;
+  res.target = {Eigen::Vector2d(0.3, -0.2), Eigen::Vector2d(0.0, 0.0)};
+  std::vector<Eigen::Vector3d> q = {Eigen::Vector3d(-0.4, 0.4, 1), Eigen::Vector3d(0, 0, 1)};
+  std::vector<Eigen::Vector4d> e(2);
+  DirectionSolveOptions one_step;
+  one_step.max_iterations = 1;
+  const DirectionSolveSummary sum = SolveSampleDirections(res, q.data(), 2, 2, e.data(), one_step);
+  // The first still gains after one step; the second starts at its minimum (no step gains).
+  EXPECT_EQ(sum.stopped, 1u);
+  EXPECT_EQ(sum.converged, 1u);
+  EXPECT_EQ(sum.iterations, 1);
+  EXPECT_GT(e[0].norm(), 1e-6);
+}
+
+// Residuals that see only v (the u a lit pair barely fixes): e = (v - b) / s, 0, 0, 0.
+struct OnlyV {
+  double b, s;
+  void operator()(const Eigen::Vector3d* qs, const size_t*, size_t m, Eigen::Vector4d* es) const {
+    for (size_t j = 0; j < m; ++j) es[j] = Eigen::Vector4d((qs[j][1] - b) / s, 0, 0, 0);
+  }
+};
+
+// With a Gaussian prior the minimum of |e|^2 + |L (q - mean)|^2 is the precision-weighted mean:
+// u, which the residuals do not see, at the prior's; v between the data's b and the prior's,
+// (b / s^2 + m / p^2) / (1 / s^2 + 1 / p^2); the final cost the prior's share included.
+TEST(DiagnosisSolvers, APriorFixesTheComponentTheResidualsDoNotSee) {
+  const OnlyV res{0.05, 0.01};
+  DirectionPrior prior;
+  prior.mean = Eigen::Vector3d(0.2, 0.03, 1);
+  const double pu = 0.004, pv = 0.02;
+  prior.L.diagonal() << 1 / pu, 1 / pv, 1;
+  Eigen::Vector3d q(0, 0, 1);
+  Eigen::Vector4d e;
+  const DirectionSolveSummary sum = SolveSampleDirections(res, &q, 1, 2, &e, {}, &prior);
+  EXPECT_EQ(sum.converged, 1u);
+  const double wv = 1 / (res.s * res.s), wp = 1 / (pv * pv);
+  EXPECT_NEAR(q[0], 0.2, 1e-9);
+  EXPECT_NEAR(q[1], (res.b * wv + 0.03 * wp) / (wv + wp), 1e-9);
+  EXPECT_EQ(q[2], 1.0);
+  // Without the prior u stays where it started (no residual moves it) and v goes to b.
+  Eigen::Vector3d q0(0, 0, 1);
+  SolveSampleDirections(res, &q0, 1, 2, &e);
+  EXPECT_NEAR(q0[0], 0.0, 1e-12);
+  EXPECT_NEAR(q0[1], res.b, 1e-9);
+  // The prior's residuals over np components only: the scale's row is not counted with np = 2.
+  EXPECT_EQ(prior.Residual(Eigen::Vector3d(0.2, 0.03, 5), 2), Eigen::Vector3d::Zero());
+}
+
+}  // namespace
+}  // namespace quadsun::diagnosis
