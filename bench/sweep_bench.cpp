@@ -29,6 +29,20 @@ void BM_Sweep(benchmark::State& st) {
 BENCHMARK(BM_Sweep)->Args({101, 1})->Args({101, 2})->Args({1001, 1})->Args({1001, 2})->Unit(
     benchmark::kMillisecond);
 
+// The same sweep with the HORYU-IV pinhole over a pin-cushion PSD (scenarios/psd_horyu4.toml: the
+// same grid, noise and ADC; the electrodes from the clipped disc's moments, docs/psd.md). Target:
+// within 1.5x BM_Sweep per point (the ratio printed against it).
+void BM_SweepPsd(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0)), threads = static_cast<int>(st.range(1));
+  Scenario sc = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/psd_horyu4.toml",
+                             {"attitudes.alpha_x_deg.n=" + std::to_string(n),
+                              "attitudes.alpha_y_deg.n=" + std::to_string(n)});
+  const AttitudeSet set = GenerateAttitudes(sc.attitudes);
+  for (auto _ : st) benchmark::DoNotOptimize(RunSweep(sc.sensor, set, sc.seed, threads, false));
+  st.SetItemsProcessed(st.iterations() * set.Size());
+}
+BENCHMARK(BM_SweepPsd)->Args({1001, 1})->Args({1001, 2})->Unit(benchmark::kMillisecond);
+
 // Whole pipeline of an error map: attitudes, forward model with noise and ADC, the calibrated
 // polynomial algorithm, angle error and statistics (issue 6: 1001 x 1001 in <= 100 ms on 2 cores).
 void BM_ErrorMap(benchmark::State& st) {
@@ -182,6 +196,6 @@ BENCHMARK(BM_AreasOnly)->Unit(benchmark::kMillisecond);
 }  // namespace quadsun
 
 int main(int argc, char** argv) {
-  return quadsun::bench::RunWithRatios(argc, argv, {"BM_ErrorMap/1001/1/1", "BM_AreasOnly"},
-                                       "point");
+  return quadsun::bench::RunWithRatios(
+      argc, argv, {"BM_ErrorMap/1001/1/1", "BM_AreasOnly", "BM_Sweep/1001/2"}, "point");
 }

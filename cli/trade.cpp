@@ -25,7 +25,7 @@ Action AddTrade(CLI::App& app) {
   struct Opts {
     std::string scenario, out, csv, plots, shard, algorithm = "poly";
     std::vector<std::string> sets;
-    std::string diameter, height, gap, element, usat, noise;
+    std::string diameter, height, gap, element, usat, noise, psd_length;
     int grid = 101, threads = 0;
     double target = 0.1;
     bool resume = false, quiet = false, gap_gain = false;
@@ -40,6 +40,8 @@ Action AddTrade(CLI::App& app) {
   sub->add_option("--element-size", o->element, "Element sizes [mm]");
   sub->add_option("--saturation", o->usat, "Saturation levels U_sat / G (0: off)");
   sub->add_option("--noise", o->noise, "Noise sigma [V] (0: off)");
+  sub->add_option("--psd-length", o->psd_length,
+                  "PSD resistance lengths L [mm] (a PSD scenario: sensor.detector = psd_*)");
   sub->add_option("--algorithm", o->algorithm, "poly | poly_gap | poly2d | lut")
       ->default_val("poly");
   sub->add_option("--grid", o->grid, "Attitude grid points per axis")->default_val(101);
@@ -83,6 +85,12 @@ Action AddTrade(CLI::App& app) {
              "--saturation"),
         axis("noise_V", o->noise, S.electronics.noise.enabled ? S.electronics.noise.sigma_V : 0.0,
              "--noise")};
+    if (IsPsd(S.detector.family))  // a quadrant's study keeps its six axes
+      spec.axes.push_back(axis("psd_length_mm", o->psd_length, S.detector.psd.resistance_length_mm,
+                               "--psd-length"));
+    else if (!o->psd_length.empty())
+      throw InputError("--psd-length: " + o->scenario +
+                       " has a quadrant detector (sensor.detector = \"quadrant\")");
     spec.grid_n = o->grid;
     spec.target_accuracy_deg = o->target;
     spec.gap_gain = o->gap_gain;

@@ -3,6 +3,7 @@ add_library(quadsun_geometry
   detector_layout.cpp
   disc_area.cpp
   disc_area_batch.cpp
+  disc_moments.cpp
   lens_area.cpp
   simd.cpp
   spot_shape.cpp)

@@ -3,6 +3,7 @@ add_subdirectory(processing)
 
 add_library(quadsun_models
   optics.cpp
+  detector.cpp
   quadrature.cpp
   irradiance.cpp
   electronics.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "geometry/disc_area_batch.h"
 #include "models/effects.h"
@@ -9,8 +10,37 @@
 
 namespace quadsun {
 
+namespace {
+
+// A round pinhole whose spot no switch reshapes (models/spot_role.h): the case the batch area
+// kernel serves, decided from the effect table.
+bool PlainDisc(const SensorConfig& cfg) {
+  bool plain = cfg.optics.pinhole.shape == PinholeShape::kRound;
+  ForEachEffect(cfg, [&](const auto& p) {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (P::kSpotRole == SpotRole::kShapesSpot) plain = plain && !p.ShapesSpot();
+  });
+  return plain;
+}
+
+// A PSD's ten "pieces" of a disc spot: A..D its electrode areas, kOutside what falls off the
+// active square, the gaps 0 (models/detector.h).
+void PsdPieces(const SensorConfig& cfg, double cx, double cy, double r, double* pieces) {
+  double inside = 0;
+  const std::array<double, 4> e = PsdElectrodeAreas(cfg.detector, cx, cy, r, &inside);
+  for (int i = 0; i < kNumPieces; ++i) pieces[i] = i < 4 ? e[i] : 0.0;
+  pieces[static_cast<int>(Piece::kOutside)] = std::max(0.0, std::numbers::pi * r * r - inside);
+}
+
+}  // namespace
+
 std::string SensorConfig::Validate() const {
   std::string m = layout.Validate();
+  if (m.empty()) m = detector.Validate();
+  if (m.empty() && IsPsd(detector.family) && !PlainDisc(*this))
+    m = std::string("sensor.detector = \"") + DetectorFamilyName(detector.family) +
+        "\" needs a round pinhole whose spot no effect reshapes (mask_thickness, solar_disc, a "
+        "square pinhole): the PSD's moments are the disc's";
   if (m.empty()) m = optics.Validate(layout);
   if (m.empty()) m = irradiance.Validate();
   if (m.empty()) m = electronics.Validate();
@@ -27,6 +57,19 @@ double Transmission(const IrradianceParams& p, const Eigen::Vector3d& s) {
 }  // namespace
 
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPieces* pieces) {
+  if (IsPsd(cfg.detector.family)) {  // a plain disc (SensorConfig::Validate)
+    const Eigen::Vector2d c = DiscCentre_D(cfg.optics, s);
+    SpotPieces p;
+    PsdPieces(cfg, c.x(), c.y(), 0.5 * cfg.optics.pinhole.diameter_mm, p.area_mm2.data());
+    const double hole = cfg.optics.HoleArea_mm2();
+    const double g = cfg.irradiance.EffectiveG_V(hole) / hole *
+                     (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
+                     Transmission(cfg.irradiance, s);
+    Channels U;
+    for (int i = 0; i < 4; ++i) U[i] = g * p.Element(i);
+    if (pieces) *pieces = p;
+    return U;
+  }
   const OpticsResult o = EvaluateOptics(cfg.optics, cfg.layout, s);
   const SpotPieces& a = cfg.irradiance.cosine.enabled ? o.pieces_cos : o.pieces;
   const double scale = cfg.irradiance.EffectiveG_V(o.hole_area_mm2) / o.hole_area_mm2 *
@@ -41,17 +84,6 @@ namespace {
 
 bool ValidSun(const Eigen::Vector3d& s) {
   return s.allFinite() && s.z() > 0 && std::abs(s.norm() - 1) < kUnitNormTol;
-}
-
-// A round pinhole whose spot no switch reshapes (models/spot_role.h): the case the batch area
-// kernel serves, decided from the effect table.
-bool PlainDisc(const SensorConfig& cfg) {
-  bool plain = cfg.optics.pinhole.shape == PinholeShape::kRound;
-  ForEachEffect(cfg, [&](const auto& p) {
-    using P = std::decay_t<decltype(p)>;
-    if constexpr (P::kSpotRole == SpotRole::kShapesSpot) plain = plain && !p.ShapesSpot();
-  });
-  return plain;
 }
 
 // A plain disc's signal per mm^2 of spot in direction s: g = G_eff / A_hole, times the cosine
@@ -70,7 +102,12 @@ void PlainDiscAreas(const SensorConfig& cfg, const Eigen::Vector3d* sun, const b
     cx[k] = c.x();
     cy[k] = c.y();
   }
-  DiscPiecesBatch(m, cx, cy, 0.5 * cfg.optics.pinhole.diameter_mm, cfg.layout, areas);
+  const double r = 0.5 * cfg.optics.pinhole.diameter_mm;
+  if (IsPsd(cfg.detector.family)) {
+    for (size_t k = 0; k < m; ++k) PsdPieces(cfg, cx[k], cy[k], r, areas + k * kNumPieces);
+    return;
+  }
+  DiscPiecesBatch(m, cx, cy, r, cfg.layout, areas);
 }
 
 // The electronics' inputs of a sample: its conditions and its sun direction.

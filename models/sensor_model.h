@@ -9,6 +9,7 @@
 
 #include "geometry/detector_layout.h"
 #include "models/conditions.h"
+#include "models/detector.h"
 #include "models/electronics.h"
 #include "models/irradiance.h"
 #include "models/optics.h"
@@ -30,6 +31,8 @@ enum StatusBits : uint32_t {
 };
 
 struct SensorConfig {
+  DetectorFamily family() const { return detector.family; }
+  DetectorParams detector;  // the family: the quadrant of `layout`, or a PSD (models/detector.h)
   DetectorLayout layout;
   OpticsParams optics;
   IrradianceParams irradiance;
@@ -38,7 +41,9 @@ struct SensorConfig {
 };
 
 struct Sample {
-  SpotPieces pieces;   // mean spot areas [mm^2] (solar-disc average)
+  // Mean spot areas [mm^2] (solar-disc average). A PSD: A..D the electrode areas
+  // (models/detector.h), the gap pieces 0, kOutside the spot's area off the active square.
+  SpotPieces pieces;
   Channels ideal_V{};  // U_i before the electronics
   Channels volts{};    // recorded signals [V]
   std::array<int32_t, 4> counts{};

@@ -221,7 +221,8 @@ py::array_t<double> Areas(const Array& cx, const Array& cy, double diameter, dou
   return out;
 }
 
-py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas) {
+py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas,
+                   DetectorFamily family) {
   const auto n = static_cast<py::ssize_t>(r.n);
   py::dict d;
   std::vector<double> sun(r.n * 3), ax(r.n), ay(r.n), x0(r.n), y0(r.n);
@@ -230,7 +231,8 @@ py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas) {
     ax[k] = AlphaX_deg(set.sun[k]);
     ay[k] = AlphaY_deg(set.sun[k]);
     const Ratios q = ComputeRatios({r.signals_V[k * 4], r.signals_V[k * 4 + 1],
-                                    r.signals_V[k * 4 + 2], r.signals_V[k * 4 + 3]});
+                                    r.signals_V[k * 4 + 2], r.signals_V[k * 4 + 3]},
+                                   RatioFormulaOf(family));
     x0[k] = q.valid ? q.x0 : NAN;
     y0[k] = q.valid ? q.y0 : NAN;
   }
@@ -281,7 +283,7 @@ py::dict SimulatePy(const PyScenario& ps, const std::optional<Array>& sun, int t
   if (set.Size() == 0 && !sun) throw InputError(sc.source + ": the attitude set is empty");
   SweepResults r;
   Released(true, [&] { r = RunSweep(sc.sensor, set, sc.seed, threads, areas); });
-  return SweepDict(set, r, areas);
+  return SweepDict(set, r, areas, sc.sensor.detector.family);
 }
 
 // A recording from a path (with the CLI's channel and row options) or from arrays.

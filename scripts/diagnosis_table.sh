@@ -2,6 +2,8 @@
 # Regenerates the results table of docs/diagnosis_results.md: every effect of the library concealed in a
 # recording (quadsun conceal), then diagnosed (quadsun diagnose). Usage: scripts/diagnosis_table.sh
 # [build dir]. Prints a markdown table; the recordings and reports go to a temporary directory.
+# LIST=1: prints only the cases' names, one per line, running nothing (scripts/doc_numbers.py
+# --check compares them with the table's rows; --measure diagnosis_results rewrites the table).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 Q=${1:-build}/quadsun
@@ -16,6 +18,7 @@ fi
 S=scenarios/diagnosis
 row() {  # name nominal effects [conceal options] -- [diagnose options]
   local name=$1 nominal=$2 effects=$3
+  if [ -n "${LIST:-}" ]; then echo "$name"; return; fi
   shift 3
   local copt=() dopt=() seen=0
   for a in "$@"; do
@@ -47,8 +50,10 @@ print(f"| {sys.argv[2]} | {sys.argv[3]} | {err} | {found} | {pars or '-'} | {amb
       f"{d['baseline']['chi2_dof']:.3g} → {d['final']['chi2_dof']:.3g} | {float(sys.argv[4]):.1f} |")
 PY
 }
-echo "| case | planted | mean angle error with the nominal calibration [deg] | found (in order) | fitted parameters ± 1 sigma | ambiguous | residual RMS [mV] | chi2/dof | time [s] |"
-echo "|---|---|---|---|---|---|---|---|---|"
+if [ -z "${LIST:-}" ]; then
+  echo "| case | planted | mean angle error with the nominal calibration [deg] | found (in order) | fitted parameters ± 1 sigma | ambiguous | residual RMS [mV] | chi2/dof | time [s] |"
+  echo "|---|---|---|---|---|---|---|---|---|"
+fi
 row null grid.toml none
 for e in ${ONLY:-detector_offset detector_rotation height gap_width pinhole_diameter refraction \
   mask_thickness solar_disc gain_mismatch dark_offset stray_light saturation}; do

@@ -4,7 +4,8 @@
 between a line <!--t:NAME--> and a line <!--/t-->.
 
   scripts/doc_numbers.py [--build DIR]          rewrites every marked number from the code
-  scripts/doc_numbers.py --measure [--build DIR] also runs the benchmarks and rewrites the tables
+  scripts/doc_numbers.py --measure [TABLE] [--build DIR]  also runs the benchmarks and rewrites
+                                                the tables (or TABLE)
   scripts/doc_numbers.py --check [--build DIR]  exit 1, naming each file, line and number that is
                                                 not what the code gives, and each table whose rows
                                                 are not the benchmark's cases (CI runs it)
@@ -194,7 +195,8 @@ def telemetry_scale(build):
                         "--benchmark_filter=TelemetryScale", f"--benchmark_out={out}",
                         "--benchmark_out_format=json"], check=True, capture_output=True, text=True)
         runs = json.loads(out.read_text())["benchmarks"]
-    rows = ["| case | samples | effects named | time | × the 6000-sample run | peak memory |",
+    rows = ["| case | samples | effects named | time | × the 6000-sample run | peak memory of the "
+            "process so far |",
             "|---|---|---|---|---|---|"]
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
     base = {}
@@ -227,6 +229,8 @@ README_SPEED = [
      "BM_DiscPiecesScalar/0"),
     ("forward-model sweep 1001 × 1001, 2 threads", "sweep_bench", "BM_Sweep/1001/2", "point",
      None),
+    ("the same sweep over a pin-cushion PSD (scenarios/psd_horyu4.toml), 2 threads",
+     "sweep_bench", "BM_SweepPsd/1001/2", "point", "BM_Sweep/1001/2"),
     ("error map 1001 × 1001 (forward model with noise and ADC, polynomial, angle error, "
      "statistics), 2 threads", "sweep_bench", "BM_ErrorMap/1001/2/1/real_time", "point",
      "BM_Sweep/1001/2"),
@@ -320,19 +324,32 @@ STREAM_COMMAND = [
 ]
 
 
+def diagnosis_results(build):
+    """scripts/diagnosis_table.sh: every library effect concealed, then diagnosed."""
+    return subprocess.run([str(ROOT / "scripts/diagnosis_table.sh"), str(build)], check=True,
+                          capture_output=True, text=True).stdout
+
+
+def diagnosis_results_cases(build):
+    out = subprocess.run([str(ROOT / "scripts/diagnosis_table.sh"), str(build)], check=True,
+                         capture_output=True, text=True, env={**os.environ, "LIST": "1"}).stdout
+    return [l for l in out.splitlines() if l]
+
+
 def rows_cases(rows):
     return lambda build: [what for what, *_ in rows]
 
 
 def table_cases(text):
-    """The first column of a generated table's rows."""
-    return [l.split("|")[1].strip() for l in text.splitlines()
-            if l.startswith("| ") and not l.startswith("| case") and not l.startswith("|---")]
+    """The first column of a generated table's rows (the header row and the rule left out)."""
+    rows = [l for l in text.splitlines() if l.startswith("|")][1:]
+    return [l.split("|")[1].strip() for l in rows if not l.startswith("|---")]
 
 
 TABLES = {"diagnosis_speed": (diagnosis_speed, diagnosis_speed_cases),
           "telemetry_scale": (telemetry_scale, telemetry_scale_cases),
           "readme_speed": (lambda b: bench_table(b, README_SPEED), rows_cases(README_SPEED)),
+          "diagnosis_results": (diagnosis_results, diagnosis_results_cases),
           "geometry_speed": (lambda b: bench_table(b, GEOMETRY_SPEED, False),
                              rows_cases(GEOMETRY_SPEED)),
           "stream_command": (lambda b: bench_table(b, STREAM_COMMAND, False),
@@ -342,7 +359,8 @@ TABLES = {"diagnosis_speed": (diagnosis_speed, diagnosis_speed_cases),
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true")
-    ap.add_argument("--measure", action="store_true")
+    ap.add_argument("--measure", nargs="?", const="all", default=None, metavar="TABLE",
+                    help="run the benchmarks of every table (or of TABLE) and rewrite them")
     ap.add_argument("--build", default=str(ROOT / "build"))
     a = ap.parse_args()
     values, stale = {}, []
@@ -377,7 +395,7 @@ def main():
                     stale.append(f"{path.relative_to(ROOT)}: table {name} has the cases {have}, "
                                  f"the benchmark {want} (scripts/doc_numbers.py --measure)")
                 return m.group(0)
-            body = measure(a.build) if a.measure else m.group(2)
+            body = measure(a.build) if a.measure in ("all", name) else m.group(2)
             return f"<!--t:{name}-->\n{body}<!--/t-->"
         new = TABLE.sub(table, new)
         if GENERATED[0] in new:  # quadsun reproduce's section, whole

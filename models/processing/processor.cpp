@@ -50,7 +50,7 @@ namespace {
 void EstimateFromSignals(const Calibration& cal, const Channels& s, Estimate& e) {
   e.lit = 0;
   for (double v : s) e.lit += v > cal.lit_threshold_V;
-  const Ratios r = ComputeRatios(s);
+  const Ratios r = ComputeRatios(s, RatioFormulaOf(cal.family));
   if (!r.valid) {
     e.flags |= kEstDark;
     return;

@@ -36,6 +36,8 @@ struct Calibration {
   DetectorLayout layout;
   double pinhole_diameter_mm = 1.0;
   double height_mm = 3.16;
+  // The detector family, whose position formula the ratios are (models/detector.h).
+  DetectorFamily family = DetectorFamily::kQuadrant;
   // Fitted maps (the one the algorithm uses is set).
   OddPolynomial poly;
   Poly2D poly2d;

@@ -98,8 +98,9 @@ void BodyBaseline(const Flight& f, size_t n, const double (&s)[4][B], double* x,
 
 void ProcessBlock(const Calibration& cal, size_t n, const double (&signals)[4][B],
                   EstimateBlock& out) {
-  const bool vectorised = !cal.compensation.enabled && (cal.algorithm == Algorithm::kPoly ||
-                                                        cal.algorithm == Algorithm::kPoly2D);
+  const bool vectorised =
+      !cal.compensation.enabled && RatioFormulaOf(cal.family) == RatioFormula::kQuadrant &&
+      (cal.algorithm == Algorithm::kPoly || cal.algorithm == Algorithm::kPoly2D);
   if (!vectorised) {
     for (size_t k = 0; k < n; ++k) {
       const Estimate e = Process(cal, {signals[0][k], signals[1][k], signals[2][k], signals[3][k]});

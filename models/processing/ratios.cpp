@@ -4,10 +4,18 @@
 
 namespace quadsun {
 
-Ratios ComputeRatios(const Channels& s) {
+Ratios ComputeRatios(const Channels& s, RatioFormula f) {
   Ratios r;
   r.sum = s[0] + s[1] + s[2] + s[3];
   if (!(std::isfinite(r.sum) && r.sum > 0)) return r;
+  if (f == RatioFormula::kLateral) {
+    const double x = s[0] + s[1], y = s[2] + s[3];
+    if (!(x > 0 && y > 0)) return r;
+    r.x0 = (s[1] - s[0]) / x;
+    r.y0 = (s[3] - s[2]) / y;
+    r.valid = true;
+    return r;
+  }
   r.x0 = ((s[1] + s[2]) - (s[0] + s[3])) / r.sum;
   r.y0 = ((s[0] + s[1]) - (s[2] + s[3])) / r.sum;
   r.valid = true;

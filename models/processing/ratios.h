@@ -1,8 +1,13 @@
 #pragma once
 // Flight algorithms, step 1: ratios of the four signals (paper eq. 1-2)
 //   x0 = ((B + C) - (A + D)) / S,   y0 = ((A + B) - (C + D)) / S,   S = A + B + C + D.
-// A centred spot gives x0 = y0 = 0; a spot on B and C only gives x0 = 1.
+// A centred spot gives x0 = y0 = 0; a spot on B and C only gives x0 = 1. The quadrant's and the
+// pin-cushion PSD's; a duo- or tetra-lateral PSD (A, B, C, D = X1, X2, Y1, Y2, models/detector.h)
+// has its own (RatioFormula::kLateral):
+//   x0 = (B - A) / (A + B),   y0 = (D - C) / (C + D),   S = A + B + C + D.
 #include <array>
+
+#include "models/detector.h"
 
 namespace quadsun {
 
@@ -13,7 +18,7 @@ struct Ratios {
   bool valid = false;  // S > 0 and finite
 };
 
-Ratios ComputeRatios(const Channels& s);
+Ratios ComputeRatios(const Channels& s, RatioFormula f = RatioFormula::kQuadrant);
 
 // Gap-corrected ratios (paper eq. 3-5 with eq. 12): the signal lost in each gap piece is estimated
 // from the exact areas at the current spot-position estimate,

@@ -50,7 +50,7 @@ void FitMap(Calibration& cal, const CalibrationSet& set, const Prepared& p,
   std::vector<double> x0s, y0s, xs, ys;
   const double radius = 0.5 * cal.pinhole_diameter_mm;
   for (size_t k : p.fine) {
-    Ratios q = ComputeRatios(set.signals[k]);
+    Ratios q = ComputeRatios(set.signals[k], RatioFormulaOf(cal.family));
     if (cal.algorithm == Algorithm::kPolyGap)
       q = GapCorrectedRatios(set.signals[k], AreasAt(cal.layout, p.xt[k], p.yt[k], radius), k_G);
     x0s.push_back(q.x0);
@@ -137,7 +137,7 @@ void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
   for (size_t k = 0; k < set.sun.size(); ++k) {
     const size_t node = index(lut.ys, p.yt[k]) * nx + index(lut.xs, p.xt[k]);
     ++count[node];
-    const Ratios q = ComputeRatios(set.signals[k]);
+    const Ratios q = ComputeRatios(set.signals[k], RatioFormulaOf(cal.family));
     if (!q.valid) continue;
     ++valid[node];
     sx[node] += q.x0;
@@ -178,7 +178,7 @@ void CheckCentreOffset(Calibration& cal, const CalibrationSet& set, const Prepar
   size_t near = 0;
   const double r_near = 0.25 * cal.layout.element_size_mm;
   for (size_t k : p.fine) {
-    const Ratios q = ComputeRatios(set.signals[k]);
+    const Ratios q = ComputeRatios(set.signals[k], RatioFormulaOf(cal.family));
     x0s.push_back(q.x0);
     y0s.push_back(q.y0);
     xs.push_back(p.xt[k]);
@@ -252,7 +252,7 @@ void CheckPolarity(Calibration& cal, const CalibrationSet& set, const Prepared& 
     const size_t k = p.fine[i];
     const auto& s = set.signals[k];
     sum.Add(s[0] + s[1] + s[2] + s[3], expected[i]);
-    const Ratios q = ComputeRatios(s);
+    const Ratios q = ComputeRatios(s, RatioFormulaOf(cal.family));
     if (q.valid) rx.Add(q.x0, p.xt[k]), ry.Add(q.y0, p.yt[k]);
     const double ax = AlphaX_deg(set.sun[k]), ay = AlphaY_deg(set.sun[k]);
     ax_lo = std::min(ax_lo, ax), ax_hi = std::max(ax_hi, ax);
@@ -427,6 +427,11 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   if (set.sun.size() != set.signals.size())
     throw InputError(src + ": sun vectors and signals differ in count");
   if (set.sun.empty()) throw InputError(src + ": no calibration samples");
+  if (IsPsd(design.family) && (opt.algorithm == Algorithm::kPolyGap || opt.compensate))
+    throw InputError(std::string(opt.algorithm == Algorithm::kPolyGap ? "--algorithm poly_gap"
+                                                                      : "--compensate-saturation") +
+                     ": the quadrant's gap and saturation corrections do not apply to a " +
+                     DetectorFamilyName(design.family) + " detector");
   double max_v = -INFINITY, max_sum = 0;
   for (size_t k = 0; k < set.sun.size(); ++k) {
     for (double v : set.signals[k]) {
@@ -444,6 +449,7 @@ Calibration Calibrate(const CalibrationSet& set, const Design& design,
   cal.layout = design.layout;
   cal.pinhole_diameter_mm = design.pinhole_diameter_mm;
   cal.height_mm = design.height_mm;
+  cal.family = design.family;
   cal.source = src;
   const double sat_level = opt.saturation_level_V > 0 ? opt.saturation_level_V
                            : opt.compensate           ? SaturationLevel(set)

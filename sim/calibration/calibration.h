@@ -50,8 +50,9 @@ struct CalibrationOptions {
 struct Design {
   DetectorLayout layout;
   double pinhole_diameter_mm = 1.0, height_mm = 3.16;
+  DetectorFamily family = DetectorFamily::kQuadrant;  // its position formula (models/detector.h)
   static Design Of(const SensorConfig& c) {
-    return {c.layout, c.optics.pinhole.diameter_mm, c.optics.pinhole.height_mm};
+    return {c.layout, c.optics.pinhole.diameter_mm, c.optics.pinhole.height_mm, c.detector.family};
   }
 };
 

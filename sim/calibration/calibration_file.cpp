@@ -42,6 +42,8 @@ std::string CalibrationToToml(const Calibration& c) {
                           {"condition", c.fit.condition},
                           {"samples", static_cast<int64_t>(c.fit.samples)}}},
   };
+  if (IsPsd(c.family))  // a quadrant's file stays as it was
+    t["design"].as_table()->insert("detector", DetectorFamilyName(c.family));
   if (!c.warnings.empty()) {
     toml::array w;
     for (const auto& s : c.warnings) w.push_back(s);
@@ -98,6 +100,11 @@ Calibration CalibrationFromTable(toml::table& root, const std::string& path) {
   c.layout.gap_mm = d.Double("gap_mm", NAN);
   c.pinhole_diameter_mm = d.Double("pinhole_diameter_mm", NAN);
   c.height_mm = d.Double("height_mm", NAN);
+  const std::string family = d.String("detector", "quadrant");
+  if (!ParseDetectorFamily(family, c.family))
+    throw InputError(
+        d.Where("detector") + "key 'design.detector': unknown detector family \"" + family + "\"",
+        InputErrorKind::kBadValue, d.Place("detector"));
   if (!(c.height_mm > 0 && c.pinhole_diameter_mm > 0 && c.layout.element_size_mm > 0 &&
         c.layout.gap_mm >= 0))
     throw InputError(
@@ -175,6 +182,10 @@ Calibration CalibrationFromTable(toml::table& root, const std::string& path) {
 }  // namespace
 
 void CheckDesign(const Calibration& cal, const Design& d, const std::string& cal_path) {
+  if (cal.family != d.family)
+    throw InputError(cal_path +
+                     ": calibration made for another detector: " + DetectorFamilyName(cal.family) +
+                     " vs scenario " + DetectorFamilyName(d.family));
   auto differs = [](double a, double b) {
     return std::abs(a - b) > 1e-9 * std::max(1.0, std::abs(b));
   };

@@ -75,6 +75,7 @@ void ComputeErrorMapInto(const Scenario& sc, const Calibration& cal, double radi
                          double threshold_deg, int threads, ErrorMap& m) {
   m.radius_deg = radius_deg;
   m.threshold_deg = threshold_deg;
+  m.family = sc.sensor.detector.family;
   const bool regenerate = m.set.Size() == 0 || !(m.source_attitudes == sc.attitudes);
   if (regenerate) {
     m.set = GenerateAttitudes(sc.attitudes);

@@ -28,6 +28,7 @@ ErrorStats ComputeStats(std::vector<double> errors, size_t failed);
 ErrorStats ComputeStatsInPlace(std::vector<double>& errors, size_t failed);
 
 struct ErrorMap {
+  DetectorFamily family = DetectorFamily::kQuadrant;  // whose ratio formula the x0, y0 maps use
   AttitudeSet set;
   SweepResults sweep;
   BigVector<double> error_deg;  // NaN where no angle

@@ -51,7 +51,7 @@ void WriteMapPng(const std::string& path, const ErrorMap& m, const std::string& 
       if (field.size() == 1 && field[0] == ch[i]) return m.sweep.signals_V[k * 4 + i];
     Channels c;
     for (int i = 0; i < 4; ++i) c[i] = m.sweep.signals_V[k * 4 + i];
-    const Ratios r = ComputeRatios(c);
+    const Ratios r = ComputeRatios(c, RatioFormulaOf(m.family));
     if (!r.valid) return NAN;
     return field == "x0" ? r.x0 : r.y0;
   };

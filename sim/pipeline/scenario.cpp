@@ -51,6 +51,18 @@ void ReadSensor(TomlSection& root, SensorConfig& c) {
   ForEachDesignField(c, [&](const char* section, const char* key, auto& m, const char*) {
     ReadField(root.Sub(section), key, m);
   });
+  // The detector family (models/detector.h); [sensor.psd] only for a PSD.
+  const std::string family = s.String("detector", DetectorFamilyName(c.detector.family));
+  if (!ParseDetectorFamily(family, c.detector.family))
+    throw InputError(s.Where("detector") +
+                         "key 'sensor.detector': expected \"quadrant\", \"psd_duolateral\", "
+                         "\"psd_tetralateral\" or \"psd_pincushion\", got \"" +
+                         family + "\"",
+                     InputErrorKind::kBadValue, s.Place("detector"));
+  if (IsPsd(c.detector.family) || s.Has("psd")) {
+    TomlSection& psd = s.Sub("psd");
+    c.detector.psd.Fields([&](const char* key, double& m, const char*) { m = psd.Double(key, m); });
+  }
   TomlSection& fx = root.Sub("effects");
   ForEachEffect(c, [&](auto& p) {
     TomlSection& t = fx.Sub(std::decay_t<decltype(p)>::kName);
@@ -197,6 +209,12 @@ std::string ScenarioToToml(const Scenario& s) {
   ForEachDesignField(c, [&](const char* section, const char* key, auto& m, const char*) {
     WriteField(std::string(section) == "sensor" ? sensor : irradiance, key, m);
   });
+  if (IsPsd(c.detector.family)) {  // a quadrant's file stays as it was
+    sensor.insert("detector", DetectorFamilyName(c.detector.family));
+    toml::table psd;
+    c.detector.psd.Fields([&](const char* key, double& m, const char*) { psd.insert(key, m); });
+    sensor.insert("psd", std::move(psd));
+  }
   ForEachEffect(c, [&](auto& p) {
     toml::table t;
     p.Fields([&](const char* key, auto& m, const char*) { WriteField(t, key, m); });

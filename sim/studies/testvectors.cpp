@@ -39,12 +39,19 @@ std::vector<TestVector> MakeTestVectors(const Scenario& sc, const Calibration& c
   // Fine-FOV boundary radius along the axes: where the spot leaves the far elements.
   const double r = 0.5 * sc.sensor.optics.pinhole.diameter_mm,
                h = sc.sensor.optics.pinhole.height_mm;
-  const double edge = std::atan((r - sc.sensor.layout.HalfGap()) / h) / kDeg;
+  // A PSD's: where the spot's edge reaches the active square's (along the axes).
+  const bool psd = IsPsd(sc.sensor.detector.family);
+  const double half = 0.5 * sc.sensor.detector.psd.active_size_mm;
+  const double edge = psd ? std::atan((half - r) / h) / kDeg
+                          : std::atan((r - sc.sensor.layout.HalfGap()) / h) / kDeg;
   for (double f : {0.98, 1.02})
     for (int a = 0; a < 8; ++a) cases.push_back({"edge", FromCone(f * edge, 45.0 * a + 10)});
   for (int a = 0; a < 16; ++a)
     cases.push_back({"saturated", FromCone(0.6 * edge + 0.02 * a, 22.5 * a)});
-  for (int a = 0; a < 8; ++a) cases.push_back({"out_of_fov", FromCone(20 + 1.25 * a, 45.0 * a)});
+  // Out of the field: the quadrant's beyond 20 deg; a PSD's with the spot wholly off its area.
+  const double off = psd ? std::atan(std::sqrt(2.0) * (half + r) / h) / kDeg + 1 : 20.0;
+  for (int a = 0; a < 8; ++a)
+    cases.push_back({"out_of_fov", FromCone(std::min(89.0, off + 1.25 * a), 45.0 * a)});
   SensorConfig sat = sc.sensor;
   sat.electronics.saturation.enabled = true;
   if (!sc.sensor.electronics.saturation.enabled) {
@@ -74,9 +81,9 @@ std::vector<TestVector> MakeTestVectors(const Scenario& sc, const Calibration& c
     out.push_back(v);
   }
   for (auto& v : out) {
-    v.ratios = ComputeRatios(v.volts);
+    v.ratios = ComputeRatios(v.volts, RatioFormulaOf(cal.family));
     v.estimate = Process(cal, v.volts);
-    if (v.ratios.valid)
+    if (v.ratios.valid && !IsPsd(cal.family))  // the quadrant's gaps
       v.gap_ratios = GapCorrectedRatios(
           v.volts, AreasAt(cal.layout, v.estimate.x_mm, v.estimate.y_mm, r), cal.k_G);
   }

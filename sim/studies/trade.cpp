@@ -33,6 +33,8 @@ void Apply(Scenario& sc, const std::string& axis, double v) {
     S.layout.gap_mm = v;
   else if (axis == "element_size_mm")
     S.layout.element_size_mm = v;
+  else if (axis == "psd_length_mm")
+    S.detector.psd.resistance_length_mm = v;
   else if (axis == "usat_fraction") {
     S.electronics.saturation.enabled = v > 0;
     if (v > 0) S.electronics.saturation.U_sat_V = v * S.irradiance.G_V;

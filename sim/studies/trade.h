@@ -31,7 +31,9 @@
 namespace quadsun {
 
 struct TradeAxis {
-  std::string name;  // diameter_mm, height_mm, gap_mm, element_size_mm, usat_fraction, noise_V
+  // diameter_mm, height_mm, gap_mm, element_size_mm, usat_fraction, noise_V; psd_length_mm (the
+  // PSD's resistance length L, for a PSD scenario only)
+  std::string name;
   std::vector<double> values;
 };
 // "min:max:n" or "v1,v2,..."; InputError naming the option otherwise.

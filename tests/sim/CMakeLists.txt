@@ -7,7 +7,7 @@ endforeach()
 
 foreach(t io/recording_reader io/row_filter io/shard_set pipeline/scenario pipeline/sweep
     pipeline/sweep_stream calibration/calibration calibration/process_recording
-    calibration/errormap_stream studies/trade diagnosis/diagnosis diagnosis/honesty
+    calibration/errormap_stream calibration/psd studies/trade diagnosis/diagnosis diagnosis/honesty
     diagnosis/front_end diagnosis/screening diagnosis/model/library diagnosis/fit/shapes
     diagnosis/fit/problem diagnosis/fit/solvers diagnosis/fit/noise diagnosis/fit/locate
     diagnosis/fit/path diagnosis/signature/signature diagnosis/report/classify)
