@@ -36,10 +36,10 @@ std::string DetectorParams::Validate() const {
   std::ostringstream m;
   if (!(std::isfinite(p.active_size_mm) && p.active_size_mm > 0 && p.active_size_mm <= 100))
     m << "sensor.psd.active_size_mm must be in (0, 100] mm (got " << p.active_size_mm << ")";
-  else if (!(std::isfinite(p.resistance_length_mm) && p.resistance_length_mm >= p.active_size_mm &&
-             p.resistance_length_mm <= 200))
-    m << "sensor.psd.resistance_length_mm must be >= sensor.psd.active_size_mm and <= 200 mm "
-         "(got "
+  else if (!(std::isfinite(p.resistance_length_mm) &&
+             p.resistance_length_mm >= 0.25 * p.active_size_mm &&
+             p.resistance_length_mm <= 4 * p.active_size_mm))
+    m << "sensor.psd.resistance_length_mm must be within 0.25-4 x sensor.psd.active_size_mm (got "
       << p.resistance_length_mm << " for an active side of " << p.active_size_mm << ")";
   else if (!(std::isfinite(p.distortion_a) && std::abs(p.distortion_a) <= 0.5))
     m << "sensor.psd.distortion_a must be in [-0.5, 0.5] (got " << p.distortion_a << ")";

@@ -40,9 +40,12 @@ const char* DetectorFamilyName(DetectorFamily f);
 bool ParseDetectorFamily(const std::string& name, DetectorFamily& out);
 inline bool IsPsd(DetectorFamily f) { return f != DetectorFamily::kQuadrant; }
 
-struct PsdParams {                            // [sensor.psd]
-  double active_size_mm = 4.0;                // side of the square active area (S5990-01: 4 mm)
-  double resistance_length_mm = 4.5;          // L >= the active side (S5990-01: 4.5 mm)
+struct PsdParams {              // [sensor.psd]
+  double active_size_mm = 4.0;  // side of the square active area (S5990-01: 4 mm)
+  // L: the position formula's length (S5990-01: 4.5 mm; a device's is at least its side). Any L
+  // within 0.25-4 x the side is accepted: from angles only h / L is identifiable, so a fit at the
+  // nominal height may put L below the side.
+  double resistance_length_mm = 4.5;
   double distortion_a = 0, distortion_b = 0;  // F(z) = z + a z̄³ + b z⁵
   template <class V>
   void Fields(V&& v) {

@@ -74,10 +74,15 @@ bool VisitText(Config& c, const std::string& key, F&& f) {
 }  // namespace
 
 bool GetSensorText(const SensorConfig& c, const std::string& key, std::string* value) {
+  if (key == "sensor.detector") {
+    *value = DetectorFamilyName(c.detector.family);
+    return true;
+  }
   return VisitText(c, key, [&](std::string& m) { *value = m; });
 }
 
 bool SetSensorText(SensorConfig& c, const std::string& key, const std::string& value) {
+  if (key == "sensor.detector") return ParseDetectorFamily(value, c.detector.family);
   return VisitText(c, key, [&](std::string& m) { m = value; });
 }
 

@@ -72,6 +72,10 @@ void ForEachSensorField(SensorConfig& c, F&& f) {
   ForEachDesignField(c, [&](const char* section, const char* key, auto& m, const char* unit) {
     f(std::string(section) + "." + key, m, unit);
   });
+  // The PSD's parameters ([sensor.psd], models/detector.h; read only for a PSD).
+  c.detector.psd.Fields([&](const char* key, auto& m, const char* unit) {
+    f(std::string("sensor.psd.") + key, m, unit);
+  });
   ForEachEffect(c, [&](auto& p) {
     const std::string prefix = std::string("effects.") + std::decay_t<decltype(p)>::kName + ".";
     p.Fields([&](const char* key, auto& m, const char* unit) { f(prefix + key, m, unit); });
@@ -95,7 +99,8 @@ inline const std::vector<std::string>& EffectSwitchNames() {
 // beyond its end reads as 0 and, written, lengthens the list with zeros (up to 64 elements).
 bool GetSensorNumber(const SensorConfig& c, const std::string& key, double* value);
 bool SetSensorNumber(SensorConfig& c, const std::string& key, double value);
-// A text key ("effects.channel_swap.mapping"): false when it is not a text field of the table.
+// A text key ("effects.channel_swap.mapping", and "sensor.detector": the family's name, set only
+// to a known family): false when it is not a text field of the table.
 bool GetSensorText(const SensorConfig& c, const std::string& key, std::string* value);
 bool SetSensorText(SensorConfig& c, const std::string& key, const std::string& value);
 

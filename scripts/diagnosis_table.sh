@@ -92,3 +92,8 @@ row "dark temperature+saturation" thermal_orbit.toml dark_temperature,saturation
 row "swap A-B, truthless" orbit.toml channel_swap --truth-set 'effects.channel_swap.mapping="A=B,B=A,C=C,D=D"' -- --truthless
 row "orbit, paper case" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2
 row "orbit, truthless" orbit.toml crosstalk --truth-set effects.saturation.U_sat_V=1.2 -- --truthless
+# The PSD family (docs/psd.md): a PSD recording under the quadrant nominal; a PSD's own effects.
+row detector_family grid.toml detector_family
+row "psd_distortion (PSD nominal)" psd_grid.toml psd_distortion
+row "psd_resistance_length (PSD nominal)" psd_grid.toml psd_resistance_length
+row "detector_offset (PSD nominal)" psd_grid.toml detector_offset

@@ -122,6 +122,9 @@ struct AddedEffect {
   std::vector<std::string> ambiguous_with;
   std::string
       setting;  // a discrete setting found, e.g. effects.channel_swap.mapping = "A=A,B=D,..."
+  // Found in one fit with the effect before it (a combination of the wiring step): its
+  // mismatch_removed is the combination's, counted once.
+  bool with_previous = false;
 };
 
 // A candidate the data favour (delta_BIC above the significance) that is not named as found: its

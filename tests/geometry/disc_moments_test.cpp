@@ -1,6 +1,6 @@
 // The clipped disc's moments (geometry/disc_moments.h) against an independent integration: the
 // other order (outer over y, inner over x), y = cy + r sin(phi) so that the integrand is smooth,
-// split where the inner bounds switch, Gauss-Legendre on each piece (nodes computed here). And the
+// split where the inner bounds switch, Gauss-Legendre on each piece. And the
 // area against the float128 reference of the quadrant engine.
 #include "geometry/disc_moments.h"
 
@@ -14,36 +14,19 @@
 
 #include "geometry/reference.h"
 #include "geometry/spot_shape.h"
+#include "models/quadrature.h"
 
 namespace quadsun {
 namespace {
 
-// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
-struct GaussLegendre {
+// Gauss-Legendre nodes and weights on [-1, 1] (models/quadrature.h, the solar disc's rule).
+struct Rule {
   std::vector<double> x, w;
-  explicit GaussLegendre(int n) {
-    for (int i = 1; i <= n; ++i) {
-      double z = std::cos(std::numbers::pi * (i - 0.25) / (n + 0.5)), dp = 0;
-      for (int it = 0; it < 100; ++it) {
-        double p0 = 1, p1 = z;
-        for (int k = 2; k <= n; ++k) {
-          const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = n * (z * p1 - p0) / (z * z - 1);
-        const double dz = p1 / dp;
-        z -= dz;
-        if (std::abs(dz) < 1e-16) break;
-      }
-      x.push_back(z);
-      w.push_back(2 / ((1 - z * z) * dp * dp));
-    }
-  }
+  explicit Rule(int n) { GaussLegendre(n, x, w); }
 };
 
 DiscMoments Independent(double cx, double cy, double r, const Rect& R) {
-  static const GaussLegendre gl(40);
+  static const Rule gl(40);
   // Breakpoints in phi in [-pi/2, pi/2]: y = y0, y1; x bounds cx +- r cos(phi) = x0, x1.
   std::vector<double> cuts = {-std::numbers::pi / 2, std::numbers::pi / 2};
   for (double y : {R.y0, R.y1})

@@ -128,8 +128,8 @@ TEST(Psd, LateralRatiosAreTheirFormula) {
 }
 
 TEST(Psd, ValidatorsNameTheBrokenConstraint) {
-  SensorConfig c = Psd(DetectorFamily::kPsdPinCushion, 3.5);
-  EXPECT_EQ(c.Validate().rfind("sensor.psd.resistance_length_mm must be >= "
+  SensorConfig c = Psd(DetectorFamily::kPsdPinCushion, 0.9);
+  EXPECT_EQ(c.Validate().rfind("sensor.psd.resistance_length_mm must be within 0.25-4 x "
                                "sensor.psd.active_size_mm",
                                0),
             0u)

@@ -373,3 +373,28 @@ def test_average_repeats_reaches_the_module():
     assert np.allclose(p["alpha_x"], cal.process(out["signals"])["alpha_x"], rtol=0, atol=1e-9,
                        equal_nan=True)
     assert quadsun.calibrate(s, rec, algorithm="poly2d", average_repeats=True).warnings == []
+
+
+# --- the PSD detector family -------------------------------------------------------------------
+
+def test_a_psd_scenario_simulates_calibrates_and_processes():
+    # A duo-lateral PSD (docs/psd.md): its own ratio formula, (B - A)/(A + B), in x0 and in the
+    # processing; noise-free, calibrated and processed, the sun comes back.
+    s = quadsun.Scenario.load(SOURCE / "scenarios" / "psd_foresail1.toml")
+    s.set("sensor.detector", "psd_duolateral")
+    s.set("effects.noise.enabled", False)
+    s.set("effects.adc.enabled", False)
+    for axis in ("alpha_x_deg", "alpha_y_deg"):
+        s.set(f"attitudes.{axis}.min", -30.0)
+        s.set(f"attitudes.{axis}.max", 30.0)
+        s.set(f"attitudes.{axis}.n", 13)
+    assert s.get("sensor.detector") == "psd_duolateral"
+    r = s.simulate()
+    A, B = r["signals"][:, 0], r["signals"][:, 1]
+    # x0 = 2 x / L, the spot at -h tan(alpha_x), inside the 4 mm area for |alpha| <= 30 deg
+    expected = 2 * (-1.5 * np.tan(np.radians(r["alpha_x"]))) / 4.5
+    np.testing.assert_allclose(r["x0"], (B - A) / (A + B), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r["x0"], expected, rtol=0, atol=1e-12)
+    est = quadsun.calibrate(s).process(r["signals"])
+    assert np.all(est["valid"])
+    np.testing.assert_allclose(est["sun"], r["sun"], rtol=0, atol=1e-9)

@@ -89,6 +89,8 @@ TEST(EffectTable, EveryFieldRoundTripsThroughToml) {
     if (kind == 'v') subkeys = {key + "[0]", key + "[1]"};
     for (const std::string& k : subkeys) {
       Scenario s = Nominal();
+      // [sensor.psd] is written for a PSD only (a quadrant's file stays as it was).
+      if (k.rfind("sensor.psd.", 0) == 0) s.sensor.detector.family = DetectorFamily::kPsdPinCushion;
       double v = 0;
       ASSERT_TRUE(GetSensorNumber(s.sensor, k, &v)) << k;
       // A changed value that every validator accepts.

@@ -76,6 +76,9 @@ struct Alternative {
   // The alternative changes which channels are lit (an inverted output: a dark channel reads the
   // reference), so the samples must be selected again by their light once it is found.
   bool light_differs = false;
+  // Further changes to the model under this alternative (after `text`), e.g. a PSD's active area
+  // the size of the nominal quadrant's outline. Empty: none.
+  std::function<void(SensorConfig&)> configure = {};
 };
 
 struct Candidate {

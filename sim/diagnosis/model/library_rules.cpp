@@ -148,4 +148,58 @@ std::vector<Alternative> HarnessOrders(bool truthless) {
   return out;
 }
 
+std::vector<Alternative> DetectorFamilies(bool truthless) {
+  Alternative nominal;
+  nominal.to_light = [](Channels&, const double*) {};
+  if (truthless) return {nominal};
+  std::vector<Alternative> out = {nominal};
+  // The tetra-lateral type's outputs are the duo-lateral's at half the level, which the fitted
+  // signal scale G absorbs: one alternative for both, its setting saying so.
+  for (DetectorFamily f : {DetectorFamily::kPsdPinCushion, DetectorFamily::kPsdDuoLateral}) {
+    Alternative a;
+    a.on = true;
+    a.label = DetectorFamilyName(f);
+    a.text = {{"sensor.detector", DetectorFamilyName(f)}};
+    a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
+    if (f == DetectorFamily::kPsdDuoLateral)
+      a.setting +=
+          " or \"psd_tetralateral\" (the same outputs at half the level: the signal scale G "
+          "absorbs the difference)";
+    a.to_light = [](Channels&, const double*) {};
+    a.configure = [](SensorConfig& c) { c.detector.psd.active_size_mm = 2 * c.layout.HalfSize(); };
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::string OnlyForAQuadrant(const SensorConfig& nominal, const RecordingFacts&) {
+  return IsPsd(nominal.detector.family)
+             ? std::string("the nominal detector is a ") +
+                   DetectorFamilyName(nominal.detector.family) +
+                   ": the other families are alternatives of a quadrant nominal only"
+             : "";
+}
+
+std::string OnlyForAPsd(const SensorConfig& nominal, const RecordingFacts&) {
+  return IsPsd(nominal.detector.family) ? ""
+                                        : "a PSD's parameter: the nominal detector is a quadrant";
+}
+
+std::string NotOnAPsd(const SensorConfig& nominal, const Candidate& e) {
+  if (!IsPsd(nominal.detector.family)) return "";
+  const std::string family = DetectorFamilyName(nominal.detector.family);
+  auto touches = [&](const std::string& prefix) {
+    if (e.switch_key && std::string(e.switch_key).rfind(prefix, 0) == 0) return true;
+    for (const CandidateParam& p : e.params)
+      if (std::string(p.key).rfind(prefix, 0) == 0) return true;
+    return false;
+  };
+  if (touches("sensor.gap_mm") || touches("sensor.element_size_mm"))
+    return "the nominal detector is a " + family + ", which has no gaps between elements";
+  if (touches("effects.mask_thickness.") || touches("effects.solar_disc."))
+    return "the nominal detector is a " + family +
+           ": its electrodes are modelled for a disc spot only (docs/psd.md)";
+  return "";
+}
+
 }  // namespace quadsun::diagnosis

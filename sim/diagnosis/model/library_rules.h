@@ -17,6 +17,11 @@ std::function<std::string(const SensorConfig&, const RecordingFacts&)> SpansOrbi
 // not_tried: the polarity is not a candidate when the recording was inverted on reading.
 std::string NotWhenInvertedOnReading(const SensorConfig& nominal, const RecordingFacts& f);
 
+// not_tried, for every row under a PSD nominal (models/detector.h): a row of the quadrant's gaps
+// or element size ("a PSD has no gaps between elements"), or one that reshapes the spot (the PSD's
+// moments are the disc's closed form). Empty otherwise.
+std::string NotOnAPsd(const SensorConfig& nominal, const Candidate& e);
+
 // implausible: stray light adds light, p(t) >= -2 sigma at every recorded time.
 std::string PedestalNonNegative(const FittedEffect& e);
 // implausible: an angular response's transmission within 1 +- 0.3 at every recorded direction.
@@ -29,5 +34,14 @@ std::vector<Alternative> Polarities(bool truthless);
 // the square, which a free sun path absorbs).
 inline constexpr const char* kMappingKey = "effects.channel_swap.mapping";
 std::vector<Alternative> HarnessOrders(bool truthless);
+// alternatives: the nominal quadrant photodiode, or each PSD type (models/detector.h; the duo- and
+// tetra-lateral types as one: their outputs differ by a factor of 2, which G absorbs) over the
+// quadrant's outline (active side 2 (g/2 + s)), its resistance length the row's parameter. None
+// truthless: a free direction's start (the quadrant's ratios) does not hold for a PSD.
+std::vector<Alternative> DetectorFamilies(bool truthless);
+// not_tried: the detector family is an alternative of a quadrant nominal only; the PSD's own
+// rows (resistance length, distortion) are tried under a PSD nominal only.
+std::string OnlyForAQuadrant(const SensorConfig& nominal, const RecordingFacts& f);
+std::string OnlyForAPsd(const SensorConfig& nominal, const RecordingFacts& f);
 
 }  // namespace quadsun::diagnosis

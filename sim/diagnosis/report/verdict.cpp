@@ -153,7 +153,8 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
         if (!e.setting.empty()) v << " (" << e.setting << ")";
       }
       double removed = 0;
-      for (const AddedEffect& e : out.effects) removed += e.mismatch_removed;
+      for (const AddedEffect& e : out.effects)
+        if (!e.with_previous) removed += e.mismatch_removed;  // a combination once
       v << ": found, removing " << Fmt(100 * removed, 3)
         << " % of the mismatch. The remainder is not explained by the library: ";
     } else {
@@ -204,7 +205,23 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       << " samples' directions were held at the edge of the field where three elements can be lit"
          " (|tan alpha| <= "
       << Fmt(out.field_edge_tan, 3) << "): the model does not place them inside it.)";
-  out.verdict = v.str();
+  // The detector family first: everything else was fitted under it.
+  std::string family;
+  for (const AddedEffect& e : out.effects)
+    if (e.name == "detector_family") {
+      std::string text = e.setting.substr(e.setting.find('"') + 1);
+      text = text.substr(0, text.find('"'));
+      DetectorFamily f = DetectorFamily::kQuadrant;
+      ParseDetectorFamily(text, f);
+      const char* kind =
+          f == DetectorFamily::kPsdPinCushion ? "a pin-cushion PSD" : "a duo- or tetra-lateral PSD";
+      family = std::string("The recording follows ") + kind;
+      for (const FittedParameter& p : e.params)
+        if (p.key == "sensor.psd.resistance_length_mm")
+          family += " (L = " + Fmt(p.value, 4) + " mm)";
+      family += ", not a quadrant photodiode. ";
+    }
+  out.verdict = family + v.str();
 }
 
 }  // namespace quadsun::diagnosis

@@ -8,6 +8,7 @@
 #include "models/effects.h"
 #include "sim/diagnosis/fit/samples.h"
 #include "sim/diagnosis/fmt.h"
+#include "sim/diagnosis/model/library_rules.h"
 #include "sim/diagnosis/policy.h"
 #include "sim/diagnosis/select/state.h"
 
@@ -48,6 +49,7 @@ bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
 }  // namespace
 
 std::string NotTriedReason(const Context& ctx, const Candidate& e) {
+  if (std::string why = NotOnAPsd(ctx.Nominal(), e); !why.empty()) return why;
   return e.not_tried ? e.not_tried(ctx.Nominal(), ctx.facts) : std::string();
 }
 

@@ -80,6 +80,7 @@ Problem WiredProblem(const Data& d, const Context& ctx, const State& s, const Wi
     for (const auto& [key, text] : a.text)
       if (!SetSensorText(b, key, text))
         throw std::logic_error("diagnosis library: no text key " + key);
+    if (a.configure) a.configure(b);
     if (a.on) active.push_back(w.rows[r]);
   }
   Problem p = MakeProblem(d, b, ctx.G0, active, {}, ctx.Nominal());
@@ -175,6 +176,7 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     o += e->params.size();
     added.setting = a.setting;
     if (P.active.size() > 1) added.explanation += " (found together with the other wiring fault)";
+    added.with_previous = e != FirstOn(w, best);
     s.effects.push_back(added);
     s.active.push_back(e);
   }

@@ -98,10 +98,10 @@ TEST(PsdScenario, WritesItsFamilyAndLoadsBackTheSame) {
     EXPECT_EQ(e.where().key, "sensor.detector");
   }
   try {
-    LoadScenario(kScenarios + "psd_foresail1.toml", {"sensor.psd.resistance_length_mm=3"});
+    LoadScenario(kScenarios + "psd_foresail1.toml", {"sensor.psd.resistance_length_mm=0.5"});
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sensor.psd.resistance_length_mm must be >= "),
+    EXPECT_NE(std::string(e.what()).find("sensor.psd.resistance_length_mm must be within 0.25-4 x"),
               std::string::npos)
         << e.what();
   }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -87,6 +88,11 @@ std::vector<ConcealCase> Cases() {
     } else if (e == "stray_light_orbit2" || e == "stray_light_period") {
       // the second harmonic, or the period 5 % shorter than the nominal, once the first is in
       v.push_back({e, "thermal_orbit.toml", {"stray_light_orbit", e}});
+    } else if (e == "psd_distortion") {  // a PSD's own effect, under a PSD nominal
+      v.push_back({e, "psd_grid.toml", {e}});
+    } else if (e == "psd_resistance_length") {
+      // Only h / L is identifiable while the spot is inside the area:
+      // Diagnosis.APsdResistanceLengthIsAmbiguousWithTheHeight below.
     } else if (e == "angular_response2") {  // the curvature, once the tilt is in
       v.push_back({e, "grid.toml", {"angular_response", e}});
     } else {
@@ -416,6 +422,60 @@ TEST(Diagnosis, UnusableRecordingsAreRefusedWithAReason) {
   DiagnosisOptions unknown;
   unknown.library = {"warp_drive"};
   EXPECT_NE(message(rec, unknown).find("warp_drive"), std::string::npos);
+}
+
+// A PSD's resistance length scales its position output as the height does (x = ratio L / 2, the
+// spot at h tan(alpha)): while the spot is inside the area only h / L is identifiable, and the
+// diagnosis says so instead of naming either alone.
+TEST(Diagnosis, APsdResistanceLengthIsAmbiguousWithTheHeight) {
+  const Scenario nominal = LoadScenario(kScen + "psd_grid.toml");
+  const Scenario truth = ConcealEffects(nominal, {"psd_resistance_length"});
+  const Diagnosis d = Diagnose(nominal, Record(truth), DiagnosisOptions{});
+  std::printf("%s\n", d.verdict.c_str());
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  const AddedEffect& e = d.effects[0];
+  ASSERT_TRUE(e.name == "height" || e.name == "psd_resistance_length") << d.verdict;
+  const std::string other = e.name == "height" ? "psd_resistance_length" : "height";
+  EXPECT_NE(std::find(e.ambiguous_with.begin(), e.ambiguous_with.end(), other),
+            e.ambiguous_with.end())
+      << d.verdict;
+  // The ratio comes back: h / L of the fitted model equals the truth's.
+  const double h = d.fitted.sensor.optics.pinhole.height_mm;
+  const double L = d.fitted.sensor.detector.psd.resistance_length_mm;
+  const double h_true = truth.sensor.optics.pinhole.height_mm;
+  const double L_true = truth.sensor.detector.psd.resistance_length_mm;
+  EXPECT_NEAR(h / L, h_true / L_true, 1e-3 * h_true / L_true);
+  EXPECT_TRUE(d.explained) << d.verdict;
+}
+
+// A quadrant nominal on a PSD's recording: the detector family is named in the verdict's first
+// sentence with the fitted resistance length; under a PSD nominal the family row is not tried.
+TEST(Diagnosis, AQuadrantNominalOnAPsdRecordingNamesTheDetectorFamily) {
+  const Scenario nominal = LoadScenario(kScen + "grid.toml");
+  Scenario truth = ConcealEffects(nominal, {"detector_family"});
+  // Not the row's planted type: a tetra-lateral PSD, whose outputs are a duo-lateral's at half
+  // the level (G absorbs it), so the two are one alternative.
+  truth.sensor.detector.family = DetectorFamily::kPsdTetraLateral;
+  const Diagnosis d = Diagnose(nominal, Record(truth), DiagnosisOptions{});
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "detector_family");
+  EXPECT_EQ(
+      d.effects[0].setting.rfind("sensor.detector = \"psd_duolateral\" or \"psd_tetralateral\"", 0),
+      0u)
+      << d.effects[0].setting;
+  EXPECT_EQ(d.verdict.rfind("The recording follows a duo- or tetra-lateral PSD (L = 3.37", 0), 0u)
+      << d.verdict;
+  EXPECT_NE(d.verdict.find("not a quadrant photodiode"), std::string::npos);
+  EXPECT_EQ(d.fitted.sensor.detector.family, DetectorFamily::kPsdDuoLateral);
+  EXPECT_TRUE(d.explained) << d.verdict;
+  const Scenario psd = LoadScenario(kScen + "psd_grid.toml");
+  const Diagnosis p = Diagnose(psd, Record(psd), DiagnosisOptions{});
+  bool listed = false;
+  for (const auto& [name, why] : p.not_tried)
+    listed |=
+        name == "detector_family" && why.find("alternatives of a quadrant") != std::string::npos;
+  EXPECT_TRUE(listed);
+  EXPECT_TRUE(p.effects.empty()) << p.verdict;
 }
 
 }  // namespace

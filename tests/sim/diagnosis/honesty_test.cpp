@@ -320,7 +320,10 @@ Recording Lines(const Twin& tw, bool odd) {
 }
 
 // The decisive physics is kept whatever a description of the nominal residual scores: the inversion
-// is found with its reference, the PSD's response (outside the library) described, and the fitted
+// is found with its reference and the detector family with it (the wiring step's combination: a
+// pin-cushion PSD, not the nominal quadrant), what the library's PSD does not reproduce described
+// (this twin's total is the quadrant elements' sum, without the light the gaps would lose: a PSD
+// collects it), and the fitted
 // scenario, trained on the even lines, predicts the odd lines better than the nominal model and
 // than the same model without its signatures.
 TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
@@ -331,6 +334,10 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
   EXPECT_EQ(d.classification, "found") << d.verdict;
   ASSERT_FALSE(d.effects.empty()) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "inverted_output") << d.verdict;
+  ASSERT_GE(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[1].name, "detector_family") << d.verdict;
+  EXPECT_EQ(d.effects[1].setting, "sensor.detector = \"psd_pincushion\"") << d.verdict;
+  EXPECT_EQ(d.verdict.rfind("The recording follows a pin-cushion PSD", 0), 0u) << d.verdict;
   // The reference is not asserted: the remainder's description (a free function of the direction
   // per channel) absorbs any constant per channel, so the reference is identified only through the
   // library model, whose G trades against it when the remainder lies in the difference signals
