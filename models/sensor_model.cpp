@@ -54,6 +54,12 @@ double Transmission(const IrradianceParams& p, const Eigen::Vector3d& s) {
   return p.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
 }
 
+// A plain disc's signal per mm^2 of spot in direction s: g = G_eff / A_hole, times the cosine
+// factor and the transmission.
+double PlainFactor(const SensorConfig& cfg, double g, const Eigen::Vector3d& s) {
+  return g * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) * Transmission(cfg.irradiance, s);
+}
+
 }  // namespace
 
 Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPieces* pieces) {
@@ -62,9 +68,7 @@ Channels IdealSignals(const SensorConfig& cfg, const Eigen::Vector3d& s, SpotPie
     SpotPieces p;
     PsdPieces(cfg, c.x(), c.y(), 0.5 * cfg.optics.pinhole.diameter_mm, p.area_mm2.data());
     const double hole = cfg.optics.HoleArea_mm2();
-    const double g = cfg.irradiance.EffectiveG_V(hole) / hole *
-                     (cfg.irradiance.cosine.enabled ? s.z() : 1.0) *
-                     Transmission(cfg.irradiance, s);
+    const double g = PlainFactor(cfg, cfg.irradiance.EffectiveG_V(hole) / hole, s);
     Channels U;
     for (int i = 0; i < 4; ++i) U[i] = g * p.Element(i);
     if (pieces) *pieces = p;
@@ -84,12 +88,6 @@ namespace {
 
 bool ValidSun(const Eigen::Vector3d& s) {
   return s.allFinite() && s.z() > 0 && std::abs(s.norm() - 1) < kUnitNormTol;
-}
-
-// A plain disc's signal per mm^2 of spot in direction s: g = G_eff / A_hole, times the cosine
-// factor and the transmission.
-double PlainFactor(const SensorConfig& cfg, double g, const Eigen::Vector3d& s) {
-  return g * (cfg.irradiance.cosine.enabled ? s.z() : 1.0) * Transmission(cfg.irradiance, s);
 }
 
 // A plain disc's spot centres and piece areas for m directions through the batch kernel (a

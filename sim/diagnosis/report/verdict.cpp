@@ -94,6 +94,22 @@ double NoiseLimit(const Diagnosis& out) {
          kPolicy.model_margin;
 }
 
+// The verdict's first sentence when the detector family was found (everything else was fitted
+// under it): the family from the fitted model, L from the effect's parameters; else empty.
+std::string FamilySentence(const Diagnosis& out) {
+  for (const AddedEffect& e : out.effects) {
+    if (e.name != "detector_family") continue;
+    const DetectorFamily f = out.fitted.sensor.detector.family;
+    std::string s =
+        std::string("The recording follows ") +
+        (f == DetectorFamily::kPsdPinCushion ? "a pin-cushion PSD" : "a duo- or tetra-lateral PSD");
+    for (const FittedParameter& p : e.params)
+      if (p.key == "sensor.psd.resistance_length_mm") s += " (L = " + Fmt(p.value, 4) + " mm)";
+    return s + ", not a quadrant photodiode. ";
+  }
+  return "";
+}
+
 }  // namespace
 
 bool FitsToNoise(const Diagnosis& out) {
@@ -205,23 +221,7 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       << " samples' directions were held at the edge of the field where three elements can be lit"
          " (|tan alpha| <= "
       << Fmt(out.field_edge_tan, 3) << "): the model does not place them inside it.)";
-  // The detector family first: everything else was fitted under it.
-  std::string family;
-  for (const AddedEffect& e : out.effects)
-    if (e.name == "detector_family") {
-      std::string text = e.setting.substr(e.setting.find('"') + 1);
-      text = text.substr(0, text.find('"'));
-      DetectorFamily f = DetectorFamily::kQuadrant;
-      ParseDetectorFamily(text, f);
-      const char* kind =
-          f == DetectorFamily::kPsdPinCushion ? "a pin-cushion PSD" : "a duo- or tetra-lateral PSD";
-      family = std::string("The recording follows ") + kind;
-      for (const FittedParameter& p : e.params)
-        if (p.key == "sensor.psd.resistance_length_mm")
-          family += " (L = " + Fmt(p.value, 4) + " mm)";
-      family += ", not a quadrant photodiode. ";
-    }
-  out.verdict = family + v.str();
+  out.verdict = FamilySentence(out) + v.str();
 }
 
 }  // namespace quadsun::diagnosis
