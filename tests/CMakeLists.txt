@@ -1,10 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Test programs whose every test is a whole diagnosis search of minutes (the screening comparisons):
-# labelled "long", which the sanitized suite (scripts/sanitize.sh) leaves out -- the code they run is
-# run sanitized by the shorter diagnosis tests, and under ASan they alone would take ~15 min of CI.
-set(QUADSUN_LONG_TESTS sim_diagnosis_screening_test)
+# Test programs labelled "long", which the sanitized suite (scripts/sanitize.sh) leaves out: the
+# screening comparisons (every test a whole diagnosis search of minutes) and the honesty and front-end
+# cases (whole diagnoses of one recording each, ~200 s of the Release suite). The code they run is run
+# sanitized by the shorter diagnosis tests (sim_diagnosis_diagnosis_test and the stage tests); under
+# ASan these programs alone would take ~25 min of CI.
+set(QUADSUN_LONG_TESTS sim_diagnosis_screening_test sim_diagnosis_honesty_test
+  sim_diagnosis_front_end_test)
 
 function(quadsun_test name)
   add_executable(${name} ${ARGN})

@@ -30,6 +30,9 @@ template <class... T>
 struct Overloaded : T... {
   using T::operator()...;
 };
+// Clang 14 (Debian 12) has no class template argument deduction for aggregates.
+template <class... T>
+Overloaded(T...) -> Overloaded<T...>;
 
 std::string CheckKind(const GridAttitudes& g) {
   std::string m = CheckRange(g.alpha_x_deg, "alpha_x_deg", -89.9, 89.9);
