@@ -26,6 +26,13 @@ target_link_libraries(quadsun_cgal_oracle PUBLIC quadsun_geometry PRIVATE CGAL::
 if(QUADSUN_SANITIZE)
   # CGAL's arrangement iterators downcast handles in a way UBSan's vptr check reports (in CGAL's own
   # headers, not ours); everything else stays checked.
-  # (a source property: it comes after the INTERFACE -fsanitize flags on the command line)
-  set_source_files_properties(cgal_oracle.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
+  # (a source property: it comes after the INTERFACE -fsanitize flags on the command line). With
+  # the sanitizers' instrumentation GCC 12 also reports a maybe-uninitialized copy inside CGAL's
+  # Epic_converter (boost::tuple of a default-constructed Circle_2, CGAL's own headers): silenced
+  # for this file under the sanitizers only.
+  set(_oracle_options -fno-sanitize=vptr)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND _oracle_options -Wno-maybe-uninitialized)
+  endif()
+  set_source_files_properties(cgal_oracle.cpp PROPERTIES COMPILE_OPTIONS "${_oracle_options}")
 endif()

@@ -156,7 +156,8 @@ bool ApplyNoiseless(const ElectronicsParams& p, const Channels& U, double pedest
   V = ApplyGainOffset(p, U, pedestal_V, in.at.T_C);
   const bool saturated = ApplySaturation(p.saturation, V);
   ApplyWiring(p, V);
-  ApplyEmpirical(p.empirical, in, V);
+  ApplyEmpirical(p.empirical, in, V,
+                 p.inverted_output.enabled ? p.inverted_output.reference_V : 0.0);
   return saturated;
 }
 

@@ -15,7 +15,9 @@
 //      reference voltage); channel_swap: recorded channel i carries true channel m(i) (a harness
 //      fault; m a permutation of A..D written "A=A,B=D,C=C,D=B", recorded=true).
 //   2c. empirical: one or two signatures modelled from a recording's residual, a function of the
-//      level, the sun direction, time, temperature, rate or another channel (models/empirical.h).
+//      level, the sun direction, time, temperature, rate or another channel (models/empirical.h);
+//      a multiplicative one scales the light's part of the signal, V_i - reference_V when the
+//      output is inverted.
 //   3. noise: white Gaussian, independent per sample and channel, sigma_i^2 = sigma^2 + q |V_i'|
 //      (q the optional shot-like term [V]); drawn from (seed, sample index, channel),
 //      models/random.h.

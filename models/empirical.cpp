@@ -153,10 +153,11 @@ double EmpiricalTermFunction(const EmpiricalTerm& t, int f, double x, double x2)
   return v;
 }
 
-void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V) {
+void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V,
+                    double reference_V) {
   if (!p.enabled) return;
   const Channels before = V;
-  for (int i = 0; i < 4; ++i) V[i] += p.scale * before[i];
+  for (int i = 0; i < 4; ++i) V[i] += p.scale * (before[i] - reference_V);
   for (const EmpiricalTerm* t : {&p.first, &p.second}) {
     const Variable var = VariableOf(t->variable);
     if (var == Variable::kNone || var == Variable::kBad) continue;
@@ -166,7 +167,7 @@ void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& 
       if (i < 0) continue;
       const double f =
           EmpiricalTermFunction(*t, t->common ? 0 : int(a), X(*t, var, in, before, i), in.tan_y);
-      V[i] += mult ? before[i] * f : f;
+      V[i] += mult ? (before[i] - reference_V) * f : f;
     }
   }
 }

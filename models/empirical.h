@@ -4,10 +4,13 @@
 // so that `quadsun simulate fitted.toml` reproduces the improved model.
 //
 // Stage 2c of the electronics (models/electronics.h), after the wiring and before the noise: with
-// V_i the recorded signal of channel i so far (noiseless), every channel gets the common relative
-// gain the signatures were fitted with, V_i += scale V_i, and each term adds
+// V_i the recorded signal of channel i so far (noiseless) and L_i = V_i - V_0 its part that follows
+// the light (V_0 the reference of an inverted output, models/electronics.h stage 2b; 0 without
+// one: an inverting front end subtracts the light from its reference, so a lamp 10 % brighter
+// moves V_i by 10 % of L_i, not of V_i), every channel gets the common relative gain the signatures
+// were fitted with, V_i += scale L_i, and each term adds
 //   additive:        V_i += f_i(x_i)            [V]
-//   multiplicative:  V_i += V_i f_i(x_i)        (f a fraction of the signal)
+//   multiplicative:  V_i += L_i f_i(x_i)        (f a fraction of the light's signal)
 // where x is evaluated on the signals before any term (so two terms add, as the diagnosis fitted
 // the second on what the first left):
 //   level          x_i = V_i, the channel's own signal [V]
@@ -89,8 +92,9 @@ struct EmpiricalParams {  // switch empirical
 std::string ValidateEmpirical(const EmpiricalParams& p);
 // Whether a used term's variable is `rate` (the sweep must then fill Conditions::rate_V_s).
 bool EmpiricalUsesRate(const EmpiricalParams& p);
-// Stage 2c (see the header comment); does nothing with the switch off.
-void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V);
+// Stage 2c (see the header comment), reference_V the V_0 above; does nothing with the switch off.
+void ApplyEmpirical(const EmpiricalParams& p, const SampleInputs& in, Channels& V,
+                    double reference_V = 0);
 // Function f (index into the term's functions) of a valid term at x (direction: at (x, x2)).
 double EmpiricalTermFunction(const EmpiricalTerm& t, int f, double x, double x2 = 0);
 // The rate term's definition: the time derivative of signals V along time stamps t (n each) by

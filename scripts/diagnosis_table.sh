@@ -95,5 +95,6 @@ row "orbit, truthless" orbit.toml crosstalk --truth-set effects.saturation.U_sat
 # The PSD family (docs/psd.md): a PSD recording under the quadrant nominal; a PSD's own effects.
 row detector_family grid.toml detector_family
 row "psd_distortion (PSD nominal)" psd_grid.toml psd_distortion
+row "detector_family_of_psd (PSD nominal)" psd_grid.toml detector_family_of_psd
 row "psd_resistance_length (PSD nominal)" psd_grid.toml psd_resistance_length
 row "detector_offset (PSD nominal)" psd_grid.toml detector_offset

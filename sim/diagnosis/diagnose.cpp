@@ -274,6 +274,8 @@ SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels
   sd.model = model;
   sd.use = d.use;
   sd.sigma = d.sigma;
+  if (config.electronics.inverted_output.enabled)
+    sd.reference_V = config.electronics.inverted_output.reference_V;
   sd.dof = dof;
   sd.t = d.t;
   sd.threads = d.threads;
@@ -337,6 +339,127 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
   }
 }
 
+// The joint fit of the final model and its description: the library's parameters and the
+// signatures' coefficients (and their common gain) in one least-squares problem, the signatures'
+// shapes (variable, form, scope, knots) as found. A library effect fitted before the description
+// was pulled by what the description then models (a lamp's drift along a raster absorbed by the
+// vignetting across its lines); fitted together, each takes its own part. At most
+// DiagnosisPolicy::joint_max_coefficients coefficients (forward-difference Jacobians); truth mode;
+// signatures without the rate variable. The library's values into t (its fit quality that of the
+// library alone at them, the signatures apart); false when not done.
+bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs) {
+  const EmpiricalParams described = EmpiricalEffect(sigs);
+  if (t.d.truthless || t.active.empty() || sigs.empty() || EmpiricalUsesRate(described))
+    return false;
+  std::vector<std::string> keys;  // the pseudo-row's keys (it lives only in this fit)
+  std::vector<double> start;
+  auto add = [&](const char* name, const std::vector<double>& values) {
+    for (size_t j = 0; j < values.size(); ++j) {
+      keys.push_back(std::string("effects.empirical.") + name + "[" + std::to_string(j) + "]");
+      start.push_back(values[j]);
+    }
+  };
+  add("values", described.first.values);
+  if (!described.second.variable.empty()) add("values_2", described.second.values);
+  if (int(keys.size()) > kPolicy.joint_max_coefficients) return false;
+  keys.push_back("effects.empirical.scale");
+  start.push_back(described.scale);
+  Candidate row{.name = "signatures",
+                .physics = "the description of what the library leaves",
+                .switch_key = "effects.empirical.enabled"};
+  for (size_t j = 0; j < keys.size(); ++j) {
+    const bool gain = j + 1 == keys.size();
+    const bool mult =
+        gain || (j < described.first.values.size() ? described.first.form
+                                                   : described.second.form) == "multiplicative";
+    row.params.push_back({.key = keys[j].c_str(),
+                          .scale = mult ? 1e-3 : t.d.sigma,
+                          .lo = -1e3,
+                          .hi = 1e3,
+                          .start_when_off = start[j],
+                          .plausible = {Plausible::kAbsolute, -1e3, 1e3}});
+  }
+  ctx.Say("fitting the library and the signatures together");
+  std::vector<const Candidate*> active = t.active;
+  active.push_back(&row);
+  std::vector<double> v = t.cur.v;
+  v.insert(v.end(), start.begin(), start.end());
+  SensorConfig base = t.p.base;
+  base.electronics.empirical = described;
+  Problem q = MakeProblem(t.d, base, v[0], active, v, ctx.Nominal());
+  const Fitted f = FitAndAssess(q);
+  if (!(f.chi2 < t.cur.chi2)) return false;
+  const size_t n = t.cur.v.size();
+  t.cur.v.assign(f.v.begin(), f.v.begin() + long(n));
+  t.cur.sigma.assign(f.sigma.begin(), f.sigma.begin() + long(n));
+  if (f.cov.rows() >= long(n)) t.cur.cov = f.cov.topLeftCorner(long(n), long(n));
+  t.cur.summary = f.summary;
+  const std::vector<Channels> m = ModelValues(t.p, t.cur.v);
+  double chi2 = 0;
+  for (size_t k = 0; k < m.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      if (t.d.use[4 * k + i]) chi2 += std::pow((t.d.y[k][i] - m[k][i]) / t.d.sigma, 2);
+  t.cur.chi2 = chi2;
+  t.cur.quality = Assess(t.p, chi2);
+  return true;
+}
+
+// The final model refitted jointly with its description (FitJointly), its signatures then sought
+// again on what it leaves (their held-out figures are the search's, by cross-validation), kept
+// while the described score (held-out chi^2 plus ln M per parameter) falls, at most
+// DiagnosisPolicy::joint_rounds times. Returns whether s and set changed (model: the model values
+// of s, the signatures apart).
+bool RefitWithDescription(const Context& ctx, State& s, SignatureSet& set,
+                          std::vector<Channels>& model) {
+  const double ln_m = std::log(std::max(double(s.d.M), 2.0));
+  auto score = [&](const DescribedScore& c) { return c.chi2_held_out + ln_m * c.parameters; };
+  bool changed = false;
+  for (int round = 0; round < kPolicy.joint_rounds && set.score.any; ++round) {
+    State t = s;
+    if (!FitJointly(ctx, t, set.sigs)) break;
+    const std::vector<Channels> m = ModelValues(t.p, t.cur.v);
+    SignatureSet again = Find(ctx, t, m, t.Directions(), t.p.Build(t.cur.v), t.cur.quality.dof);
+    if (!again.score.any || !(score(again.score) < score(set.score))) break;
+    s = std::move(t);
+    set = std::move(again);
+    model = m;
+    changed = true;
+  }
+  return changed;
+}
+
+// The decisive effects' model (the named effects `found` alone, refitted) plus its own signatures,
+// refitted with them (RefitWithDescription): the classification's like-with-like comparison for
+// the effects named after the decisive ones (report/classify.h, rule 2). Not computed (`any`
+// false) when one of the others is a wiring row (its alternative lives in the base model).
+DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
+                                 const std::vector<bool>& found) {
+  std::vector<const Candidate*> keep;
+  std::vector<double> v = {s.cur.v[0]};
+  size_t o = 1;
+  for (size_t i = 0; i < s.active.size(); ++i) {
+    const Candidate* e = s.active[i];
+    const size_t np = e->params.size();
+    if (i < found.size() && found[i]) {
+      keep.push_back(e);
+      v.insert(v.end(), s.cur.v.begin() + long(o), s.cur.v.begin() + long(o + np));
+    } else if (e->alternatives) {
+      return {};
+    }
+    o += np;
+  }
+  ctx.Say("the decisive effects alone, described");
+  State u = s;
+  u.active = keep;
+  u.p = MakeProblem(u.d, s.p.base, v[0], keep, v, ctx.Nominal());
+  u.p.nuisance = s.cur.nuisance;
+  u.Refit();
+  std::vector<Channels> m = ModelValues(u.p, u.cur.v);
+  SignatureSet set = Find(ctx, u, m, u.Directions(), u.p.Build(u.cur.v), u.cur.quality.dof);
+  RefitWithDescription(ctx, u, set, m);
+  return set.score;
+}
+
 // The signatures reported (the set the classification chose), `map` the residuals the model with
 // them leaves; `empirical` their model with them as its empirical effect.
 std::vector<SignatureFound> Signatures(const Data& d, const SignatureSet& set,
@@ -397,13 +520,14 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   BaselineView base;
   LocateAndName(ctx, s, out, base);
   ctx.Say("final model, maps, verdict");
-  const std::vector<Channels> model = Finish(ctx, s, out);
+  std::vector<Channels> model = Finish(ctx, s, out);
   // Not explained: what the final model leaves described, and what the nominal one does (the
   // like-with-like comparison of the classification).
   const bool fits = FitsToNoise(out);
   SignatureSet final_set, nominal_set;
   if (!fits) {
     final_set = Find(ctx, s, model, s.Directions(), s.p.Build(s.cur.v), out.final.dof);
+    if (RefitWithDescription(ctx, s, final_set, model)) model = Finish(ctx, s, out);
     if (!s.active.empty() && base.model.size() == s.d.y.size())
       nominal_set = Find(ctx, s, base.model, base.directions, base.config, base.dof);
   }
@@ -413,7 +537,12 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   in.entries = double(s.d.M);
   in.final_described = final_set.score;
   in.nominal_described = nominal_set.score;
-  const Classification c = Classify(in);
+  Classification c = Classify(in);
+  if (c.tier == Tier::kFound && final_set.score.any &&
+      std::find(c.found.begin(), c.found.end(), false) != c.found.end()) {
+    in.decisive_described = DecisiveDescribed(ctx, s, c.found);
+    c = Classify(in);
+  }
   SensorConfig empirical;
   out.signatures =
       Signatures(s.d, c.nominal_signatures ? nominal_set : final_set, empirical, out.map_signature);

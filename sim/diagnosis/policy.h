@@ -45,6 +45,12 @@ struct DiagnosisPolicy {
   double min_gain_base = 25, min_gain_per_root_entry = 2;
   double signature_material = 0.1;
 
+  // The final model refitted jointly with its signatures (diagnose.cpp, RefitWithDescription): at
+  // most this many rounds (fit together, signatures sought again) while the described score falls,
+  // for signatures of at most joint_max_coefficients coefficients.
+  int joint_rounds = 3;
+  int joint_max_coefficients = 40;
+
   // --- Classification and words (report/) ---
   // A named effect that removes at least this share of the mismatch is found, whatever a free
   // description of the remainder scores.

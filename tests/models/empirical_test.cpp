@@ -56,6 +56,19 @@ TEST(Empirical, MultiplicativeTermScalesTheSignal) {
   EXPECT_NEAR(V[2], 0.5 * (1 + 0.015), 1e-15);
 }
 
+// Behind an inverting front end (V = reference - light) a multiplicative term and the common gain
+// scale the light's part, V - reference, not V.
+TEST(Empirical, MultiplicativeTermScalesTheLightBehindAnInvertedOutput) {
+  EmpiricalParams p = LinearLevelTerm("multiplicative");
+  p.scale = 0.1;
+  const double ref = 2.0;
+  Channels V{1.7, 1.6, 1.5, 1.4};
+  ApplyEmpirical(p, SampleInputs{}, V, ref);
+  EXPECT_NEAR(V[0], 1.7 + 0.1 * (1.7 - ref), 1e-15);
+  // x of a level term is the signal itself (1.5 V: f = 0.025); the factor multiplies 1.5 - 2.
+  EXPECT_NEAR(V[2], 1.5 + (0.1 + 0.025) * (1.5 - ref), 1e-15);
+}
+
 // Two terms both read the signals before the stage and add.
 TEST(Empirical, TwoTermsAddOnTheSignalsBeforeTheStage) {
   EmpiricalParams p = LinearLevelTerm("additive");

@@ -67,6 +67,13 @@ const std::vector<Candidate> kRows = {
      .plant_text = {{"sensor.detector", "psd_pincushion"}},
      .not_tried = OnlyForAQuadrant,
      .alternatives = DetectorFamilies},
+    {.name = "detector_family_of_psd",
+     .physics = "the detector is not the nominal PSD's type: a quadrant photodiode over the "
+                "PSD's outline (four elements, the nominal gap), or the other PSD type",
+     .plant = {{"sensor.element_size_mm", P::kSet, 1.45}, {"sensor.gap_mm", P::kSet, 0.1}},
+     .plant_text = {{"sensor.detector", "quadrant"}},
+     .not_tried = OnlyForAPsd,
+     .alternatives = FamiliesOfAPsd},
     {.name = "detector_offset",
      .physics = "the detector is displaced from the pinhole axis (assembly tolerance)",
      .switch_key = "effects.detector_offset.enabled",
@@ -216,7 +223,8 @@ const std::vector<Candidate> kRows = {
      .implausible = TransmissionNearOne},
     {.name = "angular_response2",
      .physics = "the angular response has a curvature over the field: second-order terms c20 "
-                "tan^2(alpha_x) + c11 tan(alpha_x) tan(alpha_y) + c02 tan^2(alpha_y)",
+                "tan^2(alpha_x) + c11 tan(alpha_x) tan(alpha_y) + c02 tan^2(alpha_y) (a "
+                "vignetting symmetric about the axis has these alone)",
      .switch_key = "effects.angular_response.enabled",
      .params = Elements("effects.angular_response.coefficients", 2, 3,
                         {.scale = 0.05,
@@ -228,7 +236,6 @@ const std::vector<Candidate> kRows = {
                {"effects.angular_response.coefficients[1]", P::kSet, -0.5},
                {"effects.angular_response.coefficients[2]", P::kSet, -4.0},
                {"effects.angular_response.coefficients[4]", P::kSet, 3.0}},
-     .needs = "angular_response",
      .implausible = TransmissionNearOne},
     {.name = "gain_mismatch",
      .physics = "the four channels have different gains (responsivity, transimpedance); mean 1",

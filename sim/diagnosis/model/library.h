@@ -113,8 +113,10 @@ struct Candidate {
   std::function<std::string(const FittedEffect&)> implausible = {};
   // A wiring row: discrete alternatives, the first the switch off, tried before the continuous
   // effects when the baseline misfit is gross (sim/diagnosis/select/wiring.cpp), never in the rounds.
-  // The argument: truthless (one alternative per class the data can tell apart).
-  std::function<std::vector<Alternative>(bool truthless)> alternatives = {};
+  // The arguments: the nominal model, truthless (one alternative per class the data can tell
+  // apart).
+  std::function<std::vector<Alternative>(const SensorConfig& nominal, bool truthless)>
+      alternatives = {};
 };
 
 // The scale of the signal, fitted in every model (the first parameter of every problem).

@@ -47,26 +47,30 @@ std::string PedestalNonNegative(const FittedEffect& e) {
   return "";
 }
 
-// An angular response: the transmission within 1 +- kMaxTransmissionChange at every recorded
-// direction.
-constexpr double kMaxTransmissionChange = 0.3;
+// An angular response: the transmission relative to the axis within [kMinTransmission,
+// kMaxTransmission] at every recorded direction. Vignetting can take most of the light: the wall of
+// a pinhole of diameter d in a mask of thickness t leaves the overlap of two discs offset by
+// t tan(theta), 39 % of the hole at t tan(theta) = d / 2 (a thin wall over a small pinhole at a wide
+// angle, as on PSD sensors with a +-60 deg field). Off-axis gain over the axis comes only from a
+// tilt (a tilted mask or cover), a few tens of per cent at most.
+constexpr double kMinTransmission = 0.3, kMaxTransmission = 1.3;
 std::string TransmissionNearOne(const FittedEffect& e) {
-  double worst = 0, ax = 0, ay = 0;
-  for (size_t k = 0; k < e.directions.size(); ++k) {
-    const Eigen::Vector3d& s = e.directions[k];
+  double lowest = 1, highest = 1, lx = 0, ly = 0, hx = 0, hy = 0;
+  for (const Eigen::Vector3d& s : e.directions) {
     const double T = e.model.irradiance.angular_response.Factor(s.x() / s.z(), s.y() / s.z());
-    if (std::abs(T - 1) > std::abs(worst - 1) || k == 0)
-      worst = T, ax = AlphaX_deg(s), ay = AlphaY_deg(s);
+    if (T < lowest) lowest = T, lx = AlphaX_deg(s), ly = AlphaY_deg(s);
+    if (T > highest) highest = T, hx = AlphaX_deg(s), hy = AlphaY_deg(s);
   }
-  if (std::abs(worst - 1) > kMaxTransmissionChange)
-    return "needs a transmission of " + Fmt(worst, 3) + " at (" + Fmt(ax, 3) + ", " + Fmt(ay, 3) +
-           ") deg (plausible " + Fmt(1 - kMaxTransmissionChange, 3) + " to " +
-           Fmt(1 + kMaxTransmissionChange, 3) + " over the recorded field)";
-  return "";
+  const bool low = lowest<kMinTransmission, high = highest> kMaxTransmission;
+  if (!low && !high) return "";
+  const double T = low ? lowest : highest, ax = low ? lx : hx, ay = low ? ly : hy;
+  return "needs a transmission of " + Fmt(T, 3) + " at (" + Fmt(ax, 3) + ", " + Fmt(ay, 3) +
+         ") deg (plausible " + Fmt(kMinTransmission, 3) + " to " + Fmt(kMaxTransmission, 3) +
+         " of the axis' over the recorded field)";
 }
 
 // The polarity: the output as designed, or inverted on the reference (the row's parameter).
-std::vector<Alternative> Polarities(bool) {
+std::vector<Alternative> Polarities(const SensorConfig&, bool) {
   Alternative as_designed;
   as_designed.to_light = [](Channels&, const double*) {};
   Alternative inverted;
@@ -115,7 +119,7 @@ std::vector<Mapping> Equivalents(const Mapping& m) {
 
 // The harness: the 24 orders of the channels, identity (the switch off) first; truthless, one per
 // class a free direction can tell apart.
-std::vector<Alternative> HarnessOrders(bool truthless) {
+std::vector<Alternative> HarnessOrders(const SensorConfig&, bool truthless) {
   const Mapping kIdentity{0, 1, 2, 3};
   std::vector<Alternative> out;
   for (const Mapping& m : Permutations()) {
@@ -148,7 +152,12 @@ std::vector<Alternative> HarnessOrders(bool truthless) {
   return out;
 }
 
-std::vector<Alternative> DetectorFamilies(bool truthless) {
+// The duo-lateral alternative stands for the tetra-lateral type too.
+constexpr const char* kLateralNote =
+    " or \"psd_tetralateral\" (the same outputs at half the level: the signal scale G absorbs the "
+    "difference)";
+
+std::vector<Alternative> DetectorFamilies(const SensorConfig&, bool truthless) {
   Alternative nominal;
   nominal.to_light = [](Channels&, const double*) {};
   if (truthless) return {nominal};
@@ -161,12 +170,37 @@ std::vector<Alternative> DetectorFamilies(bool truthless) {
     a.label = DetectorFamilyName(f);
     a.text = {{"sensor.detector", DetectorFamilyName(f)}};
     a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
-    if (f == DetectorFamily::kPsdDuoLateral)
-      a.setting +=
-          " or \"psd_tetralateral\" (the same outputs at half the level: the signal scale G "
-          "absorbs the difference)";
+    if (f == DetectorFamily::kPsdDuoLateral) a.setting += kLateralNote;
     a.to_light = [](Channels&, const double*) {};
     a.configure = [](SensorConfig& c) { c.detector.psd.active_size_mm = 2 * c.layout.HalfSize(); };
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::vector<Alternative> FamiliesOfAPsd(const SensorConfig& nominal, bool truthless) {
+  Alternative as_nominal;
+  as_nominal.to_light = [](Channels&, const double*) {};
+  if (truthless) return {as_nominal};
+  std::vector<Alternative> out = {as_nominal};
+  for (DetectorFamily f : {DetectorFamily::kQuadrant, DetectorFamily::kPsdPinCushion,
+                           DetectorFamily::kPsdDuoLateral}) {
+    // The lateral types are one alternative (as in DetectorFamilies); the nominal's own is none.
+    const bool lateral = [](DetectorFamily g) {
+      return g == DetectorFamily::kPsdDuoLateral || g == DetectorFamily::kPsdTetraLateral;
+    }(nominal.detector.family);
+    if (f == nominal.detector.family || (lateral && f == DetectorFamily::kPsdDuoLateral)) continue;
+    Alternative a;
+    a.on = true;
+    a.label = DetectorFamilyName(f);
+    a.text = {{"sensor.detector", DetectorFamilyName(f)}};
+    a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
+    if (f == DetectorFamily::kPsdDuoLateral) a.setting += kLateralNote;
+    a.to_light = [](Channels&, const double*) {};
+    if (f == DetectorFamily::kQuadrant)  // the PSD's side is still in c.detector.psd
+      a.configure = [](SensorConfig& c) {
+        c.layout.element_size_mm = 0.5 * (c.detector.psd.active_size_mm - c.layout.gap_mm);
+      };
     out.push_back(a);
   }
   return out;

@@ -28,17 +28,20 @@ std::string PedestalNonNegative(const FittedEffect& e);
 std::string TransmissionNearOne(const FittedEffect& e);
 
 // alternatives: the output as designed or inverted on the reference (the row's parameter).
-std::vector<Alternative> Polarities(bool truthless);
+std::vector<Alternative> Polarities(const SensorConfig& nominal, bool truthless);
 // alternatives: the 24 orders of the channels, identity (the switch off) first; truthless, one per
 // class a free direction can tell apart (the others differ from it by a rotation or reflection of
 // the square, which a free sun path absorbs).
 inline constexpr const char* kMappingKey = "effects.channel_swap.mapping";
-std::vector<Alternative> HarnessOrders(bool truthless);
+std::vector<Alternative> HarnessOrders(const SensorConfig& nominal, bool truthless);
 // alternatives: the nominal quadrant photodiode, or each PSD type (models/detector.h; the duo- and
 // tetra-lateral types as one: their outputs differ by a factor of 2, which G absorbs) over the
 // quadrant's outline (active side 2 (g/2 + s)), its resistance length the row's parameter. None
 // truthless: a free direction's start (the quadrant's ratios) does not hold for a PSD.
-std::vector<Alternative> DetectorFamilies(bool truthless);
+std::vector<Alternative> DetectorFamilies(const SensorConfig& nominal, bool truthless);
+// The other families of a PSD nominal: a quadrant photodiode over the PSD's outline (the nominal's
+// gap, the elements (side - gap) / 2), and the other PSD type (pin-cushion or lateral; truth mode).
+std::vector<Alternative> FamiliesOfAPsd(const SensorConfig& nominal, bool truthless);
 // not_tried: the detector family is an alternative of a quadrant nominal only; the PSD's own
 // rows (resistance length, distortion) are tried under a PSD nominal only.
 std::string OnlyForAQuadrant(const SensorConfig& nominal, const RecordingFacts& f);

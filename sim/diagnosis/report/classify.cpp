@@ -33,16 +33,19 @@ Classification Classify(const ClassifyInputs& in, const ClassifyPolicy& policy) 
   bool decisive = false;
   for (size_t i = 0; i < n; ++i)
     if (in.mismatch_removed[i] >= policy.decisive) c.found[i] = true, decisive = true;
+  const double ln_m = std::log(std::max(in.entries, 2.0));
+  auto score = [&](const DescribedScore& s) { return s.chi2_held_out + ln_m * s.parameters; };
   if (decisive) {
     c.tier = Tier::kFound;
+    if (in.decisive_described.any && in.final_described.any &&
+        score(in.final_described) < score(in.decisive_described))
+      c.found.assign(n, true);
     return c;
   }
   if (n == 0) {
     c.tier = in.final_described.any ? Tier::kDescribed : Tier::kUnexplained;
     return c;
   }
-  const double ln_m = std::log(std::max(in.entries, 2.0));
-  auto score = [&](const DescribedScore& s) { return s.chi2_held_out + ln_m * s.parameters; };
   if (in.nominal_described.any && score(in.nominal_described) < score(in.final_described)) {
     c.tier = Tier::kDescribed;
     c.nominal_signatures = true;

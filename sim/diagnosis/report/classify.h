@@ -8,7 +8,11 @@
 //  1. The final model fits to the noise (`fits`): explained, every named effect found.
 //  2. A named effect that removes at least `decisive` of the mismatch is found, whatever a
 //     description of the nominal model's residual scores; the others are partial, and what the
-//     final model leaves is described by its own signatures.
+//     final model leaves is described by its own signatures -- unless compared like with like
+//     they earn their place: the final model plus its signatures against the decisive effects'
+//     model (the others left out, refitted) plus its own, scored as in rule 3. A decisive
+//     inversion leaves a small share of the mismatch for the rest, so a share cannot tell; the
+//     held-out score can.
 //  3. Without a decisive effect the description replaces the partial fits only when compared like
 //     with like: the nominal model plus its signatures against the final model plus its own, each
 //     scored as its held-out chi^2 (whole-region blocks) plus ln(M) per fitted parameter (G, the
@@ -37,6 +41,8 @@ struct ClassifyInputs {
   double entries = 0;                    // M, the used entries (ln M per parameter)
   DescribedScore final_described;        // the final model plus its remainder's signatures
   DescribedScore nominal_described;      // the nominal model (G) plus its own signatures
+  // The decisive effects' model plus its own signatures (rule 2; `any` false: not computed).
+  DescribedScore decisive_described;
 };
 
 enum class Tier {

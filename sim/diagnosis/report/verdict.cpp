@@ -94,18 +94,28 @@ double NoiseLimit(const Diagnosis& out) {
          kPolicy.model_margin;
 }
 
+// A detector family in words: "a pin-cushion PSD", "a quadrant photodiode", ...
+std::string FamilyWords(DetectorFamily f) {
+  switch (f) {
+    case DetectorFamily::kQuadrant:
+      return "a quadrant photodiode";
+    case DetectorFamily::kPsdPinCushion:
+      return "a pin-cushion PSD";
+    default:
+      return "a duo- or tetra-lateral PSD";
+  }
+}
+
 // The verdict's first sentence when the detector family was found (everything else was fitted
 // under it): the family from the fitted model, L from the effect's parameters; else empty.
-std::string FamilySentence(const Diagnosis& out) {
+std::string FamilySentence(const Diagnosis& out, const SensorConfig& nominal) {
   for (const AddedEffect& e : out.effects) {
-    if (e.name != "detector_family") continue;
+    if (e.name != "detector_family" && e.name != "detector_family_of_psd") continue;
     const DetectorFamily f = out.fitted.sensor.detector.family;
-    std::string s =
-        std::string("The recording follows ") +
-        (f == DetectorFamily::kPsdPinCushion ? "a pin-cushion PSD" : "a duo- or tetra-lateral PSD");
+    std::string s = "The recording follows " + FamilyWords(f);
     for (const FittedParameter& p : e.params)
       if (p.key == "sensor.psd.resistance_length_mm") s += " (L = " + Fmt(p.value, 4) + " mm)";
-    return s + ", not a quadrant photodiode. ";
+    return s + ", not " + FamilyWords(nominal.detector.family) + ". ";
   }
   return "";
 }
@@ -221,7 +231,7 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       << " samples' directions were held at the edge of the field where three elements can be lit"
          " (|tan alpha| <= "
       << Fmt(out.field_edge_tan, 3) << "): the model does not place them inside it.)";
-  out.verdict = FamilySentence(out) + v.str();
+  out.verdict = FamilySentence(out, nominal) + v.str();
 }
 
 }  // namespace quadsun::diagnosis

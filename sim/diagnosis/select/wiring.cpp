@@ -99,7 +99,7 @@ bool WiringStep(const Context& ctx, State& s, double baseline_excess) {
     if (e.alternatives && std::count(ctx.library.begin(), ctx.library.end(), &e) &&
         !InNominal(e, ctx.Nominal()) && NotTriedReason(ctx, e).empty()) {
       w.rows.push_back(&e);
-      w.alts.push_back(e.alternatives(opt.truthless));
+      w.alts.push_back(e.alternatives(ctx.Nominal(), opt.truthless));
     }
   if (w.rows.empty() || !(s.cur.quality.rms_V > kPolicy.gross_misfit * ctx.G0)) return false;
   ctx.Say("wiring: polarity and channel orders");

@@ -226,7 +226,7 @@ SparseRow Row(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
     for (int a = 0; a < 4; ++a) row.idx[a] = j + a;
   }
   if (t.form == SignatureForm::kMultiplicative)
-    for (int a = 0; a < row.n; ++a) row.val[a] *= d.model[k][i];
+    for (int a = 0; a < row.n; ++a) row.val[a] *= d.model[k][i] - d.reference_V;
   return row;
 }
 
@@ -295,7 +295,7 @@ NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vect
     const int fold = folds[k];
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i]) continue;
-      const double m = t.FitsGain() ? d.model[k][i] : 0.0, e = r[4 * k + i];
+      const double m = t.FitsGain() ? d.model[k][i] - d.reference_V : 0.0, e = r[4 * k + i];
       n.g[fold] += m * m;
       n.h[fold] += m * e;
       if (!t.InScope(i)) continue;
@@ -520,7 +520,7 @@ std::string Words(const Signature& s, const Prepared& p) {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, lo = 1e300, hi = -1e300;
     for (size_t k = 0; k < p.N; ++k) {
       if (!d.use[4 * k + i]) continue;
-      const double x = d.model[k][i], y = (1 + s.scale) * x + Value(p, s, k, i);
+      const double x = d.model[k][i], y = x + s.scale * (x - d.reference_V) + Value(p, s, k, i);
       sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
@@ -570,7 +570,8 @@ std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d
   const Prepared p = Prepare(d);
   std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});
   for (size_t k = 0; k < p.N; ++k)
-    for (int i = 0; i < 4; ++i) v[k][i] = s.scale * d.model[k][i] + Value(p, s, k, i);
+    for (int i = 0; i < 4; ++i)
+      v[k][i] = s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
   return v;
 }
 
@@ -687,7 +688,7 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     for (size_t k = 0; k < p.N; ++k)
       for (int i = 0; i < 4; ++i) {
         if (!d.use[4 * k + i]) continue;
-        r[4 * k + i] -= s.scale * d.model[k][i];
+        r[4 * k + i] -= s.scale * (d.model[k][i] - d.reference_V);
         if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) continue;
         const double v = Value(p, s, k, i);
         ss += v * v, ++n;

@@ -5,7 +5,8 @@
 // For entry (sample k, channel i) with recorded value y_ki and the final model's expected value
 // m_ki, the residual r_ki = y_ki - m_ki is modelled as
 //   additive:        r_ki = f(x_ki)
-//   multiplicative:  r_ki = m_ki f(x_ki)
+//   multiplicative:  r_ki = l_ki f(x_ki),  l_ki = m_ki - V_0 the light's part of the model
+// (V_0 the reference of an inverted output, else 0: models/empirical.h)
 // over one variable x:
 //   level          x = m_ki, the channel's own modelled signal (a transfer curve)
 //   direction      x = (tan alpha_x, tan alpha_y) of sample k (the sun in the sensor frame)
@@ -65,6 +66,9 @@ struct SignatureData {
   std::vector<double> t;             // [s]; empty: none (time is then the sample order)
   std::vector<double> T;             // [deg C]; empty: no temperature
   double sigma = 0;                  // noise per entry [V]
+  // V_0: the inverted output's reference [V] (0 without one); a multiplicative form and the
+  // common gain scale m - V_0, the part of the model that follows the light.
+  double reference_V = 0;
   // Degrees of freedom of the model's fit (used entries less its parameters): the held-out
   // figures' denominator, as the report's chi^2/dof; 0: the used entries.
   double dof = 0;

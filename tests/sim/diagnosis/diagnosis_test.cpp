@@ -88,12 +88,12 @@ std::vector<ConcealCase> Cases() {
     } else if (e == "stray_light_orbit2" || e == "stray_light_period") {
       // the second harmonic, or the period 5 % shorter than the nominal, once the first is in
       v.push_back({e, "thermal_orbit.toml", {"stray_light_orbit", e}});
-    } else if (e == "psd_distortion") {  // a PSD's own effect, under a PSD nominal
+    } else if (e == "psd_distortion" || e == "detector_family_of_psd") {  // under a PSD nominal
       v.push_back({e, "psd_grid.toml", {e}});
     } else if (e == "psd_resistance_length") {
       // Only h / L is identifiable while the spot is inside the area:
       // Diagnosis.APsdResistanceLengthIsAmbiguousWithTheHeight below.
-    } else if (e == "angular_response2") {  // the curvature, once the tilt is in
+    } else if (e == "angular_response2") {  // the curvature with the tilt (its plant has both)
       v.push_back({e, "grid.toml", {"angular_response", e}});
     } else {
       v.push_back({e, "grid.toml", {e}});
@@ -476,6 +476,35 @@ TEST(Diagnosis, AQuadrantNominalOnAPsdRecordingNamesTheDetectorFamily) {
         name == "detector_family" && why.find("alternatives of a quadrant") != std::string::npos;
   EXPECT_TRUE(listed);
   EXPECT_TRUE(p.effects.empty()) << p.verdict;
+}
+
+// The reverse: a PSD nominal on a quadrant photodiode's recording (of the PSD's 3 mm outline, the
+// nominal's gap) names the quadrant; a duo-lateral PSD's recording under the pin-cushion nominal
+// names the lateral type.
+TEST(Diagnosis, APsdNominalOnAQuadrantRecordingNamesTheQuadrant) {
+  const Scenario nominal = LoadScenario(kScen + "psd_grid.toml");
+  Scenario quadrant = nominal;
+  quadrant.sensor.detector.family = DetectorFamily::kQuadrant;
+  quadrant.sensor.layout.element_size_mm = 0.5 * (3.0 - quadrant.sensor.layout.gap_mm);
+  const Diagnosis d = Diagnose(nominal, Record(quadrant), DiagnosisOptions{});
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "detector_family_of_psd");
+  EXPECT_EQ(d.effects[0].setting, "sensor.detector = \"quadrant\"");
+  EXPECT_EQ(
+      d.verdict.rfind("The recording follows a quadrant photodiode, not a pin-cushion PSD.", 0), 0u)
+      << d.verdict;
+  EXPECT_EQ(d.fitted.sensor.detector.family, DetectorFamily::kQuadrant);
+  EXPECT_TRUE(d.explained) << d.verdict;
+  Scenario lateral = nominal;
+  lateral.sensor.detector.family = DetectorFamily::kPsdDuoLateral;
+  const Diagnosis l = Diagnose(nominal, Record(lateral), DiagnosisOptions{});
+  ASSERT_FALSE(l.effects.empty()) << l.verdict;
+  EXPECT_EQ(l.effects[0].setting.rfind("sensor.detector = \"psd_duolateral\" or", 0), 0u)
+      << l.verdict;
+  EXPECT_EQ(l.verdict.rfind(
+                "The recording follows a duo- or tetra-lateral PSD, not a pin-cushion PSD.", 0),
+            0u)
+      << l.verdict;
 }
 
 }  // namespace

@@ -323,9 +323,8 @@ Recording Lines(const Twin& tw, bool odd) {
 // is found with its reference and the detector family with it (the wiring step's combination: a
 // pin-cushion PSD, not the nominal quadrant), what the library's PSD does not reproduce described
 // (this twin's total is the quadrant elements' sum, without the light the gaps would lose: a PSD
-// collects it), and the fitted
-// scenario, trained on the even lines, predicts the odd lines better than the nominal model and
-// than the same model without its signatures.
+// collects it), and the fitted scenario, trained on the even lines, predicts the odd lines at the
+// noise, better than the nominal model and than the same model without its signatures.
 TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
   const Twin tw = TurntableTwin();
   const Recording train = Lines(tw, false), test = Lines(tw, true);
@@ -348,7 +347,9 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
   EXPECT_FALSE(d.signatures_replace_partial);
   EXPECT_EQ(d.signatures[0].validation, "whole lines or passes");
   EXPECT_EQ(d.signatures[0].blocks, 15u);  // the even lines
-  EXPECT_GE(d.signatures[0].held_out_removed, 0.9) << d.signatures[0].text;
+  // The library may fit the light the twin's gaps lose (a function of the direction common to all
+  // channels) as an angular response; the signatures then describe a smaller remainder, so their
+  // share of it is not the measure: the held-out lines' chi^2/dof below is.
   // fitted.toml on the held-out lines, against the nominal model (G as the baseline fitted it).
   const std::string dir = (std::filesystem::temp_directory_path() / "quadsun_twin").string();
   std::filesystem::remove_all(dir);
@@ -377,6 +378,126 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
               n, b, a);
   EXPECT_LT(a, b) << d.signatures[0].text;
   EXPECT_LT(b, n);
+  EXPECT_LT(a, 1.1) << d.signatures[0].text;  // at the noise (spread 0.009 on 23 780 entries)
+}
+
+// Issue 34's recording shaped like the real one, made from the forward model: the PSD of
+// scenarios/psd_foresail1.toml (pin-cushion, 4 mm, L = 4.5 mm) with vignetting (the light falling
+// by 40 % at 27 deg off axis: T = 1 + c (tan^2 alpha_x + tan^2 alpha_y), c = -0.4 / tan^2 27 deg),
+// an inverting front end on a 2 V reference, 29 beta lines x 41 alpha steps x 10 samples at 10 Hz,
+// the total light drifting with time (a lamp's: 1 + 0.13 sin(2 pi t / 500 s), lines differing by up
+// to 30 %), 3 mV noise. `nominal_overrides` set the nominal model.
+Twin PsdTurntableTwin(const std::vector<std::string>& nominal_overrides, double fall = 0.4,
+                      double lamp_amplitude = 0.13) {
+  const std::string scen = QUADSUN_SOURCE_DIR "/scenarios/psd_foresail1.toml";
+  const double c = -fall / std::pow(std::tan(27 * M_PI / 180), 2), ref = 2.0, d = M_PI / 180;
+  SensorConfig truth =
+      LoadScenario(scen, {"effects.noise.enabled=false", "effects.adc.enabled=false",
+                          "effects.angular_response.enabled=true",
+                          "effects.angular_response.coefficients=[0, 0, " + std::to_string(c) +
+                              ", 0, " + std::to_string(c) + "]"})
+          .sensor;
+  std::vector<std::string> o = {"effects.noise.sigma_V=0.003", "effects.adc.enabled=false"};
+  o.insert(o.end(), nominal_overrides.begin(), nominal_overrides.end());
+  Twin tw;
+  tw.nominal = LoadScenario(scen, o);
+  std::mt19937_64 rng(34);
+  std::normal_distribution<double> noise(0, 0.003);
+  tw.rec.path = "PSD turntable twin (test)";
+  for (int b = 0; b < 29; ++b)
+    for (int a = -20; a <= 20; ++a)
+      for (int r = 0; r < 10; ++r) {
+        const double beta = (-18 + 36.0 * b / 28) * d, alpha = a * d;
+        const Eigen::Vector3d sun(std::sin(alpha) * std::cos(beta), std::sin(beta),
+                                  std::cos(alpha) * std::cos(beta));
+        const double t = 0.1 * double(tw.rec.sun.size());
+        const double lamp = 1 + lamp_amplitude * std::sin(2 * M_PI * t / 500);
+        const Channels q = NoiselessSignals(truth, sun);
+        Channels v;
+        for (int i = 0; i < 4; ++i) v[i] = ref - lamp * q[i] + noise(rng);
+        tw.rec.sun.push_back(sun);
+        tw.rec.signals.push_back(v);
+        tw.rec.t_s.push_back(t);
+        tw.line.push_back(b);
+      }
+  tw.rec.has_sun = true;
+  return tw;
+}
+
+// The chi^2/dof of configuration c on recording r (noise sigma_V), its own time stamps.
+double Chi2Dof(SensorConfig c, const Recording& r, double sigma_V) {
+  c.electronics.noise.enabled = c.electronics.adc.enabled = false;
+  AttitudeSet set;
+  for (size_t k = 0; k < r.sun.size(); ++k)
+    set.sun.push_back(r.sun[k]), set.t_s.push_back(r.t_s[k]);
+  const SweepResults m = RunSweep(c, set, 1, 2, false);
+  double ss = 0;
+  for (size_t k = 0; k < r.signals.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      ss += std::pow((r.signals[k][i] - m.signals_V[4 * k + i]) / sigma_V, 2);
+  return ss / (4.0 * r.signals.size());
+}
+
+// With the PSD nominal, trained on the even lines: the inversion is found with its reference, the
+// vignetting fitted with its truth (c20 = c02 = -1.540, the library and the description fitted
+// together: fitted first, the vignetting across the lines took half of the lamp's drift along the
+// raster), the lamp's drift described as a function of time common to all channels and
+// multiplicative (on the light, which the inverting front end subtracts from its reference), and
+// the fitted scenario predicts the odd lines at the noise.
+TEST(Honesty, PsdTurntableTwinFindsInversionAndVignettingAndDescribesTheLamp) {
+  const Twin tw = PsdTurntableTwin({});
+  const Recording train = Lines(tw, false), test = Lines(tw, true);
+  const Diagnosis d = Diagnose(tw.nominal, train, {});
+  std::printf("PSD turntable twin: %s\n", d.verdict.c_str());
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "inverted_output") << d.verdict;
+  ASSERT_EQ(d.effects[0].params.size(), 1u);
+  EXPECT_NEAR(d.effects[0].params[0].value, 2.0, 5 * d.effects[0].params[0].sigma) << d.verdict;
+  // The vignetting, found or partial (the verdict's tier), with its truth.
+  std::vector<AddedEffect> all = d.effects;
+  all.insert(all.end(), d.partial.begin(), d.partial.end());
+  const auto vig = std::find_if(all.begin(), all.end(),
+                                [](const AddedEffect& e) { return e.name == "angular_response2"; });
+  ASSERT_NE(vig, all.end()) << d.verdict;
+  const double c = -0.4 / std::pow(std::tan(27 * M_PI / 180), 2);
+  for (const FittedParameter& p : vig->params) {
+    std::printf("%s %.5f +- %.5f\n", p.key.c_str(), p.value, p.sigma);
+    const double truth = p.key.find("[3]") != std::string::npos ? 0.0 : c;  // [3]: c11
+    EXPECT_NEAR(p.value, truth, 0.01 * std::abs(c)) << p.key;
+  }
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  const SignatureFound& f = d.signatures[0];
+  std::printf("signature: %s\n", f.text.c_str());
+  EXPECT_EQ(f.variable, "time") << f.text;
+  EXPECT_EQ(f.form, "multiplicative") << f.text;
+  EXPECT_TRUE(f.common) << f.text;
+  EXPECT_EQ(f.channels, "ABCD") << f.text;
+  EXPECT_GE(f.held_out_removed, 0.9) << f.text;
+  // fitted.toml on the odd lines (never seen): at the noise (the spread of chi^2/dof on 23 780
+  // entries is 0.009; the margin is the lamp function's interpolation between the trained lines).
+  const std::string dir = (std::filesystem::temp_directory_path() / "quadsun_psd_twin").string();
+  std::filesystem::remove_all(dir);
+  WriteDiagnosisReport(dir, d);
+  const SensorConfig with = LoadScenario(dir + "/fitted.toml", {"attitudes.kind=grid"}).sensor;
+  std::filesystem::remove_all(dir);
+  SensorConfig without = with;
+  without.electronics.empirical.enabled = false;
+  const double a = Chi2Dof(with, test, 0.003), b = Chi2Dof(without, test, 0.003);
+  std::printf("odd lines: chi2/dof fitted without the signature %.4g, with it %.4g\n", b, a);
+  EXPECT_LT(a, 1.1);
+  EXPECT_LT(a, b / 50);
+}
+
+// The same recording under a quadrant nominal of the PSD's outline: the detector family is named.
+TEST(Honesty, PsdTurntableTwinUnderAQuadrantNominalNamesTheFamily) {
+  const Twin tw = PsdTurntableTwin(
+      {"sensor.detector=\"quadrant\"", "sensor.element_size_mm=1.985", "sensor.gap_mm=0.03"});
+  const Diagnosis d = Diagnose(tw.nominal, Lines(tw, false), {});
+  std::printf("PSD turntable twin, quadrant nominal: %s\n", d.verdict.c_str());
+  ASSERT_GE(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "inverted_output") << d.verdict;
+  EXPECT_EQ(d.effects[1].name, "detector_family") << d.verdict;
+  EXPECT_EQ(d.effects[1].setting, "sensor.detector = \"psd_pincushion\"") << d.verdict;
 }
 
 // A channel stuck at 0.9 V on a spinning-satellite recording (6000 samples): the signature names

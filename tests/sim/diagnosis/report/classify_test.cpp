@@ -23,6 +23,26 @@ TEST(Classify, DecisiveEffectIsFoundWhateverADescriptionScores) {
   EXPECT_FALSE(c.nominal_signatures);
 }
 
+// After a decisive inversion (98 %) an effect that removes 1 % of the nominal's mismatch is found
+// when, like with like, the final model and its description beat the decisive effect's model and
+// its own; not when they do not.
+TEST(Classify, EffectsAfterADecisiveOneAreFoundWhenTheyBeatItsDescription) {
+  ClassifyInputs in;
+  in.entries = kM;
+  in.mismatch_removed = {0.98, 0.01};
+  in.final_described = {true, 4.8e4, 1 + 1 + 3 + 14};
+  in.decisive_described = {true, 6.0e4, 1 + 1 + 14 + 169};
+  Classification c = Classify(in);
+  EXPECT_EQ(c.tier, Tier::kFound);
+  EXPECT_EQ(c.found, (std::vector<bool>{true, true}));
+  in.decisive_described = {true, 4.8e4, 1 + 1 + 14};  // as good with three fewer parameters
+  c = Classify(in);
+  EXPECT_EQ(c.found, (std::vector<bool>{true, false}));
+  in.decisive_described = {};  // not computed
+  c = Classify(in);
+  EXPECT_EQ(c.found, (std::vector<bool>{true, false}));
+}
+
 // Partial fits (30 % and 20 %) that a description of the nominal residual models better, like with
 // like and after the parameter margin: the description replaces them.
 TEST(Classify, DescriptionReplacesPartialFitsItBeats) {
