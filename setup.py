@@ -1,4 +1,5 @@
-"""pip's route to the quadsun package: CMake builds the extension quadsun._quadsun (the same target
+"""pip's route to the quadsun package (pyproject.toml names this file's setuptools as the build
+backend and holds the metadata): CMake builds the extension quadsun._quadsun (the same target
 as the CMake build, python/CMakeLists.txt) and setuptools packages it with python/quadsun/.
 
     pip install --no-build-isolation .                  # into the environment
@@ -42,18 +43,20 @@ class CMakeBuild(build_ext):
             sys.exit(f"setup.py: {built} was not built (a build tree for another Python?)")
         out.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, out)
+        # The shipped scenarios as package data (quadsun.scenario(name)), from the one copy in
+        # the repository's scenarios/ (not duplicated under python/).
+        shutil.copytree(ROOT / "scenarios", out.parent / "scenarios", dirs_exist_ok=True)
 
 
+# The metadata is pyproject.toml's ([project]); the version, dynamic there, is CMake's project
+# version, and the build is CMake's (CMakeBuild above).
 setup(
-    name="quadsun",
     version=VERSION,
-    description="Physics-based simulator of pinhole sun sensors on a quadrant photodiode",
     packages=["quadsun"],
     package_dir={"": "python"},
     package_data={"quadsun": ["py.typed"]},
     ext_modules=[Extension("quadsun._quadsun", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
     options={"build": {"build_base": "build/setuptools"}, "egg_info": {"egg_base": "build"}},
-    python_requires=">=3.11",  # tomllib
     zip_safe=False,
 )

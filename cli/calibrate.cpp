@@ -56,7 +56,7 @@ Action AddCalibrate(CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "No progress line and no summary on stderr");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
-    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    const Scenario sc = LoadScenario(ShippedScenario(o->scenario), o->sets);
     o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
     ProgressLine line("quadsun calibrate", o->quiet);
     CalibrationSet set;

@@ -2,6 +2,7 @@
 // One function per subcommand: each registers its options on the app and returns the action.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace quadsun::cli {
 
@@ -17,5 +18,12 @@ Action AddTestvectors(CLI::App& app);
 Action AddDiagnose(CLI::App& app);
 Action AddConceal(CLI::App& app);
 Action AddProcess(CLI::App& app);
+
+// A scenario argument: the path as given when it exists, else the scenario shipped with quadsun of
+// that name ("horyu4", "horyu4.toml", "diagnosis/grid", or a checkout-relative
+// "scenarios/horyu4.toml" run from another folder) from the installed share folder
+// (P/share/quadsun/scenarios beside P/bin/quadsun) or the source tree's; else as given (the reader
+// then reports it).
+std::string ShippedScenario(const std::string& arg);
 
 }  // namespace quadsun::cli

@@ -74,7 +74,7 @@ Action AddDiagnose(CLI::App& app) {
     // Truthless: the nominal scenario's attitude set is not used (nor its attitude file needed).
     std::vector<std::string> sets = o->sets;
     if (o->d.truthless) sets.push_back("attitudes.kind=grid");
-    const Scenario sc = LoadScenario(o->scenario, sets);
+    const Scenario sc = LoadScenario(ShippedScenario(o->scenario), sets);
     const ChannelMap map = o->rec.Map();
     Recording rec = [&] {
       try {
@@ -132,7 +132,7 @@ Action AddConceal(CLI::App& app) {
   sub->add_option("--truth", o->truth, "Also write the true scenario (TOML)");
   sub->add_option("--threads", o->threads, "OpenMP threads (0: default)");
   return [o]() {
-    const Scenario nominal = LoadScenario(o->scenario, o->sets);
+    const Scenario nominal = LoadScenario(ShippedScenario(o->scenario), o->sets);
     Scenario truth = ConcealEffects(nominal, SplitList(o->effects));
     if (!o->truth_sets.empty())  // re-read the planted model with the overrides applied
       truth = ParseScenario(ScenarioToToml(truth), nominal.source + " (planted)", o->truth_sets);

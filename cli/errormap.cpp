@@ -65,7 +65,7 @@ Action AddErrormap(CLI::App& app) {
                 "Continue an interrupted map from the last block it finished (<out>.tmp)");
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
-    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    const Scenario sc = LoadScenario(ShippedScenario(o->scenario), o->sets);
     CheckMapLimits(o->radius, o->threshold, "--");
     ProgressLine line("quadsun errormap", o->quiet);
     const std::string out = o->out.empty() ? sc.name + "_errormap.h5" : o->out;

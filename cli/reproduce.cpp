@@ -25,6 +25,7 @@ Action AddReproduce(CLI::App& app) {
       ->default_val(121);
   sub->add_option("--threads", o->r.threads, "OpenMP threads (0: default)");
   return [o]() {
+    o->r.scenario = ShippedScenario(o->r.scenario);  // the default from any folder
     const std::string md = RunReproduction(o->r);
     if (!o->doc.empty()) ReplaceGeneratedSection(o->doc, md);
     std::cout << md;

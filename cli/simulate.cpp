@@ -55,7 +55,7 @@ Action AddSimulate(CLI::App& app) {
     const Precision precision = ParsePrecision(o->precision);
     if (csv && precision != Precision::kFloat64)
       throw InputError("--precision " + o->precision + " is for HDF5 files (a CSV is text)");
-    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    const Scenario sc = LoadScenario(ShippedScenario(o->scenario), o->sets);
     const auto t0 = std::chrono::steady_clock::now();
     ProgressLine line("quadsun simulate", o->quiet);
     // Refused before anything is generated when it cannot be done (sim/run/resources.h).

@@ -26,7 +26,7 @@ Action AddTestvectors(CLI::App& app) {
       "Calibration file (default: the polynomial calibrated on the scenario, noise seed + 1)");
   sub->add_option("--out-dir", o->out_dir, "Folder for test_vectors.csv, .h5, .h")->required();
   return [o]() {
-    const Scenario sc = LoadScenario(o->scenario, o->sets);
+    const Scenario sc = LoadScenario(ShippedScenario(o->scenario), o->sets);
     Calibration cal;
     if (!o->calibration.empty()) {
       cal = ReadCalibration(o->calibration);

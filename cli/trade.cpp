@@ -65,7 +65,7 @@ Action AddTrade(CLI::App& app) {
     std::vector<std::string> sets = o->sets;
     sets.push_back("attitudes.alpha_x_deg.n=" + std::to_string(o->grid));
     sets.push_back("attitudes.alpha_y_deg.n=" + std::to_string(o->grid));
-    const Scenario base = LoadScenario(o->scenario, sets);
+    const Scenario base = LoadScenario(ShippedScenario(o->scenario), sets);
     if (!base.attitudes.As<GridAttitudes>())
       throw InputError(o->scenario + ": trade studies need attitudes.kind = \"grid\"");
     auto axis = [&](const char* name, const std::string& spec_text, double fallback,

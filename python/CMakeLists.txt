@@ -1,6 +1,7 @@
 # The Python package `quadsun` for Debian's python3 (numpy from python3-numpy): the extension
 # quadsun._quadsun and the pure-Python files of python/quadsun/ (__init__.py, _api.py — the API —,
-# py.typed) laid out together in build/python/quadsun/, so that
+# py.typed) and the shipped scenarios (scenarios/ as quadsun/scenarios/) laid out together in
+# build/python/quadsun/, so that
 #   PYTHONPATH=build/python /usr/bin/python3 -c "import quadsun"
 # works from the build tree, `cmake --install` installs the package into
 # QUADSUN_PYTHON_INSTALL_DIR under the prefix, and `pip install .` (setup.py) builds this target.
@@ -22,6 +23,13 @@ set(_quadsun_package_files __init__.py _api.py py.typed)
 foreach(f ${_quadsun_package_files})
   configure_file(quadsun/${f} ${_quadsun_package_dir}/${f} COPYONLY)
 endforeach()
+# The shipped scenarios as package data (quadsun.scenario(name)): scenarios/*.toml and its
+# subfolders' (the data files they name, e.g. diagnosis/thermal_raster.csv, with them).
+file(GLOB_RECURSE _quadsun_scenario_files RELATIVE ${PROJECT_SOURCE_DIR}/scenarios
+  CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*)
+foreach(f ${_quadsun_scenario_files})
+  configure_file(${PROJECT_SOURCE_DIR}/scenarios/${f} ${_quadsun_package_dir}/scenarios/${f} COPYONLY)
+endforeach()
 
 # Debian's layout for a prefix install (/usr/local/lib/python3/dist-packages is on Debian's
 # sys.path); pip (setup.py) passes its own.
@@ -32,3 +40,5 @@ install(TARGETS quadsun_python LIBRARY DESTINATION ${QUADSUN_PYTHON_INSTALL_DIR}
 list(TRANSFORM _quadsun_package_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/quadsun/)
 install(FILES ${_quadsun_package_files} DESTINATION ${QUADSUN_PYTHON_INSTALL_DIR}/quadsun
   COMPONENT python)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenarios/
+  DESTINATION ${QUADSUN_PYTHON_INSTALL_DIR}/quadsun/scenarios COMPONENT python)

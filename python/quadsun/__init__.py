@@ -7,7 +7,7 @@ docs/python.md for the tour and the result types.
 Examples
 --------
 >>> import quadsun
->>> s = quadsun.Scenario.load("scenarios/horyu4.toml")  # doctest: +SKIP
+>>> s = quadsun.scenario("horyu4")    # a shipped scenario, from any folder  # doctest: +SKIP
 >>> out = s.simulate()                                   # doctest: +SKIP
 >>> out["signals"].shape, out.units["signals"]           # doctest: +SKIP
 ((3721, 4), 'V')
@@ -30,13 +30,15 @@ from ._api import (  # noqa: F401
     diagnose,
     effects,
     errormap,
+    scenario,
+    scenarios,
 )
 from ._quadsun import __version__  # noqa: F401
 
 __all__ = [
     "Error", "BadValueError", "BadTypeError", "BadKeyError", "MissingFileError", "Status",
     "Flags", "Results", "Scenario", "Calibration", "PIECES", "UNITS", "areas", "calibrate",
-    "errormap", "diagnose", "effects", "__version__",
+    "errormap", "diagnose", "effects", "scenario", "scenarios", "__version__",
 ]
 
 # The public names belong to the package (reprs, messages and pickling say quadsun.X).

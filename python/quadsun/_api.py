@@ -14,6 +14,7 @@ import numbers
 import os
 import re
 import tomllib
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -638,6 +639,64 @@ class Scenario(_Native):
 
 def _scenario_from_state(state: tuple) -> Scenario:
     return Scenario(_core.Scenario.from_state(state))
+
+
+_SCENARIOS = Path(__file__).resolve().parent / "scenarios"
+
+
+def scenarios() -> list[str]:
+    """The names of the scenarios shipped with the package, for :func:`scenario`.
+
+    Returns
+    -------
+    list of str
+        Sorted names relative to the package's ``scenarios`` folder, without ``.toml``:
+        ``"horyu4"``, ``"psd_foresail1"``, ``"diagnosis/grid"``, ...
+
+    Examples
+    --------
+    >>> "horyu4" in quadsun.scenarios()              # doctest: +SKIP
+    True
+    """
+    if not _SCENARIOS.is_dir():
+        return []
+    return sorted(p.relative_to(_SCENARIOS).with_suffix("").as_posix()
+                  for p in _SCENARIOS.rglob("*.toml"))
+
+
+def scenario(name: str, sets: Sequence[str] = ()) -> "Scenario":
+    """Load a scenario shipped with the package by name, from any working folder.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`scenarios` (e.g. ``"horyu4"``, ``"diagnosis/grid"``); a trailing ``.toml``
+        is accepted.
+    sets : sequence of str, optional
+        Overrides, as for :meth:`Scenario.load`.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    BadKeyError
+        (a KeyError) when no shipped scenario has that name; the message lists the names.
+
+    Examples
+    --------
+    >>> quadsun.scenario("horyu4").get("sensor.height_mm")   # doctest: +SKIP
+    3.16
+    """
+    if not isinstance(name, str):
+        raise BadTypeError(f"scenario: name must be a str, got {type(name).__name__}")
+    stem = name[:-5] if name.endswith(".toml") else name
+    names = scenarios()
+    if stem not in names:
+        raise BadKeyError(f"scenario: no shipped scenario {name!r}; the package has: "
+                       f"{', '.join(names) if names else 'none (scenarios folder missing)'}")
+    return Scenario.load(_SCENARIOS / (stem + ".toml"), sets)
 
 
 def effects() -> dict[str, list[tuple[str, str, Any]]]:

@@ -19,6 +19,11 @@ print(quadsun.__file__)
 print(quadsun.__version__)
 s = quadsun.Scenario.load(sys.argv[1], ["attitudes.alpha_x_deg.n=5", "attitudes.alpha_y_deg.n=5"])
 print(s.simulate()["signals"].shape)
+# The shipped scenarios, found from this folder (outside the source tree) by name.
+names = quadsun.scenarios()
+assert {"horyu4", "psd_foresail1", "diagnosis/thermal_orbit"} <= set(names), names
+t = quadsun.scenario("diagnosis/thermal_orbit")  # names a CSV beside it, shipped with it
+print(t.simulate()["signals"].shape[1])
 """
 
 
@@ -56,6 +61,20 @@ def test_cmake_install_into_a_prefix(tmp_path):
     assert lines[0].startswith(str(prefix)), lines
     assert lines[1] == version()
     assert lines[2] == "(25, 4)"
+    assert lines[3] == "4"
+    # The command line names a shipped scenario from any folder, its own default included.
+    run = subprocess.run([str(cli), "simulate", "horyu4", "--set", "attitudes.alpha_x_deg.n=3",
+                          "--set", "attitudes.alpha_y_deg.n=3", "--out", str(tmp_path / "y.csv")],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    run = subprocess.run([str(cli), "reproduce", "--grid", "31"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    run = subprocess.run([str(cli), "simulate", "no_such_scenario", "--out",
+                          str(tmp_path / "z.csv")], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 2 and "no_such_scenario: cannot open file" in run.stderr, run.stderr
+    assert not (tmp_path / "z.csv").exists()
 
 
 def test_pip_install_into_a_target_folder(tmp_path):
@@ -71,3 +90,10 @@ def test_pip_install_into_a_target_folder(tmp_path):
     assert lines[0].startswith(str(target)), lines
     assert lines[1] == version()
     assert lines[2] == "(25, 4)"
+    assert lines[3] == "4"
+    # pyproject.toml's metadata (PEP 621), as pip recorded it.
+    meta = next(target.glob("quadsun-*.dist-info")) / "METADATA"
+    text = meta.read_text()
+    for field in ("Name: quadsun", f"Version: {version()}", "Requires-Python: >=3.11",
+                  "Requires-Dist: numpy", "Provides-Extra: xarray"):
+        assert field in text, (field, text[:2000])

@@ -398,3 +398,19 @@ def test_a_psd_scenario_simulates_calibrates_and_processes():
     est = quadsun.calibrate(s).process(r["signals"])
     assert np.all(est["valid"])
     np.testing.assert_allclose(est["sun"], r["sun"], rtol=0, atol=1e-9)
+
+
+def test_shipped_scenarios_are_found_by_name_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # outside the source tree
+    names = quadsun.scenarios()
+    source = Path(__file__).resolve().parents[2] / "scenarios"
+    assert names == sorted(p.relative_to(source).with_suffix("").as_posix()
+                           for p in source.rglob("*.toml"))
+    a = quadsun.scenario("psd_foresail1")
+    b = quadsun.Scenario.load(source / "psd_foresail1.toml")
+    assert a.to_toml() == b.to_toml()
+    assert quadsun.scenario("horyu4.toml", ["sensor.height_mm=4"]).get("sensor.height_mm") == 4
+    with pytest.raises(KeyError, match="no shipped scenario 'horyu5'.*horyu4"):
+        quadsun.scenario("horyu5")
+    with pytest.raises(TypeError):
+        quadsun.scenario(4)
