@@ -152,26 +152,36 @@ std::vector<Alternative> HarnessOrders(const SensorConfig&, bool truthless) {
   return out;
 }
 
-// The duo-lateral alternative stands for the tetra-lateral type too.
-constexpr const char* kLateralNote =
-    " or \"psd_tetralateral\" (the same outputs at half the level: the signal scale G absorbs the "
-    "difference)";
+// The alternative "the detector is of family f" (its configure set by the caller); the
+// duo-lateral one stands for the tetra-lateral type too (the same outputs at half the level).
+Alternative FamilyAlternative(DetectorFamily f) {
+  Alternative a;
+  a.on = true;
+  a.label = DetectorFamilyName(f);
+  a.text = {{"sensor.detector", DetectorFamilyName(f)}};
+  a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
+  if (f == DetectorFamily::kPsdDuoLateral)
+    a.setting +=
+        " or \"psd_tetralateral\" (the same outputs at half the level: the signal scale G "
+        "absorbs the difference)";
+  a.to_light = [](Channels&, const double*) {};
+  return a;
+}
+
+// The nominal family: the first alternative, the row's switch off.
+Alternative NominalFamily() {
+  Alternative a;
+  a.to_light = [](Channels&, const double*) {};
+  return a;
+}
 
 std::vector<Alternative> DetectorFamilies(const SensorConfig&, bool truthless) {
-  Alternative nominal;
-  nominal.to_light = [](Channels&, const double*) {};
-  if (truthless) return {nominal};
-  std::vector<Alternative> out = {nominal};
+  std::vector<Alternative> out = {NominalFamily()};
+  if (truthless) return out;
   // The tetra-lateral type's outputs are the duo-lateral's at half the level, which the fitted
   // signal scale G absorbs: one alternative for both, its setting saying so.
   for (DetectorFamily f : {DetectorFamily::kPsdPinCushion, DetectorFamily::kPsdDuoLateral}) {
-    Alternative a;
-    a.on = true;
-    a.label = DetectorFamilyName(f);
-    a.text = {{"sensor.detector", DetectorFamilyName(f)}};
-    a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
-    if (f == DetectorFamily::kPsdDuoLateral) a.setting += kLateralNote;
-    a.to_light = [](Channels&, const double*) {};
+    Alternative a = FamilyAlternative(f);
     a.configure = [](SensorConfig& c) { c.detector.psd.active_size_mm = 2 * c.layout.HalfSize(); };
     out.push_back(a);
   }
@@ -179,24 +189,15 @@ std::vector<Alternative> DetectorFamilies(const SensorConfig&, bool truthless) {
 }
 
 std::vector<Alternative> FamiliesOfAPsd(const SensorConfig& nominal, bool truthless) {
-  Alternative as_nominal;
-  as_nominal.to_light = [](Channels&, const double*) {};
-  if (truthless) return {as_nominal};
-  std::vector<Alternative> out = {as_nominal};
+  std::vector<Alternative> out = {NominalFamily()};
+  if (truthless) return out;
+  const DetectorFamily n = nominal.detector.family;
+  const bool lateral = n == DetectorFamily::kPsdDuoLateral || n == DetectorFamily::kPsdTetraLateral;
   for (DetectorFamily f : {DetectorFamily::kQuadrant, DetectorFamily::kPsdPinCushion,
                            DetectorFamily::kPsdDuoLateral}) {
     // The lateral types are one alternative (as in DetectorFamilies); the nominal's own is none.
-    const bool lateral = [](DetectorFamily g) {
-      return g == DetectorFamily::kPsdDuoLateral || g == DetectorFamily::kPsdTetraLateral;
-    }(nominal.detector.family);
-    if (f == nominal.detector.family || (lateral && f == DetectorFamily::kPsdDuoLateral)) continue;
-    Alternative a;
-    a.on = true;
-    a.label = DetectorFamilyName(f);
-    a.text = {{"sensor.detector", DetectorFamilyName(f)}};
-    a.setting = std::string("sensor.detector = \"") + DetectorFamilyName(f) + "\"";
-    if (f == DetectorFamily::kPsdDuoLateral) a.setting += kLateralNote;
-    a.to_light = [](Channels&, const double*) {};
+    if (f == n || (lateral && f == DetectorFamily::kPsdDuoLateral)) continue;
+    Alternative a = FamilyAlternative(f);
     if (f == DetectorFamily::kQuadrant)  // the PSD's side is still in c.detector.psd
       a.configure = [](SensorConfig& c) {
         c.layout.element_size_mm = 0.5 * (c.detector.psd.active_size_mm - c.layout.gap_mm);

@@ -265,6 +265,12 @@ TEST(Honesty, RefractionIndexIsTriedAndItsAmbiguityWithHeightIsSaid) {
 // written here: I = S/4 (1 + sx xi + sy eta + sx sy xi eta), xi = 2x/L, the elements' places as
 // the quadrant's), read through an inverting front end on a 2 V reference, 3 mV noise; the nominal
 // model a quadrant sensor of the same size. Lines of the recording: `line` per sample.
+// The turntable's sun on line b (beta from -18 to 18 deg over 29 lines) at step a (alpha = a deg).
+Eigen::Vector3d TurntableSun(int b, int a) {
+  const double d = M_PI / 180, beta = (-18 + 36.0 * b / 28) * d, alpha = a * d;
+  return {std::sin(alpha) * std::cos(beta), std::sin(beta), std::cos(alpha) * std::cos(beta)};
+}
+
 struct Twin {
   Scenario nominal;
   Recording rec;
@@ -278,16 +284,14 @@ Twin TurntableTwin() {
   SensorConfig c = tw.nominal.sensor;
   c.electronics.noise.enabled = false;
   c.irradiance.derive_G = false;
-  const double L = 3.2, ref = 2.0, d = M_PI / 180;  // [mm] (S5990-01: 4.5 for 4 mm), [V]
+  const double L = 3.2, ref = 2.0;  // [mm] (S5990-01: 4.5 for 4 mm), [V]
   std::mt19937_64 rng(33);
   std::normal_distribution<double> noise(0, 0.003);
   tw.rec.path = "turntable twin (test)";
   for (int b = 0; b < 29; ++b)
     for (int a = -20; a <= 20; ++a)
       for (int r = 0; r < 10; ++r) {
-        const double beta = (-18 + 36.0 * b / 28) * d, alpha = a * d;
-        const Eigen::Vector3d sun(std::sin(alpha) * std::cos(beta), std::sin(beta),
-                                  std::cos(alpha) * std::cos(beta));
+        const Eigen::Vector3d sun = TurntableSun(b, a);
         const Channels q = NoiselessSignals(c, sun);
         const double S = q[0] + q[1] + q[2] + q[3];
         const Eigen::Vector2d x = SpotCentre_D(c.optics, sun);
@@ -387,10 +391,9 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
 // an inverting front end on a 2 V reference, 29 beta lines x 41 alpha steps x 10 samples at 10 Hz,
 // the total light drifting with time (a lamp's: 1 + 0.13 sin(2 pi t / 500 s), lines differing by up
 // to 30 %), 3 mV noise. `nominal_overrides` set the nominal model.
-Twin PsdTurntableTwin(const std::vector<std::string>& nominal_overrides, double fall = 0.4,
-                      double lamp_amplitude = 0.13) {
+Twin PsdTurntableTwin(const std::vector<std::string>& nominal_overrides) {
   const std::string scen = QUADSUN_SOURCE_DIR "/scenarios/psd_foresail1.toml";
-  const double c = -fall / std::pow(std::tan(27 * M_PI / 180), 2), ref = 2.0, d = M_PI / 180;
+  const double c = -0.4 / std::pow(std::tan(27 * M_PI / 180), 2), ref = 2.0;
   SensorConfig truth =
       LoadScenario(scen, {"effects.noise.enabled=false", "effects.adc.enabled=false",
                           "effects.angular_response.enabled=true",
@@ -407,11 +410,9 @@ Twin PsdTurntableTwin(const std::vector<std::string>& nominal_overrides, double 
   for (int b = 0; b < 29; ++b)
     for (int a = -20; a <= 20; ++a)
       for (int r = 0; r < 10; ++r) {
-        const double beta = (-18 + 36.0 * b / 28) * d, alpha = a * d;
-        const Eigen::Vector3d sun(std::sin(alpha) * std::cos(beta), std::sin(beta),
-                                  std::cos(alpha) * std::cos(beta));
+        const Eigen::Vector3d sun = TurntableSun(b, a);
         const double t = 0.1 * double(tw.rec.sun.size());
-        const double lamp = 1 + lamp_amplitude * std::sin(2 * M_PI * t / 500);
+        const double lamp = 1 + 0.13 * std::sin(2 * M_PI * t / 500);
         const Channels q = NoiselessSignals(truth, sun);
         Channels v;
         for (int i = 0; i < 4; ++i) v[i] = ref - lamp * q[i] + noise(rng);
