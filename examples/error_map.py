@@ -14,9 +14,7 @@ import numpy as np
 import quadsun
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
-src = Path(__file__).resolve().parents[1]
-
-sensor = quadsun.Scenario.load(src / "scenarios" / "horyu4.toml")
+sensor = quadsun.scenario("horyu4")  # shipped with the package: found from any folder
 sensor.set("sensor.height_mm", 3.16).set("attitudes.alpha_x_deg.n", 121)
 sensor.set("attitudes.alpha_y_deg.n", 121)
 

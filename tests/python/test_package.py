@@ -414,3 +414,16 @@ def test_shipped_scenarios_are_found_by_name_from_any_folder(tmp_path, monkeypat
         quadsun.scenario("horyu5")
     with pytest.raises(TypeError):
         quadsun.scenario(4)
+
+
+def test_the_docs_examples_run_from_another_folder(tmp_path):
+    """docs/python.md's ```python blocks, each in a fresh interpreter started outside the source
+    tree (the shipped scenarios found by name)."""
+    text = (Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) >= 2
+    env = dict(os.environ, MPLBACKEND="Agg")
+    for i, code in enumerate(blocks):
+        run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, f"docs/python.md block {i + 1}:\n{code}\n{run.stderr}"
