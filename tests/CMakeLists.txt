@@ -5,7 +5,7 @@ include(GoogleTest)
 # screening comparisons (every test a whole diagnosis search of minutes) and the honesty and front-end
 # cases (whole diagnoses of one recording each, ~200 s of the Release suite). The code they run is run
 # sanitized by the shorter diagnosis tests (sim_diagnosis_diagnosis_test and the stage tests); under
-# ASan these programs alone would take ~25 min of CI.
+# ASan (20-50x slower) these programs would add tens of minutes to CI.
 set(QUADSUN_LONG_TESTS sim_diagnosis_screening_test sim_diagnosis_honesty_test
   sim_diagnosis_front_end_test)
 
