@@ -261,6 +261,16 @@ struct SignatureSet {
   DescribedScore score;
 };
 
+// chi^2 of model values m over the used entries of d (their number into *used when given).
+double ModelChi2(const Data& d, const std::vector<Channels>& m, double* used = nullptr) {
+  double chi2 = 0, M = 0;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) chi2 += std::pow((d.y[k][i] - m[k][i]) / d.sigma, 2), ++M;
+  if (used) *used = M;
+  return chi2;
+}
+
 // The signatures of `model` (its fit's degrees of freedom `dof`: the held-out figures' scale).
 SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
                   const std::vector<Eigen::Vector3d>& directions, const SensorConfig& config,
@@ -284,10 +294,8 @@ SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels
   for (const Eigen::Vector3d& u : directions) sd.tan.push_back({u.x() / u.z(), u.y() / u.z()});
   ctx.Say("signatures of what is left");
   set.sigs = FindSignatures(sd);
-  double chi2 = 0, M = 0;
-  for (size_t k = 0; k < d.y.size(); ++k)
-    for (int i = 0; i < 4; ++i)
-      if (d.use[4 * k + i]) chi2 += std::pow((d.y[k][i] - model[k][i]) / d.sigma, 2), ++M;
+  double M = 0;
+  const double chi2 = ModelChi2(d, model, &M);
   set.score.any = !set.sigs.empty();
   set.score.chi2_held_out = chi2;
   set.score.parameters = std::max(0.0, M - dof);
@@ -346,8 +354,10 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
 // vignetting across its lines); fitted together, each takes its own part. At most
 // DiagnosisPolicy::joint_max_coefficients coefficients (forward-difference Jacobians); truth mode;
 // signatures without the rate variable. The library's values into t (its fit quality that of the
-// library alone at them, the signatures apart); false when not done.
-bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs) {
+// library alone at them, the signatures apart) and its model values into `model`; false when not
+// done.
+bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs,
+                std::vector<Channels>& model) {
   const EmpiricalParams described = EmpiricalEffect(sigs);
   if (t.d.truthless || t.active.empty() || sigs.empty() || EmpiricalUsesRate(described))
     return false;
@@ -394,13 +404,9 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
   t.cur.sigma.assign(f.sigma.begin(), f.sigma.begin() + long(n));
   if (f.cov.rows() >= long(n)) t.cur.cov = f.cov.topLeftCorner(long(n), long(n));
   t.cur.summary = f.summary;
-  const std::vector<Channels> m = ModelValues(t.p, t.cur.v);
-  double chi2 = 0;
-  for (size_t k = 0; k < m.size(); ++k)
-    for (int i = 0; i < 4; ++i)
-      if (t.d.use[4 * k + i]) chi2 += std::pow((t.d.y[k][i] - m[k][i]) / t.d.sigma, 2);
-  t.cur.chi2 = chi2;
-  t.cur.quality = Assess(t.p, chi2);
+  model = ModelValues(t.p, t.cur.v);
+  t.cur.chi2 = ModelChi2(t.d, model);
+  t.cur.quality = Assess(t.p, t.cur.chi2);
   return true;
 }
 
@@ -411,15 +417,14 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
 // of s, the signatures apart).
 bool RefitWithDescription(const Context& ctx, State& s, SignatureSet& set,
                           std::vector<Channels>& model) {
-  const double ln_m = std::log(std::max(double(s.d.M), 2.0));
-  auto score = [&](const DescribedScore& c) { return c.chi2_held_out + ln_m * c.parameters; };
+  const double M = double(s.d.M);
   bool changed = false;
   for (int round = 0; round < kPolicy.joint_rounds && set.score.any; ++round) {
     State t = s;
-    if (!FitJointly(ctx, t, set.sigs)) break;
-    const std::vector<Channels> m = ModelValues(t.p, t.cur.v);
+    std::vector<Channels> m;
+    if (!FitJointly(ctx, t, set.sigs, m)) break;
     SignatureSet again = Find(ctx, t, m, t.Directions(), t.p.Build(t.cur.v), t.cur.quality.dof);
-    if (!again.score.any || !(score(again.score) < score(set.score))) break;
+    if (!again.score.any || !(DescribedTotal(again.score, M) < DescribedTotal(set.score, M))) break;
     s = std::move(t);
     set = std::move(again);
     model = m;
@@ -452,8 +457,7 @@ DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
   State u = s;
   u.active = keep;
   u.p = MakeProblem(u.d, s.p.base, v[0], keep, v, ctx.Nominal());
-  u.p.nuisance = s.cur.nuisance;
-  u.Refit();
+  u.Refit();  // from s's directions (u.cur is s.cur)
   std::vector<Channels> m = ModelValues(u.p, u.cur.v);
   SignatureSet set = Find(ctx, u, m, u.Directions(), u.p.Build(u.cur.v), u.cur.quality.dof);
   RefitWithDescription(ctx, u, set, m);

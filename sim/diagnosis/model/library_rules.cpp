@@ -61,7 +61,8 @@ std::string TransmissionNearOne(const FittedEffect& e) {
     if (T < lowest) lowest = T, lx = AlphaX_deg(s), ly = AlphaY_deg(s);
     if (T > highest) highest = T, hx = AlphaX_deg(s), hy = AlphaY_deg(s);
   }
-  const bool low = lowest<kMinTransmission, high = highest> kMaxTransmission;
+  const bool low = lowest < kMinTransmission;
+  const bool high = highest > kMaxTransmission;
   if (!low && !high) return "";
   const double T = low ? lowest : highest, ax = low ? lx : hx, ay = low ? ly : hy;
   return "needs a transmission of " + Fmt(T, 3) + " at (" + Fmt(ax, 3) + ", " + Fmt(ay, 3) +

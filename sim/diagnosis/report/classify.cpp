@@ -21,6 +21,10 @@ const char* TierName(Tier t) {
   return "";
 }
 
+double DescribedTotal(const DescribedScore& s, double entries) {
+  return s.chi2_held_out + std::log(std::max(entries, 2.0)) * s.parameters;
+}
+
 Classification Classify(const ClassifyInputs& in, const ClassifyPolicy& policy) {
   Classification c;
   const size_t n = in.mismatch_removed.size();
@@ -33,8 +37,7 @@ Classification Classify(const ClassifyInputs& in, const ClassifyPolicy& policy) 
   bool decisive = false;
   for (size_t i = 0; i < n; ++i)
     if (in.mismatch_removed[i] >= policy.decisive) c.found[i] = true, decisive = true;
-  const double ln_m = std::log(std::max(in.entries, 2.0));
-  auto score = [&](const DescribedScore& s) { return s.chi2_held_out + ln_m * s.parameters; };
+  auto score = [&](const DescribedScore& s) { return DescribedTotal(s, in.entries); };
   if (decisive) {
     c.tier = Tier::kFound;
     if (in.decisive_described.any && in.final_described.any &&

@@ -62,4 +62,8 @@ struct Classification {
 
 Classification Classify(const ClassifyInputs& in, const ClassifyPolicy& policy = {});
 
+// A described model's score, the quantity rules 2 and 3 compare (lower is better): its held-out
+// chi^2 plus ln(M) per fitted parameter, M the used entries.
+double DescribedTotal(const DescribedScore& s, double entries);
+
 }  // namespace quadsun::diagnosis

@@ -27,6 +27,23 @@ Scenario Grid() {
                       {"attitudes.alpha_x_deg.n=25", "attitudes.alpha_y_deg.n=25"});
 }
 
+// The chi^2/dof of configuration c (noise and ADC off) on recording r, noise sigma_V, at r's sun
+// vectors and time stamps (when it has them).
+double Chi2Dof(SensorConfig c, const Recording& r, double sigma_V) {
+  c.electronics.noise.enabled = c.electronics.adc.enabled = false;
+  AttitudeSet set;
+  for (size_t k = 0; k < r.sun.size(); ++k) {
+    set.sun.push_back(r.sun[k]);
+    if (r.t_s.size() == r.sun.size()) set.t_s.push_back(r.t_s[k]);
+  }
+  const SweepResults m = RunSweep(c, set, 1, 2, false);
+  double ss = 0;
+  for (size_t k = 0; k < r.signals.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      ss += std::pow((r.signals[k][i] - m.signals_V[4 * k + i]) / sigma_V, 2);
+  return ss / (4.0 * r.signals.size());
+}
+
 void ExpectUnexplained(const Diagnosis& d) {
   EXPECT_FALSE(d.explained) << d.verdict;
   EXPECT_TRUE(d.effects.empty()) << "named as found: " << d.effects[0].name << "; " << d.verdict;
@@ -155,20 +172,9 @@ TEST(Honesty, FittedScenarioWithTheSignaturesReproducesTheRecording) {
     SensorConfig with = LoadScenario(dir + "/fitted.toml", {"attitudes.kind=grid"}).sensor;
     std::filesystem::remove_all(dir);
     ASSERT_TRUE(with.electronics.empirical.enabled);
-    with.electronics.noise.enabled = with.electronics.adc.enabled = false;
     SensorConfig without = with;
     without.electronics.empirical.enabled = false;
-    AttitudeSet set;
-    for (const Eigen::Vector3d& s : r->sun) set.sun.push_back(s);
-    auto chi2_dof = [&](const SensorConfig& c) {
-      const SweepResults m = RunSweep(c, set, 1, 2, false);
-      double ss = 0;
-      for (size_t k = 0; k < r->signals.size(); ++k)
-        for (int i = 0; i < 4; ++i)
-          ss += std::pow((r->signals[k][i] - m.signals_V[4 * k + i]) / d.noise_sigma_V, 2);
-      return ss / (4.0 * r->signals.size());
-    };
-    const double a = chi2_dof(with), b = chi2_dof(without);
+    const double a = Chi2Dof(with, *r, d.noise_sigma_V), b = Chi2Dof(without, *r, d.noise_sigma_V);
     std::printf(
         "%s: chi2/dof %.3g without the signatures, %.3g with (held out %.3g); angle "
         "error recalibrated on the fitted model %.4f deg, on the empirical one %.4f deg\n",
@@ -360,24 +366,13 @@ TEST(Honesty, TurntableTwinKeepsTheInversionAndDescribesTheRemainder) {
   WriteDiagnosisReport(dir, d);
   SensorConfig with = LoadScenario(dir + "/fitted.toml", {"attitudes.kind=grid"}).sensor;
   std::filesystem::remove_all(dir);
-  with.electronics.noise.enabled = with.electronics.adc.enabled = false;
   SensorConfig without = with;
   without.electronics.empirical.enabled = false;
   SensorConfig nominal = tw.nominal.sensor;
-  nominal.electronics.noise.enabled = nominal.electronics.adc.enabled = false;
   nominal.irradiance.derive_G = false;
   nominal.irradiance.G_V = d.G_baseline.value;
-  AttitudeSet set;
-  for (const Eigen::Vector3d& s : test.sun) set.sun.push_back(s);
-  auto chi2_dof = [&](const SensorConfig& c) {
-    const SweepResults m = RunSweep(c, set, 1, 2, false);
-    double ss = 0;
-    for (size_t k = 0; k < test.signals.size(); ++k)
-      for (int i = 0; i < 4; ++i)
-        ss += std::pow((test.signals[k][i] - m.signals_V[4 * k + i]) / 0.003, 2);
-    return ss / (4.0 * test.signals.size());
-  };
-  const double a = chi2_dof(with), b = chi2_dof(without), n = chi2_dof(nominal);
+  const double a = Chi2Dof(with, test, 0.003), b = Chi2Dof(without, test, 0.003),
+               n = Chi2Dof(nominal, test, 0.003);
   std::printf("held-out lines: chi2/dof nominal %.4g, fitted without signatures %.4g, with %.4g\n",
               n, b, a);
   EXPECT_LT(a, b) << d.signatures[0].text;
@@ -423,20 +418,6 @@ Twin PsdTurntableTwin(const std::vector<std::string>& nominal_overrides) {
       }
   tw.rec.has_sun = true;
   return tw;
-}
-
-// The chi^2/dof of configuration c on recording r (noise sigma_V), its own time stamps.
-double Chi2Dof(SensorConfig c, const Recording& r, double sigma_V) {
-  c.electronics.noise.enabled = c.electronics.adc.enabled = false;
-  AttitudeSet set;
-  for (size_t k = 0; k < r.sun.size(); ++k)
-    set.sun.push_back(r.sun[k]), set.t_s.push_back(r.t_s[k]);
-  const SweepResults m = RunSweep(c, set, 1, 2, false);
-  double ss = 0;
-  for (size_t k = 0; k < r.signals.size(); ++k)
-    for (int i = 0; i < 4; ++i)
-      ss += std::pow((r.signals[k][i] - m.signals_V[4 * k + i]) / sigma_V, 2);
-  return ss / (4.0 * r.signals.size());
 }
 
 // With the PSD nominal, trained on the even lines: the inversion is found with its reference, the
