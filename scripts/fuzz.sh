@@ -4,7 +4,9 @@
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (targets: scenario recording_csv recording_hdf5
 # calibration). A crash leaves crash-<hash> in build-fuzz/artifacts/ and fails the script; copy it to
 # tests/fuzz/regressions/<target>/ (replayed by the sanitized test suite) and fix the reader.
-# -seed=1: a CI run replays the same input sequence, so a finding there can be reproduced.
+# -seed=1: a CI run replays the same input sequence, so a finding there can be reproduced (the
+# number of executions in SECONDS depends on the machine's load). QUADSUN_FUZZ_JOBS: targets run at
+# once (default: the number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
@@ -24,16 +26,34 @@ seeds() {  # the seed corpus of a target: files of the matching kind from the so
     calibration) ls tests/bad_inputs/cal_*.toml tests/fuzz/seeds/*.cal.toml ;;
   esac
 }
-status=0
+# The targets run two at a time (one per core of the 2-core CI machine), each with its own log.
+run() {
+  local t=$1 corpus=build-fuzz/corpus/$1
+  ASAN_OPTIONS=detect_leaks=0 build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" -max_total_time="$SECONDS_EACH" \
+    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/"$t"- \
+    -seed=1 -print_final_stats=1 2>build-fuzz/fuzz_"$t".log
+}
 for t in $TARGETS; do
   corpus=build-fuzz/corpus/$t
   mkdir -p "$corpus"
   for f in $(seeds "$t"); do cp "$f" "$corpus/"; done
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/"$t"/* "$corpus/" 2>/dev/null || true
-  echo "== fuzz_$t for ${SECONDS_EACH} s"
-  ASAN_OPTIONS=detect_leaks=0 build-fuzz/tests/fuzz/fuzz_"$t" "$corpus" -max_total_time="$SECONDS_EACH" \
-    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/artifacts/"$t"- \
-    -seed=1 -print_final_stats=1 2>build-fuzz/fuzz_"$t".log || status=1
-  grep -E "stat::number_of_executed_units|stat::peak_rss_mb|ERROR|SUMMARY" build-fuzz/fuzz_"$t".log || true
+done
+JOBS=${QUADSUN_FUZZ_JOBS:-$(nproc)}
+status=0
+set -- $TARGETS
+while [ $# -gt 0 ]; do
+  pids=() names=()
+  for _ in $(seq "$JOBS"); do
+    [ $# -gt 0 ] || break
+    echo "== fuzz_$1 for ${SECONDS_EACH} s"
+    run "$1" & pids+=($!) names+=("$1")
+    shift
+  done
+  for i in "${!pids[@]}"; do
+    wait "${pids[$i]}" || status=1
+    grep -E "stat::number_of_executed_units|stat::peak_rss_mb|ERROR|SUMMARY" \
+      build-fuzz/fuzz_"${names[$i]}".log | sed "s/^/fuzz_${names[$i]}: /" || true
+  done
 done
 exit $status
