@@ -57,7 +57,7 @@ Action AddCalibrate(CLI::App& app) {
   AddCalibrationOptions(sub, o->cal, o->algorithm);
   return [o]() {
     const Scenario sc = LoadScenario(ShippedScenario(o->scenario), o->sets);
-    o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
+    o->cal.algorithm = AlgorithmNamed(o->algorithm, "--");
     ProgressLine line("quadsun calibrate", o->quiet);
     CalibrationSet set;
     if (!o->recording.empty()) {

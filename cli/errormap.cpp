@@ -87,7 +87,7 @@ Action AddErrormap(CLI::App& app) {
     if (!o->calibration.empty()) {
       given = ReadCalibration(o->calibration);
     } else {
-      o->cal.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
+      o->cal.algorithm = AlgorithmNamed(o->algorithm, "--");
       line.Stage("calibrating on seed + 1");
     }
     const Calibration cal =

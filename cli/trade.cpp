@@ -61,7 +61,7 @@ Action AddTrade(CLI::App& app) {
     if (!o->shard.empty()) ParseShard(o->shard, spec.shard, spec.shards);
     if (o->grid < 3 || o->grid > 2001) throw InputError("--grid must be in [3, 2001]");
     if (!(o->target > 0)) throw InputError("--target-accuracy must be > 0");
-    spec.algorithm = AlgorithmNamed(o->algorithm, "--algorithm: ");
+    spec.algorithm = AlgorithmNamed(o->algorithm, "--");
     std::vector<std::string> sets = o->sets;
     sets.push_back("attitudes.alpha_x_deg.n=" + std::to_string(o->grid));
     sets.push_back("attitudes.alpha_y_deg.n=" + std::to_string(o->grid));

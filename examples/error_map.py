@@ -26,7 +26,7 @@ print(f"{estimate['valid'].sum()} of {len(estimate['valid'])} directions give a 
 
 # The error map: another noise draw (seed + 1), its fine FOV and statistics.
 m = quadsun.errormap(sensor, calibration)
-fine = m["stats"]["fine_fov"]
+fine = m.stats["fine_fov"]
 print(f"k_G = {calibration.k_G:.4f}; mean error over the fine FOV {fine['mean_deg']:.4f} deg "
       f"(P99.7 {fine['p99_7_deg']:.4f} deg over {fine['n']} points)")
 

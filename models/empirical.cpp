@@ -1,11 +1,18 @@
 #include "models/empirical.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
 namespace quadsun {
+
 namespace {
+// The shortest text that reads back to v (sim/io/format.h's FormatShortest; models sit below sim).
+std::string Shortest(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
 
 enum class Variable { kNone, kLevel, kDirection, kTime, kTemperature, kRate, kOtherChannel, kBad };
 
@@ -123,7 +130,7 @@ int CubicBsplineBasis(double x, double lo, double hi, int nb, double* b) {
 std::string ValidateEmpirical(const EmpiricalParams& p) {
   if (!p.enabled) return "";
   if (!(std::isfinite(p.scale) && p.scale > -1))
-    return "effects.empirical.scale must be finite and > -1 (got " + std::to_string(p.scale) + ")";
+    return "effects.empirical.scale must be finite and > -1 (got " + Shortest(p.scale) + ")";
   std::string m = ValidateTerm(p.first, "");
   if (m.empty()) m = ValidateTerm(p.second, "_2");
   if (m.empty() && p.first.variable.empty())

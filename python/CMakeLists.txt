@@ -1,6 +1,6 @@
 # The Python package `quadsun` for Debian's python3 (numpy from python3-numpy): the extension
 # quadsun._quadsun and the pure-Python files of python/quadsun/ (__init__.py, _api.py — the API —,
-# py.typed) and the shipped scenarios (scenarios/ as quadsun/scenarios/) laid out together in
+# _errors.py and _results.py under it, py.typed) and the shipped scenarios (scenarios/ as quadsun/scenarios/) laid out together in
 # build/python/quadsun/, so that
 #   PYTHONPATH=build/python /usr/bin/python3 -c "import quadsun"
 # works from the build tree, `cmake --install` installs the package into
@@ -19,7 +19,7 @@ set(_quadsun_package_dir ${CMAKE_BINARY_DIR}/python/quadsun)
 set_target_properties(quadsun_python PROPERTIES OUTPUT_NAME _quadsun
   LIBRARY_OUTPUT_DIRECTORY ${_quadsun_package_dir})
 target_link_libraries(quadsun_python PRIVATE quadsun_sim)
-set(_quadsun_package_files __init__.py _api.py py.typed)
+set(_quadsun_package_files __init__.py _api.py _errors.py _results.py py.typed)
 foreach(f ${_quadsun_package_files})
   configure_file(quadsun/${f} ${_quadsun_package_dir}/${f} COPYONLY)
 endforeach()

@@ -29,6 +29,7 @@
 #include "sim/calibration/process_recording.h"
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/io/errors.h"
+#include "sim/io/format.h"
 #include "sim/io/recording.h"
 #include "sim/io/row_filter.h"
 #include "sim/pipeline/cancel.h"
@@ -210,7 +211,7 @@ py::array_t<double> Areas(const Array& cx, const Array& cy, double diameter, dou
   L.element_size_mm = element_size;
   L.gap_mm = gap;
   if (!(diameter >= 0) || !std::isfinite(diameter))
-    throw InputError("diameter: must be finite and >= 0 (got " + std::to_string(diameter) + ")");
+    throw InputError("diameter: must be finite and >= 0 (got " + FormatShortest(diameter) + ")");
   if (const std::string m = L.Validate(); !m.empty()) throw InputError(m);
   for (size_t k = 0; k < n; ++k)
     if (!std::isfinite(x[k]) || !std::isfinite(y[k]))
@@ -221,15 +222,48 @@ py::array_t<double> Areas(const Array& cx, const Array& cy, double diameter, dou
   return out;
 }
 
+// The set's axes as (dimension, values [deg]) pairs, slow axis first ("alpha_y", "alpha_x" of a
+// grid; "theta", "phi" of a cone; "rotation" of a ground test); empty for other sets.
+py::list AxesOf(const AttitudeSet& set) {
+  py::list axes;
+  auto dim = [](const std::string& name) {
+    return name.size() > 4 && name.compare(name.size() - 4, 4, "_deg") == 0
+               ? name.substr(0, name.size() - 4)
+               : name;
+  };
+  const size_t n1 = set.axis1.empty() ? 1 : set.axis1.size();
+  if (set.axis0.empty() || set.axis0.size() * n1 != set.Size()) return axes;
+  if (!set.axis1.empty())
+    axes.append(py::make_tuple(
+        dim(set.axis1_name),
+        NewArray<double>({static_cast<py::ssize_t>(set.axis1.size())}, set.axis1.data())));
+  axes.append(py::make_tuple(
+      dim(set.axis0_name),
+      NewArray<double>({static_cast<py::ssize_t>(set.axis0.size())}, set.axis0.data())));
+  return axes;
+}
+
+// alpha_x, alpha_y [deg] of each point: of a grid set its axis values exactly (the angles the grid
+// was made of, not their round trip through the tangent), else from the sun vector.
+void SetAngles(const AttitudeSet& set, std::vector<double>& ax, std::vector<double>& ay) {
+  const bool grid = set.axis0_name == "alpha_x_deg" && !set.axis1.empty() &&
+                    set.axis0.size() * set.axis1.size() == set.Size();
+  ax.resize(set.Size());
+  ay.resize(set.Size());
+  for (size_t k = 0; k < set.Size(); ++k) {
+    ax[k] = grid ? set.axis0[k % set.axis0.size()] : AlphaX_deg(set.sun[k]);
+    ay[k] = grid ? set.axis1[k / set.axis0.size()] : AlphaY_deg(set.sun[k]);
+  }
+}
+
 py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas,
                    DetectorFamily family) {
   const auto n = static_cast<py::ssize_t>(r.n);
   py::dict d;
-  std::vector<double> sun(r.n * 3), ax(r.n), ay(r.n), x0(r.n), y0(r.n);
+  std::vector<double> sun(r.n * 3), ax, ay, x0(r.n), y0(r.n);
+  SetAngles(set, ax, ay);
   for (size_t k = 0; k < r.n; ++k) {
     for (int i = 0; i < 3; ++i) sun[k * 3 + i] = set.sun[k][i];
-    ax[k] = AlphaX_deg(set.sun[k]);
-    ay[k] = AlphaY_deg(set.sun[k]);
     const Ratios q = ComputeRatios({r.signals_V[k * 4], r.signals_V[k * 4 + 1],
                                     r.signals_V[k * 4 + 2], r.signals_V[k * 4 + 3]},
                                    RatioFormulaOf(family));
@@ -255,8 +289,8 @@ py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas,
   d["y0"] = NewArray<double>({n}, y0.data());
   d["lit"] = NewArray<int32_t>({n}, r.lit.data());
   d["status"] = NewArray<uint32_t>({n}, r.status.data());
-  if (!set.axis1.empty() && set.axis0.size() * set.axis1.size() == set.Size())
-    d["grid_shape"] = py::make_tuple(set.axis1.size(), set.axis0.size());
+  d["axes"] = AxesOf(set);
+  d["time_series"] = set.axis0.empty() && r.n > 1 && set.t_s[r.n - 1] > set.t_s[0];
   return d;
 }
 
@@ -370,7 +404,7 @@ Calibration CalibrateFrom(const PyScenario& ps, const py::object& recording,
                           const RowSelection& rows, int threads) {
   const Scenario& sc = ps.Get();
   CalibrationOptions o;
-  o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
+  o.algorithm = AlgorithmNamed(algorithm, "");
   o.order = order;
   o.order_2d = order_2d;
   o.compensate = compensate;
@@ -434,7 +468,7 @@ py::dict ProcessSignals(const Calibration& cal, const Array& given, int threads)
     for (int i = 0; i < 4; ++i)
       if (!std::isfinite(c[i]))
         throw InputError("signals row " + std::to_string(k) + " column " + std::to_string(i) +
-                         ": not finite (" + std::to_string(c[i]) + ")");
+                         ": not finite (" + FormatShortest(c[i]) + ")");
     rec.signals.push_back(c);
   }
   rec.sun.assign(n, Eigen::Vector3d::UnitZ());
@@ -471,16 +505,13 @@ py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& give
   ErrorMap m;
   Released(true, [&] {
     CalibrationOptions o;
-    if (!given) o.algorithm = AlgorithmNamed(algorithm, "algorithm: ");
+    if (!given) o.algorithm = AlgorithmNamed(algorithm, "");
     cal = MapCalibration(sc, given ? &*given : nullptr, "calibration", o, threads);
     m = ComputeErrorMap(sc, cal, radius, threshold, threads);
   });
   const auto n = static_cast<py::ssize_t>(m.set.Size());
-  std::vector<double> ax(m.set.Size()), ay(m.set.Size());
-  for (size_t k = 0; k < m.set.Size(); ++k) {
-    ax[k] = AlphaX_deg(m.set.sun[k]);
-    ay[k] = AlphaY_deg(m.set.sun[k]);
-  }
+  std::vector<double> ax, ay;
+  SetAngles(m.set, ax, ay);
   py::dict d;
   d["alpha_x"] = NewArray<double>({n}, ax.data());
   d["alpha_y"] = NewArray<double>({n}, ay.data());
@@ -491,8 +522,8 @@ py::dict ErrorMapPy(const PyScenario& ps, const std::optional<Calibration>& give
   d["status"] = NewArray<uint32_t>({n}, m.sweep.status.data());
   d["fine"] = NewArray<uint8_t>({n}, m.fine.data()).attr("astype")("bool");
   d["signals"] = NewArray<double>({n, 4}, m.sweep.signals_V.data());
-  if (!m.set.axis1.empty() && m.set.axis0.size() * m.set.axis1.size() == m.set.Size())
-    d["grid_shape"] = py::make_tuple(m.set.axis1.size(), m.set.axis0.size());
+  d["axes"] = AxesOf(m.set);
+  d["time_series"] = false;
   d["stats"] = Json(ErrorMapStatsJson(m, cal));
   d["calibration"] = py::cast(cal);
   return d;
@@ -518,14 +549,25 @@ py::object DiagnosePy(const PyScenario& ps, const py::object& recording, bool tr
   o.threads = threads;
   const Recording rec = RecordingOf(recording, channels, invert, reference_V, rows,
                                     SplitRole::kTrain, !truthless, true);
-  std::string json;
+  const bool in_memory =
+      !(py::isinstance<py::str>(recording) || py::hasattr(recording, "__fspath__"));
+  std::string json, fitted, markdown;
   Released(true, [&] {
     Diagnosis d = Diagnose(sc, rec, o);
     const ReportFigures figures =
         report.empty() ? ReportFigures{} : WriteDiagnosisReport(report, d);
     json = DiagnosisJson(d, figures);
+    markdown = DiagnosisMarkdown(d, figures);
+    // A recording in memory has no file for the fitted model's attitude set to name: the fitted
+    // scenario keeps the nominal's (simulate(sun) runs it at the recording's directions).
+    if (in_memory) d.fitted.attitudes = ps.Get().attitudes;
+    fitted = ScenarioToToml(d.fitted);
   });
-  return Json(json);
+  py::dict out;
+  out["report"] = Json(json);
+  out["fitted_toml"] = fitted;
+  out["markdown"] = markdown;
+  return out;
 }
 
 RowSelection Rows(const std::string& where, const std::string& split, bool average_repeats) {

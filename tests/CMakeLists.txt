@@ -34,7 +34,9 @@ if(QUADSUN_BUILD_PYTHON)
   add_test(NAME python_module
     COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
       ${PROJECT_SOURCE_DIR}/tests/python/test_quadsun.py
-      ${PROJECT_SOURCE_DIR}/tests/python/test_package.py)
+      ${PROJECT_SOURCE_DIR}/tests/python/test_package.py
+      ${PROJECT_SOURCE_DIR}/tests/python/test_results.py
+      ${PROJECT_SOURCE_DIR}/tests/python/test_inputs.py)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QUADSUN_BINARY=$<TARGET_FILE:quadsun>;MPLBACKEND=Agg"
     TIMEOUT 300)

@@ -9,7 +9,7 @@ Examples
 >>> import quadsun
 >>> s = quadsun.scenario("horyu4")    # a shipped scenario, from any folder  # doctest: +SKIP
 >>> out = s.simulate()                                   # doctest: +SKIP
->>> out["signals"].shape, out.units["signals"]           # doctest: +SKIP
+>>> out.signals.shape, out.units["signals"]               # doctest: +SKIP
 ((3721, 4), 'V')
 """
 from ._api import (  # noqa: F401
@@ -19,11 +19,17 @@ from ._api import (  # noqa: F401
     BadTypeError,
     BadValueError,
     Calibration,
+    Diagnosis,
+    Effect,
     Error,
+    FitQuality,
     Flags,
     MissingFileError,
+    Region,
+    Rejected,
     Results,
     Scenario,
+    Signature,
     Status,
     areas,
     calibrate,
@@ -37,7 +43,8 @@ from ._quadsun import __version__  # noqa: F401
 
 __all__ = [
     "Error", "BadValueError", "BadTypeError", "BadKeyError", "MissingFileError", "Status",
-    "Flags", "Results", "Scenario", "Calibration", "PIECES", "UNITS", "areas", "calibrate",
+    "Flags", "Results", "Diagnosis", "FitQuality", "Effect", "Rejected", "Signature", "Region",
+    "Scenario", "Calibration", "PIECES", "UNITS", "areas", "calibrate",
     "errormap", "diagnose", "effects", "scenario", "scenarios", "__version__",
 ]
 

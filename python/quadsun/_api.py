@@ -30,7 +30,14 @@ __all__ = [
     "MissingFileError",
     "Status",
     "Flags",
+    "UNITS",
     "Results",
+    "Diagnosis",
+    "FitQuality",
+    "Effect",
+    "Rejected",
+    "Signature",
+    "Region",
     "Scenario",
     "Calibration",
     "PIECES",
@@ -43,377 +50,51 @@ __all__ = [
 
 PIECES: tuple[str, ...] = tuple(_core.PIECES)
 
-# ---------------------------------------------------------------------------------------------
-# Exceptions by kind. Each is a quadsun.Error and the builtin a Python caller expects.
-
-
-class Error(Exception):
-    """Any bad input quadsun refuses: one line naming the problem (file, line, key, row, column).
-
-    Catch it to handle every refusal; catch the builtin (``ValueError``, ``TypeError``,
-    ``KeyError``, ``FileNotFoundError``) to handle one kind, as with any numpy or scipy call.
-
-    Attributes
-    ----------
-    file : str or None
-        The file (or text name) the refusal is about, when it is about one.
-    line : int or None
-        Its 1-based line, when known.
-    key : str or None
-        The scenario key (``"sensor.height_mm"``) or the Python parameter it is about.
-    """
-
-    file: str | None = None
-    line: int | None = None
-    key: str | None = None
-
-
-class BadValueError(Error, ValueError):
-    """A value quadsun refuses: out of range, not finite, inconsistent with another argument."""
-
-
-class BadTypeError(Error, TypeError):
-    """An argument of a type quadsun cannot use (e.g. a string where numbers are needed)."""
-
-
-class BadKeyError(Error, KeyError):
-    """A scenario key that does not exist (``Scenario.get``)."""
-
-    def __str__(self) -> str:  # KeyError would quote the message
-        return str(self.args[0]) if self.args else ""
-
-
-class MissingFileError(Error, FileNotFoundError):
-    """A file argument that does not exist."""
-
-
-# The command line's option names in the core's messages, as the Python parameters are named.
-_PARAMETER_OF_OPTION = {
-    "--reference-V": "reference_V",
-    "--average-repeats": "average_repeats",
-    "--compensate-saturation": "compensate_saturation",
-    "--saturation-level": "saturation_level",
-    "--gap-aware-sum": "gap_aware_sum",
-    "--order-2d": "order_2d",
-    "--k-G": "k_G",
-    "--k": "k",
-    "--order": "order",
-    "--where": "where",
-    "--split": "split",
-    "--invert": "invert",
-    "--channels": "channels",
-    "--radius": "radius",
-    "--threshold": "threshold",
-    "--algorithm": "algorithm",
-    "--set": "sets",
-    "--truthless": "truthless",
-    "--noise": "noise",
-    "--effects": "effects",
-    "--fit-intensity": "fit_intensity",
-    "--max-effects": "max_effects",
-    "--significance": "significance",
-    "--recording": "recording",
-    "--calibration": "calibration",
-    "--threads": "threads",
-}
-_OPTION = re.compile(r"--[A-Za-z][A-Za-z0-9-]*")
-
-
-def _python_names(message: str) -> str:
-    return _OPTION.sub(lambda m: _PARAMETER_OF_OPTION.get(m.group(0), m.group(0)), message)
-
-
-def _call(fn, *args):
-    """Calls the core, its refusals raised as the kind of error they are: the class from the
-    refusal's ``kind``, its ``file``, ``line`` and ``key`` (the Python parameter for an option)
-    kept as attributes."""
-    try:
-        return fn(*args)
-    except _core.Error as e:
-        kind = getattr(e, "kind", "bad_value")
-        message = _python_names(str(e))
-        if kind == "missing_file":
-            err = MissingFileError(errno.ENOENT, message)
-        else:
-            err = {"bad_type": BadTypeError, "unknown_key": BadKeyError}.get(
-                kind, BadValueError)(message)
-        key = getattr(e, "key", "")
-        err.file = getattr(e, "file", "") or None
-        err.line = getattr(e, "line", 0) or None
-        err.key = _PARAMETER_OF_OPTION.get(key, key) or None
-        raise err from None
-
-
-# ---------------------------------------------------------------------------------------------
-# Argument checks: the message names the Python parameter.
-
-
-def _type_name(value: Any) -> str:
-    return type(value).__module__.replace("builtins", "") + (
-        "." if type(value).__module__ != "builtins" else ""
-    ) + type(value).__qualname__
-
-
-def _path(value: Any, name: str) -> str:
-    try:
-        p = os.fspath(value)
-    except TypeError:
-        raise BadTypeError(f"{name}: expected a path (str or os.PathLike), got {_type_name(value)}")
-    if not isinstance(p, str):
-        raise BadTypeError(f"{name}: expected a path of str, got {_type_name(p)}")
-    if not os.path.exists(p):
-        raise MissingFileError(errno.ENOENT, f"{name}: {p}: no such file")
-    return p
-
-
-def _is_path(value: Any) -> bool:
-    return isinstance(value, (str, os.PathLike))
-
-
-def _float(value: Any, name: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise BadTypeError(f"{name}: expected a number, got {_type_name(value)}")
-    return float(value)
-
-
-def _int(value: Any, name: str) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise BadTypeError(f"{name}: expected an integer, got {_type_name(value)}")
-    return int(value)
-
-
-def _bool(value: Any, name: str) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise BadTypeError(f"{name}: expected True or False, got {_type_name(value)}")
-    return bool(value)
-
-
-def _str(value: Any, name: str) -> str:
-    if not isinstance(value, str):
-        raise BadTypeError(f"{name}: expected a str, got {_type_name(value)}")
-    return value
-
-
-def _strings(value: Any, name: str) -> list[str]:
-    if isinstance(value, str) or not isinstance(value, (Sequence, np.ndarray)):
-        raise BadTypeError(f"{name}: expected a sequence of str, got {_type_name(value)}")
-    out = list(value)
-    for v in out:
-        if not isinstance(v, str):
-            raise BadTypeError(f"{name}: expected a sequence of str, got an item {_type_name(v)}")
-    return out
-
-
-def _numbers(value: Any, name: str) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise BadTypeError(f"{name}: expected numbers (array_like), got {_type_name(value)}")
-    return a
-
-
-def _threads(value: Any) -> int:
-    t = _int(value, "threads")
-    if t < 0:
-        raise BadValueError(f"threads: must be >= 0 (0: OpenMP's default), got {t}")
-    return t
-
-
-def _recording(value: Any, name: str = "recording") -> Any:
-    """A path, or a mapping of arrays (``signals`` (n, 4) [V], ``sun`` (n, 3), ``t`` [s] ...)."""
-    if _is_path(value):
-        return _path(value, name)
-    if isinstance(value, Mapping):
-        out = {}
-        for k, v in value.items():
-            if not isinstance(k, str):
-                raise BadTypeError(f"{name}: keys must be str, got {_type_name(k)}")
-            if isinstance(v, Mapping) or isinstance(v, str):
-                continue  # stats and other non-array members of a result: not columns
-            if k in ("calibration", "grid_shape"):
-                continue
-            out[k] = _numbers(v, f"{name}[{k!r}]")
-        return out
-    raise BadTypeError(
-        f"{name}: expected a path or a mapping of arrays (signals, sun, t ...), "
-        f"got {_type_name(value)}"
-    )
-
-
-def _rows(where: Any, split: Any, average_repeats: Any):
-    return _core.Rows(_str(where, "where"), _str(split, "split"), _bool(average_repeats,
-                                                                        "average_repeats"))
-
-
-# ---------------------------------------------------------------------------------------------
-# Result types.
-
-Status = enum.IntFlag("Status", dict(_core.STATUS_BITS), module=__name__.rsplit(".", 1)[0])
-Status.__doc__ = """The forward model's status bits of a point (``status``; models/sensor_model.h).
-
-INVALID_SUN (not a unit vector with sz > 0), SPOT_OFF (no element lit), COARSE (fewer than 3
-lit), SATURATED (a channel at U_sat), ADC_CLIPPED (a channel outside [0, FS] before the ADC).
-Arrays of bits combine with them as integers: ``out["status"] & quadsun.Status.COARSE``;
-``quadsun.Status(int(out["status"][k]))`` names one point's bits.
-"""
-
-Flags = enum.IntFlag("Flags", dict(_core.FLAG_BITS), module=__name__.rsplit(".", 1)[0])
-Flags.__doc__ = """The flight algorithm's flags of an estimate (``flags``; models/processing/processor.h).
-
-DARK (nothing lit), COARSE (fewer than 3 lit: no fine angle), SATURATED, COMPENSATED (eq. 24-26
-applied), COMPENSATION_FAILED (saturated, the compensation's assumptions fail), NOT_CONVERGED.
-"""
-
-# Units of every result array, as the HDF5 files of the command line write them.
-UNITS: dict[str, str] = {
-    "sun": "1",
-    "t": "s",
-    "temp_C": "degC",
-    "alpha_x": "deg",
-    "alpha_y": "deg",
-    "signals": "V",
-    "ideal": "V",
-    "counts": "count",
-    "areas": "mm^2",
-    "spot_centre": "mm",
-    "x0": "1",
-    "y0": "1",
-    "lit": "elements",
-    "status": "bits",
-    "valid": "1",
-    "flags": "bits",
-    "error": "deg",
-    "estimate_alpha_x": "deg",
-    "estimate_alpha_y": "deg",
-    "fine": "1",
-}
-
-# The trailing axis of a (n, m) result, by name: its dimension and coordinate labels (the HDF5
-# datasets' `columns`).
-_TRAILING = {
-    "sun": ("component", ["sun_x", "sun_y", "sun_z"]),
-    "signals": ("channel", ["A", "B", "C", "D"]),
-    "ideal": ("channel", ["A", "B", "C", "D"]),
-    "counts": ("channel", ["A", "B", "C", "D"]),
-    "areas": ("piece", list(PIECES)),
-    "spot_centre": ("axis", ["x_D", "y_D"]),
-}
-
-
-class Results(dict):
-    """The arrays of a quadsun call, by name, with their units and (for grids) their axes.
-
-    A ``dict`` of ``numpy.ndarray`` (one row per point or sample), so ``out["signals"]`` works as
-    before; besides:
-
-    Attributes
-    ----------
-    units : dict of str
-        The unit of each array, as the command line's HDF5 files write them (``"V"``, ``"deg"``,
-        ``"mm^2"``, ``"bits"``, ``"1"`` for dimensionless).
-    grid_shape : tuple of int or None
-        ``(n_alpha_y, n_alpha_x)`` when the points are a rectilinear grid (attitude kind
-        ``grid``), else None.
-
-    Notes
-    -----
-    ``status`` and ``flags`` are bit masks; :class:`Status` and :class:`Flags` name their bits.
-    Non-array members (``stats``, ``calibration``) are kept as they are.
-    """
-
-    def __init__(self, arrays: Mapping[str, Any], grid_shape: tuple[int, int] | None = None):
-        super().__init__(arrays)
-        self.grid_shape = tuple(grid_shape) if grid_shape else None
-        self.units = {k: UNITS[k] for k in self if k in UNITS}
-
-    def __reduce__(self):
-        return (Results, (dict(self), self.grid_shape))
-
-    def grid(self, name: str) -> np.ndarray:
-        """The array ``name`` on the grid: shape ``grid_shape + trailing`` (rows alpha_y).
-
-        Parameters
-        ----------
-        name : str
-            A per-point array of these results (``"error"``, ``"signals"`` ...).
-
-        Returns
-        -------
-        ndarray
-            Shape ``(n_alpha_y, n_alpha_x)`` plus the array's trailing axes.
-
-        Raises
-        ------
-        BadValueError
-            When the points are not a grid.
-        """
-        if not self.grid_shape:
-            raise BadValueError(f"{name}: the points are not a grid (no grid_shape)")
-        a = np.asarray(self[name])
-        return a.reshape(self.grid_shape + a.shape[1:])
-
-    def to_xarray(self):
-        """The arrays as an ``xarray.Dataset`` (Debian's python3-xarray).
-
-        On a grid the dimensions are ``alpha_y`` and ``alpha_x`` with the grid's angles [deg] as
-        coordinates; otherwise ``sample``, with ``alpha_x`` and ``alpha_y`` as coordinates along
-        it. Trailing axes are named as the HDF5 files' ``columns`` (``channel`` A-D, ``piece`` as
-        :data:`PIECES`, ``component`` sun_x..sun_z, ``axis`` x_D, y_D); every variable carries its ``units`` attribute; ``stats`` (a dict) is kept as
-        the dataset's ``stats`` attribute, JSON text.
-
-        Returns
-        -------
-        xarray.Dataset
-
-        Raises
-        ------
-        ImportError
-            When xarray is not installed (``apt-get install python3-xarray``).
-        """
-        try:
-            import xarray as xr
-        except ImportError as e:
-            raise ImportError(
-                "Results.to_xarray needs xarray: apt-get install python3-xarray") from e
-        import json
-
-        variables, coords = {}, {}
-        if self.grid_shape:
-            ny, nx = self.grid_shape
-            point_dims = ("alpha_y", "alpha_x")
-            coords["alpha_x"] = ("alpha_x", self.grid("alpha_x")[0, :], {"units": "deg"})
-            coords["alpha_y"] = ("alpha_y", self.grid("alpha_y")[:, 0], {"units": "deg"})
-        else:
-            point_dims = ("sample",)
-            for c in ("alpha_x", "alpha_y"):
-                if c in self:
-                    coords[c] = ("sample", np.asarray(self[c]), {"units": "deg"})
-        for name, value in self.items():
-            if name in ("alpha_x", "alpha_y") or not isinstance(value, np.ndarray):
-                continue
-            a = self.grid(name) if self.grid_shape else value
-            dims = point_dims
-            if name in _TRAILING and value.ndim == 2:
-                dim, labels = _TRAILING[name]
-                dims = point_dims + (dim,)
-                coords.setdefault(dim, (dim, labels))
-            attrs = {"units": UNITS[name]} if name in UNITS else {}
-            variables[name] = (dims, a, attrs)
-        ds = xr.Dataset(variables, coords=coords)
-        if isinstance(self.get("stats"), Mapping):
-            ds.attrs["stats"] = json.dumps(self["stats"])
-        return ds
-
-
-def _results(d: dict) -> Results:
-    shape = d.pop("grid_shape", None)
-    return Results(d, shape)
-
+from ._errors import *  # noqa: F401,F403
+from ._errors import (_bool, _call, _float, _int, _is_path, _numbers, _path, _recording, _rows,
+                      _str, _strings, _threads, _type_name)
+from ._results import *  # noqa: F401,F403
+from ._results import _results
 
 # ---------------------------------------------------------------------------------------------
 # Scenarios.
 
 _KEY_PART = re.compile(r"^([A-Za-z0-9_]+)(?:\[(\d+)\])?$")
+_INDEXED = re.compile(r"^([A-Za-z0-9_.]+)\[(\d+)\]$")
+
+
+def _about_call(e: Error, call: str) -> Error:
+    """The core's refusal of an override, as naming the Python call that made it."""
+    message = str(e)
+    if message.startswith("sets item "):
+        # "sets item 'key=value': what" (the override the core names): the call instead
+        at = message.find(": ", len("sets item "))
+        message = message[at + 2:] if at >= 0 else message
+    elif e.file:
+        message = re.sub(r"^" + re.escape(e.file) + r"(:\d+)?: ", "", message)
+    cls = type(e)
+    out = cls(errno.ENOENT, f"{call}: {message}") if cls is MissingFileError else \
+        cls(f"{call}: {message}")
+    out.file, out.line, out.key, out.nearest = None, None, e.key, e.nearest
+    return out
+
+
+def _write_text(path: Any, text: str) -> None:
+    """``text`` into ``path`` through a temporary name, renamed when written."""
+    try:
+        target = os.fspath(path)
+    except TypeError:
+        raise BadTypeError(f"path: expected a path (str or os.PathLike), got "
+                           f"{_type_name(path)}") from None
+    tmp = target + ".tmp"
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
 
 
 class _Native:
@@ -506,7 +187,8 @@ class Scenario(_Native):
         ----------
         key : str
             A dotted scenario key, e.g. ``"sensor.height_mm"`` [mm] or
-            ``"effects.noise.sigma_V"`` [V] (units as :func:`effects` lists them).
+            ``"effects.noise.sigma_V"`` [V] (units as :func:`effects` lists them); one element
+            of a list as ``"effects.gain_mismatch.gains[1]"``.
         value : bool, int, float, str, or a sequence of them
             numpy scalars (``np.int64``, ``np.float32``, ``np.bool_``) and arrays are taken as
             their Python values.
@@ -518,17 +200,54 @@ class Scenario(_Native):
 
         Raises
         ------
-        BadValueError
-            A key the scenario does not have or a value its validator refuses (named).
+        BadKeyError
+            (a KeyError) A key the scenario does not have; the message names the nearest keys
+            (also as the attribute ``nearest``).
         BadTypeError
-            A value that is not a bool, number, string or sequence of them.
+            (a TypeError) A value of the wrong type for the key.
+        BadValueError
+            A value its validator refuses, or a parameter of an effect that is disabled (it
+            would change nothing: set ``effects.<name>.enabled`` to True first).
+
+        Notes
+        -----
+        Every message names this call (``set('sensor.heigth_mm', 4.0): unknown key ...``),
+        not the scenario file.
         """
         _str(key, "key")
         if not isinstance(value, (bool, numbers.Number, str, Sequence, np.ndarray, np.generic)):
             raise BadTypeError(
-                f"value of {key}: expected a bool, number, string or list, got {_type_name(value)}")
-        _call(self._native.set, key, value)
+                f"set({key!r}, ...): expected a bool, number, string or list, got "
+                f"{_type_name(value)}")
+        target, given = key, value
+        m = _INDEXED.match(key)
+        if m:  # one element of a list: the whole list, that element replaced
+            target, index = m.group(1), int(m.group(2))
+            current = self.get(target)
+            if not isinstance(current, list):
+                raise BadKeyError(f"set({key!r}, ...): {target} is not a list")
+            if index >= len(current):
+                raise BadKeyError(f"set({key!r}, ...): {target} has {len(current)} elements")
+            current[index] = value.item() if isinstance(value, np.generic) else value
+            value = current
+        try:
+            _call(self._native.set, target, value)
+        except Error as e:
+            raise _about_call(e, f"set({key!r}, {given!r})") from None
         return self
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the resolved scenario (every key, the overrides applied) as a TOML file.
+
+        :meth:`load` of the file gives this scenario; the command line runs it. Written to
+        ``path + ".tmp"`` and renamed.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+        """
+        _write_text(path, self.to_toml())
 
     def get(self, key: str) -> Any:
         """The value of a dotted key in the resolved scenario (every key, defaults included).
@@ -634,7 +353,8 @@ class Scenario(_Native):
             Ctrl-C: the computation stops at its next 256-point chunk.
         """
         s = None if sun is None else _numbers(sun, "sun")
-        return _results(_call(self._native.simulate, s, _threads(threads), _bool(areas, "areas")))
+        return _results(_call(self._native.simulate, s, _threads(threads), _bool(areas, "areas")),
+                        self.to_toml())
 
 
 def _scenario_from_state(state: tuple) -> Scenario:
@@ -847,6 +567,19 @@ class Calibration(_Native):
     def __reduce__(self):
         return (_calibration_from_toml, (self.to_toml(),))
 
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the calibration file (what ``quadsun calibrate --out`` writes).
+
+        :meth:`load` reads it back; ``quadsun process`` and ``errormap --calibration`` use it.
+        Written to ``path + ".tmp"`` and renamed.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write.
+        """
+        _write_text(path, self.to_toml())
+
     def copy(self) -> "Calibration":
         """An independent copy."""
         return _calibration_from_toml(self.to_toml())
@@ -895,10 +628,10 @@ class Calibration(_Native):
         *,
         radius: float = 5.0,
         threshold: float = 0.1,
-        channels: str = "",
+        channels: str | Mapping[str, str] | None = None,
         invert: bool = False,
-        reference_V: float = 0.0,
-        where: str = "",
+        reference_V: float | None = None,
+        where: str | npt.ArrayLike | None = None,
         split: str = "",
         average_repeats: bool = False,
         threads: int = 0,
@@ -907,20 +640,25 @@ class Calibration(_Native):
 
         Parameters
         ----------
-        recording : str, os.PathLike or mapping
-            A CSV or HDF5 recording, or a mapping of arrays: ``signals`` (n, 4) [V], optionally
-            ``sun`` (n, 3), ``t`` [s] and other columns (e.g. :meth:`Scenario.simulate`'s output).
+        recording : str, os.PathLike, mapping or pandas.DataFrame
+            A CSV or HDF5 recording, or its columns in memory: the result arrays
+            (``signals`` (n, 4) [V], ``sun`` (n, 3), ``t`` [s] ..., e.g.
+            :meth:`Scenario.simulate`'s output) or the file's own names (``A`` .. ``D``,
+            ``sun_x`` .. ``sun_z``, ``t``, ``temp_C`` ...).
         radius : float, optional
             Off-axis radius [deg] of the second statistics.
         threshold : float, optional
             Accuracy [deg] of the "FOV at accuracy" statistic.
-        channels : str, optional
-            The file's columns of A..D, e.g. ``"A=V4,B=V2,C=V3,D=V1"``.
+        channels : dict or str, optional
+            The recording's columns of A..D: ``{"A": "V4", "B": "V2", "C": "V3", "D": "V1"}`` or
+            ``"A=V4,B=V2,C=V3,D=V1"``; for a file and for columns in memory alike.
         invert, reference_V : bool, float, optional
-            Inverted front end: signal = reference_V [V] - raw.
-        where : str, optional
+            Inverted front end: signal = reference_V [V] - raw (``reference_V`` only with
+            ``invert``).
+        where : str or array_like of bool, optional
             Keep the samples where this muparser expression holds (``"abs(alpha_x_deg) <= 20"``;
-            columns in docs/processing.md).
+            columns in docs/processing.md), or where a boolean mask (one value per sample of a
+            recording in memory) is True.
         split : str, optional
             ``"even-odd:COLUMN"`` keeps the odd lines here (the held-out half).
         average_repeats : bool, optional
@@ -934,11 +672,29 @@ class Calibration(_Native):
             As :meth:`process`, plus ``error`` [deg] per sample (with sun vectors) and ``stats``
             (the command's JSON statistics, a dict).
         """
+        rec, channels_text, expression = _recording(recording, channels=channels, where=where)
         return _results(_call(
-            self._native.process_recording, _recording(recording),
-            _float(radius, "radius"), _float(threshold, "threshold"), _str(channels, "channels"),
-            _bool(invert, "invert"), _float(reference_V, "reference_V"),
-            _rows(where, split, average_repeats), _threads(threads)))
+            self._native.process_recording, rec,
+            _float(radius, "radius"), _float(threshold, "threshold"), channels_text,
+            _bool(invert, "invert"), _reference(invert, reference_V),
+            _rows(expression, split, average_repeats), _threads(threads)))
+
+
+def _not_applying(condition: bool, why: str, **given: bool) -> None:
+    """Refuses the options given (True in ``given``) when ``condition``: they would be ignored."""
+    named = [k for k, v in given.items() if v]
+    if condition and named:
+        raise BadValueError(f"{', '.join(named)}: {why}")
+
+
+def _reference(invert: Any, reference_V: Any) -> float:
+    """The reference voltage of an inverted front end; refused without ``invert``."""
+    if reference_V is None:
+        return 0.0
+    if invert is not True:
+        raise BadValueError("reference_V: applies only with invert=True (an inverted front end: "
+                            "signal = reference_V - raw)")
+    return _float(reference_V, "reference_V")
 
 
 def _calibration_from_toml(text: str) -> Calibration:
@@ -956,17 +712,17 @@ def calibrate(
     recording: str | os.PathLike[str] | Mapping[str, Any] | None = None,
     *,
     algorithm: str = "poly",
-    order: int = 7,
-    order_2d: int = 5,
+    order: int | None = None,
+    order_2d: int | None = None,
     compensate_saturation: bool = False,
     gap_aware_sum: bool = False,
     saturation_level: float | None = None,
     k: float | None = None,
     k_G: float | None = None,
-    channels: str = "",
+    channels: str | Mapping[str, str] | None = None,
     invert: bool = False,
-    reference_V: float = 0.0,
-    where: str = "",
+    reference_V: float | None = None,
+    where: str | npt.ArrayLike | None = None,
     split: str = "",
     average_repeats: bool = False,
     threads: int = 0,
@@ -985,17 +741,19 @@ def calibrate(
         The paper's odd polynomial (eq. 13-14), with the gap correction (eq. 3-12), a 2-D
         polynomial with constant and cross terms, or a look-up table on a grid.
     order, order_2d : int, optional
-        Odd polynomial order (poly, poly_gap); 2-D polynomial order (poly2d).
+        Odd polynomial order of poly and poly_gap (default 7); 2-D polynomial order of poly2d
+        (default 5). Each is refused with the other algorithms.
     compensate_saturation : bool, optional
         Fit the saturation compensation (eq. 19-26).
     gap_aware_sum : bool, optional
-        Compensate with U_max at the estimated position instead of a constant.
+        Compensate with U_max at the estimated position instead of a constant (with
+        ``compensate_saturation``).
     saturation_level : float, optional
-        Saturation detection level [V]; default from the data.
+        Saturation detection level [V] (with ``compensate_saturation``); default from the data.
     k : float, optional
         Crosstalk coefficient of eq. (18) (with ``compensate_saturation``); default fitted.
     k_G : float, optional
-        Gap coefficient (poly_gap); default fitted.
+        Gap coefficient (poly_gap only); default fitted.
     channels, invert, reference_V, where, split, average_repeats
         How to read ``recording`` (see :meth:`Calibration.process_recording`); ``split``
         ``"even-odd:COLUMN"`` keeps the even lines here (the training half).
@@ -1010,28 +768,42 @@ def calibrate(
     Raises
     ------
     BadValueError
-        Too few samples, an order the data cannot support, conflicting arguments (reading
-        options without ``recording``; ``k`` without ``compensate_saturation``) ...
+        Too few samples, an order the data cannot support, an option that does not apply
+        (reading options without ``recording``; ``k``, ``saturation_level`` or
+        ``gap_aware_sum`` without ``compensate_saturation``; ``order`` with poly2d or lut,
+        ``order_2d`` without poly2d, ``k_G`` without poly_gap; ``reference_V`` without
+        ``invert``) ...
     """
-    reading = {"channels": channels != "", "invert": invert is True, "where": where != "",
-               "split": split != "", "average_repeats": average_repeats is True}
-    if recording is None and any(reading.values()):
-        named = ", ".join(k for k, v in reading.items() if v)
-        raise BadValueError(f"{named}: apply to a recording; none given (recording=None "
-                            "calibrates on the scenario's simulated attitude set)")
-    if k is not None and not compensate_saturation:
-        raise BadValueError("k: the crosstalk coefficient is used only with "
-                            "compensate_saturation=True")
-    rec = None if recording is None else _recording(recording)
+    _not_applying(recording is None, "apply to a recording; none given (recording=None "
+                  "calibrates on the scenario's simulated attitude set)",
+                  channels=channels not in (None, ""), invert=invert is True,
+                  reference_V=reference_V is not None, where=where is not None and not (
+                      isinstance(where, str) and where == ""), split=split != "",
+                  average_repeats=average_repeats is True)
+    _not_applying(not compensate_saturation, "apply only with compensate_saturation=True",
+                  k=k is not None, saturation_level=saturation_level is not None,
+                  gap_aware_sum=gap_aware_sum is True)
+    name = _str(algorithm, "algorithm")
+    _not_applying(name not in ("poly", "poly_gap"), f"applies to poly and poly_gap, not {name}",
+                  order=order is not None)
+    _not_applying(name != "poly2d", f"applies to poly2d, not {name}",
+                  order_2d=order_2d is not None)
+    _not_applying(name != "poly_gap", f"applies to poly_gap, not {name}", k_G=k_G is not None)
+    if recording is None:
+        rec = None
+        channels_text, expression = "", ""
+    else:
+        rec, channels_text, expression = _recording(recording, channels=channels, where=where)
     return Calibration(_call(
-        _core.calibrate, _scenario(scenario), rec, _str(algorithm, "algorithm"),
-        _int(order, "order"), _int(order_2d, "order_2d"),
+        _core.calibrate, _scenario(scenario), rec, name,
+        7 if order is None else _int(order, "order"),
+        5 if order_2d is None else _int(order_2d, "order_2d"),
         _bool(compensate_saturation, "compensate_saturation"), _bool(gap_aware_sum,
                                                                      "gap_aware_sum"),
         0.0 if saturation_level is None else _float(saturation_level, "saturation_level"),
         -1.0 if k is None else _float(k, "k"), -1.0 if k_G is None else _float(k_G, "k_G"),
-        _str(channels, "channels"), _bool(invert, "invert"), _float(reference_V, "reference_V"),
-        _rows(where, split, average_repeats), _threads(threads)))
+        channels_text, _bool(invert, "invert"), _reference(invert, reference_V),
+        _rows(expression, split, average_repeats), _threads(threads)))
 
 
 def errormap(
@@ -1075,12 +847,10 @@ def errormap(
     if calibration is not None and not isinstance(calibration, Calibration):
         raise BadTypeError(f"calibration: expected a quadsun.Calibration, got "
                            f"{_type_name(calibration)}")
-    out = _results(_call(
+    return _results(_call(
         _core.errormap, _scenario(scenario), None if calibration is None else calibration._native,
         _str(algorithm or "poly", "algorithm"), _float(radius, "radius"),
-        _float(threshold, "threshold"), _threads(threads)))
-    out["calibration"] = Calibration(out["calibration"])
-    return out
+        _float(threshold, "threshold"), _threads(threads)), scenario.to_toml())
 
 
 def diagnose(
@@ -1093,28 +863,29 @@ def diagnose(
     noise: float = 0.0,
     max_effects: int = 4,
     significance: float = 10.0,
-    channels: str = "",
+    channels: str | Mapping[str, str] | None = None,
     invert: bool = False,
-    reference_V: float = 0.0,
-    where: str = "",
+    reference_V: float | None = None,
+    where: str | npt.ArrayLike | None = None,
     split: str = "",
     average_repeats: bool = False,
     report: str | os.PathLike[str] | None = None,
     threads: int = 0,
-) -> dict[str, Any]:
+) -> Diagnosis:
     """``quadsun diagnose``: where a recording and the model disagree, and which physics explains it.
 
     Parameters
     ----------
     scenario : Scenario
         The nominal model (what the user believes the sensor is).
-    recording : str, os.PathLike or mapping
-        The recording: a file, or a mapping with ``signals`` (n, 4) [V], ``sun`` (n, 3) (the
-        truth; not needed with ``truthless``), ``t`` [s], ``temp_C`` ...
+    recording : str, os.PathLike, mapping or pandas.DataFrame
+        The recording: a file, or its columns in memory (``signals`` (n, 4) [V] or ``A`` ..
+        ``D``; ``sun`` (n, 3) or ``sun_x`` .. ``sun_z``, the truth, not needed with
+        ``truthless``; ``t`` [s], ``temp_C`` ...).
     truthless : bool, optional
         Telemetry without attitude: each sample's direction is fitted.
     fit_intensity : bool, optional
-        Truthless: also a per-sample signal scale.
+        Truthless only: also a per-sample signal scale.
     effects : sequence of str, optional
         The library candidates to try (default: all; ``quadsun.effects()`` lists the switches).
     noise : float, optional
@@ -1132,20 +903,27 @@ def diagnose(
 
     Returns
     -------
-    dict
-        report.json's content: the verdict, the named effects with their parameters and
-        uncertainties, the fit quality, the signatures ...
+    Diagnosis
+        The verdict, the named effects with their parameters and uncertainties, the fit
+        quality, the signatures, and ``fitted_scenario`` (a Scenario with the found effects on).
 
     Raises
     ------
+    BadValueError
+        A recording the diagnosis cannot use; an option that does not apply
+        (``fit_intensity`` without ``truthless``, ``reference_V`` without ``invert``).
     KeyboardInterrupt
         Ctrl-C: the diagnosis stops at its next stage.
     """
-    return _call(
-        _core.diagnose, _scenario(scenario), _recording(recording),
+    _not_applying(not truthless, "applies only with truthless=True",
+                  fit_intensity=fit_intensity is True)
+    rec, channels_text, expression = _recording(recording, channels=channels, where=where)
+    out = _call(
+        _core.diagnose, _scenario(scenario), rec,
         _bool(truthless, "truthless"), _bool(fit_intensity, "fit_intensity"),
         _strings(effects, "effects"), _float(noise, "noise"), _int(max_effects, "max_effects"),
-        _float(significance, "significance"), _str(channels, "channels"),
-        _bool(invert, "invert"), _float(reference_V, "reference_V"),
-        _rows(where, split, average_repeats),
+        _float(significance, "significance"), channels_text,
+        _bool(invert, "invert"), _reference(invert, reference_V),
+        _rows(expression, split, average_repeats),
         "" if report is None else os.fspath(report), _threads(threads))
+    return Diagnosis(out["report"], out["fitted_toml"], out["markdown"])

@@ -9,6 +9,7 @@
 #include "geometry/disc_area.h"
 #include "models/golden_section.h"
 #include "sim/io/errors.h"
+#include "sim/io/format.h"
 #include "sim/io/sun_angles.h"
 #include "sim/io/toml_reader.h"
 #include "sim/pipeline/sweep.h"
@@ -115,7 +116,7 @@ void BuildLut(Calibration& cal, const CalibrationSet& set, const Prepared& p) {
                          std::string(axis) +
                          " do not fall on grid "
                          "lines (positions spread continuously from " +
-                         std::to_string(v[first]) + " to " + std::to_string(v[i - 1]) +
+                         FormatShortest(v[first]) + " to " + FormatShortest(v[i - 1]) +
                          " mm): use poly2d");
       u.push_back(0.5 * (v[first] + v[i - 1]));
       first = i;

@@ -69,8 +69,8 @@ double MeanAngleError_deg(const Calibration& cal, const CalibrationSet& set,
 // to `sum` (in sample order) and their count to `used`; the mean is sum / used.
 void AddAngleErrors(const Calibration& cal, const CalibrationSet& set, double& sum, size_t& used);
 
-// ParseAlgorithm with its error as an InputError prefixed by `where` ("--algorithm: ",
-// "file:line: ").
+// ParseAlgorithm with its error ("algorithm must be one of ...") as an InputError prefixed by
+// `where`: "file:line: ", or "--" for the command-line option ("--algorithm must be one of ...").
 Algorithm AlgorithmNamed(const std::string& name, const std::string& where);
 
 std::string CalibrationToToml(const Calibration& cal);

@@ -6,6 +6,7 @@
 
 #include "sim/calibration/calibration.h"
 #include "sim/io/errors.h"
+#include "sim/io/format.h"
 #include "sim/io/toml_reader.h"
 
 namespace quadsun {
@@ -118,7 +119,7 @@ Calibration CalibrationFromTable(toml::table& root, const std::string& path) {
   c.compensation.k = s.Double("k", c.compensation.k);
   if (!(c.compensation.k >= 0 && c.compensation.k < 1))
     throw InputError(s.Where("k") + "saturation.k must be in [0, 1) (got " +
-                     std::to_string(c.compensation.k) + ")");
+                     FormatShortest(c.compensation.k) + ")");
   if (!(c.compensation.U_max_V >= 0) || !(c.compensation.U_sat_V >= 0))
     throw InputError(s.Where("U_max_V") + "saturation.U_max_V and U_sat_V must be >= 0");
   c.compensation.gap_aware_sum = s.Bool("gap_aware_sum", false);

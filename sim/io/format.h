@@ -1,5 +1,6 @@
 #pragma once
 // Numbers in text, one set of formatters for every report and table.
+#include <charconv>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -12,6 +13,12 @@ inline std::string FormatSignificant(double v, int digits = 3) {
   s.precision(digits);
   s << v;
   return s.str();
+}
+// The shortest text that reads back to exactly v (as Python's repr): -1, 0.1, 1e-05, 2.5e+20.
+inline std::string FormatShortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 // `decimals` digits after the point: 0.105.
 inline std::string FormatFixed(double v, int decimals = 3) {

@@ -18,6 +18,7 @@
 #include "sim/io/csv_table.h"
 #include "sim/io/errors.h"
 #include "sim/io/files.h"
+#include "sim/io/format.h"
 
 namespace quadsun {
 
@@ -108,7 +109,7 @@ Recording ReadRecordingCsv(const std::string& path, const RecordingReadOptions& 
       throw InputError(where.str() + "column 'sun_z': sun behind the sensor (sz <= 0)");
     if (std::abs(s.norm() - 1) > kUnitNormTol)
       throw InputError(where.str() + "columns sun_x,sun_y,sun_z: not a unit vector (norm " +
-                       std::to_string(s.norm()) + ")");
+                       FormatShortest(s.norm()) + ")");
     rec.sun.push_back(s);
     kept.push_back(r);
     if (ct >= 0) rec.t_s.push_back(finite(r, ct));

@@ -149,14 +149,51 @@ TomlSection& TomlSection::Sub(const std::string& key) {
   return *it->second;
 }
 
+namespace {
+
+// Edit distance between two keys: insertions, deletions, substitutions and transpositions of
+// neighbours each count 1 (optimal string alignment), so "heigth" is 1 from "height".
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i)
+    for (size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] =
+          std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+}  // namespace
+
+std::vector<std::string> TomlSection::NearestKeys(const std::string& key) const {
+  std::set<std::string> known = used_;
+  for (const auto& [k, sub] : subs_) known.insert(k);
+  const size_t limit = std::max<size_t>(2, key.size() / 3);
+  std::vector<std::pair<size_t, std::string>> near;
+  for (const std::string& k : known)
+    if (const size_t d = EditDistance(key, k); d <= limit) near.emplace_back(d, Key(k));
+  std::sort(near.begin(), near.end());
+  std::vector<std::string> out;
+  for (size_t i = 0; i < near.size() && i < 3; ++i) out.push_back(near[i].second);
+  return out;
+}
+
 void TomlSection::CheckAllUsed() const {
   if (!table_) return;
   for (const auto& [k, sub] : subs_) sub->CheckAllUsed();
   for (auto&& [k, v] : *table_) {
     const std::string key(k.str());
     if (!used_.count(key)) {
-      throw InputError(Where(key) + "unknown key '" + Key(key) + "'", InputErrorKind::kUnknownKey,
-                       Place(key));
+      std::string nearest;
+      for (const std::string& n : NearestKeys(key))
+        nearest += (nearest.empty() ? " (nearest: '" : ", '") + n + "'";
+      throw InputError(
+          Where(key) + "unknown key '" + Key(key) + "'" + (nearest.empty() ? "" : nearest + ")"),
+          InputErrorKind::kUnknownKey, Place(key));
     }
   }
 }

@@ -30,8 +30,12 @@ class TomlSection {
   TomlSection& Sub(const std::string& key);                  // missing sub-table reads as empty
   // Records `key` as read without reading it (a key accepted and ignored).
   void MarkUsed(const std::string& key) { used_.insert(key); }
-  // Throws InputError for the first key of this table (recursively) that was never read.
+  // Throws InputError for the first key of this table (recursively) that was never read, naming
+  // the known keys nearest to it.
   void CheckAllUsed() const;
+  // Up to three keys this table knows (read or marked, full dotted keys) within an edit distance
+  // of max(2, length / 3) of `key`, nearest first.
+  std::vector<std::string> NearestKeys(const std::string& key) const;
   // "file:line: " for a key of this table (or "file: " when unknown).
   std::string Where(const std::string& key) const;
   // The same as data: file, line and the full key (InputError's `where`).

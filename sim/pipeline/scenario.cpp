@@ -1,6 +1,8 @@
 #include "sim/pipeline/scenario.h"
 
+#include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "models/effects.h"
@@ -115,25 +117,59 @@ void ReadAttitudes(TomlSection& root, AttitudeSpec& a, const std::string& scenar
   }
 }
 
-// Prefix a validator message ("key.path must ...") with file:line of that key.
-std::string Locate(const toml::table& root, const std::string& file, const std::string& msg) {
+// A validator message ("key.path must ...") as an InputError naming file:line of that key.
+InputError Located(const toml::table& root, const std::string& file, const std::string& msg,
+                   InputErrorKind kind = InputErrorKind::kBadValue) {
   const std::string key = msg.substr(0, msg.find(' '));
   int line = KeyLine(root, key);
   if (line == 0) {  // e.g. "effects.gain_mismatch.gains[2]": strip the index
     const auto b = key.find('[');
     if (b != std::string::npos) line = KeyLine(root, key.substr(0, b));
   }
-  return file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + msg;
+  return InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + msg,
+                    kind, {file, line, key});
 }
 
-}  // namespace
+std::string KeyOf(const std::string& assignment) {
+  return assignment.substr(0, assignment.find('='));
+}
 
-namespace {
+// Whether an error about `key` is about the override of `set`: the same key, a key inside the
+// table it set, or the table it created.
+bool About(const std::string& key, const std::string& set) {
+  auto inside = [](const std::string& a, const std::string& b) {
+    return a.size() > b.size() && a.compare(0, b.size(), b) == 0 &&
+           (a[b.size()] == '.' || a[b.size()] == '[');
+  };
+  return !key.empty() && (key == set || inside(key, set) || inside(set, key));
+}
 
-// `path` names the source in messages; relative attitude file paths are taken relative to the folder
-// of `anchor` ("" : as they are, relative to the working directory).
-Scenario ReadScenario(toml::table root, const std::string& path, const std::string& anchor,
-                      const std::vector<std::string>& overrides) {
+// An effect parameter set by an override while the effect stays disabled changes nothing: an
+// error, so that nothing is silently ignored. `enabled` itself, and the parameters of effects that
+// are on, are fine; a scenario file may keep the parameters of a disabled effect.
+void CheckOverridesReachEnabledEffects(const SensorConfig& sensor,
+                                       const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    const std::string key = KeyOf(o);
+    if (key.rfind("effects.", 0) != 0) continue;
+    const auto dot = key.find('.', 8);
+    if (dot == std::string::npos) continue;
+    const std::string effect = key.substr(8, dot - 8), field = key.substr(dot + 1);
+    if (field == "enabled") continue;
+    bool disabled = false;
+    ForEachEffect(sensor, [&](const auto& p) {
+      if (effect == std::decay_t<decltype(p)>::kName) disabled = !p.enabled;
+    });
+    if (disabled)
+      throw InputError("--set " + o + ": effect '" + effect +
+                           "' is disabled, so the value changes nothing (also set effects." +
+                           effect + ".enabled=true)",
+                       InputErrorKind::kBadValue, {"", 0, key});
+  }
+}
+
+Scenario ReadScenarioUnchecked(toml::table root, const std::string& path, const std::string& anchor,
+                               const std::vector<std::string>& overrides) {
   if (root.empty())  // the defaults would run silently: almost always a wrong or truncated file
     throw InputError(path + ":1: empty scenario (no keys)");
   for (const auto& o : overrides) ApplyOverride(root, o);
@@ -150,8 +186,45 @@ Scenario ReadScenario(toml::table root, const std::string& path, const std::stri
   top.CheckAllUsed();
   std::string m = s.sensor.Validate();
   if (m.empty()) m = s.attitudes.Validate();
-  if (!m.empty()) throw InputError(Locate(root, path, m));
+  // A file the scenario names that is not there is a missing file, not a bad value.
+  const FileAttitudes* f = s.attitudes.As<FileAttitudes>();
+  const bool missing = f && !f->path.empty() && !std::ifstream(f->path);
+  if (!m.empty())
+    throw Located(root, path, m,
+                  missing ? InputErrorKind::kMissingFile : InputErrorKind::kBadValue);
+  CheckOverridesReachEnabledEffects(s.sensor, overrides);
   return s;
+}
+
+// `path` names the source in messages; relative attitude file paths are taken relative to the
+// folder of `anchor` ("" : as they are, relative to the working directory). An error about a key
+// an override set names the override ("--set sensor.heigth_mm=4: unknown key ..."), not the file,
+// which does not have that key.
+Scenario ReadScenario(toml::table root, const std::string& path, const std::string& anchor,
+                      const std::vector<std::string>& overrides) {
+  try {
+    return ReadScenarioUnchecked(std::move(root), path, anchor, overrides);
+  } catch (const InputError& e) {
+    const InputWhere& w = e.where();
+    for (auto o = overrides.rbegin(); o != overrides.rend(); ++o) {
+      if (w.file.empty() || !About(w.key, KeyOf(*o))) continue;
+      std::string what = e.what();
+      if (what.compare(0, w.file.size(), w.file) == 0) {  // "file[:line]: " dropped
+        size_t at = w.file.size();
+        if (at + 1 < what.size() && what[at] == ':' &&
+            std::isdigit(static_cast<unsigned char>(what[at + 1]))) {
+          ++at;
+          while (at < what.size() && std::isdigit(static_cast<unsigned char>(what[at]))) ++at;
+        }
+        if (what.compare(at, 2, ": ") == 0) what = what.substr(at + 2);
+      }
+      // The key once: "--set k=v: must be > 0", not "--set k=v: k must be > 0".
+      for (const std::string& said : {w.key + " ", "key '" + w.key + "': "})
+        if (what.compare(0, said.size(), said) == 0) what = what.substr(said.size());
+      throw InputError("--set " + *o + ": " + what, e.kind(), {"", 0, w.key});
+    }
+    throw;
+  }
 }
 
 }  // namespace

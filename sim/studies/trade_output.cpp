@@ -224,7 +224,7 @@ void MergeTradeFiles(const std::vector<std::string>& inputs, const std::string& 
       if (config.empty()) {
         config = str("config_toml");
         all.spec.grid_n = grid;
-        all.spec.algorithm = AlgorithmNamed(al, path + ": dataset algorithm: ");
+        all.spec.algorithm = AlgorithmNamed(al, path + ": dataset ");
         root.openAttribute("target_accuracy_deg")
             .read(H5::PredType::NATIVE_DOUBLE, &all.spec.target_accuracy_deg);
         std::stringstream ss(an);

@@ -116,7 +116,7 @@ def test_errors_are_of_their_kind_and_name_the_python_parameter(tmp_path):
         small().simulate(threads=1.5)
     with pytest.raises(TypeError, match="signals: expected numbers"):
         quadsun.calibrate(small()).process([["a", "b", "c", "d"]])
-    with pytest.raises(TypeError, match="value of sensor.height_mm"):
+    with pytest.raises(TypeError, match=r"set\('sensor.height_mm', ...\): expected a bool"):
         small().set("sensor.height_mm", object())
     with pytest.raises(ValueError) as e:
         small().set("sensor.height_mm", -1.0)
@@ -155,11 +155,11 @@ def test_conflicting_arguments_are_refused():
         quadsun.errormap(s, cal, algorithm="poly")
     with pytest.raises(ValueError, match="where: apply to a recording"):
         quadsun.calibrate(s, where="t > 1")
-    with pytest.raises(ValueError, match="k: the crosstalk coefficient is used only"):
+    with pytest.raises(ValueError, match="k: apply only with compensate_saturation=True"):
         quadsun.calibrate(s, k=0.1)
     # Given once, each is accepted.
-    assert quadsun.errormap(s, cal)["calibration"].algorithm == "poly2d"
-    assert quadsun.errormap(s, algorithm="poly2d")["calibration"].algorithm == "poly2d"
+    assert quadsun.errormap(s, cal).calibration.algorithm == "poly2d"
+    assert quadsun.errormap(s, algorithm="poly2d").calibration.algorithm == "poly2d"
 
 
 # --- what numpy code passes --------------------------------------------------------------------
@@ -245,7 +245,7 @@ def test_grid_results_have_their_shape_and_axes():
     # The value at a named angle is the point with that angle.
     k = int(np.flatnonzero((np.isclose(m["alpha_x"], 2.0)) & np.isclose(m["alpha_y"], -3.0))[0])
     assert ds["error"].sel(alpha_x=2.0, alpha_y=-3.0, method="nearest").item() == m["error"][k]
-    assert json.loads(ds.attrs["stats"]) == m["stats"]
+    assert json.loads(ds.attrs["stats"]) == m.stats
     sim = s.simulate().to_xarray()
     assert sim["areas"].dims == ("alpha_y", "alpha_x", "piece")
     assert list(sim["piece"].values) == list(quadsun.PIECES)
@@ -348,10 +348,10 @@ def test_the_row_selection_is_recorded_in_the_diagnosis_and_its_fitted_toml(tmp_
     where = "abs(alpha_x_deg) <= 10"
     report = quadsun.diagnose(quadsun.Scenario.load(HORYU4), DEV_NULL, where=where,
                               report=tmp_path / "r")
-    assert report["selection"] == f"--where '{where}'"
+    assert report.selection == f"--where '{where}'"
     first = (tmp_path / "r" / "fitted.toml").read_text().splitlines()[0]
     assert first.endswith(f"rows --where '{where}'"), first
-    assert quadsun.diagnose(quadsun.Scenario.load(HORYU4), DEV_NULL)["selection"] == ""
+    assert quadsun.diagnose(quadsun.Scenario.load(HORYU4), DEV_NULL).selection == ""
 
 
 def test_calibrate_summaries_say_what_their_figures_leave_out(tmp_path):

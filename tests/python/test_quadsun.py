@@ -65,9 +65,14 @@ def test_simulate_equals_the_cli_with_and_without_overrides(tmp_path):
             key, value = s.split("=")
             sc.set(key, {"true": True}.get(value, value if value == "true" else float(value)))
         r = sc.simulate(threads=1)
-        for k in ("sun", "t", "alpha_x", "alpha_y", "signals", "ideal", "counts", "areas",
-                  "spot_centre", "lit", "status"):
+        for k in ("sun", "t", "signals", "ideal", "counts", "areas", "spot_centre", "lit",
+                  "status"):
             assert np.array_equal(r[k], h[k]), (sets, k)
+        # A grid's angles: the grid's own values in Python, their round trip through the sun
+        # vector in the file.
+        for k in ("alpha_x", "alpha_y"):
+            assert np.allclose(r[k], h[k], rtol=0, atol=1e-12), (sets, k)
+            assert np.array_equal(np.unique(r[k]), r.axes[k]), (sets, k)
         assert sc.to_toml() == h["config_toml"].decode()
 
 
@@ -106,7 +111,7 @@ def test_calibrate_and_process_equal_the_cli(tmp_path):
         p = cal.process_recording(str(rec))
         assert np.array_equal(p["alpha_x"], h["est_alpha_x_deg"], equal_nan=True), alg
         assert np.array_equal(p["error"], h["error_deg"], equal_nan=True), alg
-        assert p["stats"] == stats, alg
+        assert p.stats == stats, alg
         # From arrays: the same estimates.
         data = np.genfromtxt(rec, delimiter=",", names=True)
         signals = np.column_stack([data[c] for c in "ABCD"])
@@ -130,8 +135,8 @@ def test_row_selection_and_inversion_as_the_cli(tmp_path):
     stats = json.loads(cli("process", cal_file, rec, "--where", "abs(alpha_x_deg) < 4",
                            "--split", "even-odd:alpha_y_deg", "--out", tmp_path / "p.csv").stdout)
     p = cal.process_recording(str(rec), where="abs(alpha_x_deg) < 4", split="even-odd:alpha_y_deg")
-    assert p["stats"] == stats
-    assert p["stats"]["samples"] < 1681 / 2
+    assert p.stats == stats
+    assert p.stats["samples"] < 1681 / 2
 
 
 def test_errormap_equals_the_cli(tmp_path):
@@ -140,13 +145,14 @@ def test_errormap_equals_the_cli(tmp_path):
                            "none").stdout)
     h = read_h5(out)
     m = quadsun.errormap(quadsun.Scenario.load(HORYU4), algorithm="poly_gap")
-    for k in ("alpha_x", "alpha_y", "error", "estimate_alpha_x", "estimate_alpha_y", "flags",
-              "status"):
+    for k in ("error", "estimate_alpha_x", "estimate_alpha_y", "flags", "status"):
         assert np.array_equal(m[k], h[k], equal_nan=True), k
+    for k in ("alpha_x", "alpha_y"):  # the grid's values; the file's through the sun vector
+        assert np.allclose(m[k], h[k], rtol=0, atol=1e-12), k
     assert np.array_equal(m["fine"], h["fine"].astype(bool))
-    assert m["stats"] == stats
+    assert m.stats == stats
     assert m.grid_shape == (61, 61)
-    assert m["calibration"].to_toml() == h["calibration_toml"].decode()
+    assert m.calibration.to_toml() == h["calibration_toml"].decode()
 
 
 @pytest.mark.parametrize("threads", [2, 8])
@@ -156,7 +162,7 @@ def test_threads_without_numpy_imported_first_do_not_deadlock(threads):
     code = ("import sys, threading; sys.path.insert(0, %r); import quadsun\n"
             "s = quadsun.Scenario.load(%r)\n"
             "out = {}\n"
-            "def run(i): out[i] = quadsun.errormap(s)['stats']\n"
+            "def run(i): out[i] = quadsun.errormap(s).stats\n"
             "ts = [threading.Thread(target=run, args=(i,)) for i in range(%d)]\n"
             "[t.start() for t in ts]; [t.join() for t in ts]\n"
             "assert all(out[i] == out[0] for i in out) and len(out) == %d; print('ok')\n") % (
@@ -174,20 +180,20 @@ def test_errormap_limits_are_named_as_python_spells_them():
     assert str(e.value) == "radius and threshold must be > 0"
 
 
-def test_diagnose_returns_report_json(tmp_path):
+def test_diagnose_returns_the_report_json_of_the_cli(tmp_path):
     cli("diagnose", DEV_NULL / "nominal.toml", DEV_NULL / "recording.csv", "--report",
         tmp_path / "d")
     report = json.loads((tmp_path / "d" / "report.json").read_text())
     nominal = quadsun.Scenario.load(str(DEV_NULL / "nominal.toml"))
     d = quadsun.diagnose(nominal, str(DEV_NULL / "recording.csv"), report=str(tmp_path / "py"))
-    assert d == report
+    assert d.to_dict() == report and d.verdict == report["verdict"]
     assert (tmp_path / "py" / "report.md").read_text() == (tmp_path / "d" / "report.md").read_text()
+    assert d.fitted_toml == (tmp_path / "d" / "fitted.toml").read_text().split("\n", 1)[1]
     # Without a report directory: the same, but no figures were drawn.
     bare = quadsun.diagnose(nominal, str(DEV_NULL / "recording.csv"))
-    assert bare["figures"] == {}
-    assert {k: v for k, v in bare.items() if k != "figures"} == \
+    assert bare.report["figures"] == {}
+    assert {k: v for k, v in bare.report.items() if k != "figures"} == \
         {k: v for k, v in report.items() if k != "figures"}
-    assert "verdict" in d
 
 
 @pytest.mark.parametrize("what,builtin,call,cli_args", [
@@ -228,7 +234,8 @@ def test_bad_input_raises_the_clis_message(what, builtin, call, cli_args):
 def test_bad_values_raise_and_leave_the_scenario_as_it_was():
     sc = quadsun.Scenario.load(HORYU4)
     before = sc.to_toml()
-    with pytest.raises(quadsun.Error, match="sensor.height_mm must be finite and > 0"):
+    with pytest.raises(quadsun.Error, match=r"set\('sensor.height_mm', -1.0\): must be finite "
+                                            r"and > 0"):
         sc.set("sensor.height_mm", -1.0)
     assert sc.to_toml() == before
     with pytest.raises(quadsun.Error, match="sun row 1: not a unit vector"):

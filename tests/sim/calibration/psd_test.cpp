@@ -94,14 +94,16 @@ TEST(PsdScenario, WritesItsFamilyAndLoadsBackTheSame) {
     LoadScenario(kScenarios + "psd_foresail1.toml", {"sensor.detector=\"psd_spiral\""});
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("key 'sensor.detector'"), std::string::npos);
+    EXPECT_EQ(std::string(e.what()).rfind("--set sensor.detector=\"psd_spiral\": ", 0), 0u)
+        << e.what();
     EXPECT_EQ(e.where().key, "sensor.detector");
   }
   try {
     LoadScenario(kScenarios + "psd_foresail1.toml", {"sensor.psd.resistance_length_mm=0.5"});
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("sensor.psd.resistance_length_mm must be within 0.25-4 x"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "--set sensor.psd.resistance_length_mm=0.5: must be within 0.25-4 x"),
               std::string::npos)
         << e.what();
   }

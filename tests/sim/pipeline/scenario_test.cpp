@@ -73,22 +73,67 @@ TEST(Scenario, AttitudeKindsReadAndWriteTheirOwnKeys) {
     LoadScenario(kScenarios + "horyu4.toml", {"attitudes.kind=helix"});
     ADD_FAILURE() << "an unknown kind was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("attitudes.kind must be one of grid, cone, ground_test, "
-                                         "spin, file (got \"helix\")"),
-              std::string::npos)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()),
+              "--set attitudes.kind=helix: must be one of grid, cone, "
+              "ground_test, spin, file (got \"helix\")");
     EXPECT_EQ(e.where().key, "attitudes.kind");
   }
 }
 
 TEST(Scenario, UnknownKeyNamesFileLineAndKey) {
   const std::string p = WriteTemp("unknown.toml", "[sensor]\nheight_mm = 3\nhieght_mm = 3\n");
-  EXPECT_EQ(ErrorOf(p), p + ":3: unknown key 'sensor.hieght_mm'");
+  EXPECT_EQ(ErrorOf(p), p + ":3: unknown key 'sensor.hieght_mm' (nearest: 'sensor.height_mm')");
   const std::string q = WriteTemp("unknown2.toml", "[effects.noise]\nenabled = true\nsigma = 1\n");
-  EXPECT_EQ(ErrorOf(q), q + ":3: unknown key 'effects.noise.sigma'");
-  EXPECT_NE(
-      ErrorOf(kScenarios + "horyu4.toml", {"sensor.colour=1"}).find("unknown key 'sensor.colour'"),
-      std::string::npos);
+  EXPECT_EQ(ErrorOf(q),
+            q + ":3: unknown key 'effects.noise.sigma' (nearest: 'effects.noise.sigma_V')");
+  // Nothing near: no suggestion.
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"sensor.colour=1"}),
+            "--set sensor.colour=1: unknown key 'sensor.colour'");
+  // An unknown table: the nearest at its level, nearest first (a transposition counts one).
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"effects.nosie.enabled=true"}),
+            "--set effects.nosie.enabled=true: unknown key 'effects.nosie' (nearest: "
+            "'effects.noise', 'effects.cosine')");
+}
+
+TEST(Scenario, AnOverridesErrorNamesTheOverrideNotTheFile) {
+  // The file does not have the key; the override put it there.
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"sensor.heigth_mm=4"}),
+            "--set sensor.heigth_mm=4: unknown key 'sensor.heigth_mm' (nearest: "
+            "'sensor.height_mm')");
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"sensor.height_mm=\"high\""}),
+            "--set sensor.height_mm=\"high\": expected a number");
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"sensor.height_mm=-1"}),
+            "--set sensor.height_mm=-1: must be finite and > 0 (got -1)");
+  try {
+    LoadScenario(kScenarios + "horyu4.toml", {"seed=3", "sensor.height_mm=-1"});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().key, "sensor.height_mm");
+    EXPECT_EQ(e.where().file, "");  // not the file's
+  }
+  // A file's own bad value still names the file and line, whatever the overrides.
+  const std::string p = WriteTemp("own.toml", "[sensor]\n\nheight_mm = -2\n");
+  EXPECT_EQ(ErrorOf(p, {"seed=3"}).rfind(p + ":3: sensor.height_mm must be finite", 0), 0u)
+      << ErrorOf(p, {"seed=3"});
+}
+
+TEST(Scenario, AnOverrideOfADisabledEffectsParameterIsRefused) {
+  // It would change nothing: an error, naming the switch to turn on.
+  EXPECT_EQ(ErrorOf(kScenarios + "horyu4.toml", {"effects.gain_mismatch.gains=[1.05, 1, 1, 1]"}),
+            "--set effects.gain_mismatch.gains=[1.05, 1, 1, 1]: effect 'gain_mismatch' is "
+            "disabled, so the value changes nothing (also set effects.gain_mismatch.enabled=true)");
+  // Enabled in either order, it is taken.
+  for (const auto& sets : std::vector<std::vector<std::string>>{
+           {"effects.gain_mismatch.gains=[1.05, 1, 1, 1]", "effects.gain_mismatch.enabled=true"},
+           {"effects.gain_mismatch.enabled=true", "effects.gain_mismatch.gains=[1.05, 1, 1, 1]"}})
+    EXPECT_EQ(
+        LoadScenario(kScenarios + "horyu4.toml", sets).sensor.electronics.gain_mismatch.gains[0],
+        1.05);
+  // Disabling one is fine, and a file may keep a disabled effect's parameters.
+  EXPECT_NO_THROW(LoadScenario(kScenarios + "horyu4.toml", {"effects.noise.enabled=false"}));
+  const std::string p =
+      WriteTemp("kept.toml", "[effects.gain_mismatch]\nenabled = false\ngains = [1.1, 1, 1, 1]\n");
+  EXPECT_NO_THROW(LoadScenario(p));
 }
 
 TEST(Scenario, WrongTypeNamesExpectedType) {

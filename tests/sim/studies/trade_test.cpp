@@ -136,7 +136,7 @@ TEST(Trade, MergeOfAShardWithAnUnknownAlgorithmIsAnInputError) {
     MergeTradeFiles({path}, path + ".merged.h5");
     ADD_FAILURE() << "merge accepted an unknown algorithm";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": dataset algorithm: algorithm must be one of"),
+    EXPECT_NE(std::string(e.what()).find(path + ": dataset algorithm must be one of"),
               std::string::npos)
         << e.what();
   }
