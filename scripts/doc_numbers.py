@@ -19,10 +19,10 @@ import json
 import os
 import pathlib
 import platform
-import tempfile
 import re
 import subprocess
 import sys
+import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -108,12 +108,28 @@ def recordings_max_V(build, recording=None):
     return f"{worst:.3g}".replace("e-", "e−").replace("e−0", "e−")
 
 
+@functools.lru_cache(maxsize=None)
+def error_map_example(build):
+    """The summary line examples/error_map.py prints, as inline code (docs/python.md quotes it)."""
+    root = pathlib.Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as out:
+        run = subprocess.run(["/usr/bin/python3", str(root / "examples" / "error_map.py"), out],
+                             check=True, capture_output=True, text=True,
+                             env={**os.environ, "PYTHONPATH": str(pathlib.Path(build) / "python"),
+                                  "MPLBACKEND": "Agg"})
+    lines = [l for l in run.stdout.splitlines() if l.startswith("k_G = ")]
+    if not lines:
+        sys.exit("doc_numbers: examples/error_map.py printed no 'k_G = ' line")
+    return f"`{lines[0]}`"
+
+
 def long_tests(build):
     """Tests labelled "long" (tests/CMakeLists.txt), which the sanitized suite leaves out."""
     return tests(build, "-L", "long")
 
 
 GENERATORS = {"bad_input_cases": bad_input_cases, "tests": tests, "long_tests": long_tests,
+              "error_map_example": error_map_example,
               "paper_poly_mean_deg": paper_poly_mean_deg,
               "geometry_max_error": geometry_max_error,
               "recordings_max_V": recordings_max_V,

@@ -8,6 +8,7 @@ exceptions by kind, and result types that keep their units and axes. docs/python
 
 from __future__ import annotations
 
+import difflib
 import enum
 import errno
 import numbers
@@ -266,7 +267,8 @@ class Scenario(_Native):
         Raises
         ------
         BadKeyError
-            A key the scenario does not have, naming the keys at the level where it failed.
+            A key the scenario does not have, naming the keys at the level where it failed
+            (the nearest also as the attribute ``nearest``).
         """
         node: Any = tomllib.loads(self.to_toml())
         done = []
@@ -276,7 +278,12 @@ class Scenario(_Native):
             if not isinstance(node, dict) or name not in node:
                 here = ".".join(done) or "the top level"
                 have = ", ".join(sorted(node)) if isinstance(node, dict) else "no keys"
-                raise BadKeyError(f"{key}: no key '{name}' at {here} (there: {have})")
+                near = difflib.get_close_matches(name, list(node) if isinstance(node, dict)
+                                                 else [], n=3)
+                err = BadKeyError(f"{key}: no key '{name}' at {here} (there: {have})")
+                err.key = key
+                err.nearest = [".".join(done + [n]) for n in near]
+                raise err
             node = node[name]
             done.append(name)
             if m and m.group(2) is not None:

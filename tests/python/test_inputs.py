@@ -160,6 +160,9 @@ def test_an_unknown_key_is_a_key_error_naming_the_call_and_the_nearest_keys():
         quadsun.Scenario.from_toml('[sensor]\npinhole_diamter_mm = 0.3\n', name="t.toml")
     assert e.value.nearest == ["sensor.pinhole_diameter_mm"]
     assert "t.toml:2: unknown key" in str(e.value)  # in a file, the file and line
+    with pytest.raises(KeyError) as e:  # get names the nearest keys the same way
+        s.get("sensor.heigth_mm")
+    assert e.value.nearest == ["sensor.height_mm"]
 
 
 def test_wrong_types_are_type_errors_and_values_say_each_thing_once():

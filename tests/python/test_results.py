@@ -181,9 +181,12 @@ def test_a_cone_set_has_theta_and_phi_dimensions():
     ds = out.to_xarray()
     assert ds.signals.dims == ("theta", "phi", "channel")
     assert ds.sizes["theta"] * ds.sizes["phi"] == len(out.signals)
-    assert np.array_equal(ds.theta.values, np.asarray(cone.get("attitudes.theta_deg.values"))) \
-        if "values" in (cone.get("attitudes.theta_deg") or {}) else ds.theta.values[0] >= 0
-    assert len(np.unique(ds.phi.values)) == ds.sizes["phi"]
+    for dim in ("theta", "phi"):  # the set's own axis values, exactly
+        axis = cone.get(f"attitudes.{dim}_deg")
+        assert np.array_equal(ds[dim].values,
+                              np.linspace(axis["min"], axis["max"], axis["n"])), dim
+    k = 3 * ds.sizes["phi"] + 5  # point (theta 3, phi 5), the slow axis first
+    assert np.array_equal(ds.signals.isel(theta=3, phi=5).values, out.signals[k])
     assert out.grid_shape == (ds.sizes["theta"], ds.sizes["phi"])
 
 
