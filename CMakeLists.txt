@@ -36,6 +36,7 @@ if(QUADSUN_BUILD_TESTS OR QUADSUN_BUILD_BENCH)
   find_package(CGAL REQUIRED)  # the geometry oracle of the tests and benchmarks only
 endif()
 find_package(muparser REQUIRED)
+find_package(Ceres 2.1 REQUIRED)  # libceres-dev: the diagnosis' joint truthless problem
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)  # libdeflate-dev (no CMake package)
 
 # Warnings and sanitizers travel with one INTERFACE target.

@@ -12,3 +12,5 @@ target_link_libraries(stream_bench PRIVATE quadsun_sim benchmark::benchmark Open
 target_compile_definitions(stream_bench PRIVATE QUADSUN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   QUADSUN_BINARY="$<TARGET_FILE:quadsun>")
 add_dependencies(stream_bench quadsun)
+add_executable(joint_bench joint_bench.cpp)
+target_link_libraries(joint_bench PRIVATE quadsun_sim benchmark::benchmark OpenMP::OpenMP_CXX)

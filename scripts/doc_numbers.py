@@ -339,6 +339,18 @@ STREAM_COMMAND = [
      "point", "BM_Compute/4000000"),
 ]
 
+# docs/diagnosis_truthless.md: the truthless fit as one Ceres problem against variable projection.
+JOINT_SPEED = [
+    ("variable projection (`Fit`), 6000 samples", "joint_bench", "BM_VarPro/6000/real_time",
+     "fit", None),
+    ("joint problem, Schur elimination (`SolveJointly`), 6000 samples", "joint_bench",
+     "BM_Joint/6000/real_time", "fit", "BM_VarPro/6000/real_time"),
+    ("variable projection (`Fit`), 60 000 samples", "joint_bench", "BM_VarPro/60000/real_time",
+     "fit", None),
+    ("joint problem, Schur elimination (`SolveJointly`), 60 000 samples", "joint_bench",
+     "BM_Joint/60000/real_time", "fit", "BM_VarPro/60000/real_time"),
+]
+
 
 def diagnosis_results(build):
     """scripts/diagnosis_table.sh: every library effect concealed, then diagnosed."""
@@ -369,7 +381,8 @@ TABLES = {"diagnosis_speed": (diagnosis_speed, diagnosis_speed_cases),
           "geometry_speed": (lambda b: bench_table(b, GEOMETRY_SPEED, False),
                              rows_cases(GEOMETRY_SPEED)),
           "stream_command": (lambda b: bench_table(b, STREAM_COMMAND, False),
-                             rows_cases(STREAM_COMMAND))}
+                             rows_cases(STREAM_COMMAND)),
+          "joint_truthless": (lambda b: bench_table(b, JOINT_SPEED), rows_cases(JOINT_SPEED))}
 
 
 def main():

@@ -7,9 +7,9 @@
 set -euo pipefail
 CLI=(cmake g++ make pkg-config
      libeigen3-dev libhdf5-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libcsv-dev
-     libmuparser-dev libdeflate-dev gnuplot-nox)
+     libmuparser-dev libdeflate-dev libceres-dev gnuplot-nox)
 REST=(libcgal-dev libgmp-dev libmpfr-dev libboost-dev hdf5-tools
-      pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py
+      pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-pandas
       python3-pip python3-setuptools python3-wheel python3-xarray
       python3-matplotlib libgtest-dev libgmock-dev libbenchmark-dev clang-format)
 cli_only=0 fuzz=0

@@ -10,7 +10,8 @@ foreach(t io/recording_reader io/row_filter io/shard_set pipeline/scenario pipel
     calibration/errormap_stream calibration/psd studies/trade diagnosis/diagnosis diagnosis/honesty
     diagnosis/front_end diagnosis/screening diagnosis/model/library diagnosis/fit/shapes
     diagnosis/fit/problem diagnosis/fit/solvers diagnosis/fit/noise diagnosis/fit/locate
-    diagnosis/fit/path diagnosis/fit/samples diagnosis/signature/signature diagnosis/report/classify)
+    diagnosis/fit/path diagnosis/fit/samples diagnosis/fit/joint diagnosis/signature/signature
+    diagnosis/report/classify)
   get_filename_component(name ${t} NAME)
   get_filename_component(dir ${t} DIRECTORY)
   string(REPLACE "/" "_" dir "${dir}")

@@ -1,0 +1,200 @@
+#include "sim/diagnosis/fit/joint.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace quadsun::diagnosis {
+namespace {
+
+using Block4 = Eigen::Matrix<double, 4, 1>;
+
+// Every sample's residuals and Jacobian blocks at the current point, computed together before
+// Ceres evaluates the residual blocks (which copy theirs from here).
+class Batch : public ceres::EvaluationCallback {
+ public:
+  Batch(const Problem& p, const JointOptions& o, const std::vector<size_t>& samples,
+        std::vector<Eigen::Vector2d>& q, Eigen::VectorXd& x)
+      : p_(p), o_(o), samples_(samples), q_(q), x_(x) {
+    const size_t m = samples.size();
+    r_.resize(m);
+    dq_.resize(m);
+    dx_.assign(m, Eigen::Matrix<double, 4, Eigen::Dynamic>(4, p.n()));
+  }
+
+  void PrepareForEvaluation(bool jacobians, bool new_point) override {
+    if (new_point || !have_values_) {
+      Residuals(x_, 0, 0.0, r_);
+      have_values_ = true;
+      have_jacobians_ = false;
+    }
+    if (!jacobians || have_jacobians_) return;
+    std::vector<Block4> moved(samples_.size());
+    for (int c = 0; c < 2; ++c) {  // d r_k / d q_k: every sample's direction moved at once
+      Residuals(x_, c + 1, o_.direction_step, moved);
+      for (size_t j = 0; j < samples_.size(); ++j)
+        dq_[j].col(c) = (moved[j] - r_[j]) / o_.direction_step;
+    }
+    for (int i = 0; i < p_.n(); ++i) {  // d r / d x_i, one batched evaluation each
+      Eigen::VectorXd xi = x_;
+      xi[i] += o_.parameter_step;
+      Residuals(xi, 0, 0.0, moved);
+      for (size_t j = 0; j < samples_.size(); ++j)
+        dx_[j].col(i) = (moved[j] - r_[j]) / o_.parameter_step;
+    }
+    have_jacobians_ = true;
+  }
+
+  const Block4& R(size_t j) const { return r_[j]; }
+  const Eigen::Matrix<double, 4, 2>& Dq(size_t j) const { return dq_[j]; }
+  const Eigen::Matrix<double, 4, Eigen::Dynamic>& Dx(size_t j) const { return dx_[j]; }
+
+ private:
+  // The weighted residuals of every sample at parameters x, with component `moved` - 1 of every
+  // direction shifted by h (moved = 0: none).
+  void Residuals(const Eigen::VectorXd& x, int moved, double h, std::vector<Block4>& out) const {
+    const SensorConfig c = p_.Build(p_.Natural(x));
+    const Data& d = *p_.d;
+    constexpr size_t kBlock = 64;
+    const long blocks = static_cast<long>((samples_.size() + kBlock - 1) / kBlock);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d.threads)
+    for (long b = 0; b < blocks; ++b) {
+      const size_t j0 = b * kBlock, m = std::min(kBlock, samples_.size() - j0);
+      std::vector<Eigen::Vector3d> sun(m);
+      std::vector<double> scale(m, 1.0);
+      std::vector<Conditions> at(m);
+      std::vector<Channels> V(m);
+      for (size_t a = 0; a < m; ++a) {
+        Eigen::Vector2d q = q_[j0 + a];
+        if (moved) q[moved - 1] += h;
+        sun[a] = SunFromTan(q[0], q[1]);
+        at[a] = d.at[samples_[j0 + a]];
+      }
+      NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), m, V.data());
+      for (size_t a = 0; a < m; ++a) {
+        const size_t k = samples_[j0 + a];
+        for (int i = 0; i < 4; ++i)
+          out[j0 + a][i] = d.use[4 * k + i] ? (d.y[k][i] - p_.Expect(V[a][i])) / d.sigma : 0.0;
+      }
+    }
+  }
+
+  const Problem& p_;
+  const JointOptions& o_;
+  const std::vector<size_t>& samples_;
+  std::vector<Eigen::Vector2d>& q_;  // the parameter blocks Ceres moves
+  Eigen::VectorXd& x_;
+  std::vector<Block4> r_;
+  std::vector<Eigen::Matrix<double, 4, 2>> dq_;
+  std::vector<Eigen::Matrix<double, 4, Eigen::Dynamic>> dx_;
+  bool have_values_ = false, have_jacobians_ = false;
+};
+
+// Sample j's residual block: 4 residuals over (q_j, x), copied from the batch.
+class SampleCost : public ceres::CostFunction {
+ public:
+  SampleCost(const Batch& batch, size_t j, int n) : batch_(batch), j_(j) {
+    set_num_residuals(4);
+    mutable_parameter_block_sizes()->push_back(2);
+    mutable_parameter_block_sizes()->push_back(n);
+  }
+  bool Evaluate(double const* const* /*parameters: the batch's point*/, double* residuals,
+                double** jacobians) const override {
+    Eigen::Map<Block4> r(residuals);
+    r = batch_.R(j_);
+    if (jacobians) {
+      if (jacobians[0]) {
+        Eigen::Map<Eigen::Matrix<double, 4, 2, Eigen::RowMajor>> dq(jacobians[0]);
+        dq = batch_.Dq(j_);
+      }
+      if (jacobians[1]) {
+        const auto& D = batch_.Dx(j_);
+        Eigen::Map<Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>> dx(jacobians[1], 4,
+                                                                                 D.cols());
+        dx = D;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const Batch& batch_;
+  size_t j_;
+};
+
+}  // namespace
+
+JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuisance& q0,
+                         const JointOptions& o) {
+  const Data& d = *p.d;
+  if (!d.truthless || d.intensity || d.Placed() > 0)
+    throw std::invalid_argument(
+        "SolveJointly: a truthless problem without fitted intensity or placed coarse samples");
+  if (q0.size() != d.y.size() || x0.size() != p.n())
+    throw std::invalid_argument(
+        "SolveJointly: one start direction per sample, one x per parameter");
+  // The samples with a used entry: one direction block each.
+  std::vector<size_t> samples;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    if (d.use[4 * k] || d.use[4 * k + 1] || d.use[4 * k + 2] || d.use[4 * k + 3])
+      samples.push_back(k);
+  std::vector<Eigen::Vector2d> q(samples.size());
+  for (size_t j = 0; j < samples.size(); ++j) {
+    const Eigen::Vector3d& s = q0[samples[j]];
+    q[j] = {std::clamp(s[0], -d.tan_bound, d.tan_bound),
+            std::clamp(s[1], -d.tan_bound, d.tan_bound)};
+  }
+  Eigen::VectorXd x = x0;
+
+  Batch batch(p, o, samples, q, x);
+  ceres::Problem::Options po;
+  po.evaluation_callback = &batch;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  auto order = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (size_t j = 0; j < samples.size(); ++j) {
+    problem.AddResidualBlock(new SampleCost(batch, j, p.n()), nullptr, q[j].data(), x.data());
+    order->AddElementToGroup(q[j].data(), 0);  // eliminated first: the Schur complement's E
+    if (std::isfinite(d.tan_bound))
+      for (int c = 0; c < 2; ++c) {
+        problem.SetParameterLowerBound(q[j].data(), c, -d.tan_bound);
+        problem.SetParameterUpperBound(q[j].data(), c, d.tan_bound);
+      }
+  }
+  order->AddElementToGroup(x.data(), 1);
+  for (int i = 0; i < p.n(); ++i) {  // v = v0 + scale x within [lo, hi]
+    if (std::isfinite(p.lo[i]))
+      problem.SetParameterLowerBound(x.data(), i, (p.lo[i] - p.v0[i]) / p.scale[i]);
+    if (std::isfinite(p.hi[i]))
+      problem.SetParameterUpperBound(x.data(), i, (p.hi[i] - p.v0[i]) / p.scale[i]);
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.linear_solver_ordering = order;
+  so.max_num_iterations = o.max_iterations;
+  so.function_tolerance = o.function_tolerance;
+  so.parameter_tolerance = o.parameter_tolerance;
+  so.gradient_tolerance = 1e-14;
+  so.num_threads = std::max(1, d.threads);
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  JointResult out;
+  out.x = x;
+  out.v = p.Natural(x);
+  out.directions = q0;
+  for (size_t j = 0; j < samples.size(); ++j) out.directions[samples[j]] = {q[j][0], q[j][1], 1.0};
+  out.chi2 = 2 * summary.final_cost;  // Ceres's cost is half the sum of squares
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.report = summary.BriefReport();
+  return out;
+}
+
+}  // namespace quadsun::diagnosis

@@ -1,0 +1,105 @@
+// The truthless fit as one Ceres problem (sim/diagnosis/fit/joint.h) against what is known of its
+// minimum: on noise-free data it returns the truth, with every direction; on noisy data it reaches
+// the minimum the variable-projection fit (Fit, sim/diagnosis/fit/solvers.h) reaches, both started
+// from the same point, to well within the parameters' uncertainties; and it refuses the parts of
+// the estimator it does not state.
+#include "sim/diagnosis/fit/joint.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "sim/diagnosis/fit/solvers.h"
+#include "sim/diagnosis/model/library.h"
+#include "tests/sim/diagnosis/noiseless.h"
+
+namespace quadsun::diagnosis {
+namespace {
+
+SensorConfig Base(double G) { return testing_diagnosis::NoiselessBase(G); }
+
+// Gains off by a few percent and G off by 2 %: what a truthless fit can see (a free direction
+// absorbs a displacement of the spot, not a channel's scale).
+SensorConfig Truth() {
+  SensorConfig t = Base(1.96);
+  t.electronics.gain_mismatch.enabled = true;
+  t.electronics.gain_mismatch.gains = {1.03, 0.98, 1.01, 0.98};
+  return t;
+}
+
+Data TruthlessData(double sigma, unsigned seed) {
+  Data d = testing_diagnosis::GridData(Truth(), sigma, 5, 0.0175);
+  if (seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> n(0.0, sigma);
+    for (Channels& y : d.y)
+      for (double& v : y) v += n(rng);
+  }
+  d.truthless = true;
+  return d;
+}
+
+Problem GainsProblem(const Data& d) {
+  Problem p = MakeProblem(d, Base(2.0), 2.0, {FindCandidate("gain_mismatch")}, {}, Base(2.0));
+  for (const Channels& y : d.y) p.nuisance.push_back(StartDirection(y, Base(2.0)));
+  return p;
+}
+
+TEST(JointProblem, NoiseFreeDataGiveTheTruthAndEveryDirection) {
+  const Data d = TruthlessData(0.002, 0);
+  const Problem p = GainsProblem(d);
+  const JointResult j = SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance);
+  EXPECT_TRUE(j.converged) << j.report;
+  // G and the first three gains (the fourth is the dependent one, mean 1): G g_i is what the data
+  // fix, so compare the products.
+  ASSERT_EQ(j.v.size(), 4u);
+  const double g3 = 4 - j.v[1] - j.v[2] - j.v[3];
+  const std::array<double, 4> gains = {j.v[1], j.v[2], j.v[3], g3};
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(j.v[0] * gains[i], 1.96 * Truth().electronics.gain_mismatch.gains[i], 1e-7) << i;
+  EXPECT_LT(j.chi2, 1e-8);
+  for (size_t k = 0; k < d.y.size(); ++k) {
+    EXPECT_NEAR(j.directions[k][0], d.sun[k].x() / d.sun[k].z(), 1e-8) << k;
+    EXPECT_NEAR(j.directions[k][1], d.sun[k].y() / d.sun[k].z(), 1e-8) << k;
+  }
+}
+
+TEST(JointProblem, ReachesTheMinimumOfTheVariableProjectionFit) {
+  const Data d = TruthlessData(0.002, 7);
+  const Problem p = GainsProblem(d);
+  const FitOutcome f = Fit(p);
+  ASSERT_TRUE(f.summary.Converged()) << f.summary.Describe();
+  const JointResult j = SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance);
+  EXPECT_TRUE(j.converged) << j.report;
+  // The same minimum: chi^2 equal to far below the noise's spread of chi^2 (sqrt(2 dof) ~ 20), and
+  // each parameter within a hundredth of its uncertainty.
+  EXPECT_NEAR(j.chi2, f.chi2, 1e-4 * f.chi2) << j.report;
+  for (size_t i = 0; i < f.v.size(); ++i)
+    EXPECT_NEAR(j.v[i], f.v[i], 0.01 * f.sigma[i]) << p.keys[i];
+  // And the directions the fit solved.
+  double worst = 0;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int c = 0; c < 2; ++c)
+      worst = std::max(worst, std::abs(j.directions[k][c] - f.nuisance[k][c]));
+  EXPECT_LT(worst, 1e-6);
+  // The truth is within 4 sigma.
+  const auto& g = Truth().electronics.gain_mismatch.gains;
+  EXPECT_NEAR(j.v[0], 1.96, 4 * f.sigma[0]);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(j.v[1 + i], g[i], 4 * f.sigma[1 + i]) << i;
+}
+
+TEST(JointProblem, RefusesWhatItDoesNotStateYet) {
+  Data d = TruthlessData(0.002, 0);
+  Problem p = GainsProblem(d);
+  d.intensity = true;  // a fitted scale per sample
+  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
+  d.intensity = false;
+  d.truthless = false;  // truth mode has no direction blocks: Fit is the solver there
+  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
+  d.truthless = true;
+  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n() + 1), p.nuisance),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace quadsun::diagnosis
