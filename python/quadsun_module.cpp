@@ -243,17 +243,12 @@ py::list AxesOf(const AttitudeSet& set) {
   return axes;
 }
 
-// alpha_x, alpha_y [deg] of each point: of a grid set its axis values exactly (the angles the grid
-// was made of, not their round trip through the tangent), else from the sun vector.
+// alpha_x, alpha_y [deg] of each point, as the CLI's files have them (PointAngles: of a grid, its
+// axis values exactly).
 void SetAngles(const AttitudeSet& set, std::vector<double>& ax, std::vector<double>& ay) {
-  const bool grid = set.axis0_name == "alpha_x_deg" && !set.axis1.empty() &&
-                    set.axis0.size() * set.axis1.size() == set.Size();
   ax.resize(set.Size());
   ay.resize(set.Size());
-  for (size_t k = 0; k < set.Size(); ++k) {
-    ax[k] = grid ? set.axis0[k % set.axis0.size()] : AlphaX_deg(set.sun[k]);
-    ay[k] = grid ? set.axis1[k / set.axis0.size()] : AlphaY_deg(set.sun[k]);
-  }
+  for (size_t k = 0; k < set.Size(); ++k) PointAngles(set, k, ax[k], ay[k]);
 }
 
 py::dict SweepDict(const AttitudeSet& set, const SweepResults& r, bool areas,

@@ -13,7 +13,9 @@ SECONDS_EACH=${1:-60}
 shift || true
 TARGETS=${*:-scenario recording_csv recording_hdf5 calibration}
 scripts/setup.sh --fuzz
+# -g1: line tables only (a crash's stack, file:line), a faster build than -g.
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
   -DCMAKE_CXX_COMPILER=clang++-14 -DQUADSUN_FUZZ=ON -DQUADSUN_BUILD_TESTS=OFF -DQUADSUN_BUILD_BENCH=OFF
 cmake --build build-fuzz -j"$(nproc)" --target $(for t in $TARGETS; do echo -n "fuzz_$t "; done)
 mkdir -p build-fuzz/artifacts

@@ -13,7 +13,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADSUN_SANITIZE=ON -DQUADSUN_BUILD_BENCH=OFF
+# -g1: line tables only, all a sanitizer report's stack needs (file:line), a faster build than -g.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADSUN_SANITIZE=ON \
+  -DQUADSUN_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 cmake --build build-asan -j"$(nproc)"
 SLOW='Truthless\.OutsideSaturatedTelemetryNamesSaturationAndCrosstalk'
 SLOW+='|Diagnosis\.TruthlessFindsSaturationAndCrosstalkFromTheSignalsInTime'

@@ -233,10 +233,7 @@ ErrorMap StreamErrorMap(const std::string& path, const Scenario& sc, const Calib
               d.set = r0 == 0 ? head : src.Block(first + r0, mm);
               d.b.Resize(mm);
               MapPoints(sc, cal, d.set.sun.data(), mm, first + r0, nt, d.b.Columns());
-              for (size_t j = 0; j < mm; ++j) {
-                d.b.ax[j] = AlphaX_deg(d.set.sun[j]);
-                d.b.ay[j] = AlphaY_deg(d.set.sun[j]);
-              }
+              for (size_t j = 0; j < mm; ++j) PointAngles(d.set, j, d.b.ax[j], d.b.ay[j]);
             },
             [&](const Slot& d, size_t r0, size_t mm) {
               file.Write(r0, mm, d.b, nt);

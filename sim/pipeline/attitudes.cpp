@@ -115,6 +115,7 @@ AttitudeSet GenerateAttitudeBlock(const AttitudeSpec& spec, size_t k0, size_t m)
                            " is generated whole");
   AttitudeSet set;
   set.temperature = spec.temperature;
+  set.first = k0;
   auto axis = [](const Range& r, std::vector<double>& v) {
     for (int i = 0; i < r.n; ++i) v.push_back(r.At(i));
   };
@@ -173,6 +174,7 @@ AttitudeSet SliceAttitudes(const AttitudeSet& s, size_t k0, size_t m) {
   b.axis1 = s.axis1;
   b.axis0_name = s.axis0_name;
   b.axis1_name = s.axis1_name;
+  b.first = s.first + k0;
   b.sun.assign(s.sun.begin() + k0, s.sun.begin() + k0 + m);
   b.t_s.assign(s.t_s.begin() + k0, s.t_s.begin() + k0 + m);
   if (!s.temp_C.empty()) b.temp_C.assign(s.temp_C.begin() + k0, s.temp_C.begin() + k0 + m);

@@ -138,6 +138,7 @@ struct AttitudeSet {
   TemperatureLaw temperature;          // the law when temp_C is empty
   std::vector<double> axis0, axis1;    // grid/cone/ground_test axes [deg]; empty otherwise
   std::string axis0_name, axis1_name;  // e.g. "alpha_x_deg"
+  size_t first = 0;  // a block's: the index in the whole set of its point 0 (GenerateAttitudeBlock)
   size_t Size() const { return sun.size(); }
   Conditions At(size_t k) const {
     const double t = k < t_s.size() ? t_s[k] : 0.0;
@@ -146,6 +147,21 @@ struct AttitudeSet {
   // Whether the temperature varies or was given (a recording of the set carries a temp_C column).
   bool HasTemperature() const { return !temp_C.empty() || temperature.given; }
 };
+
+// alpha_x, alpha_y [deg] of point k of `set` (a whole set or a block of one): of a grid, exactly
+// the axis values the grid is made of (its point set.first + k = j n0 + i), not their round trip
+// through the sun vector's tangents, which is off by up to 1e-14 deg; of any other set, AlphaX_deg
+// and AlphaY_deg of the sun vector.
+inline void PointAngles(const AttitudeSet& set, size_t k, double& ax, double& ay) {
+  const size_t n0 = set.axis0.size(), row = set.first + k;
+  if (set.axis0_name == "alpha_x_deg" && n0 > 0 && row / n0 < set.axis1.size()) {
+    ax = set.axis0[row % n0];
+    ay = set.axis1[row / n0];
+    return;
+  }
+  ax = AlphaX_deg(set.sun[k]);
+  ay = AlphaY_deg(set.sun[k]);
+}
 
 AttitudeSet GenerateAttitudes(const AttitudeSpec& spec);
 // Samples [k0, k0 + m) of GenerateAttitudes(spec), bit for bit, without generating the rest (the

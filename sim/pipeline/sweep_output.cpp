@@ -60,8 +60,9 @@ void WriteCsvRows(std::ostream& out, const AttitudeSet& set, const SweepResults&
   out << std::setprecision(17);
   for (size_t k = 0; k < r.n; ++k) {
     const auto& s = set.sun[k];
-    out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << AlphaX_deg(s) << ","
-        << AlphaY_deg(s);
+    double ax, ay;
+    PointAngles(set, k, ax, ay);
+    out << set.t_s[k] << "," << s.x() << "," << s.y() << "," << s.z() << "," << ax << "," << ay;
     for (int i = 0; i < 4; ++i) out << "," << r.signals_V[k * 4 + i];
     for (int i = 0; i < 4; ++i) out << "," << r.ideal_V[k * 4 + i];
     if (temperature) out << "," << set.At(k).T_C;

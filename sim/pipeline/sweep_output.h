@@ -5,7 +5,7 @@
 //   /config_toml            resolved scenario (string)
 //   /sun                    n x 3   sun unit vector, sensor frame [1]
 //   /t                      n       [s]
-//   /alpha_x, /alpha_y      n       [deg]
+//   /alpha_x, /alpha_y      n       [deg] (of a grid, exactly its axis values: PointAngles)
 //   /areas                  n x 10  A,B,C,D, gap_AB, gap_BC, gap_CD, gap_DA, gap_ABCD, outside [mm^2]
 //   /ideal, /signals        n x 4   A,B,C,D [V]
 //   /counts                 n x 4   ADC counts (only when the adc switch is on)

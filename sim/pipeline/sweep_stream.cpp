@@ -61,10 +61,10 @@ class SweepFileLayout {
       for (size_t k = 0; k < m; ++k) col_[k] = b.At(k).T_C;
       temp_->Write(row0, m, col_.data(), nt);
     }
-    for (size_t k = 0; k < m; ++k) col_[k] = AlphaX_deg(b.sun[k]);
+    std::vector<double> ay(m);
+    for (size_t k = 0; k < m; ++k) PointAngles(b, k, col_[k], ay[k]);
     ax_->Write(row0, m, col_.data(), nt);
-    for (size_t k = 0; k < m; ++k) col_[k] = AlphaY_deg(b.sun[k]);
-    ay_->Write(row0, m, col_.data(), nt);
+    ay_->Write(row0, m, ay.data(), nt);
     if (areas_) areas_->WriteDoubles(row0, m, r.areas_mm2.data(), nt);
     ideal_->WriteDoubles(row0, m, r.ideal_V.data(), nt);
     signals_->WriteDoubles(row0, m, r.signals_V.data(), nt);

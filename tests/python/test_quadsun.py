@@ -65,13 +65,10 @@ def test_simulate_equals_the_cli_with_and_without_overrides(tmp_path):
             key, value = s.split("=")
             sc.set(key, {"true": True}.get(value, value if value == "true" else float(value)))
         r = sc.simulate(threads=1)
-        for k in ("sun", "t", "signals", "ideal", "counts", "areas", "spot_centre", "lit",
-                  "status"):
+        for k in ("sun", "t", "alpha_x", "alpha_y", "signals", "ideal", "counts", "areas",
+                  "spot_centre", "lit", "status"):
             assert np.array_equal(r[k], h[k]), (sets, k)
-        # A grid's angles: the grid's own values in Python, their round trip through the sun
-        # vector in the file.
-        for k in ("alpha_x", "alpha_y"):
-            assert np.allclose(r[k], h[k], rtol=0, atol=1e-12), (sets, k)
+        for k in ("alpha_x", "alpha_y"):  # a grid's angles: exactly its axis values
             assert np.array_equal(np.unique(r[k]), r.axes[k]), (sets, k)
         assert sc.to_toml() == h["config_toml"].decode()
 
@@ -145,10 +142,9 @@ def test_errormap_equals_the_cli(tmp_path):
                            "none").stdout)
     h = read_h5(out)
     m = quadsun.errormap(quadsun.Scenario.load(HORYU4), algorithm="poly_gap")
-    for k in ("error", "estimate_alpha_x", "estimate_alpha_y", "flags", "status"):
+    for k in ("alpha_x", "alpha_y", "error", "estimate_alpha_x", "estimate_alpha_y", "flags",
+              "status"):
         assert np.array_equal(m[k], h[k], equal_nan=True), k
-    for k in ("alpha_x", "alpha_y"):  # the grid's values; the file's through the sun vector
-        assert np.allclose(m[k], h[k], rtol=0, atol=1e-12), k
     assert np.array_equal(m["fine"], h["fine"].astype(bool))
     assert m.stats == stats
     assert m.grid_shape == (61, 61)

@@ -50,10 +50,16 @@ bool SameStats(const ErrorStats& a, const ErrorStats& b) {
 }
 
 void ExpectFileIsTheMap(const std::string& path, const ErrorMap& m) {
+  // A grid's angles are its axis values (point k = j n0 + i), within 1e-12 deg of the sun
+  // vector's; any other set's are the sun vector's.
   std::vector<double> ax, ay;
+  const size_t n0 = m.set.axis0.size();
+  const bool grid = m.set.axis0_name == "alpha_x_deg" && n0 > 0;
   for (size_t k = 0; k < m.set.Size(); ++k) {
-    ax.push_back(AlphaX_deg(m.set.sun[k]));
-    ay.push_back(AlphaY_deg(m.set.sun[k]));
+    ax.push_back(grid ? m.set.axis0[k % n0] : AlphaX_deg(m.set.sun[k]));
+    ay.push_back(grid ? m.set.axis1[k / n0] : AlphaY_deg(m.set.sun[k]));
+    EXPECT_NEAR(ax.back(), AlphaX_deg(m.set.sun[k]), 1e-12);
+    EXPECT_NEAR(ay.back(), AlphaY_deg(m.set.sun[k]), 1e-12);
   }
   using P = H5::PredType;
   auto d = [&](const char* n) { return Read<double>(path, n, P::NATIVE_DOUBLE); };

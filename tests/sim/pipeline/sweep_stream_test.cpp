@@ -63,8 +63,14 @@ std::map<std::string, std::vector<double>> Expected(const Scenario& sc, const At
     for (int i = 0; i < 3; ++i) e["sun"].push_back(set.sun[k][i]);
     e["t"].push_back(set.t_s[k]);
     if (set.HasTemperature()) e["temp_C"].push_back(set.At(k).T_C);
-    e["alpha_x"].push_back(AlphaX_deg(set.sun[k]));
-    e["alpha_y"].push_back(AlphaY_deg(set.sun[k]));
+    // A grid's angles are its axis values (point k = j n0 + i), within 1e-12 deg of the sun
+    // vector's; any other set's are the sun vector's.
+    const size_t n0 = set.axis0.size();
+    const bool grid = set.axis0_name == "alpha_x_deg" && n0 > 0;
+    e["alpha_x"].push_back(grid ? set.axis0[k % n0] : AlphaX_deg(set.sun[k]));
+    e["alpha_y"].push_back(grid ? set.axis1[k / n0] : AlphaY_deg(set.sun[k]));
+    EXPECT_NEAR(e["alpha_x"].back(), AlphaX_deg(set.sun[k]), 1e-12);
+    EXPECT_NEAR(e["alpha_y"].back(), AlphaY_deg(set.sun[k]), 1e-12);
     e["status"].push_back(r.status[k]);
     e["lit"].push_back(r.lit[k]);
   }
