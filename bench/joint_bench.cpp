@@ -17,20 +17,15 @@
 #include "sim/diagnosis/fit/problem.h"
 #include "sim/diagnosis/fit/solvers.h"
 #include "sim/diagnosis/model/library.h"
+#include "tests/sim/diagnosis/noiseless.h"
 
 namespace {
 
 using namespace quadsun;
 using namespace quadsun::diagnosis;
 
-SensorConfig Noiseless(double G) {
-  SensorConfig c;
-  c.irradiance.derive_G = false;
-  c.irradiance.G_V = G;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
-  return c;
-}
+// The fit's noise-free base model with G given, as the diagnosis tests build it.
+SensorConfig Noiseless(double G) { return testing_diagnosis::NoiselessBase(G); }
 
 Data MakeData(size_t n) {
   SensorConfig truth = Noiseless(1.96);
