@@ -21,7 +21,7 @@ target_link_libraries(quadsun_diagnosis_fit PRIVATE Ceres::ceres)
 add_library(quadsun_diagnosis_select select/state.cpp select/wiring.cpp select/selection.cpp)
 target_link_libraries(quadsun_diagnosis_select PUBLIC quadsun_diagnosis_fit)
 
-add_library(quadsun_diagnosis_signature signature/signature.cpp)
+add_library(quadsun_diagnosis_signature signature/signature.cpp signature/resolve.cpp)
 target_link_libraries(quadsun_diagnosis_signature PUBLIC quadsun_diagnosis_fit)
 
 add_library(quadsun_diagnosis_report report/classify.cpp report/verdict.cpp report/accuracy.cpp

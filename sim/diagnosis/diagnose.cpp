@@ -18,6 +18,7 @@
 #include "sim/diagnosis/report/classify.h"
 #include "sim/diagnosis/report/report.h"
 #include "sim/diagnosis/select/state.h"
+#include "sim/diagnosis/signature/resolve.h"
 #include "sim/diagnosis/signature/signature.h"
 #include "sim/io/errors.h"
 
@@ -292,21 +293,30 @@ SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels
   if (d.has_temperature)
     for (const Conditions& c : d.at) sd.T.push_back(c.T_C);
   for (const Eigen::Vector3d& u : directions) sd.tan.push_back({u.x() / u.z(), u.y() / u.z()});
+  // Truthless: the directions move with a signature (the projection of signature.h), and are
+  // solved again with it (MakeResolve): the signatures and their data at the directions they
+  // were last found at.
+  sd.direction_jacobian = DirectionJacobians(d, config, NuisanceOf(directions));
   ctx.Say("signatures of what is left");
-  set.sigs = FindSignatures(sd);
   double M = 0;
   const double chi2 = ModelChi2(d, model, &M);
+  if (d.truthless) {
+    SignatureData found_on;
+    set.sigs = FindSignatures(sd, MakeResolve(d, config, sd), found_on);
+    sd = std::move(found_on);
+    for (size_t k = 0; k < sd.tan.size(); ++k)
+      set.directions[k] = SunFromTan(sd.tan[k][0], sd.tan[k][1]);
+  } else {
+    set.sigs = FindSignatures(sd);
+  }
   set.score.any = !set.sigs.empty();
   set.score.chi2_held_out = chi2;
   set.score.parameters = std::max(0.0, M - dof);
-  set.values = model;
   for (const Signature& g : set.sigs) {
     set.score.chi2_held_out -= g.gain;
     set.score.parameters += g.parameters;
-    const std::vector<Channels> v = SignatureValues(g, sd);
-    for (size_t k = 0; k < set.values.size(); ++k)
-      for (int i = 0; i < 4; ++i) set.values[k][i] += v[k][i];
   }
+  set.values = DescribedValues(set.sigs, sd);
   return set;
 }
 

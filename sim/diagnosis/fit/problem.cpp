@@ -259,6 +259,73 @@ std::vector<Channels> ModelValues(const Problem& p, const std::vector<double>& v
   return m;
 }
 
+namespace {
+// The expected values of every sample under c at q moved by h along component `moved` (-1: none),
+// in blocks of 64 through the batched forward model.
+std::vector<Channels> ValuesMoved(const Data& d, const SensorConfig& c, const Nuisance& q,
+                                  int moved, double h) {
+  const size_t N = d.y.size();
+  std::vector<Channels> out(N);
+  constexpr size_t kBlock = 64;
+  const long blocks = static_cast<long>((N + kBlock - 1) / kBlock);
+  auto expect = [&](double V) { return d.adc ? ClipMean(V, d.sigma, d.fs) : V; };
+#pragma omp parallel for schedule(dynamic, 1) num_threads(d.threads)
+  for (long b = 0; b < blocks; ++b) {
+    const size_t k0 = b * kBlock, m = std::min(kBlock, N - k0);
+    std::vector<Eigen::Vector3d> sun(m);
+    std::vector<double> scale(m);
+    for (size_t a = 0; a < m; ++a) {
+      Eigen::Vector3d x = d.truthless ? q[k0 + a] : Eigen::Vector3d(0, 0, 1);
+      if (moved >= 0) x[moved] += h;
+      sun[a] = d.truthless ? SunFromTan(x[0], x[1]) : d.sun[k0 + a];
+      scale[a] = d.truthless ? x[2] : 1.0;
+    }
+    NoiselessSignalsMany(c, sun.data(), scale.data(), d.at.data() + k0, m, out.data() + k0);
+    for (size_t a = 0; a < m; ++a)
+      for (double& v : out[k0 + a]) v = expect(v);
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<DirectionJacobian> DirectionJacobians(const Data& d, const SensorConfig& c,
+                                                  const Nuisance& q) {
+  std::vector<DirectionJacobian> J;
+  if (!d.truthless) return J;
+  const size_t N = d.y.size();
+  J.assign(N, DirectionJacobian::Zero());
+  constexpr double h = 1e-7;  // in tan alpha and in scale, as the direction solves' step
+  const std::vector<Channels> V0 = ValuesMoved(d, c, q, -1, 0);
+  for (int c0 = 0; c0 < (d.intensity ? 3 : 2); ++c0) {
+    const std::vector<Channels> V = ValuesMoved(d, c, q, c0, h);
+    for (size_t k = 0; k < N; ++k) {
+      if (!d.coarse.empty() && d.coarse[k]) continue;
+      for (int i = 0; i < 4; ++i)
+        if (d.use[4 * k + i]) J[k](i, c0) = (V[k][i] - V0[k][i]) / h;
+    }
+  }
+  return J;
+}
+
+std::vector<Channels> ExpectedValuesAt(const Data& d, const SensorConfig& c, const Nuisance& q) {
+  return ValuesMoved(d, c, q, -1, 0);
+}
+
+Nuisance SolveNuisance(const Data& d, const SensorConfig& c, const Nuisance& start) {
+  Problem p = MakeProblem(d, c, c.irradiance.G_V, {}, {}, c);
+  p.nuisance = start;
+  Eigen::VectorXd r;
+  Nuisance solved;
+  p.Residuals(Eigen::VectorXd::Zero(1), start, r, &solved);
+  return solved;
+}
+
+Nuisance NuisanceOf(const std::vector<Eigen::Vector3d>& s) {
+  Nuisance q(s.size());
+  for (size_t k = 0; k < s.size(); ++k) q[k] = {s[k].x() / s[k].z(), s[k].y() / s[k].z(), 1.0};
+  return q;
+}
+
 // x0 = f(c/r), f(t) = (2/pi)(t sqrt(1 - t^2) + asin t), inverted by bisection.
 Eigen::Vector3d StartDirection(const Channels& y, const SensorConfig& c) {
   const double sum = y[0] + y[1] + y[2] + y[3];

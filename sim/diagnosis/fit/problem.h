@@ -204,6 +204,26 @@ Problem MakeProblem(const Data& d, const SensorConfig& base, double G,
 // p.nuisance).
 std::vector<Channels> ModelValues(const Problem& p, const std::vector<double>& v);
 
+// Truthless: the derivatives of every fine sample's expected recorded values [V] (the ADC's clip
+// expectation included) with respect to its nuisance q_k = (tan alpha_x, tan alpha_y, scale) --
+// the first two and, with a fitted intensity, the scale -- under c, by forward differences through
+// the batched forward model: the E_k of the joint problem's direction blocks
+// (sim/diagnosis/fit/joint.h), for the first-order move of a sample's solved direction when the
+// model changes (the signatures', sim/diagnosis/signature/signature.h). Rows of unused entries,
+// columns past the nuisance's and the whole matrix of a coarse sample (its direction is its
+// path's, not its own signals') are zero; empty in truth mode.
+using DirectionJacobian = Eigen::Matrix<double, 4, 3>;
+std::vector<DirectionJacobian> DirectionJacobians(const Data& d, const SensorConfig& c,
+                                                  const Nuisance& q);
+// The expected recorded values [V] of every sample under c at nuisance q (truthless) or at the
+// recording's sun vectors (truth mode, q ignored).
+std::vector<Channels> ExpectedValuesAt(const Data& d, const SensorConfig& c, const Nuisance& q);
+// Truthless: every sample's nuisance solved under c (no parameter fitted), from `start`: the fine
+// samples' by their own signals, the placed coarse ones' on their pass's path (Problem::Residuals).
+Nuisance SolveNuisance(const Data& d, const SensorConfig& c, const Nuisance& start);
+// (u, v, 1) of unit vectors s: a start nuisance from directions.
+Nuisance NuisanceOf(const std::vector<Eigen::Vector3d>& s);
+
 // Initial directions for truthless mode from the ratios of a round spot (gap ignored).
 Eigen::Vector3d StartDirection(const Channels& y, const SensorConfig& c);
 // Every sample's start direction (p.nuisance) from its recorded values y, each first mapped by

@@ -16,6 +16,8 @@ namespace {
 constexpr int kFolds = 5;
 constexpr size_t kFoldBlock = 16;  // consecutive samples per fold block
 constexpr double kPenalty = 1e-4;  // second-difference penalty, relative to the mean diagonal
+constexpr double kMinNorm =
+    1e-6;  // truthless: weight of the function's own size (ProjectedAccumulations)
 constexpr int kComplexity1[] = {4, 6, 9, 14};  // B-spline coefficients, 1-D
 constexpr int kComplexity2[] = {4, 6, 9, 13};  // per axis, direction
 // Runs of samples: a step longer than kJump median steps, a time gap over kJump median gaps or a
@@ -131,6 +133,11 @@ struct Prepared {
   double v_range[2] = {};          // direction: the range of v
   Folds folds;                     // the held-out blocks (ShapeFolds)
   std::vector<int> interleaved;    // interleaved blocks, the winner's second score
+  // Truthless: per sample Q_k = I - E_k (E_k^T E_k)^-1 E_k^T over its used entries (0 rows and
+  // columns for the unused), what its residuals show of a function once its direction moves with
+  // it (signature.h); empty when the directions are the truth.
+  std::vector<Eigen::Matrix4d> Q;
+  bool Projected() const { return !Q.empty(); }
 };
 
 double X(const Prepared& p, SignatureVariable v, size_t k, int i, int source) {
@@ -179,6 +186,18 @@ Prepared Prepare(const SignatureData& d) {
     }
   p.folds = ShapeFolds(d);
   p.interleaved = InterleavedFolds(p.N);
+  if (!d.direction_jacobian.empty()) {
+    p.Q.resize(p.N);
+    for (size_t k = 0; k < p.N; ++k) {
+      const Eigen::Matrix<double, 4, 3>& E = d.direction_jacobian[k];
+      Eigen::Matrix4d D = Eigen::Matrix4d::Zero();
+      for (int i = 0; i < 4; ++i) D(i, i) = d.use[4 * k + i] ? 1.0 : 0.0;
+      Eigen::Matrix3d EtE = E.transpose() * E;
+      for (int c = 0; c < 3; ++c)  // a component the sample does not solve (zero column)
+        if (!(EtE(c, c) > 0)) EtE.row(c).setZero(), EtE.col(c).setZero(), EtE(c, c) = 1;
+      p.Q[k] = D - E * EtE.ldlt().solve(E.transpose());
+    }
+  }
   return p;
 }
 
@@ -342,6 +361,10 @@ void SolveFolds(const NormalEquations& n, const Trial& t, const Eigen::MatrixXd&
   for (int f = 0; f < F; ++f) beta[f] = u[f] - a * w[f];
 }
 
+double ProjectedHeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                            const std::vector<int>& folds, std::vector<double>* per_function,
+                            std::vector<Eigen::VectorXd>* coef, double* scale);
+
 // The held-out gain of trial t, in units of sigma^2, on the blocks `folds`; `per_function`
 // (when given) receives each function's share (the common gain's terms in none: with more than
 // one function there is no common gain), and `coef` (when given) each function's coefficients and
@@ -349,6 +372,7 @@ void SolveFolds(const NormalEquations& n, const Trial& t, const Eigen::MatrixXd&
 double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
                    const std::vector<int>& folds, std::vector<double>* per_function = nullptr,
                    std::vector<Eigen::VectorXd>* coef = nullptr, double* scale = nullptr) {
+  if (p.Projected()) return ProjectedHeldOutGain(p, t, r, folds, per_function, coef, scale);
   const NormalEquations n = Accumulations(p, t, r, folds);
   const int F = t.Functions();
   const Eigen::MatrixXd R = Penalty(t);
@@ -372,6 +396,122 @@ double HeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>&
   if (coef) {
     SolveFolds(n, t, R, -1, *coef, a);
     if (scale) *scale = a;
+  }
+  return gain / s2;
+}
+
+// Truthless (Prepared::Projected): the trial's normal equations with every column projected by
+// its sample's Q_k, per fold, as one system over all its unknowns (Q_k couples a sample's
+// channels, and so the functions of each channel its own): function f's coefficients at f P ...
+// f P + P - 1, the common gain last when fitted (Trial::FitsGain).
+struct ProjectedEquations {
+  int K = 0;
+  std::vector<Eigen::MatrixXd> A;  // per fold
+  std::vector<Eigen::VectorXd> b;
+};
+
+// Sample k's design: its used entries' basis values (rows: channels) over the unknowns they touch
+// (idx), the common gain's column m_ki - V_0 included when fitted; the signature's ranges when
+// `fit` is given (Row).
+using SampleDesign = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, 4 * 16 + 1>;
+void DesignOf(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
+              std::vector<int>& idx, SampleDesign& B) {
+  const SignatureData& d = *p.d;
+  const int P = t.P(), gain = t.FitsGain() ? t.Functions() * P : -1;
+  idx.clear();
+  B.setZero(4, 4 * 16 + 1);
+  auto col = [&](int j) {
+    const auto at = std::find(idx.begin(), idx.end(), j);
+    if (at != idx.end()) return int(at - idx.begin());
+    idx.push_back(j);
+    return int(idx.size()) - 1;
+  };
+  for (int i = 0; i < 4; ++i) {
+    if (!d.use[4 * k + i]) continue;
+    if (gain >= 0) B(i, col(gain)) += d.model[k][i] - d.reference_V;
+    if (!t.InScope(i)) continue;
+    const SparseRow row = Row(p, t, fit, k, i);
+    for (int a = 0; a < row.n; ++a) B(i, col(t.Function(i) * P + row.idx[a])) += row.val[a];
+  }
+  B.conservativeResize(4, Eigen::Index(idx.size()));
+}
+
+ProjectedEquations ProjectedAccumulations(const Prepared& p, const Trial& t,
+                                          const std::vector<double>& r,
+                                          const std::vector<int>& folds) {
+  ProjectedEquations n;
+  n.K = t.Functions() * t.P() + (t.FitsGain() ? 1 : 0);
+  n.A.assign(kFolds, Eigen::MatrixXd::Zero(n.K, n.K));
+  n.b.assign(kFolds, Eigen::VectorXd::Zero(n.K));
+  std::vector<int> idx;
+  SampleDesign B;
+  for (size_t k = 0; k < p.N; ++k) {
+    DesignOf(p, t, nullptr, k, idx, B);
+    if (idx.empty()) continue;
+    const Eigen::Vector4d rk(r[4 * k], r[4 * k + 1], r[4 * k + 2], r[4 * k + 3]);
+    const Eigen::Matrix<double, 4, Eigen::Dynamic> QB = p.Q[k] * B;  // Q symmetric, Q Q = Q
+    // Plus kMinNorm B^T B: a function the directions can take whole (Q f = 0: each channel's own
+    // function of the direction can be a move of every direction) is otherwise not fixed by the
+    // data; with it the smallest such function is taken, and a function the data do fix is
+    // changed by a relative kMinNorm.
+    const Eigen::MatrixXd G = B.transpose() * QB + kMinNorm * (B.transpose() * B);
+    const Eigen::VectorXd g = QB.transpose() * rk;
+    Eigen::MatrixXd& A = n.A[folds[k]];
+    Eigen::VectorXd& b = n.b[folds[k]];
+    for (size_t a = 0; a < idx.size(); ++a) {
+      b[idx[a]] += g[long(a)];
+      for (size_t c = 0; c < idx.size(); ++c) A(idx[a], idx[c]) += G(long(a), long(c));
+    }
+  }
+  return n;
+}
+
+// The penalised solution of a projected system A beta = b (each function's block penalised as
+// Factor does it alone; the common gain's with SolveFolds' small ridge).
+Eigen::VectorXd SolveProjected(const Trial& t, const Eigen::MatrixXd& R, Eigen::MatrixXd A,
+                               const Eigen::VectorXd& b) {
+  const int P = t.P();
+  for (int f = 0; f < t.Functions(); ++f) {
+    auto block = A.block(f * P, f * P, P, P);
+    const double mean_diag = std::max(block.trace() / P, 1e-300);
+    block += kPenalty * mean_diag * R;
+    block.diagonal().array() += 1e-10 * mean_diag;
+  }
+  if (t.FitsGain()) {
+    const long g = A.rows() - 1;
+    A(g, g) += 1e-6 * A(g, g) + 1e-300;
+  }
+  return A.ldlt().solve(b);
+}
+
+// HeldOutGain's figures on the projected equations (same outputs).
+double ProjectedHeldOutGain(const Prepared& p, const Trial& t, const std::vector<double>& r,
+                            const std::vector<int>& folds, std::vector<double>* per_function,
+                            std::vector<Eigen::VectorXd>* coef, double* scale) {
+  const ProjectedEquations n = ProjectedAccumulations(p, t, r, folds);
+  const int F = t.Functions(), P = t.P();
+  const Eigen::MatrixXd R = Penalty(t);
+  Eigen::MatrixXd A_all = Eigen::MatrixXd::Zero(n.K, n.K);
+  Eigen::VectorXd b_all = Eigen::VectorXd::Zero(n.K);
+  for (int q = 0; q < kFolds; ++q) A_all += n.A[q], b_all += n.b[q];
+  const double s2 = p.d->sigma * p.d->sigma;
+  double gain = 0;
+  if (per_function) per_function->assign(F, 0.0);
+  for (int q = 0; q < kFolds; ++q) {
+    const Eigen::VectorXd beta = SolveProjected(t, R, A_all - n.A[q], b_all - n.b[q]);
+    const Eigen::VectorXd Ab = n.A[q] * beta;
+    gain += 2 * beta.dot(n.b[q]) - beta.dot(Ab);
+    if (per_function)
+      for (int f = 0; f < F; ++f)
+        (*per_function)[f] += (2 * beta.segment(f * P, P).dot(n.b[q].segment(f * P, P)) -
+                               beta.segment(f * P, P).dot(Ab.segment(f * P, P))) /
+                              s2;
+  }
+  if (coef) {
+    const Eigen::VectorXd beta = SolveProjected(t, R, A_all, b_all);
+    coef->resize(F);
+    for (int f = 0; f < F; ++f) (*coef)[f] = beta.segment(f * P, P);
+    if (scale) *scale = t.FitsGain() ? beta[n.K - 1] : 0.0;
   }
   return gain / s2;
 }
@@ -404,6 +544,23 @@ double Value(const Prepared& p, const Signature& s, size_t k, int i) {
   if (at == s.channels.end()) return 0;
   const Trial t = TrialOf(s);
   return Row(p, t, &s, k, i).Dot(s.coef[s.common ? 0 : size_t(at - s.channels.begin())]);
+}
+
+// The signature's values at every entry: scale (m - V_0) plus its function on its channels, each
+// sample's four then projected by Q_k when the directions are solved (what they leave once the
+// directions move with the signature, to first order).
+std::vector<Channels> Values(const Prepared& p, const Signature& s) {
+  const SignatureData& d = *p.d;
+  std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});
+  for (size_t k = 0; k < p.N; ++k) {
+    Eigen::Vector4d u = Eigen::Vector4d::Zero();
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i] || !p.Projected())
+        u[i] = s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+    if (p.Projected()) u = p.Q[k] * u;
+    for (int i = 0; i < 4; ++i) v[k][i] = u[i];
+  }
+  return v;
 }
 
 Trial TrialOf(const Signature& s) {
@@ -449,6 +606,34 @@ std::vector<Trial> Trials(const SignatureData& d) {
             out.push_back(t);
           }
   return out;
+}
+
+// The residuals y - m of the used entries (4 per sample, 0 unused); with direction derivatives each
+// sample's four projected by Q_k: what they are once its direction is solved by the model alone --
+// themselves where it was (E_k^T r_k = 0), and, where it was solved with signatures in the model,
+// the library's residuals as they would be without them, to first order.
+std::vector<double> Residuals(const Prepared& p) {
+  const SignatureData& d = *p.d;
+  std::vector<double> r(4 * p.N, 0.0);
+  for (size_t k = 0; k < p.N; ++k) {
+    Eigen::Vector4d e = Eigen::Vector4d::Zero();
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) e[i] = d.y[k][i] - d.model[k][i];
+    if (p.Projected()) e = p.Q[k] * e;
+    for (int i = 0; i < 4; ++i) r[4 * k + i] = e[i];
+  }
+  return r;
+}
+
+// Every trial's held-out gain on the recording's blocks (in parallel; each one's does not depend on
+// the thread count).
+std::vector<double> TrialGains(const Prepared& p, const std::vector<Trial>& trials,
+                               const std::vector<double>& r) {
+  std::vector<double> gains(trials.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, p.d->threads))
+  for (long j = 0; j < long(trials.size()); ++j)
+    gains[j] = HeldOutGain(p, trials[j], r, p.folds.of);
+  return gains;
 }
 
 const char* kCh = "ABCD";
@@ -567,11 +752,33 @@ const char* FormName(SignatureForm f) {
 }
 
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d) {
+  return Values(Prepare(d), s);
+}
+
+std::vector<Channels> DescribedValues(const std::vector<Signature>& signatures,
+                                      const SignatureData& d) {
   const Prepared p = Prepare(d);
-  std::vector<Channels> v(p.N, Channels{0, 0, 0, 0});
-  for (size_t k = 0; k < p.N; ++k)
+  std::vector<Channels> v = d.model;
+  if (!p.Projected()) {
+    for (const Signature& s : signatures)
+      for (size_t k = 0; k < p.N; ++k)
+        for (int i = 0; i < 4; ++i)
+          v[k][i] += s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+    return v;
+  }
+  for (size_t k = 0; k < p.N; ++k) {
+    Eigen::Vector4d e;  // what is left of y
+    for (int i = 0; i < 4; ++i) {
+      e[i] = d.y[k][i] - d.model[k][i];
+      for (const Signature& s : signatures)
+        e[i] -= s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+    }
     for (int i = 0; i < 4; ++i)
-      v[k][i] = s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+      if (!d.use[4 * k + i]) e[i] = 0;
+    e = p.Q[k] * e;
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) v[k][i] = d.y[k][i] - e[i];
+  }
   return v;
 }
 
@@ -614,11 +821,11 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
   std::vector<Signature> out;
   const Prepared p = Prepare(d);
   if (p.N < 2 * kFolds * kFoldBlock || !(d.sigma > 0)) return out;
-  std::vector<double> r(4 * p.N, 0.0);
+  std::vector<double> r = Residuals(p);
   double M = 0, M_channel[4] = {0, 0, 0, 0};
   for (size_t k = 0; k < p.N; ++k)
     for (int i = 0; i < 4; ++i)
-      if (d.use[4 * k + i]) r[4 * k + i] = d.y[k][i] - d.model[k][i], ++M, ++M_channel[i];
+      if (d.use[4 * k + i]) ++M, ++M_channel[i];
   const std::vector<Trial> trials = Trials(d);
   // The held-out chi^2 before the first signature (the model's own: its parameters were fitted on
   // every entry, as the report's chi^2 is) and after each: the previous one less its gain, on the
@@ -633,10 +840,7 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
   for (int round = 0; round < 2; ++round) {
     // Every trial's held-out gain (in parallel; the winner then chosen in trial order, so the
     // result does not depend on the thread count).
-    std::vector<double> gains(trials.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, d.threads))
-    for (long j = 0; j < long(trials.size()); ++j)
-      gains[j] = HeldOutGain(p, trials[j], r, p.folds.of);
+    const std::vector<double> gains = TrialGains(p, trials, r);
     // The simplest trial whose gain is within the noise's spread (MinGain) of the best one's:
     // cross-validation's one-standard-error rule (a stuck channel's own function with the common
     // gain, not each channel's, when both model it).
@@ -684,16 +888,22 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     interleaved -= s.gain_interleaved;
     s.chi2_dof_held_out_after_interleaved = interleaved / dof;
     s.held_out_removed_interleaved = share(s.gain_interleaved);
+    // What it leaves (its values, projected when the directions are solved) and its size (its
+    // function's values, as the forward model's empirical effect gives them).
+    const std::vector<Channels> projected = p.Projected() ? Values(p, s) : std::vector<Channels>();
     double ss = 0, n = 0, ss_channel[4] = {0, 0, 0, 0}, n_channel[4] = {0, 0, 0, 0};
     for (size_t k = 0; k < p.N; ++k)
       for (int i = 0; i < 4; ++i) {
         if (!d.use[4 * k + i]) continue;
-        r[4 * k + i] -= s.scale * (d.model[k][i] - d.reference_V);
+        if (p.Projected())
+          r[4 * k + i] -= projected[k][i];
+        else
+          r[4 * k + i] -= s.scale * (d.model[k][i] - d.reference_V);
         if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) continue;
         const double v = Value(p, s, k, i);
         ss += v * v, ++n;
         ss_channel[i] += v * v, ++n_channel[i];
-        r[4 * k + i] -= v;
+        if (!p.Projected()) r[4 * k + i] -= v;
       }
     s.size_V = n > 0 ? std::sqrt(ss / n) : 0;
     for (int i = 0; i < 4; ++i)
@@ -702,6 +912,191 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     out.push_back(std::move(s));
   }
   return out;
+}
+
+}  // namespace quadsun::diagnosis
+
+namespace quadsun::diagnosis {
+namespace {
+
+bool SameShapes(const std::vector<Signature>& a, const std::vector<Signature>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t n = 0; n < a.size(); ++n)
+    if (a[n].variable != b[n].variable || a[n].form != b[n].form ||
+        a[n].channels != b[n].channels || a[n].common != b[n].common ||
+        a[n].source != b[n].source || a[n].nb != b[n].nb)
+      return false;
+  return true;
+}
+
+// The model's chi^2 over the used entries of d.
+double Chi2Of(const SignatureData& d) {
+  double chi2 = 0;
+  for (size_t k = 0; k < d.y.size(); ++k)
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) chi2 += std::pow((d.y[k][i] - d.model[k][i]) / d.sigma, 2);
+  return chi2;
+}
+
+// The joint chi^2 of data q and signatures: the model plus their functions' values (not
+// projected: q's directions were solved with them in the model).
+double JointChi2(const Prepared& q, const std::vector<Signature>& sigs) {
+  const SignatureData& d = *q.d;
+  double chi2 = 0;
+  for (size_t k = 0; k < q.N; ++k)
+    for (int i = 0; i < 4; ++i) {
+      if (!d.use[4 * k + i]) continue;
+      double e = d.y[k][i] - d.model[k][i];
+      for (const Signature& s : sigs)
+        e -= s.scale * (d.model[k][i] - d.reference_V) + Value(q, s, k, i);
+      chi2 += e * e;
+    }
+  return chi2 / (d.sigma * d.sigma);
+}
+
+// Truthless: where the search starts. The directions the model was solved at have absorbed part
+// of any fault (a one-channel fault reads on every channel); the projection undoes that only to
+// first order, and the second-order rest of a fault of hundreds of mV outweighs the noise's
+// spread, so a function with more freedom wins on the linearised gains that the simplest would win
+// with the directions re-solved. So the best trial of each scope (common, each channel its own,
+// each channel alone, each pair of other_channel), by its linearised gain above MinGain, at most
+// kRefined of them, is refitted with the directions re-solved with it (kRefineSteps Gauss-Newton
+// steps of the joint problem, damped: fit at the directions, re-solve the directions with it, refit), and
+// scored by the held-out chi^2 it leaves there; the simplest within MinGain of the best wins. The
+// data at its re-solved directions is the start; nothing when no trial gains above the noise.
+constexpr int kRefined = 6, kRefineSteps = 8;
+constexpr double kRefineTolerance = 1e-3;  // relative fall of the joint chi^2 that ends it
+std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resolve& resolve) {
+  const Prepared p = Prepare(data);
+  if (p.N < 2 * kFolds * kFoldBlock || !(data.sigma > 0)) return std::nullopt;
+  auto residuals = [](const Prepared& q, double& chi2, double& M) {
+    std::vector<double> r = Residuals(q);
+    chi2 = 0, M = 0;
+    for (size_t e = 0; e < r.size(); ++e)
+      if (q.d->use[e]) chi2 += std::pow(r[e] / q.d->sigma, 2), ++M;
+    return r;
+  };
+  double chi2 = 0, M = 0;
+  const std::vector<double> r = residuals(p, chi2, M);
+  const std::vector<Trial> trials = Trials(data);
+  const std::vector<double> gains = TrialGains(p, trials, r);
+  // The best trial per scope.
+  auto scope = [](const Trial& t) {
+    return t.common ? -2 : t.channel < 0 ? -1 : t.channel + 4 * (t.source + 1);
+  };
+  std::vector<size_t> best;
+  for (size_t j = 0; j < trials.size(); ++j) {
+    if (!(gains[j] > MinGain(M))) continue;
+    auto at = std::find_if(best.begin(), best.end(),
+                           [&](size_t b) { return scope(trials[b]) == scope(trials[j]); });
+    if (at == best.end())
+      best.push_back(j);
+    else if (gains[j] > gains[*at])
+      *at = j;
+  }
+  if (best.empty()) return std::nullopt;
+  std::stable_sort(best.begin(), best.end(),
+                   [&](size_t a, size_t b) { return gains[a] > gains[b]; });
+  if (best.size() > size_t(kRefined)) best.resize(kRefined);
+  struct Refined {
+    SignatureData at;
+    double left = 1e300, parameters = 0;
+  };
+  std::vector<Refined> refined;
+  for (size_t j : best) {
+    const Trial& t = trials[j];
+    // Damped Gauss-Newton on the joint problem: the step to the fit at the current directions,
+    // halved while the joint chi^2 at the directions re-solved with it does not fall; each
+    // re-solve starts from the last accepted directions. A one-channel trial has a second start,
+    // its fit at the directions the other channels give (a dead channel pulls every direction far
+    // beyond the first order); it takes the start whose first step leaves the smaller joint chi^2.
+    Signature s = FitAll(p, t, r);
+    Refined c{data, chi2 - gains[j], Parameters(t)};
+    if (t.channel >= 0)
+      if (std::optional<SignatureData> without = resolve({}, t.channel, data)) {
+        without->direction_jacobian.clear();  // its directions are not the model's solve
+        const Prepared w = Prepare(*without);
+        Signature other = FitAll(w, t, Residuals(w));
+        std::optional<SignatureData> a = resolve({s}, -1, data), b = resolve({other}, -1, *without);
+        if (a && b && JointChi2(Prepare(*b), {other}) < JointChi2(Prepare(*a), {s})) {
+          s = std::move(other);
+          c.at = std::move(*without);
+          c.at.direction_jacobian = data.direction_jacobian;  // (replaced before it is read)
+        }
+      }
+    Signature accepted = s;
+    for (Eigen::VectorXd& e : accepted.coef) e.setZero();
+    accepted.scale = 0;
+    double cost = chi2;
+    for (int step = 0; step < kRefineSteps; ++step) {
+      std::optional<SignatureData> next = resolve({s}, -1, c.at);
+      if (!next) break;
+      const Prepared q = Prepare(*next);
+      const double joint = JointChi2(q, {s});
+      if (!(joint < cost)) {  // halve the step
+        for (size_t f = 0; f < s.coef.size(); ++f) s.coef[f] = 0.5 * (s.coef[f] + accepted.coef[f]);
+        s.scale = 0.5 * (s.scale + accepted.scale);
+        continue;
+      }
+      const bool small = cost - joint < kRefineTolerance * joint;
+      cost = joint, accepted = s;
+      double chi2_q = 0, M_q = 0;
+      const std::vector<double> rq = residuals(q, chi2_q, M_q);
+      c.left = chi2_q - HeldOutGain(q, t, rq, q.folds.of);
+      if (!small) s = FitAll(q, t, rq);
+      c.at = std::move(*next);  // (q points into it: last)
+      if (small) break;
+    }
+    refined.push_back(std::move(c));
+  }
+  double least = 1e300;
+  for (const Refined& c : refined) least = std::min(least, c.left);
+  size_t win = 0;
+  double fewest = 1e300;
+  for (size_t n = 0; n < refined.size(); ++n)
+    if (refined[n].left <= least + MinGain(M) && refined[n].parameters < fewest)
+      win = n, fewest = refined[n].parameters;
+  return std::move(refined[win].at);
+}
+
+}  // namespace
+
+std::vector<Signature> FindSignatures(const SignatureData& data, const Resolve& resolve,
+                                      SignatureData& found_on) {
+  found_on = data;
+  if (!resolve || data.direction_jacobian.empty()) return FindSignatures(data);
+  std::optional<SignatureData> start = RefinedStart(data, resolve);
+  if (!start) return FindSignatures(data);
+  std::vector<Signature> sigs = FindSignatures(*start);
+  if (sigs.empty()) return FindSignatures(data);
+  found_on = std::move(*start);
+  for (int round = 0; round < kResolveRounds; ++round) {
+    std::optional<SignatureData> next = resolve(sigs, -1, found_on);
+    if (!next) break;
+    std::vector<Signature> again = FindSignatures(*next);
+    if (again.empty()) break;  // nothing found with the directions moved: keep what was
+    const bool same = SameShapes(again, sigs);
+    sigs = std::move(again);
+    found_on = std::move(*next);
+    if (same) break;
+  }
+  // The figures "before" on the given model (its own directions); "after" as found.
+  double M = 0;
+  for (uint8_t u : data.use) M += u;
+  const double dof = data.dof > 0 ? data.dof : M;
+  const double chi2 = Chi2Of(data), excess = chi2 - dof;
+  double before = chi2 / dof, before_interleaved = before;
+  for (Signature& s : sigs) {
+    s.chi2_dof_held_out_before = before;
+    s.gain = (before - s.chi2_dof_held_out_after) * dof;
+    s.gain_interleaved = (before_interleaved - s.chi2_dof_held_out_after_interleaved) * dof;
+    s.held_out_removed = excess > 0 ? std::clamp(s.gain / excess, 0.0, 1.0) : 0.0;
+    s.held_out_removed_interleaved =
+        excess > 0 ? std::clamp(s.gain_interleaved / excess, 0.0, 1.0) : 0.0;
+    before = s.chi2_dof_held_out_after;
+    before_interleaved = s.chi2_dof_held_out_after_interleaved;
+  }
+  return sigs;
 }
 
 }  // namespace quadsun::diagnosis

@@ -38,9 +38,22 @@
 // removes at least kMaterial of the held-out excess; a second one is sought on what the first
 // leaves under the same rules. With each channel its own function, the channels whose function
 // gains less than MinGain on its own entries are dropped.
+// Truthless (a recording without sun vectors), each sample's direction was solved with the model,
+// and it moves with anything added to the model: a fault on one channel pulls the solved direction
+// and so reads, in the residuals, spread over all four channels. To first order the direction
+// moves by least squares on the sample's own entries, so that what the residuals show of a function
+// f is Q_k f_k, Q_k = I - E_k (E_k^T E_k)^-1 E_k^T over sample k's used entries, E_k the derivatives
+// of its expected values with respect to its direction (SignatureData::direction_jacobian): the
+// Schur complement of the joint problem's direction blocks (sim/diagnosis/fit/joint.h). Every basis
+// column is projected so and a trial's functions and common gain solved as one system (Q_k couples
+// a sample's channels); the one-channel function of a one-channel fault then fits its residuals
+// where, unprojected, only every channel's own could. The signature's values (SignatureValues) are
+// the projected ones: the model's values with the directions re-solved with it, to first order.
 // The held-out figures are on the report's scale: the model's chi^2 over the same entries, noise
 // and degrees of freedom (SignatureData::dof), so a model at the noise reads chi^2/dof ~ 1.
 #include <Eigen/Core>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +86,12 @@ struct SignatureData {
   // figures' denominator, as the report's chi^2/dof; 0: the used entries.
   double dof = 0;
   int threads = 1;  // the search's (its result does not depend on them)
+  // Truthless: per sample the derivatives of its four expected values [V] with respect to its
+  // solved direction's components (DirectionJacobians, sim/diagnosis/fit/problem.h; the third
+  // column the scale with a fitted intensity, else 0), for the projection above; a zero matrix
+  // for a sample whose direction is not its own (placed on a path). Empty: the directions are
+  // the truth (no projection).
+  std::vector<Eigen::Matrix<double, 4, 3>> direction_jacobian;
 };
 
 struct Signature {
@@ -110,8 +129,35 @@ struct Signature {
 // The signatures of `data`, best first: none, one or two (see the header comment).
 std::vector<Signature> FindSignatures(const SignatureData& data);
 
-// The signature's values [V] at every entry of `data`: scale * m, plus f on its channels.
+// Truthless: the directions solved again, from those of `from`, with signatures in the model
+// (their forward model's empirical effect) -- or, `without` >= 0 (signatures then empty), under
+// the model alone from every channel's entries but that one's -- and the data at them: the model's
+// values without the signatures, their derivatives with them, y, use, t, T and the settings as
+// before; nothing when the signatures cannot be put in the forward model (the rate variable).
+using Resolve = std::function<std::optional<SignatureData>(const std::vector<Signature>& signatures,
+                                                           int without, const SignatureData& from)>;
+// Truthless: FindSignatures with the directions re-solved with what it finds, as the joint problem
+// solves them (the projection above is their first-order move; a fault of hundreds of mV moves a
+// direction beyond it): found at the given directions, the directions solved again with the
+// signatures in the model and the search repeated on the data there -- at most kResolveRounds
+// times, until the same signatures (variable, form, channels, knots) come back. Returns the last
+// set, `found_on` the data it was found on (its model, directions and derivatives: what
+// SignatureValues of these signatures takes); their held-out figures "before" are the given data's
+// (the model's own, at its own directions), "after" what they leave at the re-solved ones.
+inline constexpr int kResolveRounds = 3;
+std::vector<Signature> FindSignatures(const SignatureData& data, const Resolve& resolve,
+                                      SignatureData& found_on);
+
+// The signature's values [V] at every entry of `data`: scale * m, plus f on its channels (with
+// direction derivatives, each sample's four projected by its Q_k: see above).
 std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& data);
+
+// The model plus the signatures, as the residuals see them: m + their values; with direction
+// derivatives y - Q_k (y - m - their unprojected values) per sample, the values with every
+// direction moved to first order from where the data's were solved (m + the projected values
+// where the model alone solved them).
+std::vector<Channels> DescribedValues(const std::vector<Signature>& signatures,
+                                      const SignatureData& data);
 
 // The signatures (one or two, best first) as the forward model's empirical effect, switched on
 // (models/empirical.h): what diagnose writes into fitted.toml.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -556,6 +557,63 @@ TEST(Honesty, HeldOutFiguresAreOnTheReportsScale) {
       EXPECT_GE(f.held_out_removed, 0.1) << name;  // reported only when material
     }
   }
+}
+
+}  // namespace
+}  // namespace quadsun
+
+namespace quadsun {
+namespace {
+
+// One-channel faults outside the library on a spinning-satellite recording without attitude
+// (t, A-D; scenarios/horyu4_spin.toml, 6000 samples): the directions the nominal solves absorb
+// part of each and spread the rest over the four channels; with the signatures inside the
+// truthless model (the directions re-solved with them) each is described on its own channel. The
+// faults, applied to the recorded signals: a speck on element B (a quarter of its light lost
+// around one direction of the passes), channel A compressed as 1.2 tanh(V / 1.2 V), channel C dead
+// at 0.9 V.
+struct OneChannelFault {
+  const char* name;
+  int channel;
+  std::function<void(Recording&)> apply;
+};
+
+void ExpectDescribedOnItsChannel(const OneChannelFault& f) {
+  const Scenario nominal = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml");
+  Recording r = Record(nominal);
+  f.apply(r);
+  for (Eigen::Vector3d& s : r.sun) s = Eigen::Vector3d(0, 0, 1);
+  DiagnosisOptions opt;
+  opt.truthless = true;
+  const auto start = std::chrono::steady_clock::now();
+  const Diagnosis d = Diagnose(nominal, r, opt);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%s without attitude (%.1f s): %s\n", f.name, seconds, d.verdict.c_str());
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  const SignatureFound& g = d.signatures[0];
+  EXPECT_EQ(g.channels, std::string(1, char('A' + f.channel))) << g.text;
+  EXPECT_GT(g.held_out_removed, 0.8) << g.text;
+}
+
+TEST(Honesty, TruthlessSpeckOnOneElementIsDescribedOnItsChannel) {
+  ExpectDescribedOnItsChannel(
+      {"a speck on element B", 1, [](Recording& r) {
+         // Centred where B is brightest among the samples with all four elements lit.
+         size_t c = 0;
+         double best = -1;
+         for (size_t k = 0; k < r.signals.size(); ++k) {
+           const Channels& s = r.signals[k];
+           if (*std::min_element(s.begin(), s.end()) < 0.2) continue;
+           const double share = s[1] / (s[0] + s[1] + s[2] + s[3]);
+           if (share > best) best = share, c = k;
+         }
+         const Eigen::Vector2d at(r.sun[c].x() / r.sun[c].z(), r.sun[c].y() / r.sun[c].z());
+         for (size_t k = 0; k < r.signals.size(); ++k) {
+           const Eigen::Vector2d q(r.sun[k].x() / r.sun[k].z(), r.sun[k].y() / r.sun[k].z());
+           r.signals[k][1] *= 1 - 0.25 * std::exp(-(q - at).squaredNorm() / (2 * 0.015 * 0.015));
+         }
+       }});
 }
 
 }  // namespace

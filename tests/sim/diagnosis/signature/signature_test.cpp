@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <functional>
 #include <random>
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/fit/problem.h"
+#include "sim/diagnosis/signature/resolve.h"
 #include "sim/pipeline/sweep.h"
 #include "tests/sim/diagnosis/concealed.h"
 #include "tests/sim/diagnosis/noiseless.h"
@@ -152,6 +154,194 @@ TEST(Signature, QuadraticThermalOffsetsAreAFunctionOfTemperature) {
   const std::vector<Signature> s = FindSignatures(d);
   ExpectFound(s, SignatureVariable::kTemperature, {0, 1, 2, 3}, d);
   EXPECT_FALSE(s[0].common);
+}
+
+// Truthless: the same raster (over +-4 deg, where three or four elements are lit) recorded without
+// its sun vectors: the fit's data (sim/diagnosis/fit/problem.h) of the recording, its directions
+// solved under the nominal model by the fit's own solver from the ratios' start, and the
+// signatures' data there. The fault pulls every direction, and what is left of a one-channel fault
+// reads on all four channels.
+struct Truthless {
+  Data d;                              // the fit's data (truthless)
+  SignatureData s;                     // the signatures' data at the nominal's directions
+  std::vector<Channels> fault;         // the cause's change of the true signals
+  std::vector<Eigen::Vector2d> truth;  // tan alpha of the true directions
+};
+
+Truthless MakeTruthless(const Cause& cause, unsigned seed) {
+  Truthless r;
+  Data& d = r.d;
+  d.truthless = true;
+  d.sigma = kSigma;
+  d.threads = 2;
+  const SensorConfig nominal = testing_diagnosis::NoiselessBase(2.0);
+  d.tan_bound = FineFieldTan(nominal);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, kSigma);
+  for (int j = 0; j < 60; ++j)
+    for (int i = 0; i < 60; ++i) {
+      const size_t k = d.y.size();
+      const double ax = (-4 + 8.0 * i / 59) * M_PI / 180, ay = (-4 + 8.0 * j / 59) * M_PI / 180;
+      const Eigen::Vector2d truth(std::tan(ax), std::tan(ay));
+      const double t = double(k), T = 20 + 10 * std::sin(2 * M_PI * t / 3000);
+      const Channels m =
+          NoiselessSignals(nominal, Eigen::Vector3d(truth[0], truth[1], 1).normalized());
+      Channels y = cause(m, k, truth, t, T);
+      Channels f;
+      for (int q = 0; q < 4; ++q) f[q] = y[q] - m[q];
+      r.fault.push_back(f);
+      for (double& v : y) v += noise(rng);
+      for (int q = 0; q < 4; ++q) d.use.push_back(y[q] > 0.05 * 2.0 ? 1 : 0), d.M += d.use.back();
+      d.y.push_back(y);
+      d.t.push_back(t);
+      Conditions c;
+      c.t_s = t, c.T_C = T;
+      d.at.push_back(c);
+      r.truth.push_back(truth);
+    }
+  Nuisance start(d.y.size());
+  for (size_t k = 0; k < d.y.size(); ++k) start[k] = StartDirection(d.y[k], nominal);
+  const Nuisance q = SolveNuisance(d, nominal, start);
+  SignatureData& s = r.s;
+  s.y = d.y, s.use = d.use, s.t = d.t, s.sigma = d.sigma, s.threads = d.threads;
+  for (const Conditions& c : d.at) s.T.push_back(c.T_C);
+  s.dof = double(d.M) - 2.0 * d.y.size();
+  s.model = ExpectedValuesAt(d, nominal, q);
+  for (const Eigen::Vector3d& x : q) s.tan.push_back({x[0], x[1]});
+  s.direction_jacobian = DirectionJacobians(d, nominal, q);
+  return r;
+}
+
+// The test's own solver of every sample's direction under `with` (Levenberg-Marquardt on its used
+// entries within the field, from the truth), for an independent check: the chi^2 of `with` there.
+double SolveUnder(const SensorConfig& with, const Truthless& r) {
+  const Data& d = r.d;
+  const double bound = d.tan_bound;
+  double chi2 = 0;
+  for (size_t k = 0; k < d.y.size(); ++k) {
+    auto cost = [&](const Eigen::Vector2d& x, Eigen::Vector4d& e) {
+      const Channels mx =
+          NoiselessSignals(with, Eigen::Vector3d(x[0], x[1], 1).normalized(), 1, d.at[k]);
+      for (int a = 0; a < 4; ++a) e[a] = d.use[4 * k + a] ? d.y[k][a] - mx[a] : 0.0;
+      return e.squaredNorm();
+    };
+    Eigen::Vector2d q = r.truth[k];
+    Eigen::Vector4d e;
+    double c = cost(q, e), lambda = 1e-3;
+    for (int it = 0; it < 100 && lambda < 1e12; ++it) {
+      constexpr double h = 1e-7;
+      Eigen::Matrix<double, 4, 2> E;
+      for (int a = 0; a < 2; ++a) {
+        Eigen::Vector2d qa = q;
+        qa[a] += h;
+        Eigen::Vector4d ea;
+        cost(qa, ea);
+        E.col(a) = (e - ea) / h;
+      }
+      Eigen::Matrix2d H = E.transpose() * E;
+      H.diagonal() *= 1 + lambda;
+      H.diagonal().array() += 1e-12;
+      const Eigen::Vector2d qn =
+          (q + H.ldlt().solve(E.transpose() * e)).cwiseMax(-bound).cwiseMin(bound);
+      Eigen::Vector4d en;
+      const double cn = cost(qn, en);
+      if (cn < c) {
+        const bool done = (qn - q).norm() < 1e-13 || c - cn < 1e-14 * c;
+        q = qn, e = en, c = cn, lambda *= 0.1;
+        if (done) break;
+      } else {
+        lambda *= 10;
+      }
+    }
+    chi2 += c / (kSigma * kSigma);
+  }
+  return chi2;
+}
+
+// The search with the directions re-solved (the diagnosis' Resolve, MakeResolve).
+std::vector<Signature> FindResolved(const Truthless& r, SignatureData* found_on = nullptr) {
+  SignatureData at;
+  std::vector<Signature> s =
+      FindSignatures(r.s, MakeResolve(r.d, testing_diagnosis::NoiselessBase(2.0), r.s), at);
+  if (found_on) *found_on = std::move(at);
+  return s;
+}
+
+// chi^2 per degree of freedom of what the signatures leave, the directions solved with them in the
+// model by the test's own solver.
+double JointChi2Dof(const Truthless& r, const std::vector<Signature>& sigs) {
+  SensorConfig with = testing_diagnosis::NoiselessBase(2.0);
+  with.electronics.empirical = EmpiricalEffect(sigs);
+  return SolveUnder(with, r) / r.s.dof;
+}
+
+// A one-channel fault without attitude must be named on its channel, with its variable, the size
+// of the fault itself (not of what the directions leave of it), and leave the noise.
+void ExpectOnItsChannel(const Cause& cause, SignatureVariable v, int channel) {
+  const Truthless r = MakeTruthless(cause, 1);
+  const std::vector<Signature> s = FindResolved(r);
+  ASSERT_FALSE(s.empty());
+  std::printf("truthless: %s (held out %.3g -> %.3g)\n", s[0].text.c_str(),
+              s[0].chi2_dof_held_out_before, s[0].chi2_dof_held_out_after);
+  EXPECT_EQ(s[0].variable, v) << s[0].text;
+  EXPECT_EQ(s[0].channels, std::vector<int>{channel}) << s[0].text;
+  EXPECT_GT(s[0].held_out_removed, 0.8) << s[0].text;
+  EXPECT_LT(JointChi2Dof(r, s), 1.1) << s[0].text;
+  double ss = 0, n = 0;
+  for (size_t k = 0; k < r.fault.size(); ++k)
+    if (r.d.use[4 * k + channel]) ss += std::pow(r.fault[k][channel], 2), ++n;
+  const double size = std::sqrt(ss / n);
+  EXPECT_NEAR(s[0].channel_size_V[channel], size, 0.2 * size) << s[0].text;
+  // The directions held where the nominal put them (no projection, no re-solve): what the
+  // projection and the re-solve are for.
+  SignatureData fixed = r.s;
+  fixed.direction_jacobian.clear();
+  const std::vector<Signature> held = FindSignatures(fixed);
+  ASSERT_FALSE(held.empty());
+  std::printf("directions held: %s\n", held[0].text.c_str());
+  EXPECT_NE(held[0].channels, std::vector<int>{channel})
+      << "the fault is not one the directions spread: " << held[0].text;
+}
+
+TEST(Signature, TruthlessNoiseAloneGivesNone) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Truthless r =
+        MakeTruthless([](const Channels& m, size_t, auto&, double, double) { return m; }, seed);
+    const std::vector<Signature> s = FindResolved(r);
+    EXPECT_TRUE(s.empty()) << s.front().text;
+  }
+}
+
+// A speck on element B: up to a quarter of its light lost where the spot covers it, around one
+// direction (the spot's place on the element is the direction's image).
+TEST(Signature, TruthlessObscurationOnOneElementIsOnItsChannel) {
+  ExpectOnItsChannel(
+      [](Channels m, size_t, const Eigen::Vector2d& tan, double, double) {
+        const double du = tan[0] + 0.03, dv = tan[1] + 0.03;
+        m[1] *= 1 - 0.25 * std::exp(-(du * du + dv * dv) / (2 * 0.015 * 0.015));
+        return m;
+      },
+      SignatureVariable::kDirection, 1);
+}
+
+// Channel A's amplifier compresses: 1.2 tanh(V / 1.2 V).
+TEST(Signature, TruthlessCompressedChannelIsItsOwnLevel) {
+  ExpectOnItsChannel(
+      [](Channels m, size_t, auto&, double, double) {
+        m[0] = 1.2 * std::tanh(m[0] / 1.2);
+        return m;
+      },
+      SignatureVariable::kLevel, 0);
+}
+
+// Channel C dead at 0.9 V.
+TEST(Signature, TruthlessDeadChannelIsItsOwnLevel) {
+  ExpectOnItsChannel(
+      [](Channels m, size_t, auto&, double, double) {
+        m[2] = 0.9;
+        return m;
+      },
+      SignatureVariable::kLevel, 2);
 }
 
 // The signatures as the forward model's empirical effect (models/empirical.h, what diagnose writes
