@@ -9,8 +9,8 @@
 # together about 60 % of the sanitized suite's CPU time): the code they run is run sanitized by the
 # shorter tests of the same programs (truthless: Truthless.ADetectorOffset...,
 # Cli.TruthlessDiagnose...; detector families: Diagnosis.AQuadrantNominalOnAPsd...; signatures:
-# Signature.NoiseAlone..., Signature.Empirical...; interrupted and resumed files: Stream.*Resume*,
-# MapStream.*Resumed*), and they all run in the Release suite.
+# Signature.NoiseAlone..., Signature.Empirical..., Signature.TruthlessDeadChannel...; interrupted
+# and resumed files: Stream.*Resume*, MapStream.*Resumed*), and they all run in the Release suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -25,6 +25,10 @@ SLOW+='|Diagnosis\.TruthlessFindsSaturationFromTheSignalsAlone'
 SLOW+='|Diagnosis\.TruthlessSeesADetectorOffsetThroughTheCosineFactor'
 SLOW+='|Diagnosis\.APsdNominalOnAQuadrantRecordingNamesTheQuadrant'
 SLOW+='|Signature\.NoneWhereTheLibraryExplainsTheRecording'
+# three of the four truthless signature searches (their code: Signature.TruthlessDeadChannel...)
+SLOW+='|Signature\.TruthlessNoiseAloneGivesNone'
+SLOW+='|Signature\.TruthlessObscurationOnOneElementIsOnItsChannel'
+SLOW+='|Signature\.TruthlessCompressedChannelIsItsOwnLevel'
 # and the whole-command kill, resume and thread-count checks (their code: Stream.*, MapStream.*)
 SLOW+='|Reliability\.SweepsKilledRepeatedlyThenResumedEqualTheUninterruptedFile'
 SLOW+='|Reliability\.TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile'

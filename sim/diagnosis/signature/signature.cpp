@@ -137,6 +137,7 @@ struct Prepared {
   // columns for the unused), what its residuals show of a function once its direction moves with
   // it (signature.h); empty when the directions are the truth.
   std::vector<Eigen::Matrix4d> Q;
+  std::vector<Eigen::Matrix<double, 3, 4>> R;  // Q_k = D_k - R_k^T R_k, R_k = L^-1 E_k^T
   bool Projected() const { return !Q.empty(); }
 };
 
@@ -187,7 +188,7 @@ Prepared Prepare(const SignatureData& d) {
   p.folds = ShapeFolds(d);
   p.interleaved = InterleavedFolds(p.N);
   if (!d.direction_jacobian.empty()) {
-    p.Q.resize(p.N);
+    p.Q.resize(p.N), p.R.resize(p.N);
     for (size_t k = 0; k < p.N; ++k) {
       const Eigen::Matrix<double, 4, 3>& E = d.direction_jacobian[k];
       Eigen::Matrix4d D = Eigen::Matrix4d::Zero();
@@ -195,7 +196,8 @@ Prepared Prepare(const SignatureData& d) {
       Eigen::Matrix3d EtE = E.transpose() * E;
       for (int c = 0; c < 3; ++c)  // a component the sample does not solve (zero column)
         if (!(EtE(c, c) > 0)) EtE.row(c).setZero(), EtE.col(c).setZero(), EtE(c, c) = 1;
-      p.Q[k] = D - E * EtE.ldlt().solve(E.transpose());
+      p.R[k] = EtE.llt().matrixL().solve(E.transpose());  // E^T E = L L^T
+      p.Q[k] = D - p.R[k].transpose() * p.R[k];
     }
   }
   return p;
@@ -433,7 +435,16 @@ void DesignOf(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
     const SparseRow row = Row(p, t, fit, k, i);
     for (int a = 0; a < row.n; ++a) B(i, col(t.Function(i) * P + row.idx[a])) += row.val[a];
   }
-  B.conservativeResize(4, Eigen::Index(idx.size()));
+  // In increasing unknown order (the accumulation then walks each column of A downwards).
+  const int m = int(idx.size());
+  int order[4 * 16 + 1];
+  for (int a = 0; a < m; ++a) order[a] = a;
+  std::sort(order, order + m, [&](int a, int c) { return idx[a] < idx[c]; });
+  SampleDesign sorted(4, m);
+  std::vector<int> sorted_idx(m);
+  for (int a = 0; a < m; ++a) sorted.col(a) = B.col(order[a]), sorted_idx[a] = idx[order[a]];
+  B = sorted;
+  idx = std::move(sorted_idx);
 }
 
 ProjectedEquations ProjectedAccumulations(const Prepared& p, const Trial& t,
@@ -449,20 +460,32 @@ ProjectedEquations ProjectedAccumulations(const Prepared& p, const Trial& t,
     DesignOf(p, t, nullptr, k, idx, B);
     if (idx.empty()) continue;
     const Eigen::Vector4d rk(r[4 * k], r[4 * k + 1], r[4 * k + 2], r[4 * k + 3]);
-    const Eigen::Matrix<double, 4, Eigen::Dynamic> QB = p.Q[k] * B;  // Q symmetric, Q Q = Q
-    // Plus kMinNorm B^T B: a function the directions can take whole (Q f = 0: each channel's own
-    // function of the direction can be a move of every direction) is otherwise not fixed by the
-    // data; with it the smallest such function is taken, and a function the data do fix is
-    // changed by a relative kMinNorm.
-    const Eigen::MatrixXd G = B.transpose() * QB + kMinNorm * (B.transpose() * B);
-    const Eigen::VectorXd g = QB.transpose() * rk;
+    // B^T Q B = B^T B - (R B)^T (R B) (Q = D - R^T R, B's unused rows 0), plus kMinNorm B^T B: a
+    // function the directions can take whole (Q f = 0: each channel's own function of the
+    // direction can be a move of every direction) is otherwise not fixed by the data; with it the
+    // smallest such function is taken, and a function the data do fix is changed by a relative
+    // kMinNorm. Written out (the matrices are at most 4 x 65: a general product's set-up costs
+    // more than the sums).
+    const int m = int(idx.size());
+    const Eigen::Matrix<double, 3, 4>& R = p.R[k];
+    double RB[3][4 * 16 + 1];
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < m; ++a)
+        RB[j][a] = R(j, 0) * B(0, a) + R(j, 1) * B(1, a) + R(j, 2) * B(2, a) + R(j, 3) * B(3, a);
+    const Eigen::Vector4d Qr = p.Q[k] * rk;
     Eigen::MatrixXd& A = n.A[folds[k]];
     Eigen::VectorXd& b = n.b[folds[k]];
-    for (size_t a = 0; a < idx.size(); ++a) {
-      b[idx[a]] += g[long(a)];
-      for (size_t c = 0; c < idx.size(); ++c) A(idx[a], idx[c]) += G(long(a), long(c));
+    // The lower triangle only (idx increasing: row idx[a] >= column idx[c]); mirrored at the end.
+    for (int c = 0; c < m; ++c) {
+      b[idx[c]] += B(0, c) * Qr[0] + B(1, c) * Qr[1] + B(2, c) * Qr[2] + B(3, c) * Qr[3];
+      double* col = A.col(idx[c]).data();
+      for (int a = c; a < m; ++a)
+        col[idx[a]] += (1 + kMinNorm) * (B(0, a) * B(0, c) + B(1, a) * B(1, c) + B(2, a) * B(2, c) +
+                                         B(3, a) * B(3, c)) -
+                       (RB[0][a] * RB[0][c] + RB[1][a] * RB[1][c] + RB[2][a] * RB[2][c]);
     }
   }
+  for (Eigen::MatrixXd& A : n.A) A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
   return n;
 }
 
@@ -938,6 +961,18 @@ double Chi2Of(const SignatureData& d) {
   return chi2;
 }
 
+// The chi^2 that signature s removes from residuals r on the entries it was fitted on (its values,
+// projected with direction derivatives).
+double InSampleGain(const Prepared& q, const Signature& s, const std::vector<double>& r) {
+  const std::vector<Channels> v = Values(q, s);
+  double gain = 0;
+  for (size_t k = 0; k < q.N; ++k)
+    for (int i = 0; i < 4; ++i)
+      if (q.d->use[4 * k + i])
+        gain += r[4 * k + i] * r[4 * k + i] - std::pow(r[4 * k + i] - v[k][i], 2);
+  return gain / (q.d->sigma * q.d->sigma);
+}
+
 // The joint chi^2 of data q and signatures: the model plus their functions' values (not
 // projected: q's directions were solved with them in the model).
 double JointChi2(const Prepared& q, const std::vector<Signature>& sigs) {
@@ -959,11 +994,12 @@ double JointChi2(const Prepared& q, const std::vector<Signature>& sigs) {
 // first order, and the second-order rest of a fault of hundreds of mV outweighs the noise's
 // spread, so a function with more freedom wins on the linearised gains that the simplest would win
 // with the directions re-solved. So the best trial of each scope (common, each channel its own,
-// each channel alone, each pair of other_channel), by its linearised gain above MinGain, at most
-// kRefined of them, is refitted with the directions re-solved with it (kRefineSteps Gauss-Newton
-// steps of the joint problem, damped: fit at the directions, re-solve the directions with it, refit), and
-// scored by the held-out chi^2 it leaves there; the simplest within MinGain of the best wins. The
-// data at its re-solved directions is the start; nothing when no trial gains above the noise.
+// each channel alone: six), by its linearised gain above MinGain, is refitted with the directions
+// re-solved with it (at most kRefineSteps Gauss-Newton steps of the joint problem, damped: fit at
+// the directions, re-solve the directions with it, refit) and scored by what it leaves held out
+// there: the joint chi^2 plus the fit's optimism (in-sample less held-out gain); the simplest
+// within MinGain of the best wins. The data at its re-solved directions is the start; nothing when
+// no trial gains above the noise.
 constexpr int kRefined = 6, kRefineSteps = 8;
 constexpr double kRefineTolerance = 1e-3;  // relative fall of the joint chi^2 that ends it
 std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resolve& resolve) {
@@ -981,9 +1017,7 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
   const std::vector<Trial> trials = Trials(data);
   const std::vector<double> gains = TrialGains(p, trials, r);
   // The best trial per scope.
-  auto scope = [](const Trial& t) {
-    return t.common ? -2 : t.channel < 0 ? -1 : t.channel + 4 * (t.source + 1);
-  };
+  auto scope = [](const Trial& t) { return t.common ? -2 : t.channel; };
   std::vector<size_t> best;
   for (size_t j = 0; j < trials.size(); ++j) {
     if (!(gains[j] > MinGain(M))) continue;
@@ -1042,8 +1076,11 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
       cost = joint, accepted = s;
       double chi2_q = 0, M_q = 0;
       const std::vector<double> rq = residuals(q, chi2_q, M_q);
-      c.left = chi2_q - HeldOutGain(q, t, rq, q.folds.of);
-      if (!small) s = FitAll(q, t, rq);
+      // What it leaves held out: the joint chi^2 (exact, not linearised) plus the optimism of the
+      // fit at these directions (its gain on the entries it was fitted on less its held-out one).
+      const Signature all = FitAll(q, t, rq);
+      c.left = joint + InSampleGain(q, all, rq) - HeldOutGain(q, t, rq, q.folds.of);
+      if (!small) s = all;
       c.at = std::move(*next);  // (q points into it: last)
       if (small) break;
     }

@@ -570,8 +570,10 @@ namespace {
 // part of each and spread the rest over the four channels; with the signatures inside the
 // truthless model (the directions re-solved with them) each is described on its own channel. The
 // faults, applied to the recorded signals: a speck on element B (a quarter of its light lost
-// around one direction of the passes), channel A compressed as 1.2 tanh(V / 1.2 V), channel C dead
-// at 0.9 V.
+// around one direction of the passes), channel C dead at 0.9 V. (A channel compressed as
+// 1.2 tanh(V / 1.2 V) is not here: along the passes' one line the directions absorb it down to
+// chi^2/dof 1.28 and the library's angular response and gain mismatch take the rest; on a raster
+// it is described on its channel, tests/sim/diagnosis/signature/signature_test.cpp.)
 struct OneChannelFault {
   const char* name;
   int channel;
@@ -614,6 +616,12 @@ TEST(Honesty, TruthlessSpeckOnOneElementIsDescribedOnItsChannel) {
            r.signals[k][1] *= 1 - 0.25 * std::exp(-(q - at).squaredNorm() / (2 * 0.015 * 0.015));
          }
        }});
+}
+
+TEST(Honesty, TruthlessDeadChannelIsDescribedOnItsChannel) {
+  ExpectDescribedOnItsChannel({"channel C dead", 2, [](Recording& r) {
+                                 for (Channels& s : r.signals) s[2] = 0.9;
+                               }});
 }
 
 }  // namespace
