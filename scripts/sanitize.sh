@@ -25,10 +25,11 @@ SLOW+='|Diagnosis\.TruthlessFindsSaturationFromTheSignalsAlone'
 SLOW+='|Diagnosis\.TruthlessSeesADetectorOffsetThroughTheCosineFactor'
 SLOW+='|Diagnosis\.APsdNominalOnAQuadrantRecordingNamesTheQuadrant'
 SLOW+='|Signature\.NoneWhereTheLibraryExplainsTheRecording'
-# three of the four truthless signature searches (their code: Signature.TruthlessDeadChannel...)
+# four of the five truthless signature searches (their code: Signature.TruthlessDeadChannel...)
 SLOW+='|Signature\.TruthlessNoiseAloneGivesNone'
 SLOW+='|Signature\.TruthlessObscurationOnOneElementIsOnItsChannel'
 SLOW+='|Signature\.TruthlessCompressedChannelIsItsOwnLevel'
+SLOW+='|Signature\.TruthlessSearchIsIdenticalForOneAndTwoThreads'
 # and the whole-command kill, resume and thread-count checks (their code: Stream.*, MapStream.*)
 SLOW+='|Reliability\.SweepsKilledRepeatedlyThenResumedEqualTheUninterruptedFile'
 SLOW+='|Reliability\.TradeKilledRepeatedlyThenResumedEqualsTheUninterruptedFile'

@@ -591,7 +591,8 @@ void ExpectDescribedOnItsChannel(const OneChannelFault& f) {
   const Diagnosis d = Diagnose(nominal, r, opt);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%s without attitude (%.1f s): %s\n", f.name, seconds, d.verdict.c_str());
+  std::printf("%s without attitude (%.1f s; %s): %s\n", f.name, seconds,
+              DiagnosisCostSummary(d, 4).c_str(), d.verdict.c_str());
   ASSERT_FALSE(d.signatures.empty()) << d.verdict;
   const SignatureFound& g = d.signatures[0];
   EXPECT_EQ(g.channels, std::string(1, char('A' + f.channel))) << g.text;

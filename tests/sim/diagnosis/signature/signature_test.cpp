@@ -334,6 +334,28 @@ TEST(Signature, TruthlessCompressedChannelIsItsOwnLevel) {
       SignatureVariable::kLevel, 0);
 }
 
+// The truthless search (its direction solves and refinement included) does not depend on the
+// thread count: one thread and two give the same signatures, coefficient for coefficient.
+TEST(Signature, TruthlessSearchIsIdenticalForOneAndTwoThreads) {
+  Truthless r = MakeTruthless(
+      [](Channels m, size_t, auto&, double, double) {
+        m[0] = 1.2 * std::tanh(m[0] / 1.2);
+        return m;
+      },
+      2);
+  const std::vector<Signature> two = FindResolved(r);
+  r.d.threads = r.s.threads = 1;
+  const std::vector<Signature> one = FindResolved(r);
+  ASSERT_EQ(one.size(), two.size());
+  ASSERT_FALSE(one.empty());
+  for (size_t n = 0; n < one.size(); ++n) {
+    EXPECT_EQ(one[n].text, two[n].text);
+    ASSERT_EQ(one[n].coef.size(), two[n].coef.size());
+    for (size_t f = 0; f < one[n].coef.size(); ++f) EXPECT_EQ(one[n].coef[f], two[n].coef[f]);
+    EXPECT_EQ(one[n].scale, two[n].scale);
+  }
+}
+
 // Channel C dead at 0.9 V.
 TEST(Signature, TruthlessDeadChannelIsItsOwnLevel) {
   ExpectOnItsChannel(
