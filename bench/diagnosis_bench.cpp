@@ -14,6 +14,8 @@
 
 #include "bench/bench_report.h"
 #include "sim/diagnosis/diagnosis.h"
+#include "sim/diagnosis/fit/problem.h"
+#include "sim/diagnosis/signature/resolve.h"
 #include "sim/diagnosis/signature/signature.h"
 #include "sim/pipeline/sweep.h"
 #include "sim/run/resources.h"
@@ -121,6 +123,56 @@ void BM_SignatureSearch6000(benchmark::State& state) {
   state.counters["signatures"] = double(found);
 }
 BENCHMARK(BM_SignatureSearch6000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// The same search without attitude (issue 35): the recording's directions solved under the nominal
+// model from its signals (the fit's own solver), the signatures fitted with the directions moving
+// with them -- projected, refined and re-solved (signature.h, "Truthless"). Its time beside the
+// search with attitude above is what putting the signatures inside the truthless model costs.
+void BM_SignatureSearchTruthless6000(benchmark::State& state) {
+  const Case k = MakeCase(2);
+  SensorConfig c = k.nominal.sensor;
+  c.electronics.noise.enabled = false;
+  c.electronics.adc.enabled = false;
+  diagnosis::Data d;
+  d.truthless = true;
+  d.sigma = 0.002;
+  d.threads = 2;
+  d.tan_bound = diagnosis::FineFieldTan(c);
+  diagnosis::Nuisance start;
+  for (size_t j = 0; j < k.rec.sun.size(); ++j) {
+    const Eigen::Vector3d& s = k.rec.sun[j];
+    Channels y = k.rec.signals[j];
+    y[2] = 0.9 + (y[0] - NoiselessSignals(c, s)[0]);  // channel A's noise, on a dead channel C
+    d.y.push_back(y);
+    d.at.push_back({});
+    for (int i = 0; i < 4; ++i)
+      d.use.push_back(y[i] > 0.05 * c.irradiance.G_V), d.M += d.use.back();
+    start.push_back(diagnosis::StartDirection(y, c));
+  }
+  const diagnosis::Nuisance q = diagnosis::SolveNuisance(d, c, start);
+  diagnosis::SignatureData sd;
+  sd.y = d.y, sd.use = d.use, sd.sigma = d.sigma, sd.threads = d.threads;
+  sd.dof = double(d.M) - 2.0 * double(d.y.size());
+  sd.model = diagnosis::ExpectedValuesAt(d, c, q);
+  for (const Eigen::Vector3d& x : q) sd.tan.push_back({x[0], x[1]});
+  sd.direction_jacobian = diagnosis::DirectionJacobians(d, c, q);
+  size_t found = 0;
+  std::string words;
+  for (auto _ : state) {
+    diagnosis::SignatureData at;
+    const std::vector<diagnosis::Signature> sigs =
+        diagnosis::FindSignatures(sd, diagnosis::MakeResolve(d, c, sd), at);
+    found = sigs.size();
+    words = sigs.empty() ? "none" : sigs[0].text;
+  }
+  state.counters["signatures"] = double(found);
+  std::fprintf(stderr, "truthless signature search: %s\n", words.c_str());
+}
+BENCHMARK(BM_SignatureSearchTruthless6000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(3);
 
 void BM_ForwardModel6000(benchmark::State& state) {
   const Case k = MakeCase(1);

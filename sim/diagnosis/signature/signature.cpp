@@ -428,11 +428,20 @@ void DesignOf(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
     idx.push_back(j);
     return int(idx.size()) - 1;
   };
+  // A direction row is the sample's, whatever the channel (a multiplicative form's light apart):
+  // its tensor basis computed once.
+  const bool direction = t.variable == SignatureVariable::kDirection;
+  Trial additive = t;
+  additive.form = SignatureForm::kAdditive;
+  SparseRow shared;
+  if (direction) shared = Row(p, additive, fit, k, 0);
   for (int i = 0; i < 4; ++i) {
     if (!d.use[4 * k + i]) continue;
     if (gain >= 0) B(i, col(gain)) += d.model[k][i] - d.reference_V;
     if (!t.InScope(i)) continue;
-    const SparseRow row = Row(p, t, fit, k, i);
+    SparseRow row = direction ? shared : Row(p, t, fit, k, i);
+    if (direction && t.form == SignatureForm::kMultiplicative)
+      for (int a = 0; a < row.n; ++a) row.val[a] *= d.model[k][i] - d.reference_V;
     for (int a = 0; a < row.n; ++a) B(i, col(t.Function(i) * P + row.idx[a])) += row.val[a];
   }
   // In increasing unknown order (the accumulation then walks each column of A downwards).
@@ -541,8 +550,9 @@ double ProjectedHeldOutGain(const Prepared& p, const Trial& t, const std::vector
 
 // The trial fitted on all entries; `per_function` (when given) its held-out gain per function, as
 // HeldOutGain gives it on the recording's blocks.
+// (`held_out`, when given: its held-out gain, from the same normal equations.)
 Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r,
-                 std::vector<double>* per_function = nullptr) {
+                 std::vector<double>* per_function = nullptr, double* held_out = nullptr) {
   Signature s;
   s.variable = t.variable;
   s.form = t.form;
@@ -553,7 +563,8 @@ Signature FitAll(const Prepared& p, const Trial& t, const std::vector<double>& r
   s.lo2 = p.v_range[0], s.hi2 = p.v_range[1];
   for (int i = 0; i < 4; ++i)
     if (t.InScope(i)) s.channels.push_back(i);
-  HeldOutGain(p, t, r, p.folds.of, per_function, &s.coef, &s.scale);
+  const double gain = HeldOutGain(p, t, r, p.folds.of, per_function, &s.coef, &s.scale);
+  if (held_out) *held_out = gain;
   s.parameters = Parameters(t);
   return s;
 }
@@ -1000,9 +1011,10 @@ double JointChi2(const Prepared& q, const std::vector<Signature>& sigs) {
 // there: the joint chi^2 plus the fit's optimism (in-sample less held-out gain); the simplest
 // within MinGain of the best wins. The data at its re-solved directions is the start; nothing when
 // no trial gains above the noise.
-constexpr int kRefined = 6, kRefineSteps = 8;
+constexpr int kRefined = 6, kRefineSteps = 6;
 constexpr double kRefineTolerance = 1e-3;  // relative fall of the joint chi^2 that ends it
-std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resolve& resolve) {
+std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resolve& resolve,
+                                          Trial& winner) {
   const Prepared p = Prepare(data);
   if (p.N < 2 * kFolds * kFoldBlock || !(data.sigma > 0)) return std::nullopt;
   auto residuals = [](const Prepared& q, double& chi2, double& M) {
@@ -1036,8 +1048,12 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
     SignatureData at;
     double left = 1e300, parameters = 0;
   };
-  std::vector<Refined> refined;
-  for (size_t j : best) {
+  // The candidates in parallel (each one's refinement is its own: the result does not depend on
+  // the thread count; the direction solves inside run on one thread each then).
+  std::vector<Refined> refined(best.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, data.threads))
+  for (long n = 0; n < long(best.size()); ++n) {
+    const size_t j = best[size_t(n)];
     const Trial& t = trials[j];
     // Damped Gauss-Newton on the joint problem: the step to the fit at the current directions,
     // halved while the joint chi^2 at the directions re-solved with it does not fall; each
@@ -1078,13 +1094,14 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
       const std::vector<double> rq = residuals(q, chi2_q, M_q);
       // What it leaves held out: the joint chi^2 (exact, not linearised) plus the optimism of the
       // fit at these directions (its gain on the entries it was fitted on less its held-out one).
-      const Signature all = FitAll(q, t, rq);
-      c.left = joint + InSampleGain(q, all, rq) - HeldOutGain(q, t, rq, q.folds.of);
+      double held_out = 0;
+      const Signature all = FitAll(q, t, rq, nullptr, &held_out);
+      c.left = joint + InSampleGain(q, all, rq) - held_out;
       if (!small) s = all;
       c.at = std::move(*next);  // (q points into it: last)
       if (small) break;
     }
-    refined.push_back(std::move(c));
+    refined[size_t(n)] = std::move(c);
   }
   double least = 1e300;
   for (const Refined& c : refined) least = std::min(least, c.left);
@@ -1093,6 +1110,7 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
   for (size_t n = 0; n < refined.size(); ++n)
     if (refined[n].left <= least + MinGain(M) && refined[n].parameters < fewest)
       win = n, fewest = refined[n].parameters;
+  winner = trials[best[win]];
   return std::move(refined[win].at);
 }
 
@@ -1102,12 +1120,19 @@ std::vector<Signature> FindSignatures(const SignatureData& data, const Resolve& 
                                       SignatureData& found_on) {
   found_on = data;
   if (!resolve || data.direction_jacobian.empty()) return FindSignatures(data);
-  std::optional<SignatureData> start = RefinedStart(data, resolve);
+  Trial winner{SignatureVariable::kLevel, SignatureForm::kAdditive};
+  std::optional<SignatureData> start = RefinedStart(data, resolve, winner);
   if (!start) return FindSignatures(data);
   std::vector<Signature> sigs = FindSignatures(*start);
   if (sigs.empty()) return FindSignatures(data);
   found_on = std::move(*start);
-  for (int round = 0; round < kResolveRounds; ++round) {
+  // The directions were refined with the winner's shape: when the search at them finds it again,
+  // they are its directions already; else they are solved again with what it found.
+  const Trial first = TrialOf(sigs[0]);
+  const bool refined = first.variable == winner.variable && first.form == winner.form &&
+                       first.channel == winner.channel && first.common == winner.common &&
+                       first.source == winner.source && first.nb == winner.nb;
+  for (int round = 0; round < (refined ? 0 : kResolveRounds); ++round) {
     std::optional<SignatureData> next = resolve(sigs, -1, found_on);
     if (!next) break;
     std::vector<Signature> again = FindSignatures(*next);
