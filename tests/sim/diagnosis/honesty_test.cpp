@@ -566,7 +566,7 @@ namespace quadsun {
 namespace {
 
 // One-channel faults outside the library on a spinning-satellite recording without attitude
-// (t, A-D; scenarios/horyu4_spin.toml, 6000 samples): the directions the nominal solves absorb
+// (t, A-D; scenarios/horyu4_spin.toml, 3000 samples): the directions the nominal solves absorb
 // part of each and spread the rest over the four channels; with the signatures inside the
 // truthless model (the directions re-solved with them) each is described on its own channel. The
 // faults, applied to the recorded signals: a speck on element B (a quarter of its light lost
@@ -581,7 +581,10 @@ struct OneChannelFault {
 };
 
 void ExpectDescribedOnItsChannel(const OneChannelFault& f) {
-  const Scenario nominal = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml");
+  // Half the scenario's 600 s (3000 samples, seven passes): the suite's time; the 6000-sample
+  // recording's figures are in the closing note of issue 35.
+  const Scenario nominal =
+      LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_spin.toml", {"attitudes.duration_s=300"});
   Recording r = Record(nominal);
   f.apply(r);
   for (Eigen::Vector3d& s : r.sun) s = Eigen::Vector3d(0, 0, 1);
