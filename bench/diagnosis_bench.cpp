@@ -100,21 +100,31 @@ BENCHMARK(BM_Diagnose)
 // The signature stage alone (sim/diagnosis/signature/signature.h) on the 78 x 78 grid (6084 samples) with a
 // channel that no longer follows the light (C at 0.9 V), 2 threads: two rounds of the search (the
 // target: at most 1 s added to a 6000-sample diagnosis).
+// The signature benchmarks' recording: the null grid's, channel C dead at 0.9 V with channel A's
+// noise on it; its noise-free model `c`.
+struct DeadChannelGrid {
+  Case k = MakeCase(2);
+  SensorConfig c;
+  std::vector<Channels> y;
+  DeadChannelGrid() : c(k.nominal.sensor) {
+    c.electronics.noise.enabled = false;
+    c.electronics.adc.enabled = false;
+    for (size_t j = 0; j < k.rec.sun.size(); ++j) {
+      y.push_back(k.rec.signals[j]);
+      y.back()[2] = 0.9 + (y.back()[0] - NoiselessSignals(c, k.rec.sun[j])[0]);
+    }
+  }
+};
+
 void BM_SignatureSearch6000(benchmark::State& state) {
-  const Case k = MakeCase(2);
-  SensorConfig c = k.nominal.sensor;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
+  const DeadChannelGrid g;
   diagnosis::SignatureData d;
   d.sigma = 0.002;
   d.threads = 2;
-  for (size_t j = 0; j < k.rec.sun.size(); ++j) {
-    const Eigen::Vector3d& s = k.rec.sun[j];
-    const Channels m = NoiselessSignals(c, s);
-    Channels y = k.rec.signals[j];
-    y[2] = 0.9 + (y[0] - m[0]);  // channel A's noise, on a dead channel C
-    d.model.push_back(m);
-    d.y.push_back(y);
+  for (size_t j = 0; j < g.y.size(); ++j) {
+    const Eigen::Vector3d& s = g.k.rec.sun[j];
+    d.model.push_back(NoiselessSignals(g.c, s));
+    d.y.push_back(g.y[j]);
     d.tan.push_back({s.x() / s.z(), s.y() / s.z()});
     for (int i = 0; i < 4; ++i) d.use.push_back(1);
   }
@@ -129,20 +139,15 @@ BENCHMARK(BM_SignatureSearch6000)->Unit(benchmark::kMillisecond)->UseRealTime()-
 // with them -- projected, refined and re-solved (signature.h, "Truthless"). Its time beside the
 // search with attitude above is what putting the signatures inside the truthless model costs.
 void BM_SignatureSearchTruthless6000(benchmark::State& state) {
-  const Case k = MakeCase(2);
-  SensorConfig c = k.nominal.sensor;
-  c.electronics.noise.enabled = false;
-  c.electronics.adc.enabled = false;
+  const DeadChannelGrid g;
+  const SensorConfig& c = g.c;
   diagnosis::Data d;
   d.truthless = true;
   d.sigma = 0.002;
   d.threads = 2;
   d.tan_bound = diagnosis::FineFieldTan(c);
   diagnosis::Nuisance start;
-  for (size_t j = 0; j < k.rec.sun.size(); ++j) {
-    const Eigen::Vector3d& s = k.rec.sun[j];
-    Channels y = k.rec.signals[j];
-    y[2] = 0.9 + (y[0] - NoiselessSignals(c, s)[0]);  // channel A's noise, on a dead channel C
+  for (const Channels& y : g.y) {
     d.y.push_back(y);
     d.at.push_back({});
     for (int i = 0; i < 4; ++i)

@@ -580,6 +580,12 @@ double Value(const Prepared& p, const Signature& s, size_t k, int i) {
   return Row(p, t, &s, k, i).Dot(s.coef[s.common ? 0 : size_t(at - s.channels.begin())]);
 }
 
+// The signature's value at entry (k, i) as the forward model adds it: the common gain's
+// scale (m - V_0) plus its function (0 off its channels).
+double FullValue(const Prepared& p, const Signature& s, size_t k, int i) {
+  return s.scale * (p.d->model[k][i] - p.d->reference_V) + Value(p, s, k, i);
+}
+
 // The signature's values at every entry: scale (m - V_0) plus its function on its channels, each
 // sample's four then projected by Q_k when the directions are solved (what they leave once the
 // directions move with the signature, to first order).
@@ -589,8 +595,7 @@ std::vector<Channels> Values(const Prepared& p, const Signature& s) {
   for (size_t k = 0; k < p.N; ++k) {
     Eigen::Vector4d u = Eigen::Vector4d::Zero();
     for (int i = 0; i < 4; ++i)
-      if (d.use[4 * k + i] || !p.Projected())
-        u[i] = s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+      if (d.use[4 * k + i] || !p.Projected()) u[i] = FullValue(p, s, k, i);
     if (p.Projected()) u = p.Q[k] * u;
     for (int i = 0; i < 4; ++i) v[k][i] = u[i];
   }
@@ -796,16 +801,14 @@ std::vector<Channels> DescribedValues(const std::vector<Signature>& signatures,
   if (!p.Projected()) {
     for (const Signature& s : signatures)
       for (size_t k = 0; k < p.N; ++k)
-        for (int i = 0; i < 4; ++i)
-          v[k][i] += s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+        for (int i = 0; i < 4; ++i) v[k][i] += FullValue(p, s, k, i);
     return v;
   }
   for (size_t k = 0; k < p.N; ++k) {
     Eigen::Vector4d e;  // what is left of y
     for (int i = 0; i < 4; ++i) {
       e[i] = d.y[k][i] - d.model[k][i];
-      for (const Signature& s : signatures)
-        e[i] -= s.scale * (d.model[k][i] - d.reference_V) + Value(p, s, k, i);
+      for (const Signature& s : signatures) e[i] -= FullValue(p, s, k, i);
     }
     for (int i = 0; i < 4; ++i)
       if (!d.use[4 * k + i]) e[i] = 0;
@@ -953,13 +956,17 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
 namespace quadsun::diagnosis {
 namespace {
 
+// The same trial: variable, form, scope, source and knots.
+bool SameTrial(const Trial& a, const Trial& b) {
+  return a.variable == b.variable && a.form == b.form && a.channel == b.channel &&
+         a.common == b.common && a.source == b.source && a.nb == b.nb;
+}
+
+// The same signatures' shapes: their trials and the channels kept.
 bool SameShapes(const std::vector<Signature>& a, const std::vector<Signature>& b) {
   if (a.size() != b.size()) return false;
   for (size_t n = 0; n < a.size(); ++n)
-    if (a[n].variable != b[n].variable || a[n].form != b[n].form ||
-        a[n].channels != b[n].channels || a[n].common != b[n].common ||
-        a[n].source != b[n].source || a[n].nb != b[n].nb)
-      return false;
+    if (!SameTrial(TrialOf(a[n]), TrialOf(b[n])) || a[n].channels != b[n].channels) return false;
   return true;
 }
 
@@ -993,8 +1000,7 @@ double JointChi2(const Prepared& q, const std::vector<Signature>& sigs) {
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i]) continue;
       double e = d.y[k][i] - d.model[k][i];
-      for (const Signature& s : sigs)
-        e -= s.scale * (d.model[k][i] - d.reference_V) + Value(q, s, k, i);
+      for (const Signature& s : sigs) e -= FullValue(q, s, k, i);
       chi2 += e * e;
     }
   return chi2 / (d.sigma * d.sigma);
@@ -1060,8 +1066,10 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
     // re-solve starts from the last accepted directions. A one-channel trial has a second start,
     // its fit at the directions the other channels give (a dead channel pulls every direction far
     // beyond the first order); it takes the start whose first step leaves the smaller joint chi^2.
+    // The re-solve of a start's first step is kept for it (`first`).
     Signature s = FitAll(p, t, r);
     Refined c{data, chi2 - gains[j], Parameters(t)};
+    std::optional<SignatureData> first;
     if (t.channel >= 0)
       if (std::optional<SignatureData> without = resolve({}, t.channel, data)) {
         without->direction_jacobian.clear();  // its directions are not the model's solve
@@ -1072,6 +1080,9 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
           s = std::move(other);
           c.at = std::move(*without);
           c.at.direction_jacobian = data.direction_jacobian;  // (replaced before it is read)
+          first = std::move(b);
+        } else {
+          first = std::move(a);
         }
       }
     Signature accepted = s;
@@ -1079,7 +1090,8 @@ std::optional<SignatureData> RefinedStart(const SignatureData& data, const Resol
     accepted.scale = 0;
     double cost = chi2;
     for (int step = 0; step < kRefineSteps; ++step) {
-      std::optional<SignatureData> next = resolve({s}, -1, c.at);
+      std::optional<SignatureData> next =
+          step == 0 && first ? std::move(first) : resolve({s}, -1, c.at);
       if (!next) break;
       const Prepared q = Prepare(*next);
       const double joint = JointChi2(q, {s});
@@ -1128,10 +1140,7 @@ std::vector<Signature> FindSignatures(const SignatureData& data, const Resolve& 
   found_on = std::move(*start);
   // The directions were refined with the winner's shape: when the search at them finds it again,
   // they are its directions already; else they are solved again with what it found.
-  const Trial first = TrialOf(sigs[0]);
-  const bool refined = first.variable == winner.variable && first.form == winner.form &&
-                       first.channel == winner.channel && first.common == winner.common &&
-                       first.source == winner.source && first.nb == winner.nb;
+  const bool refined = SameTrial(TrialOf(sigs[0]), winner);
   for (int round = 0; round < (refined ? 0 : kResolveRounds); ++round) {
     std::optional<SignatureData> next = resolve(sigs, -1, found_on);
     if (!next) break;
