@@ -13,6 +13,16 @@
 namespace quadsun::diagnosis {
 namespace {
 
+// v rotated by `angle` about the unit vector a (Rodrigues: v cos + (a x v) sin + a (a . v)(1 - cos)),
+// without building the matrix (the shared spin's paths rotate every fine direction per evaluation).
+Eigen::Vector3d Rotated(const Eigen::Vector3d& a, double cos_angle, double sin_angle,
+                        const Eigen::Vector3d& v) {
+  return v * cos_angle + a.cross(v) * sin_angle + a * (a.dot(v) * (1 - cos_angle));
+}
+Eigen::Vector3d Rotated(const Eigen::Vector3d& a, double angle, const Eigen::Vector3d& v) {
+  return Rotated(a, std::cos(angle), std::sin(angle), v);
+}
+
 // The basis functions of a path at time t.
 void PathBasis(const Data::Pass& pass, const Data::PathModel& model, double t, double* f) {
   if (model.omega > 0) {
@@ -35,8 +45,8 @@ bool PassPath(const Data& d, const Data::Pass& pass, const Nuisance& q,
   if (model.shared) {  // s_p = mean of R(-omega tau_j) s_j; the scale's mean
     Eigen::Vector4d c = Eigen::Vector4d::Zero();
     for (size_t k : pass.fine) {
-      const Eigen::AngleAxisd R(-model.omega * (d.t[k] - pass.t_mid), model.axis);
-      c.head<3>() += R * SunFromTan(q[k][0], q[k][1]);
+      c.head<3>() +=
+          Rotated(model.axis, -model.omega * (d.t[k] - pass.t_mid), SunFromTan(q[k][0], q[k][1]));
       c[3] += q[k][2];
     }
     coef.assign(1, c / double(pass.fine.size()));
@@ -80,7 +90,7 @@ Eigen::Vector3d PathAt(const Data::Pass& pass, const Data::PathModel& model,
                        const std::vector<Eigen::Vector4d>& coef, double t) {
   Eigen::Vector4d v = Eigen::Vector4d::Zero();
   if (model.shared) {
-    v.head<3>() = Eigen::AngleAxisd(model.omega * (t - pass.t_mid), model.axis) * coef[0].head<3>();
+    v.head<3>() = Rotated(model.axis, model.omega * (t - pass.t_mid), coef[0].head<3>());
     v[3] = coef[0][3];
   } else {
     double f[8];
@@ -196,19 +206,19 @@ struct SharedSpinFunctor {
     const Eigen::Vector3d a = Axis(x);
     f.resize(m);
     int o = 0;
-    std::vector<Eigen::Matrix3d> R;  // each sample's rotation, once (R^T its inverse)
+    std::vector<double> cs, sn;  // each sample's rotation's cosine and sine, once
     for (size_t i = 0; i < p->s.size(); ++i) {
       const auto& s = p->s[i];
       const auto& tau = p->tau[i];
-      R.resize(s.size());
+      cs.resize(s.size()), sn.resize(s.size());
       Eigen::Vector3d sp = Eigen::Vector3d::Zero();
       for (size_t j = 0; j < s.size(); ++j) {
-        R[j] = Eigen::AngleAxisd(x[2] * tau[j], a).toRotationMatrix();
-        sp += R[j].transpose() * s[j];
+        cs[j] = std::cos(x[2] * tau[j]), sn[j] = std::sin(x[2] * tau[j]);
+        sp += Rotated(a, cs[j], -sn[j], s[j]);
       }
       sp /= std::max<double>(1, s.size());
       for (size_t j = 0; j < s.size(); ++j) {
-        f.segment<3>(o) = R[j] * sp - s[j];
+        f.segment<3>(o) = Rotated(a, cs[j], sn[j], sp) - s[j];
         o += 3;
       }
     }

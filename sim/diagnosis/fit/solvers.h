@@ -5,8 +5,9 @@
 // the caller's (sim/diagnosis/select/state.h).
 //  - Fit: Levenberg-Marquardt over the model parameters (Eigen's MINPACK port,
 //    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters
-//    (truthless: each column's directions one Gauss-Newton step from the solution, Problem::
-//    Residuals' `step`; the LM's last evaluation reused at the point it accepts);
+//    (truthless: each column on the residuals' first-order model in the directions about the
+//    solution, each fine direction one Gauss-Newton step on it -- the variable-projection
+//    Jacobian, Problem::Residuals' `step`; the LM's last evaluation reused at the point it accepts);
 //    covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by max(1, chi^2/dof).
 //  - SolveSampleDirections: damped Gauss-Newton for each sample's nuisance (u, v[, a]) in truthless
 //    mode, run inside every residual evaluation (variable projection), samples batched.

@@ -101,11 +101,15 @@ TEST(DiagnosisProblem, DegreesOfFreedomCountTheNuisance) {
   EXPECT_EQ(p.Dof(), 196.0 - 1 - 3 * 49);
 }
 
-// Truthless, a Jacobian column's evaluation moves each direction by one Gauss-Newton step from the
-// solution at x (Residuals' `step`): at x + h that is the solved residuals to second order in h,
-// where directions held fixed at x's solution err at first order (a detector offset moves the spot
-// as a change of direction does, which the solved directions absorb). The fit's Jacobian takes its
-// columns so: one Gauss-Newton step each, not a solve's several.
+// Truthless, a Jacobian column's evaluation takes each sample's residuals on their first-order
+// model in its direction about the solution at x and moves the direction by one Gauss-Newton step
+// on it (Residuals' `step`): at x + h that is the solved residuals to first order in h, where
+// directions held fixed at x's solution err at first order by what they would absorb (a detector
+// offset moves the spot as a change of direction does). The fit's Jacobian takes its columns so:
+// 1 + np forward evaluations per sample each, not a solve's several. What is left is first order
+// only through the model's kinks (a spot's edge on a gap edge: sample 42, its C at 16 mV, where
+// the one-sided difference of E is not the move's slope; measured 3.4e-6 of 0.08 held at h =
+// 0.001) and second order elsewhere.
 TEST(DiagnosisProblem, TruthlessStepMovesTheDirectionsToFirstOrderAsTheSolutionMoves) {
   SensorConfig truth = Base(2.0);
   truth.optics.detector_offset = {true, 0.03, -0.02};
@@ -134,13 +138,13 @@ TEST(DiagnosisProblem, TruthlessStepMovesTheDirectionsToFirstOrderAsTheSolutionM
     p.Residuals(x1, at0, step, nullptr, nullptr, true);
     pf.Residuals(x1, held);
     // Held, the residuals err by what the directions would absorb (here 200 times what is left
-    // of the move once they do); stepped, by 1e-4 of that.
+    // of the move once they do); stepped, by 2e-4 of that (1e-4 at the smaller step).
     const double held_err = (held.head(full.size()) - full).norm();
     err[i] = (step - full).norm();
     EXPECT_GT(held_err, 10 * (full - r0).norm()) << "h " << x1[1];
-    EXPECT_LT(err[i], 1e-2 * held_err) << "h " << x1[1];
+    EXPECT_LT(err[i], 1e-3 * held_err) << "h " << x1[1];
   }
-  EXPECT_GT(err[0], 30 * err[1]);  // second order: a tenth of the step, a hundredth of the error
+  EXPECT_GT(err[0], 10 * err[1]);  // at least first order: a tenth of the step, under a tenth
 }
 
 // The start direction inverts a round spot's ratio with the gap ignored: a spot moved along x
