@@ -70,8 +70,8 @@ struct DiagnosisOptions {
   std::string selection;
   int threads = 0;  // 0: OpenMP default
   // Recordings of more samples than this have each selection round screened on a subsample
-  // (sim/diagnosis/select/selection.cpp), and truthless ones each round whose current fit is gross
-  // (chi^2/dof above 10); 0: never (every candidate fitted on every sample).
+  // (sim/diagnosis/select/selection.cpp), and truthless ones above 3000 samples on ~1500; 0:
+  // never (every candidate fitted on every sample).
   size_t screen_above_samples = 8000;
   // Called with the current stage ("round 2: fitting detector_offset (3/14)") from the calling
   // thread, for a progress line; may be empty.
@@ -105,8 +105,8 @@ struct CandidateScore {
   // Rejected early without a fit: the predicted chi^2 gain was under a tenth of what naming needs.
   bool screened = false;
   // Fitted (or predicted) only on the round's screening subsample of this many samples (a
-  // recording above DiagnosisOptions::screen_above_samples, or a truthless round on a gross
-  // misfit, sim/diagnosis/select/selection.cpp):
+  // recording above DiagnosisOptions::screen_above_samples, or a truthless one above 3000,
+  // sim/diagnosis/select/selection.cpp):
   // delta_bic and the fit quality are then the subsample's, on its scale. 0: on every sample.
   size_t screened_on = 0;
 };

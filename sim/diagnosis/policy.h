@@ -32,11 +32,10 @@ struct DiagnosisPolicy {
   // A contender predicted to fall short of the best one fitted on every sample by more than this
   // share of its delta BIC is not fitted there.
   double contender_margin = 0.05;
-  // Truthless rounds whose current model misfits grossly (chi^2/dof above gross_chi2_per_dof) are
-  // screened on `gross_screen_samples` (a thousand samples rank candidates whose delta BIC differ
-  // by 10x).
-  size_t gross_screen_samples = 1500;
-  double gross_chi2_per_dof = 10;
+  // Truthless rounds of a recording above twice `truthless_screen_samples` samples are screened
+  // on that many (selection.cpp, ScreenSize: a direction solve per sample per evaluation makes
+  // every fit on every sample 10x truth mode's).
+  size_t truthless_screen_samples = 1500;
 
   // --- Signatures (signature/signature.cpp) ---
   // A signature is reported only when its held-out chi^2 gain exceeds min_gain_base +

@@ -99,22 +99,23 @@ struct Screen {
   Fitted cur;
 };
 
-// Truthless, a round whose current fit is gross (chi^2/dof above kPolicy.gross_chi2_per_dof) is screened
-// the same way on a subsample of about kPolicy.gross_screen_samples, whatever the recording's size (above
-// twice that): its candidates' delta BICs then differ by 10^4 to 10^6 (the orbit case: saturation
-// 1.97e6, the next three 1.6e6 to 1.8e6, the rest under 2e5), which a thousand samples rank, while
-// a fit on every sample costs a direction solve per sample per evaluation and, on a gross misfit,
-// 20 to 60 evaluations (the 6000-sample orbit case's round 1 took 9 s of 13). Started from their
-// subsample fits, the contenders' fits on every sample converge in a few. Truth mode keeps its
-// fits on every sample: they cost ~0.1 s each.
+// Truthless, every round of a recording of more than twice kPolicy.truthless_screen_samples is
+// screened the same way on a subsample of about that many, whatever the recording's size: a
+// truthless fit on every sample costs a direction solve per sample per evaluation (0.2-2 s each on
+// the 6000-sample spin, 12 candidates a round), on the subsample a quarter of that, and started
+// from their subsample fits the contenders' fits on every sample converge in a few evaluations.
+// On a gross misfit the candidates' delta BICs differ by 10^4 to 10^6 (the orbit case: saturation
+// 1.97e6, the next three 1.6e6 to 1.8e6, the rest under 2e5), which a thousand samples rank; on a
+// fine one the contenders (positive delta BIC on the subsample, at most kPolicy.contenders) carry
+// the decision to every sample. Truth mode keeps its fits on every sample below
+// DiagnosisOptions::screen_above_samples: they cost ~0.1 s each.
 
 // The size of the round's screening subsample, 0 for none.
 size_t ScreenSize(const DiagnosisOptions& opt, const State& s) {
   if (opt.screen_above_samples == 0) return 0;
   if (s.d.y.size() > opt.screen_above_samples) return kPolicy.screen_samples;
-  if (s.d.truthless && s.cur.chi2 > kPolicy.gross_chi2_per_dof * s.cur.quality.dof &&
-      s.d.y.size() > 2 * kPolicy.gross_screen_samples)
-    return kPolicy.gross_screen_samples;
+  if (s.d.truthless && s.d.y.size() > 2 * kPolicy.truthless_screen_samples)
+    return kPolicy.truthless_screen_samples;
   return 0;
 }
 

@@ -4,8 +4,8 @@
 // in-orbit case (saturation with crosstalk: an effect of few, bright samples) at three times the
 // benchmark's length — the screened search names what the full search names, with parameters
 // within their uncertainties, the planted values recovered, and its report says what each stage
-// used. Truthless, the same holds with whole passes in the subsample, and below the threshold for
-// a round on a gross misfit.
+// used. Truthless, the same holds with whole passes in the subsample, and below the threshold
+// (every truthless round above 3000 samples is screened on ~1500).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -153,29 +153,72 @@ TEST(Screening, TruthlessWithDirectionPathsNamesWhatTheFullSearchNames) {
   EXPECT_GT(on_subsample, 0u);
 }
 
-// Truthless below the threshold, a round on a gross misfit is screened too (~1500 samples, whole
-// passes among them), the later rounds on every sample. The in-orbit case without attitude at
-// 4600 s (~3600 samples, round 1 at chi^2/dof ~140): the names and parameters of the full search.
-TEST(Screening, TruthlessGrossRoundsAreScreenedBelowTheThreshold) {
+// Truthless below the threshold (above 3000 samples), every round is screened on ~1500 samples
+// (whole passes among them): round 1 on a gross misfit, round 2 (after saturation) on a fine one.
+// The in-orbit case without attitude at 4600 s (~3600 samples, round 1 at chi^2/dof ~140): the
+// names and parameters of the full search (TruthlessOrbit), which never screens.
+TEST(Screening, TruthlessRoundsAreScreenedBelowTheThreshold) {
   const ScreenedAndFull r = TruthlessOrbit(4600, 1.3, 0.12, 3000, 8000);
   const Diagnosis &a = r.a, &b = r.b;
-  // Round 1 on the subsample, round 2 (after saturation, no longer gross) on every sample.
   size_t round1 = 0, round2 = 0;
   for (const StageCost& s : a.cost) {
-    if (s.stage.rfind("round 1: ", 0) == 0 &&
-        s.stage.find("on the subsample") != std::string::npos) {
-      ++round1;
-      EXPECT_LE(s.samples, 1500u);
+    const bool sub = s.stage.find("on the subsample") != std::string::npos;
+    if (sub) {
+      EXPECT_LE(s.samples, 1500u) << s.stage;
     }
-    if (s.stage.rfind("round 2: ", 0) == 0) {
-      ++round2;
-      EXPECT_EQ(s.stage.find("on the subsample"), std::string::npos) << s.stage;
-    }
+    if (sub && s.stage.rfind("round 1: ", 0) == 0) ++round1;
+    if (sub && s.stage.rfind("round 2: ", 0) == 0) ++round2;
   }
   EXPECT_GT(round1, 5u);
-  EXPECT_GT(round2, 0u);
+  EXPECT_GT(round2, 3u);
   for (const StageCost& s : b.cost)
     EXPECT_EQ(s.stage.find("on the subsample"), std::string::npos) << s.stage;
+}
+
+// Truthless on a fine misfit: the 6000-sample spin without attitude, a displaced detector and dark
+// offsets concealed (the benchmark's BM_TelemetryScaleTruthless/6000). Screened, every round on
+// ~1500 samples; the full search every candidate on every sample: the same names in the same
+// order, the dark offsets and dy within half their combined sigma, dy within 2 sigma of the
+// planted -0.02 mm, the same final chi^2/dof. dx is not compared: along this spin's path it is
+// fixed only through the cosine factor, in a valley the fits leave at different points (full
+// searches differing only by rounding gave -0.092 +- 0.027, -0.0072 +- 0.0096, -0.0043 +- 0.009 and
+// +0.0006 +- 0.0067 mm for 0.03 planted: its sigma understates the valley).
+TEST(Screening, TruthlessSpinNamesWhatTheFullSearchNames) {
+  const Scenario nominal = LoadScenario(kScen + "horyu4_spin.toml", {"attitudes.duration_s=6857"});
+  const Scenario truth = ConcealEffects(nominal, {"detector_offset", "dark_offset"});
+  Recording rec = Record(truth);
+  for (auto& s : rec.sun) s = Eigen::Vector3d(0, 0, 1);
+  ASSERT_GT(rec.sun.size(), 6000u);
+  DiagnosisOptions screened, full;
+  screened.threads = full.threads = 2;
+  screened.truthless = full.truthless = true;
+  full.screen_above_samples = 0;
+  const Diagnosis a = Diagnose(nominal, rec, screened), b = Diagnose(nominal, rec, full);
+  ASSERT_EQ(a.effects.size(), 2u) << a.verdict;
+  ASSERT_EQ(b.effects.size(), 2u) << b.verdict;
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.effects[i].name, i == 0 ? "dark_offset" : "detector_offset");
+    ASSERT_EQ(a.effects[i].name, b.effects[i].name);
+    ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
+    for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
+      const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
+      if (p.key == "effects.detector_offset.dx_mm") continue;
+      EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma))
+          << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
+          << " +- " << q.sigma;
+      if (p.key == "effects.detector_offset.dy_mm") {
+        EXPECT_NEAR(p.value, truth.sensor.optics.detector_offset.dy_mm, 2 * p.sigma);
+      }
+    }
+  }
+  EXPECT_NEAR(a.final.chi2_dof, b.final.chi2_dof, 0.01);
+  size_t on_subsample = 0;
+  for (const StageCost& s : a.cost)
+    if (s.stage.find("on the subsample") != std::string::npos) {
+      ++on_subsample;
+      EXPECT_LE(s.samples, 1500u) << s.stage;
+    }
+  EXPECT_GT(on_subsample, 10u);
 }
 
 }  // namespace
