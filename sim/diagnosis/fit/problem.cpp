@@ -230,10 +230,11 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
       for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
       qs[k] = q[j];
     }
-    if (jac && about) {  // the linear model's: E
+    // The residuals' Jacobian at the solution: the linear model's E, or by forward differences
+    // as the solver's.
+    if (jac && about) {
       for (size_t j = 0; j < m; ++j) (*jac)[j0 + j] = E[j];
-    } else if (
-        jac) {  // the residuals' forward-difference Jacobian at the solution, as the solver's
+    } else if (jac) {
       constexpr double h = kDirectionStep;
       std::vector<Eigen::Vector3d> pts;
       std::vector<size_t> js;
