@@ -97,9 +97,6 @@ BENCHMARK(BM_Diagnose)
     ->UseRealTime()
     ->Iterations(1);
 
-// The signature stage alone (sim/diagnosis/signature/signature.h) on the 78 x 78 grid (6084 samples) with a
-// channel that no longer follows the light (C at 0.9 V), 2 threads: two rounds of the search (the
-// target: at most 1 s added to a 6000-sample diagnosis).
 // The signature benchmarks' recording: the null grid's, channel C dead at 0.9 V with channel A's
 // noise on it; its noise-free model `c`.
 struct DeadChannelGrid {
@@ -116,6 +113,9 @@ struct DeadChannelGrid {
   }
 };
 
+// The signature stage alone (sim/diagnosis/signature/signature.h) on the 78 x 78 grid (6084 samples) with a
+// channel that no longer follows the light (C at 0.9 V), 2 threads: two rounds of the search (the
+// target: at most 1 s added to a 6000-sample diagnosis).
 void BM_SignatureSearch6000(benchmark::State& state) {
   const DeadChannelGrid g;
   diagnosis::SignatureData d;
@@ -151,7 +151,7 @@ void BM_SignatureSearchTruthless6000(benchmark::State& state) {
     d.y.push_back(y);
     d.at.push_back({});
     for (int i = 0; i < 4; ++i)
-      d.use.push_back(y[i] > 0.05 * c.irradiance.G_V), d.M += d.use.back();
+      d.use.push_back(y[i] > diagnosis::DarkLevel_V(c.irradiance.G_V)), d.M += d.use.back();
     start.push_back(diagnosis::StartDirection(y, c));
   }
   const diagnosis::Nuisance q = diagnosis::SolveNuisance(d, c, start);

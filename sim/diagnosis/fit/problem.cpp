@@ -329,7 +329,7 @@ std::vector<DirectionJacobian> DirectionJacobians(const Data& d, const SensorCon
   if (!d.truthless) return J;
   const size_t N = d.y.size();
   J.assign(N, DirectionJacobian::Zero());
-  constexpr double h = 1e-7;  // in tan alpha and in scale, as the direction solves' step
+  constexpr double h = kDirectionStep;  // in tan alpha and in scale
   const std::vector<Channels> V0 = ValuesMoved(d, c, q, -1, 0);
   for (int c0 = 0; c0 < (d.intensity ? 3 : 2); ++c0) {
     const std::vector<Channels> V = ValuesMoved(d, c, q, c0, h);

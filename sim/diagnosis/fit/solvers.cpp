@@ -13,9 +13,9 @@ namespace {
 // The residuals f0 at x and their forward-difference Jacobian in scaled parameters. The directions
 // are solved from `warm` and stored back there at x (the accepted point: later evaluations start
 // from it, as the fit moves), unless `solved` says f0 and warm already hold them. Truthless, every
-// column's directions are then one Gauss-Newton step from that solution (Problem::Residuals'
-// `step`), and the difference is taken from the same step at x, in which the solution's own
-// convergence error cancels.
+// column is taken on the residuals' first-order model in the directions about that solution, each
+// fine direction one Gauss-Newton step on it (Problem::Residuals' `step`), and the difference from
+// the same step at x, in which the solution's own convergence error cancels.
 void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, double step, Nuisance& warm,
                      Eigen::VectorXd& f0, Eigen::MatrixXd& J, bool solved = false) {
   Eigen::VectorXd f1, fs;
