@@ -107,7 +107,8 @@ std::string FitSummary::Describe() const {
 FitOutcome Fit(const Problem& p, const FitOptions& options) {
   FitOutcome out;
   out.nuisance = p.nuisance;
-  LmFunctor f{&p, &options, &out.nuisance, static_cast<int>(p.Values())};
+  LmFunctor f{
+      .p = &p, .o = &options, .warm = &out.nuisance, .m_values = static_cast<int>(p.Values())};
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
   {  // the solver (its M x n Jacobian and QR) freed before the covariance's Jacobian is made
     Eigen::LevenbergMarquardt<LmFunctor> lm(f);
