@@ -193,9 +193,21 @@ void LocateAndName(const Context& ctx, State& s, Diagnosis& out, BaselineView& b
 // The final model: uncertainties after the last refit, regions after, the fitted scenario, and
 // what the selection state holds. Returns the final model's values (for the verdict).
 std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
+  // Truthless: the sigma of a parameter the directions nearly absorb from the profiled chi^2.
+  std::vector<std::string> profiled;
+  if (s.d.truthless && !s.active.empty()) {
+    ctx.Say("the profiled sigmas", s.d.y.size());
+    const std::vector<double> absorbed = AbsorbedFractions(s.p, s.cur);
+    for (int j = 1; j < s.p.n(); ++j)
+      if (absorbed[j] > kProfiledAbsorption) profiled.push_back(s.p.keys[j]);
+    for (int j = 1; j < s.p.n(); ++j)
+      if (absorbed[j] > kProfiledAbsorption) ProfileSigma(s.p, s.cur, j);
+  }
   size_t o = 1;
   for (size_t i = 0; i < s.active.size(); ++i) {
     s.effects[i].params = Params(s.p, s.cur, o, s.active[i]);
+    for (FittedParameter& fp : s.effects[i].params)
+      fp.profiled = std::find(profiled.begin(), profiled.end(), fp.key) != profiled.end();
     o += s.active[i]->params.size();
   }
   // The model-choice spread of each found parameter (FittedParameter::model_spread).

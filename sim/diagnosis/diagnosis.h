@@ -87,6 +87,9 @@ struct FittedParameter {
   // an ambiguous one instead). 0 with no such variant; sigma is the final fit's curvature alone.
   double model_spread = 0;
   int variants = 0;
+  // Truthless: sigma from the profiled chi^2 (a parameter the directions nearly absorb,
+  // ProfileSigma in sim/diagnosis/fit/solvers.h), not from the fit's J^T J.
+  bool profiled = false;
 };
 
 struct FitQuality {

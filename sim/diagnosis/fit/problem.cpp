@@ -44,7 +44,7 @@ double Problem::Dof() const {
 }
 
 void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
-                        Nuisance* solved_out, size_t* unconverged, bool step) const {
+                        Nuisance* solved_out, size_t* unconverged) const {
   const SensorConfig c = Build(Natural(x));
   const size_t N = d->y.size();
   r.resize(Values());
@@ -55,12 +55,9 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
     for (size_t k = 0; k < N; ++k)
       if (d->coarse.empty() || !d->coarse[k]) fine.push_back(k);
     Nuisance solved = warm;  // unplaced coarse samples keep theirs (their entries are unused)
-    const Nuisance* about = step ? &warm : nullptr;
-    size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r, nullptr, about);
-    if (step) stopped = 0;  // one step by design
+    const size_t stopped = SolveDirections(c, fine, solved, nullptr, d->tan_bound, r);
     // The coarse ones from their pass's path through the fine directions, with its prior.
-    if (!d->passes.empty())
-      CoarseDirections(c, solved, r, about);  // stopped by design: not counted
+    if (!d->passes.empty()) CoarseDirections(c, solved, r);  // stopped by design: not counted
     if (solved_out) *solved_out = solved;
     if (unconverged) *unconverged = stopped;
     return;
@@ -87,8 +84,7 @@ void Problem::Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::V
   }
 }
 
-void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r,
-                               const Nuisance* about) const {
+void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const {
   // A coarse sample starts from its prior's mean, in every evaluation: its solution is then a
   // smooth function of the parameters (started from the last evaluation's solution where that
   // lay within 5 sigma of the prior, the fit took twice the evaluations: dev_saturation 2859
@@ -101,7 +97,7 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
   const std::vector<DirectionPrior> priors = PathPriors(*d, d->path, solved, placed);
   for (size_t j = 0; j < placed.size(); ++j) solved[placed[j]] = priors[j].mean;
   std::vector<SampleJacobian> J(global ? placed.size() : 0);
-  SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr, about);
+  SolveDirections(c, placed, solved, priors.data(), INFINITY, r, global ? &J : nullptr);
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   std::vector<Eigen::Matrix3d> G(placed.size(), Eigen::Matrix3d::Zero());
   if (global) {
@@ -158,7 +154,7 @@ void Problem::CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::V
 
 size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& qs,
                                 const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
-                                std::vector<SampleJacobian>* jac, const Nuisance* about) const {
+                                std::vector<SampleJacobian>* jac) const {
   // In blocks of 64 through the forward model's own noiseless chain (models/sensor_model.h), as
   // simulate runs it, vectorised over the block's points.
   const int np = NuisancePerSample();
@@ -175,7 +171,7 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
     std::vector<Conditions> at;
     std::vector<Channels> V;
     for (size_t j = 0; j < m; ++j) q[j] = qs[idx[j]];
-    auto eval = [&](const Eigen::Vector3d* pts, const size_t* js, size_t n, Eigen::Vector4d* es) {
+    auto res = [&](const Eigen::Vector3d* pts, const size_t* js, size_t n, Eigen::Vector4d* es) {
       sun.resize(n), scale.resize(n), at.resize(n), V.resize(n);
       for (size_t a = 0; a < n; ++a) {
         sun[a] = SunFromTan(pts[a][0], pts[a][1]);
@@ -189,39 +185,11 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
           es[a][i] = d->use[4 * k + i] ? (d->y[k][i] - Expect(V[a][i])) / d->sigma : 0.0;
       }
     };
-    // With `about`: each sample's residuals linear in its nuisance about q*_k = about[k], e*_k +
-    // E_k (q - q*_k), at c (1 + np evaluations per sample, where a coarse sample's two damped steps
-    // from its prior's mean and its Jacobian took up to 3 + 3 np).
-    std::vector<Eigen::Vector4d> e_star;
-    std::vector<SampleJacobian> E;
-    if (about) {
-      std::vector<Eigen::Vector3d> pts;
-      std::vector<size_t> js;
-      for (size_t j = 0; j < m; ++j)
-        for (int i = -1; i < np; ++i) {
-          Eigen::Vector3d p = (*about)[idx[j]];
-          if (i >= 0) p[i] += kDirectionStep;
-          pts.push_back(p), js.push_back(j);
-        }
-      std::vector<Eigen::Vector4d> es(pts.size());
-      eval(pts.data(), js.data(), pts.size(), es.data());
-      e_star.resize(m), E.assign(m, SampleJacobian::Zero());
-      for (size_t j = 0, a = 0; j < m; ++j) {
-        e_star[j] = es[a++];
-        for (int i = 0; i < np; ++i) E[j].col(i) = (es[a++] - e_star[j]) / kDirectionStep;
-      }
-    }
-    auto res = [&](const Eigen::Vector3d* pts, const size_t* js, size_t n, Eigen::Vector4d* es) {
-      if (!about) return eval(pts, js, n, es);
-      for (size_t a = 0; a < n; ++a)
-        es[a] = e_star[js[a]] + E[js[a]] * (pts[a] - (*about)[idx[js[a]]]);
-    };
     DirectionSolveOptions o;
     o.tan_bound = tan_bound;
     // A coarse sample: two Gauss-Newton steps from its prior's mean (within the prior the cost is
     // nearly quadratic; converged to 1e-10 they took ~5 and cost 1.5x the whole diagnosis).
     if (priors) o.max_iterations = kCoarseSteps;
-    o.one_step = about && !priors;
     stopped +=
         SolveSampleDirections(res, q.data(), m, np, e.data(), o, priors ? priors + j0 : nullptr)
             .stopped;
@@ -230,11 +198,8 @@ size_t Problem::SolveDirections(const SensorConfig& c, const std::vector<size_t>
       for (int i = 0; i < 4; ++i) r[4 * k + i] = e[j][i];
       qs[k] = q[j];
     }
-    // The residuals' Jacobian at the solution: the linear model's E, or by forward differences
-    // as the solver's.
-    if (jac && about) {
-      for (size_t j = 0; j < m; ++j) (*jac)[j0 + j] = E[j];
-    } else if (jac) {
+    // The residuals' Jacobian at the solution, by forward differences as the solver's.
+    if (jac) {
       constexpr double h = kDirectionStep;
       std::vector<Eigen::Vector3d> pts;
       std::vector<size_t> js;

@@ -171,36 +171,23 @@ struct Problem {
   // each sample's direction is solved first, started from `warm` (the solved ones written to
   // `solved` when given, which may be `warm` itself; `unconverged` counts the direction solves that
   // stopped at their iteration limit).
-  // With `step` (`warm` the solution q* at nearby parameters), each sample's residuals are taken
-  // on their first-order model in its nuisance about q*_k at x,
-  //   e_k(x, q) = e_k(x, q*_k) + E_k(x) (q - q*_k),   E_k = de_k/dq_k by forward differences,
-  // each fine sample's direction moved by one Gauss-Newton step on it from q*_k (DirectionSolve
-  // Options::one_step) and each coarse one solved on it with its path's prior as always: the
-  // solution's first-order move, a smooth map of x (the variable-projection Jacobian with its
-  // second-order term: E_k at x, not at q*'s parameters), for 1 + np forward evaluations per sample,
-  // not a solve's several. The fit's forward-difference Jacobian takes its columns so
-  // (sim/diagnosis/fit/solvers.cpp).
   void Residuals(const Eigen::VectorXd& x, const Nuisance& warm, Eigen::VectorXd& r,
-                 Nuisance* solved = nullptr, size_t* unconverged = nullptr,
-                 bool step = false) const;
+                 Nuisance* solved = nullptr, size_t* unconverged = nullptr) const;
   void Residuals(const Eigen::VectorXd& x, Eigen::VectorXd& r) const { Residuals(x, nuisance, r); }
 
  private:
   // Truthless: solves the directions of samples `ks` from q (in: the start, out: the solved),
   // with priors when given, in blocks through the vectorised forward model; writes their residual
   // entries and returns the number of solves that stopped at their iteration limit.
-  // (jac, when given: each sample's residuals' Jacobian at its solution, ks.size() of them;
-  // about: the residuals' first-order model about about[k] instead, Residuals' `step`.)
+  // (jac, when given: each sample's residuals' Jacobian at its solution, ks.size() of them.)
   using SampleJacobian = Eigen::Matrix<double, 4, 3>;
   size_t SolveDirections(const SensorConfig& c, const std::vector<size_t>& ks, Nuisance& q,
                          const DirectionPrior* priors, double tan_bound, Eigen::VectorXd& r,
-                         std::vector<SampleJacobian>* jac = nullptr,
-                         const Nuisance* about = nullptr) const;
+                         std::vector<SampleJacobian>* jac = nullptr) const;
   // Truthless with passes: the placed coarse samples' directions from `solved` (the fine ones
   // solved), their residual entries and their priors' residuals; with a shared spin path its axis
   // and rate profiled with them (Data::PathModel::cov_U), U x the last three residuals.
-  void CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r,
-                        const Nuisance* about) const;
+  void CoarseDirections(const SensorConfig& c, Nuisance& solved, Eigen::VectorXd& r) const;
 };
 
 // G and the parameters of `active`, starting from the nominal model (or the given values).

@@ -13,23 +13,33 @@ namespace {
 // The residuals f0 at x and their forward-difference Jacobian in scaled parameters. The directions
 // are solved from `warm` and stored back there at x (the accepted point: later evaluations start
 // from it, as the fit moves), unless `solved` says f0 and warm already hold them. Truthless, every
-// column is taken on the residuals' first-order model in the directions about that solution, each
-// fine direction one Gauss-Newton step on it (Problem::Residuals' `step`), and the difference from
-// the same step at x, in which the solution's own convergence error cancels.
-void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, double step, Nuisance& warm,
-                     Eigen::VectorXd& f0, Eigen::MatrixXd& J, bool solved = false) {
-  Eigen::VectorXd f1, fs;
+// column solves the directions again at its stepped point (from x's): the exact derivative of the
+// profiled residuals. A Gauss-Newton step of the directions in their place (E^T E for their
+// Hessian, the residuals' curvature in them left out) is first-order exact for each sample, yet
+// its error adds up over the samples along a parameter the directions nearly absorb: for a
+// detector's dx without attitude (the spot moved as a change of direction moves it, told apart
+// only through cos theta and the paths) it gave sigma 0.0031 mm on a 60 000-sample spin without
+// time stamps where the profiled chi^2 rises by 1 at 0.06-0.07 mm, and an LM that crawled along
+// that valley to its evaluation limit.
+void ForwardJacobian(const Problem& p, const Eigen::VectorXd& x, const FitOptions& o,
+                     Nuisance& warm, Eigen::VectorXd& f0, Eigen::MatrixXd& J, bool solved = false) {
+  Eigen::VectorXd f1;
   if (!solved) p.Residuals(x, warm, f0, &warm);
-  const bool steps = p.d->truthless;
-  if (steps) p.Residuals(x, warm, fs, nullptr, nullptr, true);
+  const bool truthless = p.d->truthless;
+  const double step = truthless ? o.truthless_jacobian_step : o.jacobian_step;
   J.resize(f0.size(), x.size());
   for (int j = 0; j < x.size(); ++j) {
     Eigen::VectorXd xp = x;
     double h = step;
     if (p.v0[j] + p.scale[j] * (x[j] + h) > p.hi[j]) h = -h;
     xp[j] += h;
-    p.Residuals(xp, warm, f1, nullptr, nullptr, steps);
-    J.col(j) = (f1 - (steps ? fs : f0)) / h;
+    if (truthless) {
+      Nuisance w = warm;
+      p.Residuals(xp, w, f1, &w);
+    } else {
+      p.Residuals(xp, warm, f1);
+    }
+    J.col(j) = (f1 - f0) / h;
   }
 }
 
@@ -54,7 +64,7 @@ struct LmFunctor {
   int df(const Eigen::VectorXd& x, Eigen::MatrixXd& J) const {
     const bool kept = last_x.size() == x.size() && last_x == x;
     if (kept && p->d->truthless) std::swap(*warm, last_solved);  // last_solved is rewritten next
-    ForwardJacobian(*p, x, o->jacobian_step, *warm, last_f, J, kept);
+    ForwardJacobian(*p, x, *o, *warm, last_f, J, kept);
     last_x.resize(0);  // warm has moved: a later evaluation starts from it
     return 0;
   }
@@ -130,7 +140,7 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   // copy: at 6e5 samples J is ~200 MB).
   const Eigen::MatrixXd R = [&] {
     Eigen::MatrixXd J;
-    ForwardJacobian(p, x, options.jacobian_step, out.nuisance, r, J, true);  // r, directions at x
+    ForwardJacobian(p, x, options, out.nuisance, r, J, true);  // r, directions at x
     r.resize(0);
     Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(J);
     return Eigen::MatrixXd(qr.matrixQR()
@@ -153,11 +163,65 @@ double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& optio
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
   Nuisance warm = p.nuisance;
-  ForwardJacobian(p, Eigen::VectorXd::Zero(p.n()), options.jacobian_step, warm, r, J);
+  ForwardJacobian(p, Eigen::VectorXd::Zero(p.n()), options, warm, r, J);
   if (solved) *solved = std::move(warm);
-  const Eigen::VectorXd g = J.transpose() * r;
-  const Eigen::VectorXd step = (J.transpose() * J).ldlt().solve(g);
-  return r.squaredNorm() - g.dot(step);
+  const Eigen::VectorXd step = J.colPivHouseholderQr().solve(r);
+  return (r - J * step).squaredNorm();
+}
+
+std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
+                                      const FitOptions& options) {
+  std::vector<double> out(p.n(), 0.0);
+  if (!p.d->truthless) return out;
+  Eigen::VectorXd x(p.n());
+  for (int j = 0; j < p.n(); ++j) x[j] = (f.v[j] - p.v0[j]) / p.scale[j];
+  Nuisance warm = f.nuisance;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  ForwardJacobian(p, x, options, warm, r, J);
+  // Held: the same model in truth mode at the solved directions (scale 1 without an intensity).
+  Data held = *p.d;
+  held.truthless = false;
+  for (size_t k = 0; k < held.y.size(); ++k) held.sun[k] = SunFromTan(warm[k][0], warm[k][1]);
+  held.passes.clear(), held.coarse.clear();
+  Problem ph = p;
+  ph.d = &held;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd rh;
+  ForwardJacobian(ph, x, options, warm, rh, H);
+  const Eigen::Index rows = 4 * Eigen::Index(p.d->y.size());
+  for (int j = 0; j < p.n(); ++j) {
+    const double h = H.col(j).head(rows).norm();
+    if (h > 0) out[j] = std::max(0.0, 1 - J.col(j).head(rows).norm() / h);
+  }
+  return out;
+}
+
+int ProfileSigma(const Problem& p, FitOutcome& f, int j, const FitOptions& options) {
+  const double inflation = std::max(1.0, f.chi2 / p.Dof());
+  double s = f.sigma[j];
+  int fits = 0;
+  for (int pass = 0; pass < 2 && s > 0 && std::isfinite(s); ++pass) {
+    double rise = 0;
+    for (double side : {-1.0, 1.0}) {
+      Problem held = p;
+      held.v0 = f.v;
+      held.v0[j] = std::clamp(f.v[j] + side * s, p.lo[j], p.hi[j]);
+      held.lo[j] = held.hi[j] = held.v0[j];
+      held.nuisance = f.nuisance;
+      rise += 0.5 * (Fit(held, options).chi2 - f.chi2);
+      ++fits;
+    }
+    if (!(rise > 0)) return fits;  // f is not at the minimum
+    const double sigma = s * std::sqrt(inflation / std::max(rise, 1e-12));
+    s = sigma;
+    if (rise >= 0.1 * inflation && rise <= 10 * inflation) break;
+  }
+  const double k = s / f.sigma[j];
+  f.cov.row(j) *= k;
+  f.cov.col(j) *= k;
+  f.sigma[j] = s;
+  return fits;
 }
 
 std::vector<FittedParameter> Params(const Problem& p, const FitOutcome& f, size_t first,

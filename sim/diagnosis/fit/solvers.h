@@ -5,10 +5,10 @@
 // the caller's (sim/diagnosis/select/state.h).
 //  - Fit: Levenberg-Marquardt over the model parameters (Eigen's MINPACK port,
 //    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters
-//    (truthless: each column on the residuals' first-order model in the directions about the
-//    solution, each fine direction one Gauss-Newton step on it -- the variable-projection
-//    Jacobian, Problem::Residuals' `step`; the LM's last evaluation reused at the point it accepts);
-//    covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by max(1, chi^2/dof).
+//    (truthless: each column with the directions solved again at the stepped point, the
+//    derivative of the profiled chi^2 the fit minimises; the LM's last evaluation reused at the
+//    point it accepts); covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by
+//    max(1, chi^2/dof).
 //  - SolveSampleDirections: damped Gauss-Newton for each sample's nuisance (u, v[, a]) in truthless
 //    mode, run inside every residual evaluation (variable projection), samples batched.
 #include <Eigen/Core>
@@ -26,6 +26,10 @@ struct FitOptions {
   double ftol = 1e-9;           // relative reduction of chi^2 under which it stops
   double xtol = 1e-9;           // relative step under which it stops
   double jacobian_step = 1e-6;  // forward difference, in scaled parameters
+  // Truthless, every column re-solves the directions, whose convergence error (xtol 1e-10) a
+  // step of 1e-6 would divide into the column: the step is larger, where the profiled residuals
+  // are still linear (a detector offset's sigma the same within 0.3 % from 1e-3 to 1e-1).
+  double truthless_jacobian_step = 1e-2;
 };
 
 enum class FitTermination {
@@ -66,6 +70,28 @@ FitOutcome Fit(const Problem& p, const FitOptions& options = {});
 // receives the directions solved at the start.
 double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& options = {});
 
+// Truthless: how much of each parameter's effect the directions absorb, per parameter
+// 1 - |J_j| / |H_j| over the samples' entries: J_j the fit's column at f (every direction solved
+// again), H_j the column with every direction held at its solution. A detector's dx seen only
+// through cos theta (a pass along y) absorbs 0.99; G none.
+std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
+                                      const FitOptions& options = {});
+
+// A parameter the directions nearly absorb (AbsorbedFractions above this) has its sigma from the
+// profiled chi^2, not from J^T J: along that valley each sample's first-order move is exact, but
+// the residuals' curvature, which J^T J leaves out, adds up over the samples to the size of what
+// is left (on 20 000 samples of one pass, sigma_dx from J^T J was a quarter of the profile's).
+inline constexpr double kProfiledAbsorption = 0.9;
+
+// Truthless: f's sigma of parameter j (and its row and column of f.cov) from the profiled chi^2:
+// the fit repeated with parameter j held at f.v[j] +- s (every other parameter and direction
+// fitted), s = f.sigma[j] at first; sigma = s sqrt(inflation / rise), rise the mean chi^2 rise of
+// the two sides and inflation max(1, chi^2/dof) as in Fit's covariance; once more at that sigma
+// when the first rise is under 0.1 or over 10 (the quadratic model checked where it is used).
+// Returns the number of fits it took; f unchanged when the sides fit better than f on average
+// (f was not at the minimum: the caller's fit stopped early).
+int ProfileSigma(const Problem& p, FitOutcome& f, int j, const FitOptions& options = {});
+
 struct DirectionSolveOptions {
   int max_iterations = 40;  // Gauss-Newton steps per sample
   int max_tries = 12;       // damping increases (x10) per step before the sample is converged
@@ -76,10 +102,6 @@ struct DirectionSolveOptions {
   // |u|, |v| <= tan_bound: the start and every step are projected onto the box (the field a
   // sample can be seen in, Data::tan_bound); infinite: unbounded.
   double tan_bound = INFINITY;
-  // One undamped Gauss-Newton step, taken whatever it gains (max_iterations, max_tries and
-  // lambda0 ignored): from a solution at nearby parameters it moves the sample to first order as
-  // the solution moves, a smooth map of the parameters (the fit's Jacobian, Problem::Residuals).
-  bool one_step = false;
 };
 
 // A Gaussian prior on a sample's nuisance: the extra residuals L (q - mean) over the first np
@@ -144,10 +166,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
   eval();
   for (size_t k = 0; k < n; ++k) e[k] = es[k], cost[k] = es[k].squaredNorm() + prior_cost(k, q[k]);
   const double h = o.step;
-  if (o.one_step) std::fill(lambda.begin(), lambda.end(), 0.0);
-  const int iterations = o.one_step ? 1 : o.max_iterations,
-            max_tries = o.one_step ? 1 : o.max_tries;
-  for (int it = 0; it < iterations; ++it) {
+  for (int it = 0; it < o.max_iterations; ++it) {
     // The Jacobians of the active samples.
     pts.clear(), ks.clear();
     for (size_t k = 0; k < n; ++k)
@@ -173,7 +192,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       }
       accepted[k] = 0;
     }
-    for (int tries = 0; tries < max_tries; ++tries) {
+    for (int tries = 0; tries < o.max_tries; ++tries) {
       pts.clear(), ks.clear();
       for (size_t k = 0; k < n; ++k) {
         if (!active[k] || accepted[k]) continue;
@@ -191,7 +210,7 @@ DirectionSolveSummary SolveSampleDirections(const Res& res, Eigen::Vector3d* q, 
       for (size_t a = 0; a < pts.size(); ++a) {
         const size_t k = ks[a];
         const double cn = es[a].squaredNorm() + prior_cost(k, qn[k]);
-        if (cn <= cost[k] || o.one_step) {
+        if (cn <= cost[k]) {
           const double step = (qn[k] - q[k]).norm();
           const bool done = cost[k] - cn < o.ftol * (1 + cost[k]) || step < o.xtol;
           q[k] = qn[k];

@@ -150,10 +150,14 @@ nlohmann::json EffectsJson(const std::vector<AddedEffect>& list) {
     nlohmann::json spread = nlohmann::json::object();
     for (const FittedParameter& p : e.params)
       spread[p.key] = {{"half_range", Num(p.model_spread)}, {"variants", p.variants}};
+    std::vector<std::string> profiled;
+    for (const FittedParameter& p : e.params)
+      if (p.profiled) profiled.push_back(p.key);
     effects.push_back({{"name", e.name},
                        {"parameters", ParamsJson(e.params, false)},
                        {"uncertainties", ParamsJson(e.params, true)},
                        {"model_spread", spread},
+                       {"profiled", profiled},
                        {"rms_after", Num(e.rms_after_V)},
                        {"chi2_dof_after", Num(e.chi2_dof_after)},
                        {"delta_bic", Num(e.delta_bic)},
@@ -353,7 +357,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures) 
       << (e.setting.empty() || e.params.empty() ? "" : ", ");
     for (size_t k = 0; k < e.params.size(); ++k)
       m << (k ? ", " : "") << e.params[k].key << " = " << F(e.params[k].value, 5) << " ± "
-        << F(e.params[k].sigma, 2)
+        << F(e.params[k].sigma, 2) << (e.params[k].profiled ? " (profiled)" : "")
         << (e.params[k].variants > 0
                 ? " (model choice: ± " + F(e.params[k].model_spread, 2) + " over " +
                       std::to_string(e.params[k].variants) + " variants as good)"
@@ -361,7 +365,16 @@ std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures) 
     m << " | " << F(1e3 * e.rms_after_V) << " | " << F(e.chi2_dof_after) << " | "
       << F(e.delta_bic, 5) << " |\n";
   }
-  m << "\nParameters in the table are those of the final fit (all effects refitted together).\n\n";
+  m << "\nParameters in the table are those of the final fit (all effects refitted together).";
+  bool any_profiled = false;
+  for (const AddedEffect& e : named)
+    for (const FittedParameter& p : e.params) any_profiled |= p.profiled;
+  if (any_profiled)
+    m << " A \"profiled\" sigma is where chi^2 rises by 1 with that parameter held and the rest, "
+         "the "
+         "directions included, fitted again: the directions absorb most of its effect, and there "
+         "the fit's curvature overstates what the data fix.";
+  m << "\n\n";
   for (const AddedEffect& e : named) {
     m << "- **" << e.name << "**: " << e.explanation << "; removes "
       << F(100 * e.mismatch_removed, 3) << " % of the nominal model's mismatch.";

@@ -65,8 +65,10 @@ std::string Implausible(const Context& ctx, const Problem& p, const FitOutcome& 
     const std::string nominal_note =
         has_nominal && InNominal(e, nom) ? ", nominal " + Fmt(nominal_value, 4) : "";
     const std::string needs = "needs " + key + " = " + Fmt(v, 4);
-    if (std::abs(v - lo) <= 1e-6 * std::max(1.0, std::abs(lo)) ||
-        std::abs(v - hi) <= 1e-6 * std::max(1.0, std::abs(hi)))
+    // On a bound: within a thousandth of the search range (a fit held there approaches the clamp
+    // from inside: angular_response2's c20 ended at 49.995 of 50 on a spin without attitude).
+    const double near = std::max(1e-3 * (hi - lo), 1e-6);
+    if (std::abs(v - lo) <= near || std::abs(v - hi) <= near)
       return needs + ", on its search bound [" + Fmt(lo, 4) + ", " + Fmt(hi, 4) + "]";
     if (v < plo || v > phi)
       return needs + " (plausible " + Fmt(plo, 4) + " to " + Fmt(phi, 4) + nominal_note + ")";
@@ -339,7 +341,11 @@ bool SelectionRound(const Context& ctx, State& s, double baseline_excess) {
         }
       }
       fit_on_every_sample(c.e, std::move(trial));
-      best_fitted = std::max(best_fitted, scores.back().delta_bic);
+      // Only a contender that could be named sets the bar for the next: one fitted to an
+      // implausible value (a curvature run to its search bound) does not hold the others back.
+      const Trial& t = trials.back();
+      if (Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e).empty())
+        best_fitted = std::max(best_fitted, scores.back().delta_bic);
     }
   }
   if (trials.empty()) {

@@ -178,11 +178,11 @@ TEST(Screening, TruthlessRoundsAreScreenedBelowTheThreshold) {
 // Truthless on a fine misfit: the 6000-sample spin without attitude, a displaced detector and dark
 // offsets concealed (the benchmark's BM_TelemetryScaleTruthless/6000). Screened, every round on
 // ~1500 samples; the full search every candidate on every sample: the same names in the same
-// order, the dark offsets and dy within half their combined sigma, dy within 2 sigma of the
-// planted -0.02 mm, the same final chi^2/dof. dx is not compared: along this spin's path it is
-// fixed only through the cosine factor, in a valley the fits leave at different points (full
-// searches differing only by rounding gave -0.092 +- 0.027, -0.0072 +- 0.0096, -0.0043 +- 0.009 and
-// +0.0006 +- 0.0067 mm for 0.03 planted: its sigma understates the valley).
+// order, every parameter within half their combined sigma, the offset within 2 sigma of the
+// planted (0.03, -0.02) mm, the same final chi^2/dof. Along this spin's path dx is fixed only
+// through the cosine factor, in a valley the directions nearly absorb: its sigma is the profiled
+// chi^2's (FittedParameter::profiled; from J^T J it was 0.007-0.027 mm, and fits that differed
+// only by rounding left the valley at -0.092 to +0.0006 mm).
 TEST(Screening, TruthlessSpinNamesWhatTheFullSearchNames) {
   const Scenario nominal = LoadScenario(kScen + "horyu4_spin.toml", {"attitudes.duration_s=6857"});
   const Scenario truth = ConcealEffects(nominal, {"detector_offset", "dark_offset"});
@@ -202,10 +202,13 @@ TEST(Screening, TruthlessSpinNamesWhatTheFullSearchNames) {
     ASSERT_EQ(a.effects[i].params.size(), b.effects[i].params.size());
     for (size_t j = 0; j < a.effects[i].params.size(); ++j) {
       const FittedParameter &p = a.effects[i].params[j], &q = b.effects[i].params[j];
-      if (p.key == "effects.detector_offset.dx_mm") continue;
       EXPECT_LE(std::abs(p.value - q.value), 0.5 * std::hypot(p.sigma, q.sigma))
           << p.key << ": screened " << p.value << " +- " << p.sigma << ", full " << q.value
           << " +- " << q.sigma;
+      if (p.key == "effects.detector_offset.dx_mm") {
+        EXPECT_TRUE(p.profiled);
+        EXPECT_NEAR(p.value, truth.sensor.optics.detector_offset.dx_mm, 2 * p.sigma);
+      }
       if (p.key == "effects.detector_offset.dy_mm") {
         EXPECT_NEAR(p.value, truth.sensor.optics.detector_offset.dy_mm, 2 * p.sigma);
       }

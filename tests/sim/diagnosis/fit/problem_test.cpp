@@ -101,52 +101,6 @@ TEST(DiagnosisProblem, DegreesOfFreedomCountTheNuisance) {
   EXPECT_EQ(p.Dof(), 196.0 - 1 - 3 * 49);
 }
 
-// Truthless, a Jacobian column's evaluation takes each sample's residuals on their first-order
-// model in its direction about the solution at x and moves the direction by one Gauss-Newton step
-// on it (Residuals' `step`): at x + h that is the solved residuals to first order in h, where
-// directions held fixed at x's solution err at first order by what they would absorb (a detector
-// offset moves the spot as a change of direction does). The fit's Jacobian takes its columns so:
-// 1 + np forward evaluations per sample each, not a solve's several. What is left is first order
-// only through the model's kinks (a spot's edge on a gap edge: sample 42, its C at 16 mV, where
-// the one-sided difference of E is not the move's slope; measured 3.4e-6 of 0.08 held at h =
-// 0.001) and second order elsewhere.
-TEST(DiagnosisProblem, TruthlessStepMovesTheDirectionsToFirstOrderAsTheSolutionMoves) {
-  SensorConfig truth = Base(2.0);
-  truth.optics.detector_offset = {true, 0.03, -0.02};
-  Data d = GridData(truth, 0.002);
-  d.truthless = true;
-  Problem p = MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
-  ASSERT_EQ(p.n(), 3);
-  for (const Channels& y : d.y) p.nuisance.push_back(StartDirection(y, Base(2.0)));
-  const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(p.n());
-  Eigen::VectorXd r0, s0;
-  Nuisance at0;
-  p.Residuals(x0, p.nuisance, r0, &at0);
-  p.Residuals(x0, at0, s0, nullptr, nullptr, true);
-  EXPECT_LT((s0 - r0).norm(), 1e-6 * r0.norm());  // at the solution a step does not move
-  // The same model in truth mode at x0's solved directions: the directions held fixed.
-  Data fixed = d;
-  fixed.truthless = false;
-  for (size_t k = 0; k < d.y.size(); ++k) fixed.sun[k] = SunFromTan(at0[k][0], at0[k][1]);
-  const Problem pf =
-      MakeProblem(fixed, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
-  double err[2];
-  for (int i = 0; i < 2; ++i) {
-    Eigen::VectorXd x1 = x0, full, step, held;
-    x1[1] = i == 0 ? 0.1 : 0.01;  // dx, in the problem's scaled units
-    p.Residuals(x1, at0, full);
-    p.Residuals(x1, at0, step, nullptr, nullptr, true);
-    pf.Residuals(x1, held);
-    // Held, the residuals err by what the directions would absorb (here 200 times what is left
-    // of the move once they do); stepped, by 2e-4 of that (1e-4 at the smaller step).
-    const double held_err = (held.head(full.size()) - full).norm();
-    err[i] = (step - full).norm();
-    EXPECT_GT(held_err, 10 * (full - r0).norm()) << "h " << x1[1];
-    EXPECT_LT(err[i], 1e-3 * held_err) << "h " << x1[1];
-  }
-  EXPECT_GT(err[0], 10 * err[1]);  // at least first order: a tenth of the step, under a tenth
-}
-
 // The start direction inverts a round spot's ratio with the gap ignored: a spot moved along x
 // only has y0 = 0, so tan alpha_y = 0 exactly, and the sign follows c = -h tan(alpha). Its size is
 // off by what the gap does to the ratio. For a small move delta of a spot of radius r over gaps of

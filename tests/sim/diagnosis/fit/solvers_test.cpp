@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "sim/diagnosis/model/library.h"
 #include "tests/sim/diagnosis/noiseless.h"
@@ -84,6 +86,60 @@ struct Quadratic {
     }
   }
 };
+
+// Truthless, a detector offset moves the spot as a change of direction does: along a pass in y the
+// data tell dx apart only through cos theta's second order (its first order, (dx/h) tan alpha_x, is
+// constant along the pass: G takes it), so the directions absorb nearly all of it. Its sigma must
+// still be where the profiled chi^2 (dx held, G, dy and every direction fitted again) rises by 1
+// (times the fit's chi^2/dof inflation). From J^T J it is not: each sample's first-order move is
+// exact, but the residuals' curvature that J^T J leaves out adds up over the samples to the size of
+// what the data hold. ProfileSigma takes it from the profile.
+TEST(DiagnosisSolvers, TruthlessSigmaOfAParameterTheDirectionsAbsorbIsTheProfiledChi2s) {
+  SensorConfig truth = Base(2.0);
+  truth.optics.detector_offset = {true, 0.03, -0.02};
+  const double sigma = 0.002;
+  // A sun that crosses the field 4 deg off the boresight, as on a spinning satellite: 20 000
+  // samples along tan alpha_x = 0.07, tan alpha_y within +-0.16.
+  Data d;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, sigma);
+  constexpr int kSamples = 20000;
+  for (int k = 0; k < kSamples; ++k) {
+    const Eigen::Vector3d sun = SunFromTan(0.07, -0.16 + 0.32 * k / (kSamples - 1));
+    Channels y = NoiselessSignals(truth, sun);
+    for (double& v : y) v += noise(rng);
+    d.sun.push_back(sun), d.y.push_back(y), d.at.push_back({});
+    for (int c = 0; c < 4; ++c) d.use.push_back(1);
+  }
+  d.M = d.use.size();
+  d.sigma = sigma;
+  d.truthless = true;
+  d.threads = 2;
+  Problem p = MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
+  for (const Channels& y : d.y) p.nuisance.push_back(StartDirection(y, Base(2.0)));
+  FitOutcome f = Fit(p);
+  ASSERT_TRUE(f.summary.Converged()) << f.summary.Describe();
+  const std::vector<double> absorbed = AbsorbedFractions(p, f);
+  EXPECT_LT(absorbed[0], 0.5);                  // G: the directions do not take a scale
+  EXPECT_GT(absorbed[1], kProfiledAbsorption);  // dx
+  const double from_jtj = f.sigma[1];
+  EXPECT_EQ(ProfileSigma(p, f, 1), 4);  // the rise at J^T J's sigma far under 0.1: once more
+  const double s = f.sigma[1];
+  EXPECT_GT(s, 2 * from_jtj);
+  EXPECT_LT(std::abs(f.v[1] - 0.03), 2 * s) << "dx " << f.v[1] << " +- " << s;
+  // The rise at the profiled sigma, fitted again here.
+  const double inflation = std::max(1.0, f.chi2 / p.Dof());
+  double rise = 0;
+  for (double side : {-1.0, 1.0}) {
+    Problem held = p;
+    held.v0 = f.v;
+    held.v0[1] = held.lo[1] = held.hi[1] = f.v[1] + side * s;
+    held.nuisance = f.nuisance;
+    rise += 0.5 * (Fit(held).chi2 - f.chi2) / inflation;
+  }
+  EXPECT_GT(rise, 0.7) << "dx " << f.v[1] << " +- " << s << " (J^T J: " << from_jtj << ")";
+  EXPECT_LT(rise, 1.4) << "dx " << f.v[1] << " +- " << s << " (J^T J: " << from_jtj << ")";
+}
 
 TEST(DiagnosisSolvers, SampleDirectionsConvergeEachAsIfAlone) {
   Quadratic res;
