@@ -571,6 +571,9 @@ class Effect:
         Effects that explain the recording as well.
     model_spread : dict
         The spread of its parameters over the final selection's fits.
+    profiled : list of str
+        Without attitude: the parameters whose uncertainty is where the profiled chi-squared rises
+        by 1 (the sun directions absorb most of their effect), not the fit's curvature.
     """
 
     name: str
@@ -584,6 +587,7 @@ class Effect:
     setting: str = ""
     ambiguous_with: list = dataclasses.field(default_factory=list)
     model_spread: dict = dataclasses.field(default_factory=dict)
+    profiled: list = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass(frozen=True)

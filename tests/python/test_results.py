@@ -231,6 +231,7 @@ def test_the_diagnosis_is_typed_without_duplicate_fields(offset_diagnosis):
     assert isinstance(e, quadsun.Effect)
     assert abs(e.parameters["effects.detector_offset.dx_mm"] - 0.03) < 0.002
     assert e.uncertainties["effects.detector_offset.dx_mm"] > 0
+    assert e.profiled == []  # with sun vectors no sigma is taken from a profile
     assert isinstance(d.final, quadsun.FitQuality) and d.final.chi2_dof < d.baseline.chi2_dof
     assert all(isinstance(r, quadsun.Rejected) for r in d.rejected)
     assert all(isinstance(r, quadsun.Region) for r in d.regions)
