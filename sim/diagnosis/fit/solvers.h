@@ -26,9 +26,10 @@ struct FitOptions {
   double ftol = 1e-9;           // relative reduction of chi^2 under which it stops
   double xtol = 1e-9;           // relative step under which it stops
   double jacobian_step = 1e-6;  // forward difference, in scaled parameters
-  // Truthless, every column re-solves the directions, whose convergence error (xtol 1e-10) a
-  // step of 1e-6 would divide into the column: the step is larger, where the profiled residuals
-  // are still linear (a detector offset's sigma the same within 0.3 % from 1e-3 to 1e-1).
+  // Truthless, every column re-solves the directions, whose convergence error a step of 1e-6
+  // would divide into the column: the step is larger (on the 60 000-sample spin without time
+  // stamps a detector offset's sigma from J^T J moved by 1 % from 1e-3 to 1e-1; where the
+  // directions absorb a parameter it need not settle at all: ProfileSigma below).
   double truthless_jacobian_step = 1e-2;
 };
 
