@@ -199,9 +199,10 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
     ctx.Say("the profiled sigmas", s.d.y.size());
     const std::vector<double> absorbed = AbsorbedFractions(s.p, s.cur);
     for (int j = 1; j < s.p.n(); ++j)
-      if (absorbed[j] > kProfiledAbsorption) profiled.push_back(s.p.keys[j]);
-    for (int j = 1; j < s.p.n(); ++j)
-      if (absorbed[j] > kProfiledAbsorption) ProfileSigma(s.p, s.cur, j);
+      if (absorbed[j] > kProfiledAbsorption) {
+        ProfileSigma(s.p, s.cur, j);
+        profiled.push_back(s.p.keys[j]);
+      }
   }
   size_t o = 1;
   for (size_t i = 0; i < s.active.size(); ++i) {

@@ -108,6 +108,7 @@ std::string FitSummary::Describe() const {
       break;
   }
   s += " after " + std::to_string(iterations) + " iterations";
+  if (fits > 1) s += " in " + std::to_string(fits) + " fits, each from where the last stopped";
   if (unconverged_directions > 0)
     s += "; " + std::to_string(unconverged_directions) +
          " sample directions stopped at their iteration limit";
@@ -157,6 +158,24 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   out.cov = sc.asDiagonal() * cs * sc.asDiagonal();
   for (int j = 0; j < p.n(); ++j) out.sigma.push_back(std::sqrt(out.cov(j, j)));
   return out;
+}
+
+FitOutcome FitContinued(const Problem& p, int continuations, const FitOptions& options) {
+  FitOutcome f = Fit(p, options);
+  for (int i = 0; i < continuations && f.summary.termination == FitTermination::kEvaluationLimit;
+       ++i) {
+    Problem from = p;
+    from.v0 = f.v;
+    from.nuisance = f.nuisance;
+    FitOutcome g = Fit(from, options);
+    if (!(g.chi2 <= f.chi2)) break;
+    g.summary.iterations += f.summary.iterations;
+    g.summary.evaluations += f.summary.evaluations;
+    g.summary.jacobians += f.summary.jacobians;
+    g.summary.fits = f.summary.fits + 1;
+    f = std::move(g);
+  }
+  return f;
 }
 
 double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& options) {
@@ -209,7 +228,7 @@ int ProfileSigma(const Problem& p, FitOutcome& f, int j, const FitOptions& optio
       held.v0[j] = std::clamp(f.v[j] + side * s, p.lo[j], p.hi[j]);
       held.lo[j] = held.hi[j] = held.v0[j];
       held.nuisance = f.nuisance;
-      rise += 0.5 * (Fit(held, options).chi2 - f.chi2);
+      rise += 0.5 * (FitContinued(held, 2, options).chi2 - f.chi2);
       ++fits;
     }
     if (!(rise > 0)) return fits;  // f is not at the minimum

@@ -43,6 +43,7 @@ enum class FitTermination {
 struct FitSummary {
   FitTermination termination = FitTermination::kConverged;
   int iterations = 0, evaluations = 0, jacobians = 0;
+  int fits = 1;           // FitContinued: the fits, each from where the last stopped
   double final_cost = 0;  // chi^2
   // Truthless: the sample direction solves of the final evaluation that stopped at their limit.
   size_t unconverged_directions = 0;
@@ -64,6 +65,9 @@ struct FitOutcome {
 
 // Minimises chi^2 from p.v0 (and, truthless, p.nuisance as the warm start of the directions).
 FitOutcome Fit(const Problem& p, const FitOptions& options = {});
+// Fit, and while it stops at its evaluation limit still gaining, up to `continuations` more fits
+// each from where the last stopped (its values and directions); the summary counts them all.
+FitOutcome FitContinued(const Problem& p, int continuations, const FitOptions& options = {});
 
 // The chi^2 a Gauss-Newton step from p's start predicts, |r|^2 - r^T J (J^T J)^-1 J^T r, from one
 // forward-difference Jacobian (n + 1 residual evaluations, where a fit takes ~20): the early
@@ -86,7 +90,7 @@ inline constexpr double kProfiledAbsorption = 0.9;
 
 // Truthless: f's sigma of parameter j (and its row and column of f.cov) from the profiled chi^2:
 // the fit repeated with parameter j held at f.v[j] +- s (every other parameter and direction
-// fitted), s = f.sigma[j] at first; sigma = s sqrt(inflation / rise), rise the mean chi^2 rise of
+// fitted, continued twice if it stops at its limit: FitContinued), s = f.sigma[j] at first; sigma = s sqrt(inflation / rise), rise the mean chi^2 rise of
 // the two sides and inflation max(1, chi^2/dof) as in Fit's covariance; once more at that sigma
 // when the first rise is under 0.1 or over 10 (the quadratic model checked where it is used).
 // Returns the number of fits it took; f unchanged when the sides fit better than f on average

@@ -21,20 +21,7 @@ FitQuality Assess(const Problem& p, double chi2) {
 
 Fitted FitAndAssess(const Problem& p) {
   Fitted f;
-  static_cast<FitOutcome&>(f) = Fit(p);
-  for (int i = 0;
-       i < kPolicy.fit_continuations && f.summary.termination == FitTermination::kEvaluationLimit;
-       ++i) {
-    Problem from = p;
-    from.v0 = f.v;
-    from.nuisance = f.nuisance;
-    FitOutcome g = Fit(from);
-    if (!(g.chi2 <= f.chi2)) break;
-    g.summary.iterations += f.summary.iterations;
-    g.summary.evaluations += f.summary.evaluations;
-    g.summary.jacobians += f.summary.jacobians;
-    static_cast<FitOutcome&>(f) = std::move(g);
-  }
+  static_cast<FitOutcome&>(f) = FitContinued(p, kPolicy.fit_continuations);
   f.quality = Assess(p, f.chi2);
   return f;
 }

@@ -74,6 +74,27 @@ TEST(DiagnosisSolvers, AFitStoppedAtItsEvaluationLimitSaysSo) {
   EXPECT_LT(full.chi2, stopped.chi2);
 }
 
+// Continued from where each stopped, fits of 2 evaluations reach further than one, the summary
+// counting every fit; one that converges is not continued.
+TEST(DiagnosisSolvers, AFitContinuedFromWhereItStoppedGoesOnAndCountsItsFits) {
+  SensorConfig truth = Base(2.0);
+  truth.optics.detector_offset = {true, 0.08, -0.05};
+  const Data d = MakeData(truth, 0.002, false);
+  const Problem p =
+      MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
+  FitOptions tight;
+  tight.max_evaluations = 2;
+  const FitOutcome one = Fit(p, tight), three = FitContinued(p, 2, tight);
+  EXPECT_EQ(three.summary.fits, 3);
+  EXPECT_EQ(three.summary.evaluations, 3 * one.summary.evaluations);
+  EXPECT_LT(three.chi2, one.chi2);
+  EXPECT_NE(three.summary.Describe().find("in 3 fits"), std::string::npos)
+      << three.summary.Describe();
+  const FitOutcome full = FitContinued(p, 2);
+  EXPECT_TRUE(full.summary.Converged()) << full.summary.Describe();
+  EXPECT_EQ(full.summary.fits, 1);
+}
+
 // Residuals e = (u - a, v - b, 0.3 (u - a)^2, 0): the minimum is (a, b), cost 0.
 struct Quadratic {
   std::vector<Eigen::Vector2d> target;
