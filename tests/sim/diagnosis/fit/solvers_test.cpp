@@ -54,15 +54,24 @@ TEST(DiagnosisSolvers, PredictedChi2OfALinearModelIsTheFittedChi2) {
   EXPECT_NEAR(predicted, f.chi2, 1e-6 * f.chi2);
 }
 
-TEST(DiagnosisSolvers, AFitStoppedAtItsEvaluationLimitSaysSo) {
-  SensorConfig truth = Base(2.0);
-  truth.optics.detector_offset = {true, 0.08, -0.05};
-  const Data d = MakeData(truth, 0.002, false);
+// A detector offset of (0.08, -0.05) mm on the 9 x 9 grid, its problem from the nominal, and fit
+// options that stop after 2 evaluations (not copied: p points at d).
+struct OffsetProblem {
+  static SensorConfig Truth() {
+    SensorConfig t = Base(2.0);
+    t.optics.detector_offset = {true, 0.08, -0.05};
+    return t;
+  }
+  const Data d = MakeData(Truth(), 0.002, false);
   const Problem p =
       MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
-  FitOptions tight;
-  tight.max_evaluations = 2;
-  const FitOutcome stopped = Fit(p, tight);
+  const FitOptions tight{.max_evaluations = 2};
+};
+
+TEST(DiagnosisSolvers, AFitStoppedAtItsEvaluationLimitSaysSo) {
+  const OffsetProblem o;
+  const Problem& p = o.p;
+  const FitOutcome stopped = Fit(p, o.tight);
   EXPECT_EQ(stopped.summary.termination, FitTermination::kEvaluationLimit);
   EXPECT_FALSE(stopped.summary.Converged());
   EXPECT_NE(stopped.summary.Describe().find("limit of"), std::string::npos)
@@ -77,14 +86,9 @@ TEST(DiagnosisSolvers, AFitStoppedAtItsEvaluationLimitSaysSo) {
 // Continued from where each stopped, fits of 2 evaluations reach further than one, the summary
 // counting every fit; one that converges is not continued.
 TEST(DiagnosisSolvers, AFitContinuedFromWhereItStoppedGoesOnAndCountsItsFits) {
-  SensorConfig truth = Base(2.0);
-  truth.optics.detector_offset = {true, 0.08, -0.05};
-  const Data d = MakeData(truth, 0.002, false);
-  const Problem p =
-      MakeProblem(d, Base(2.0), 2.0, {FindCandidate("detector_offset")}, {}, Base(2.0));
-  FitOptions tight;
-  tight.max_evaluations = 2;
-  const FitOutcome one = Fit(p, tight), three = FitContinued(p, 2, tight);
+  const OffsetProblem o;
+  const Problem& p = o.p;
+  const FitOutcome one = Fit(p, o.tight), three = FitContinued(p, 2, o.tight);
   EXPECT_EQ(three.summary.fits, 3);
   EXPECT_EQ(three.summary.evaluations, 3 * one.summary.evaluations);
   EXPECT_LT(three.chi2, one.chi2);
