@@ -200,7 +200,7 @@ std::vector<Channels> Finish(const Context& ctx, State& s, Diagnosis& out) {
     const std::vector<double> absorbed = AbsorbedFractions(s.p, s.cur);
     for (int j = 1; j < s.p.n(); ++j)
       if (absorbed[j] > kProfiledAbsorption) {
-        ProfileSigma(s.p, s.cur, j);
+        ProfileSigma(s.p, s.cur, j, kPolicy.fit_continuations);
         profiled.push_back(s.p.keys[j]);
       }
   }

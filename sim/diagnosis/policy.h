@@ -37,9 +37,10 @@ struct DiagnosisPolicy {
   // every fit on every sample 10x truth mode's).
   size_t truthless_screen_samples = 1500;
   // A fit that stops at its evaluation limit still gaining is continued from where it stopped, up
-  // to this many times (select/state.cpp, FitAndAssess): a truthless fit along a valley the
-  // directions nearly absorb (a curvature run toward its bound) left named and stopped, the next
-  // round's every candidate gained 50-100 in chi^2 by finishing its fit (the 6000-sample spin).
+  // to this many times (FitContinued: the selection's FitAndAssess and the profiled sigmas of
+  // diagnose.cpp): a truthless fit along a valley the directions nearly absorb (a curvature run
+  // toward its bound) left named and stopped, the next round's every candidate gained 50-100 in
+  // chi^2 by finishing its fit (the 6000-sample spin).
   int fit_continuations = 2;
 
   // --- Signatures (signature/signature.cpp) ---

@@ -160,14 +160,21 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   return out;
 }
 
+namespace {
+// p started where fit f ended: its values and (truthless) its directions.
+Problem StartedAt(const Problem& p, const FitOutcome& f) {
+  Problem q = p;
+  q.v0 = f.v;
+  q.nuisance = f.nuisance;
+  return q;
+}
+}  // namespace
+
 FitOutcome FitContinued(const Problem& p, int continuations, const FitOptions& options) {
   FitOutcome f = Fit(p, options);
   for (int i = 0; i < continuations && f.summary.termination == FitTermination::kEvaluationLimit;
        ++i) {
-    Problem from = p;
-    from.v0 = f.v;
-    from.nuisance = f.nuisance;
-    FitOutcome g = Fit(from, options);
+    FitOutcome g = Fit(StartedAt(p, f), options);
     if (!(g.chi2 <= f.chi2)) break;
     g.summary.iterations += f.summary.iterations;
     g.summary.evaluations += f.summary.evaluations;
@@ -216,24 +223,21 @@ std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
   return out;
 }
 
-int ProfileSigma(const Problem& p, FitOutcome& f, int j, const FitOptions& options) {
+int ProfileSigma(const Problem& p, FitOutcome& f, int j, int continuations,
+                 const FitOptions& options) {
   const double inflation = std::max(1.0, f.chi2 / p.Dof());
   double s = f.sigma[j];
   int fits = 0;
   for (int pass = 0; pass < 2 && s > 0 && std::isfinite(s); ++pass) {
     double rise = 0;
     for (double side : {-1.0, 1.0}) {
-      Problem held = p;
-      held.v0 = f.v;
-      held.v0[j] = std::clamp(f.v[j] + side * s, p.lo[j], p.hi[j]);
-      held.lo[j] = held.hi[j] = held.v0[j];
-      held.nuisance = f.nuisance;
-      rise += 0.5 * (FitContinued(held, 2, options).chi2 - f.chi2);
+      Problem held = StartedAt(p, f);
+      held.v0[j] = held.lo[j] = held.hi[j] = std::clamp(f.v[j] + side * s, p.lo[j], p.hi[j]);
+      rise += 0.5 * (FitContinued(held, continuations, options).chi2 - f.chi2);
       ++fits;
     }
     if (!(rise > 0)) return fits;  // f is not at the minimum
-    const double sigma = s * std::sqrt(inflation / std::max(rise, 1e-12));
-    s = sigma;
+    s *= std::sqrt(inflation / std::max(rise, 1e-12));
     if (rise >= 0.1 * inflation && rise <= 10 * inflation) break;
   }
   const double k = s / f.sigma[j];

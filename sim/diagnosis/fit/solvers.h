@@ -89,13 +89,14 @@ std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
 inline constexpr double kProfiledAbsorption = 0.9;
 
 // Truthless: f's sigma of parameter j (and its row and column of f.cov) from the profiled chi^2:
-// the fit repeated with parameter j held at f.v[j] +- s (every other parameter and direction
-// fitted, continued twice if it stops at its limit: FitContinued), s = f.sigma[j] at first; sigma = s sqrt(inflation / rise), rise the mean chi^2 rise of
-// the two sides and inflation max(1, chi^2/dof) as in Fit's covariance; once more at that sigma
-// when the first rise is under 0.1 or over 10 (the quadratic model checked where it is used).
-// Returns the number of fits it took; f unchanged when the sides fit better than f on average
-// (f was not at the minimum: the caller's fit stopped early).
-int ProfileSigma(const Problem& p, FitOutcome& f, int j, const FitOptions& options = {});
+// the fit repeated with parameter j held at f.v[j] +- s, every other parameter and direction
+// fitted (FitContinued with `continuations`), s = f.sigma[j] at first; sigma = s sqrt(inflation /
+// rise), rise the mean chi^2 rise of the two sides and inflation max(1, chi^2/dof) as in Fit's
+// covariance; once more at that sigma when the first rise is under 0.1 or over 10 (the quadratic
+// model checked where it is used). Returns the number of fits it took; f unchanged when the sides
+// fit better than f on average (f was not at the minimum: the caller's fit stopped early).
+int ProfileSigma(const Problem& p, FitOutcome& f, int j, int continuations,
+                 const FitOptions& options = {});
 
 struct DirectionSolveOptions {
   int max_iterations = 40;  // Gauss-Newton steps per sample

@@ -371,9 +371,8 @@ std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures) 
     for (const FittedParameter& p : e.params) any_profiled |= p.profiled;
   if (any_profiled)
     m << " A \"profiled\" sigma is where chi^2 rises by 1 with that parameter held and the rest, "
-         "the "
-         "directions included, fitted again: the directions absorb most of its effect, and there "
-         "the fit's curvature overstates what the data fix.";
+         "the directions included, fitted again: the directions absorb most of its effect, and "
+         "there the fit's curvature overstates what the data fix.";
   m << "\n\n";
   for (const AddedEffect& e : named) {
     m << "- **" << e.name << "**: " << e.explanation << "; removes "

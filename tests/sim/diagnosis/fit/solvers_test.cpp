@@ -148,7 +148,7 @@ TEST(DiagnosisSolvers, TruthlessSigmaOfAParameterTheDirectionsAbsorbIsTheProfile
   EXPECT_LT(absorbed[0], 0.5);                  // G: the directions do not take a scale
   EXPECT_GT(absorbed[1], kProfiledAbsorption);  // dx
   const double from_jtj = f.sigma[1];
-  EXPECT_EQ(ProfileSigma(p, f, 1), 4);  // the rise at J^T J's sigma far under 0.1: once more
+  EXPECT_EQ(ProfileSigma(p, f, 1, 2), 4);  // the rise at J^T J's sigma far under 0.1: once more
   const double s = f.sigma[1];
   EXPECT_GT(s, 2 * from_jtj);
   EXPECT_LT(std::abs(f.v[1] - 0.03), 2 * s) << "dx " << f.v[1] << " +- " << s;
