@@ -574,6 +574,10 @@ class Effect:
     profiled : list of str
         Without attitude: the parameters whose uncertainty is where the profiled chi-squared rises
         by 1 (the sun directions absorb most of their effect), not the fit's curvature.
+    described_gain : float
+        Found beside the description of what the library leaves: how much the described score
+        (held-out chi-squared plus ln M per parameter) fell with it; 0 for an effect the selection
+        named.
     """
 
     name: str
@@ -588,6 +592,7 @@ class Effect:
     ambiguous_with: list = dataclasses.field(default_factory=list)
     model_spread: dict = dataclasses.field(default_factory=dict)
     profiled: list = dataclasses.field(default_factory=list)
+    described_gain: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "sim/diagnosis/diagnosis.h"
 #include "sim/diagnosis/fit/locate.h"
@@ -285,15 +286,14 @@ double ModelChi2(const Data& d, const std::vector<Channels>& m, double* used = n
   return chi2;
 }
 
-// The signatures of `model` (its fit's degrees of freedom `dof`: the held-out figures' scale).
-SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
-                  const std::vector<Eigen::Vector3d>& directions, const SensorConfig& config,
-                  double dof) {
+// What signatures of `model` are sought in (its fit's degrees of freedom `dof`: the held-out
+// figures' scale); truthless, with each sample's direction derivatives (the projection of
+// signature.h).
+SignatureData DataFor(const State& s, const std::vector<Channels>& model,
+                      const std::vector<Eigen::Vector3d>& directions, const SensorConfig& config,
+                      double dof) {
   const Data& d = s.d;
-  SignatureSet set;
-  set.directions = directions;
-  set.config = config;
-  SignatureData& sd = set.data;
+  SignatureData sd;
   sd.y = d.y;
   sd.model = model;
   sd.use = d.use;
@@ -306,10 +306,24 @@ SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels
   if (d.has_temperature)
     for (const Conditions& c : d.at) sd.T.push_back(c.T_C);
   for (const Eigen::Vector3d& u : directions) sd.tan.push_back({u.x() / u.z(), u.y() / u.z()});
-  // Truthless: the directions move with a signature (the projection of signature.h), and are
-  // solved again with it (MakeResolve): the signatures and their data at the directions they
-  // were last found at.
-  sd.direction_jacobian = DirectionJacobians(d, config, NuisanceOf(directions));
+  const Nuisance q = NuisanceOf(directions);
+  sd.direction_jacobian = DirectionJacobians(d, config, q);
+  sd.light = LightResponse(d, config, q);
+  return sd;
+}
+
+// The signatures of `model` (its fit's degrees of freedom `dof`: the held-out figures' scale).
+SignatureSet Find(const Context& ctx, const State& s, const std::vector<Channels>& model,
+                  const std::vector<Eigen::Vector3d>& directions, const SensorConfig& config,
+                  double dof) {
+  const Data& d = s.d;
+  SignatureSet set;
+  set.directions = directions;
+  set.config = config;
+  // Truthless: the directions move with a signature, and are solved again with it (MakeResolve):
+  // the signatures and their data at the directions they were last found at.
+  set.data = DataFor(s, model, directions, config, dof);
+  SignatureData& sd = set.data;
   ctx.Say("signatures of what is left");
   double M = 0;
   const double chi2 = ModelChi2(d, model, &M);
@@ -381,7 +395,10 @@ void SampleForFigure(const Signature& g, SignatureFound& f) {
 // done.
 bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs,
                 std::vector<Channels>& model) {
-  const EmpiricalParams described = EmpiricalEffect(sigs);
+  // The signatures' common gain is the light's (WithSignatures): G's start, not a term.
+  EmpiricalParams described = EmpiricalEffect(sigs);
+  const double scale = described.scale;
+  described.scale = 0;
   if (t.d.truthless || t.active.empty() || sigs.empty() || EmpiricalUsesRate(described))
     return false;
   std::vector<std::string> keys;  // the pseudo-row's keys (it lives only in this fit)
@@ -395,16 +412,13 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
   add("values", described.first.values);
   if (!described.second.variable.empty()) add("values_2", described.second.values);
   if (int(keys.size()) > kPolicy.joint_max_coefficients) return false;
-  keys.push_back("effects.empirical.scale");
-  start.push_back(described.scale);
   Candidate row{.name = "signatures",
                 .physics = "the description of what the library leaves",
                 .switch_key = "effects.empirical.enabled"};
   for (size_t j = 0; j < keys.size(); ++j) {
-    const bool gain = j + 1 == keys.size();
     const bool mult =
-        gain || (j < described.first.values.size() ? described.first.form
-                                                   : described.second.form) == "multiplicative";
+        (j < described.first.values.size() ? described.first.form : described.second.form) ==
+        "multiplicative";
     row.params.push_back({.key = keys[j].c_str(),
                           .scale = mult ? 1e-3 : t.d.sigma,
                           .lo = -1e3,
@@ -416,6 +430,7 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
   std::vector<const Candidate*> active = t.active;
   active.push_back(&row);
   std::vector<double> v = t.cur.v;
+  v[0] *= 1 + scale;
   v.insert(v.end(), start.begin(), start.end());
   SensorConfig base = t.p.base;
   base.electronics.empirical = described;
@@ -456,35 +471,167 @@ bool RefitWithDescription(const Context& ctx, State& s, SignatureSet& set,
   return changed;
 }
 
-// The decisive effects' model (the named effects `found` alone, refitted) plus its own signatures,
-// refitted with them (RefitWithDescription): the classification's like-with-like comparison for
-// the effects named after the decisive ones (report/classify.h, rule 2). Not computed (`any`
-// false) when one of the others is a wiring row (its alternative lives in the base model).
-DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
-                                 const std::vector<bool>& found) {
-  std::vector<const Candidate*> keep;
+// The state's model with only the named effects `keep` (refitted from their values); none when
+// one of the others is a wiring row (its alternative lives in the base model).
+std::optional<State> Restricted(const Context& ctx, const State& s, const std::vector<bool>& keep) {
+  std::vector<const Candidate*> kept;
   std::vector<double> v = {s.cur.v[0]};
   size_t o = 1;
   for (size_t i = 0; i < s.active.size(); ++i) {
     const Candidate* e = s.active[i];
     const size_t np = e->params.size();
-    if (i < found.size() && found[i]) {
-      keep.push_back(e);
+    if (i < keep.size() && keep[i]) {
+      kept.push_back(e);
       v.insert(v.end(), s.cur.v.begin() + long(o), s.cur.v.begin() + long(o + np));
     } else if (e->alternatives) {
-      return {};
+      return std::nullopt;
     }
     o += np;
   }
-  ctx.Say("the decisive effects alone, described");
   State u = s;
-  u.active = keep;
-  u.p = MakeProblem(u.d, s.p.base, v[0], keep, v, ctx.Nominal());
+  u.active = kept;
+  u.p = MakeProblem(u.d, s.p.base, v[0], kept, v, ctx.Nominal());
   u.Refit();  // from s's directions (u.cur is s.cur)
-  std::vector<Channels> m = ModelValues(u.p, u.cur.v);
-  SignatureSet set = Find(ctx, u, m, u.Directions(), u.p.Build(u.cur.v), u.cur.quality.dof);
-  RefitWithDescription(ctx, u, set, m);
+  return u;
+}
+
+// The decisive effects' model (the named effects `found` alone, refitted) plus its own signatures,
+// refitted with them (RefitWithDescription): the classification's like-with-like comparison for
+// the effects named after the decisive ones (report/classify.h, rule 2). Not computed (`any`
+// false) when one of the others is a wiring row.
+DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
+                                 const std::vector<bool>& found) {
+  ctx.Say("the decisive effects alone, described");
+  std::optional<State> u = Restricted(ctx, s, found);
+  if (!u) return {};
+  std::vector<Channels> m = ModelValues(u->p, u->cur.v);
+  SignatureSet set = Find(ctx, *u, m, u->Directions(), u->p.Build(u->cur.v), u->cur.quality.dof);
+  RefitWithDescription(ctx, *u, set, m);
   return set.score;
+}
+
+// Materiality against what the description leaves (docs/diagnosis_signatures.md, "Beside the
+// description"). The selection sets a candidate aside when it removes under material_fraction
+// of the current mismatch, and names whatever removes most; where a cause outside the library
+// dominates, the effects that bend to absorb part of it are named (partial: they remove little of
+// the mismatch) and a real library effect beside it is set aside (crosstalk beside a glint).
+// So, from the decisive effects' model (`found`, refitted alone: Restricted), effects are added
+// again one at a time as the selection adds them, but scored with the description of what each
+// model leaves: its own signatures found on its residuals, the described score (DescribedTotal:
+// held-out chi^2 plus ln M per parameter, the signatures' included) compared like with like. The
+// candidates: the named effects not found and those the selection set aside as immaterial (and
+// plausible), the kPolicy.beside_candidates best by the gain a Gauss-Newton step from the model
+// predicts; the one whose described score falls most, by more than the significance, is added.
+// One that only bent to the dominant cause gains nothing once a description holds that cause.
+// A named effect so added is marked (AddedEffect::described_gain); a candidate set aside is put
+// into the final model, fitted there from its value beside the description. Returns whether the
+// final model changed; `decisive` receives the last model's described score (that of the
+// decisive effects and those added).
+bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bool>& found,
+                              double baseline_excess, DescribedScore& decisive) {
+  std::optional<State> u = Restricted(ctx, s, found);
+  if (!u) return false;
+  const double M = double(s.d.M);
+  auto described = [&](State& t) {
+    std::vector<Channels> m = ModelValues(t.p, t.cur.v);
+    return Find(ctx, t, m, t.Directions(), t.p.Build(t.cur.v), t.cur.quality.dof).score;
+  };
+  ctx.Say("beside the description: the decisive effects", s.d.y.size());
+  decisive = described(*u);
+  if (!decisive.any) return false;
+  std::vector<AddedEffect> earned;
+  for (;;) {
+    // The candidates, each from u's values and its own fitted ones.
+    struct Tried {
+      const Candidate* e;
+      std::vector<double> own;  // its parameters' values where it was fitted
+      double predicted = 0;
+    };
+    std::vector<Tried> tried;
+    auto consider = [&](const Candidate* e, std::vector<double> own) {
+      if (!e || !Eligible(ctx, *u, *e)) return;
+      if (own.size() != e->params.size()) own.clear();
+      std::vector<double> v = u->cur.v;
+      v.insert(v.end(), own.begin(), own.end());
+      std::vector<const Candidate*> act = u->active;
+      act.push_back(e);
+      Problem q = MakeProblem(u->d, u->base, v[0], act, v, ctx.Nominal());
+      q.nuisance = u->cur.nuisance;
+      const double gain =
+          u->cur.chi2 - PredictedChi2(q, &q.nuisance) - double(e->params.size()) * std::log(M);
+      if (gain > ctx.opt->significance_bic) tried.push_back({e, std::move(own), gain});
+    };
+    size_t o = 1;
+    for (size_t i = 0; i < s.active.size(); ++i) {
+      const size_t np = s.active[i]->params.size();
+      if (!(i < found.size() && found[i]) && !s.active[i]->alternatives)
+        consider(s.active[i], {s.cur.v.begin() + long(o), s.cur.v.begin() + long(o + np)});
+      o += np;
+    }
+    for (const RejectedCandidate& r : s.rejected)
+      if (r.immaterial) {
+        std::vector<double> own;
+        for (const FittedParameter& fp : r.params) own.push_back(fp.value);
+        consider(FindCandidate(r.name), own);
+      }
+    std::stable_sort(tried.begin(), tried.end(),
+                     [](const Tried& a, const Tried& b) { return a.predicted > b.predicted; });
+    if (tried.size() > size_t(kPolicy.beside_candidates)) tried.resize(kPolicy.beside_candidates);
+    std::optional<State> best;
+    DescribedScore best_score;
+    double best_gain = ctx.opt->significance_bic;
+    const Candidate* best_e = nullptr;
+    for (const Tried& c : tried) {
+      ctx.Say("beside the description: " + std::string(c.e->name), s.d.y.size());
+      State t = *u;
+      t.active.push_back(c.e);
+      std::vector<double> v = u->cur.v;
+      v.insert(v.end(), c.own.begin(), c.own.end());
+      Problem q = MakeProblem(t.d, t.base, v[0], t.active, v, ctx.Nominal());
+      q.nuisance = u->cur.nuisance;
+      Fitted f = FitAndAssess(q);
+      if (!f.summary.Converged() || !Implausible(ctx, q, f, u->cur.v.size(), *c.e).empty())
+        continue;
+      t.Adopt(std::move(q), std::move(f));
+      const DescribedScore sc = described(t);
+      const double gain = DescribedTotal(decisive, M) - DescribedTotal(sc, M);
+      if (sc.any && gain > best_gain)
+        best_gain = gain, best = std::move(t), best_score = sc, best_e = c.e;
+    }
+    if (!best) break;
+    AddedEffect e = MakeAdded(*best_e, best->p, best->cur, u->cur.v.size(), *u,
+                              u->cur.quality.bic - best->cur.quality.bic, baseline_excess);
+    e.described_gain = best_gain;
+    NoteFit(*best, "the fit that named " + e.name + " beside the description", best->cur.summary);
+    earned.push_back(std::move(e));
+    u = std::move(best);
+    decisive = best_score;
+  }
+  if (earned.empty()) return false;
+  // The final model is the decisive effects' and those earned; the named effects that did not earn
+  // their place are set aside with their described score.
+  std::vector<AddedEffect> effects;
+  for (size_t i = 0; i < s.active.size(); ++i)
+    if (i < found.size() && found[i]) effects.push_back(s.effects[i]);
+  for (AddedEffect& e : earned) {
+    std::erase_if(u->rejected, [&](const RejectedCandidate& r) { return r.name == e.name; });
+    for (const std::string& x : FindCandidate(e.name)->excludes) u->excluded.push_back(x);
+    effects.push_back(std::move(e));
+  }
+  for (size_t i = 0; i < s.active.size(); ++i) {
+    const AddedEffect& a = s.effects[i];
+    if ((i < found.size() && found[i]) ||
+        std::any_of(effects.begin(), effects.end(),
+                    [&](const AddedEffect& e) { return e.name == a.name; }))
+      continue;
+    u->rejected.push_back({a.name,
+                           "is not needed beside the description of what is left (it removes " +
+                               Fmt(100 * a.mismatch_removed, 2) + " % of the mismatch)",
+                           a.delta_bic, a.mismatch_removed, false, false, a.params});
+  }
+  u->effects = std::move(effects);
+  s = std::move(*u);
+  return true;
 }
 
 // The signatures reported (the set the classification chose), `map` the residuals the model with
@@ -492,8 +639,7 @@ DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
 std::vector<SignatureFound> Signatures(const Data& d, const SignatureSet& set,
                                        SensorConfig& empirical, ResidualMap& map) {
   if (!set.sigs.empty()) Locate(d, set.directions, set.values, set.config.irradiance.G_V, map);
-  empirical = set.config;
-  empirical.electronics.empirical = EmpiricalEffect(set.sigs);
+  empirical = WithSignatures(set.config, set.sigs);
   std::vector<SignatureFound> out;
   for (const Signature& g : set.sigs) {
     SignatureFound f;
@@ -560,15 +706,35 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   }
   ClassifyInputs in;
   in.fits = fits;
-  for (const AddedEffect& e : out.effects) in.mismatch_removed.push_back(e.mismatch_removed);
+  for (const AddedEffect& e : out.effects) {
+    in.mismatch_removed.push_back(e.mismatch_removed);
+    in.earned.push_back(e.described_gain > 0);
+  }
   in.entries = double(s.d.M);
   in.final_described = final_set.score;
   in.nominal_described = nominal_set.score;
   Classification c = Classify(in);
-  if (c.tier == Tier::kFound && final_set.score.any &&
-      std::find(c.found.begin(), c.found.end(), false) != c.found.end()) {
-    in.decisive_described = DecisiveDescribed(ctx, s, c.found);
+  if (c.tier == Tier::kFound && final_set.score.any) {
+    // Materiality beside the description: what earns its place there is found too.
+    const double baseline_excess = std::max(0.0, (out.baseline.chi2_dof - 1) * out.baseline.dof);
+    DescribedScore decisive;
+    if (EarnBesideTheDescription(ctx, s, c.found, baseline_excess, decisive)) {
+      model = Finish(ctx, s, out);
+      final_set = Find(ctx, s, model, s.Directions(), s.p.Build(s.cur.v), out.final.dof);
+      if (RefitWithDescription(ctx, s, final_set, model)) model = Finish(ctx, s, out);
+      in.final_described = final_set.score;
+    }
+    in.mismatch_removed.clear();
+    in.earned.clear();
+    for (const AddedEffect& e : out.effects) {
+      in.mismatch_removed.push_back(e.mismatch_removed);
+      in.earned.push_back(e.described_gain > 0);
+    }
     c = Classify(in);
+    if (std::find(c.found.begin(), c.found.end(), false) != c.found.end()) {
+      in.decisive_described = DecisiveDescribed(ctx, s, c.found);
+      c = Classify(in);
+    }
   }
   SensorConfig empirical;
   out.signatures =

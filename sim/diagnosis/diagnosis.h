@@ -128,6 +128,11 @@ struct AddedEffect {
   // Found in one fit with the effect before it (a combination of the wiring step): its
   // mismatch_removed is the combination's, counted once.
   bool with_previous = false;
+  // Named beside the description of what the library leaves (a candidate the selection set aside
+  // as immaterial, docs/diagnosis_signatures.md, "Beside the description"): how much the
+  // described score -- held-out chi^2 plus ln M per parameter, the model's own signatures
+  // found again on what it leaves -- fell when it was added; 0 for an effect the selection named.
+  double described_gain = 0;
 };
 
 // A candidate the data favour (delta_BIC above the significance) that is not named as found: its
@@ -139,6 +144,9 @@ struct RejectedCandidate {
   // The data preferred it to what was named in its round (or nothing was named then): the verdict
   // lists these.
   bool preferred = false;
+  // Set aside for removing too small a share of the mismatch (significant and plausible): the
+  // candidates tried again beside the description of what the library leaves.
+  bool immaterial = false;
   std::vector<FittedParameter> params;
 };
 

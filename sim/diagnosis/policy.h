@@ -55,6 +55,10 @@ struct DiagnosisPolicy {
   // for signatures of at most joint_max_coefficients coefficients.
   int joint_rounds = 3;
   int joint_max_coefficients = 40;
+  // Beside the description (diagnose.cpp, EarnBesideTheDescription): each step tries at most this
+  // many candidates (the named effects not found, those set aside as immaterial), the best by the
+  // gain a Gauss-Newton step predicts, each with its own signatures found on what it leaves.
+  int beside_candidates = 3;
 
   // --- Classification and words (report/) ---
   // A named effect that removes at least this share of the mismatch is found, whatever a free

@@ -36,7 +36,8 @@ Classification Classify(const ClassifyInputs& in, const ClassifyPolicy& policy) 
   c.found.assign(n, false);
   bool decisive = false;
   for (size_t i = 0; i < n; ++i)
-    if (in.mismatch_removed[i] >= policy.decisive) c.found[i] = true, decisive = true;
+    if (in.mismatch_removed[i] >= policy.decisive || (i < in.earned.size() && in.earned[i]))
+      c.found[i] = true, decisive = true;
   auto score = [&](const DescribedScore& s) { return DescribedTotal(s, in.entries); };
   if (decisive) {
     c.tier = Tier::kFound;

@@ -13,6 +13,8 @@
 //     model (the others left out, refitted) plus its own, scored as in rule 3. A decisive
 //     inversion leaves a small share of the mismatch for the rest, so a share cannot tell; the
 //     held-out score can.
+//     An effect named beside the description (`earned`: it lowered the described score of the
+//     final model, compared like with like) is found as a decisive one is.
 //  3. Without a decisive effect the description replaces the partial fits only when compared like
 //     with like: the nominal model plus its signatures against the final model plus its own, each
 //     scored as its held-out chi^2 (whole-region blocks) plus ln(M) per fitted parameter (G, the
@@ -38,6 +40,7 @@ struct ClassifyPolicy {
 struct ClassifyInputs {
   bool fits = false;                     // final chi^2/dof within the noise limit, no region left
   std::vector<double> mismatch_removed;  // per named effect, in the order named
+  std::vector<bool> earned;              // per named effect: named beside the description
   double entries = 0;                    // M, the used entries (ln M per parameter)
   DescribedScore final_described;        // the final model plus its remainder's signatures
   DescribedScore nominal_described;      // the nominal model (G) plus its own signatures

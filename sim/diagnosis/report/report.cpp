@@ -162,6 +162,7 @@ nlohmann::json EffectsJson(const std::vector<AddedEffect>& list) {
                        {"chi2_dof_after", Num(e.chi2_dof_after)},
                        {"delta_bic", Num(e.delta_bic)},
                        {"mismatch_removed", Num(e.mismatch_removed)},
+                       {"described_gain", Num(e.described_gain)},
                        {"explanation", e.explanation},
                        {"setting", e.setting},
                        {"ambiguous_with", e.ambiguous_with}});
@@ -377,6 +378,10 @@ std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures) 
   for (const AddedEffect& e : named) {
     m << "- **" << e.name << "**: " << e.explanation << "; removes "
       << F(100 * e.mismatch_removed, 3) << " % of the nominal model's mismatch.";
+    if (e.described_gain > 0)
+      m << " Found beside the description of what is left: with it the described score (held-out "
+           "chi^2 plus ln M per parameter, each model with its own signatures) falls by "
+        << F(e.described_gain, 3) << ".";
     if (!e.ambiguous_with.empty()) {
       m << " Ambiguous: ";
       for (size_t k = 0; k < e.ambiguous_with.size(); ++k)

@@ -181,8 +181,14 @@ void Judge(const Data& d, const std::vector<Channels>& model, const DiagnosisOpt
       double removed = 0;
       for (const AddedEffect& e : out.effects)
         if (!e.with_previous) removed += e.mismatch_removed;  // a combination once
-      v << ": found, removing " << Fmt(100 * removed, 3)
-        << " % of the mismatch. The remainder is not explained by the library: ";
+      v << ": found, removing " << Fmt(100 * removed, 3) << " % of the mismatch.";
+      for (const AddedEffect& e : out.effects)
+        if (e.described_gain > 0)
+          v << " " << e.name << " removes " << Fmt(100 * e.mismatch_removed, 2)
+            << " % of it and is found beside the description of what is left (the described score "
+               "falls by "
+            << Fmt(e.described_gain, 3) << " with it).";
+      v << " The remainder is not explained by the library: ";
     } else {
       v << "Nothing in the library explains the recording: ";
     }

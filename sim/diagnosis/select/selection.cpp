@@ -13,21 +13,7 @@
 #include "sim/diagnosis/select/state.h"
 
 namespace quadsun::diagnosis {
-namespace {
 
-// Screening on a subsample: a recording of more than DiagnosisOptions::screen_above_samples
-// samples (default 8000) has each round's
-// candidates fitted first on kPolicy.screen_samples of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
-// direction cells — none chosen for its own residual), the current model refitted there too, and
-// judged by the delta BIC there (nested fits on the same samples). Fitted on every sample: the
-// candidates with a positive delta BIC on the subsample, the best first, at most kPolicy.contenders.
-// The others are reported with the subsample's delta BIC (screened_on: on the subsample's scale,
-// not the recording's). An effect too weak to show on the subsample is missed: the price of a
-// cost that grows with the data only through the contenders' fits and the fixed stages.
-// Truthless with direction paths, half the subsample is whole passes (WholePasses: the coarse
-// samples placed through their pass's fine samples, as on every sample).
-
-// Whether candidate e is tried in a round now.
 bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
   const SensorConfig& nom = ctx.Nominal();
   if (std::find(s.active.begin(), s.active.end(), &e) != s.active.end()) return false;
@@ -45,9 +31,6 @@ bool Eligible(const Context& ctx, const State& s, const Candidate& e) {
   }
   return true;
 }
-
-}  // namespace
-
 std::string NotTriedReason(const Context& ctx, const Candidate& e) {
   if (std::string why = NotOnAPsd(ctx.Nominal(), e); !why.empty()) return why;
   return e.not_tried ? e.not_tried(ctx.Nominal(), ctx.facts) : std::string();
@@ -93,6 +76,18 @@ std::string Implausible(const Context& ctx, const Problem& p, const FitOutcome& 
 }
 
 namespace {
+
+// Screening on a subsample: a recording of more than DiagnosisOptions::screen_above_samples
+// samples (default 8000) has each round's
+// candidates fitted first on kPolicy.screen_samples of them (ScreeningSamples: evenly spaced, the brightest, the field's edge, the worst-fitted
+// direction cells — none chosen for its own residual), the current model refitted there too, and
+// judged by the delta BIC there (nested fits on the same samples). Fitted on every sample: the
+// candidates with a positive delta BIC on the subsample, the best first, at most kPolicy.contenders.
+// The others are reported with the subsample's delta BIC (screened_on: on the subsample's scale,
+// not the recording's). An effect too weak to show on the subsample is missed: the price of a
+// cost that grows with the data only through the contenders' fits and the fixed stages.
+// Truthless with direction paths, half the subsample is whole passes (WholePasses: the coarse
+// samples placed through their pass's fine samples, as on every sample).
 
 // The round's screening subsample and the current model refitted on it.
 struct Screen {
@@ -216,13 +211,15 @@ bool NameFromTrials(const Context& ctx, State& s, std::vector<Trial>& trials,
     const Trial& t = trials[i];
     const double removed = Removed(s.cur.chi2, t.f.chi2, Excess(s.cur));
     std::string why = Implausible(ctx, t.p, t.f, s.cur.v.size(), *t.e);
-    if (why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction)
+    const bool immaterial =
+        why.empty() && ExcessDetectable(s.cur) && removed < opt.material_fraction;
+    if (immaterial)
       why = RemovesOnly(removed, "(delta BIC " + Fmt(scores[i].delta_bic, 3) + " on " +
                                      std::to_string(s.d.M) + " residuals)");
     if (why.empty())
       ok.push_back(i);
     else
-      NoteRejected(s, scores[i], why, Removed(s.cur.chi2, t.f.chi2, baseline_excess));
+      NoteRejected(s, scores[i], why, Removed(s.cur.chi2, t.f.chi2, baseline_excess), immaterial);
   }
   const double named_bic = ok.empty() ? -1e300 : scores[ok[0]].delta_bic;
   for (RejectedCandidate& r : s.rejected)

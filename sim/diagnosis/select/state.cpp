@@ -86,10 +86,11 @@ void UpdatePath(State& s) {
   s.Refit();
 }
 
-void NoteRejected(State& s, const CandidateScore& sc, const std::string& reason, double removed) {
+void NoteRejected(State& s, const CandidateScore& sc, const std::string& reason, double removed,
+                  bool immaterial) {
   for (const RejectedCandidate& r : s.rejected)
     if (r.name == sc.name) return;
-  s.rejected.push_back({sc.name, reason, sc.delta_bic, removed, false, sc.params});
+  s.rejected.push_back({sc.name, reason, sc.delta_bic, removed, false, immaterial, sc.params});
 }
 
 }  // namespace quadsun::diagnosis

@@ -145,13 +145,18 @@ void UpdatePath(State& s);
 
 // Why candidate e cannot be tried on this recording at all (empty when it can).
 std::string NotTriedReason(const Context& ctx, const Candidate& e);
+// Whether candidate e can be added to the state's model now (not active, not excluded by what
+// is, tried in this mode, what it needs present).
+bool Eligible(const Context& ctx, const State& s, const Candidate& e);
 // Why the fitted candidate e (first parameter at `first` in p) cannot be named as found: a
 // parameter outside its plausible range or on its search bound, or the row's own check on the
 // whole effect (empty when it can).
 std::string Implausible(const Context& ctx, const Problem& p, const FitOutcome& f, size_t first,
                         const Candidate& e);
 // Records a candidate the data favour but that is not named (the first reason per candidate).
-void NoteRejected(State& s, const CandidateScore& sc, const std::string& reason, double removed);
+// `immaterial`: set aside for removing too small a share of the mismatch (RejectedCandidate).
+void NoteRejected(State& s, const CandidateScore& sc, const std::string& reason, double removed,
+                  bool immaterial = false);
 
 // The wiring step (sim/diagnosis/select/wiring.cpp): true when a wiring fault was put in the model.
 bool WiringStep(const Context& ctx, State& s, double baseline_excess);

@@ -16,12 +16,24 @@ std::vector<double> SampleChi2(const Data& d, const std::vector<Channels>& V) {
 
 }  // namespace
 
+std::vector<Channels> LightResponse(const Data& d, const SensorConfig& model, const Nuisance& q) {
+  constexpr double kStep = 1e-4;
+  SensorConfig brighter = model;
+  brighter.irradiance.G_V *= 1 + kStep;
+  const std::vector<Channels> m = ExpectedValuesAt(d, model, q),
+                              b = ExpectedValuesAt(d, brighter, q);
+  std::vector<Channels> light(m.size());
+  for (size_t k = 0; k < m.size(); ++k)
+    for (int i = 0; i < 4; ++i) light[k][i] = (b[k][i] - m[k][i]) / kStep;
+  return light;
+}
+
 Resolve MakeResolve(const Data& d, const SensorConfig& model, const SignatureData& like) {
   return [&d, model, like](const std::vector<Signature>& sigs, int without,
                            const SignatureData& from) -> std::optional<SignatureData> {
     SensorConfig with = model;
     if (!sigs.empty()) {
-      with.electronics.empirical = EmpiricalEffect(sigs);
+      with = WithSignatures(model, sigs);
       if (EmpiricalUsesRate(with.electronics.empirical)) return std::nullopt;
     }
     Nuisance start(from.tan.size());
@@ -55,6 +67,7 @@ Resolve MakeResolve(const Data& d, const SensorConfig& model, const SignatureDat
     out.tan.resize(q.size());
     for (size_t k = 0; k < q.size(); ++k) out.tan[k] = {q[k][0], q[k][1]};
     out.direction_jacobian = DirectionJacobians(d, with, q);
+    out.light = LightResponse(d, model, q);
     return out;
   };
 }

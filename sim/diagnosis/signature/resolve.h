@@ -18,4 +18,8 @@ namespace quadsun::diagnosis {
 // solves have no time series to take rates along). d must outlive the Resolve.
 Resolve MakeResolve(const Data& d, const SensorConfig& model, const SignatureData& like);
 
+// SignatureData::light of data d under `model` at directions q: G dm/dG per entry, by a forward
+// difference of 10^-4 in G (the model's expected values, ADC expectation included).
+std::vector<Channels> LightResponse(const Data& d, const SensorConfig& model, const Nuisance& q);
+
 }  // namespace quadsun::diagnosis

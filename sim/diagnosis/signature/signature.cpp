@@ -28,6 +28,19 @@ constexpr size_t kMinRuns = 2 * kFolds, kMinRunLength = 4;
 // Tiles per axis of the direction field (2-D), bands along a line (1-D), spans of the order.
 constexpr int kTiles2 = 8, kBands = 20;
 
+// Whether a function of variable v reads the modelled signals (so a change of G moves its x).
+bool ReadsTheModel(SignatureVariable v) {
+  return v == SignatureVariable::kLevel || v == SignatureVariable::kOtherChannel ||
+         v == SignatureVariable::kRate;
+}
+
+// The common gain's column at entry (k, i) of a function of variable v: the light's part of the
+// model (SignatureData::light); m - V_0 for a function that reads the modelled signals, whose
+// gain stays a term after them (WithSignatures).
+double Light(const SignatureData& d, SignatureVariable v, size_t k, int i) {
+  return d.light.empty() || ReadsTheModel(v) ? d.model[k][i] - d.reference_V : d.light[k][i];
+}
+
 double MinGain(double M) {
   return kPolicy.min_gain_base + kPolicy.min_gain_per_root_entry * std::sqrt(M);
 }
@@ -215,10 +228,11 @@ struct Trial {
   int Functions() const { return common || channel >= 0 ? 1 : 4; }
   bool InScope(int i) const { return channel < 0 || i == channel; }
   int Function(int i) const { return common || channel >= 0 ? 0 : i; }
-  // The common gain is fitted with a one-channel function only: the channels outside it anchor
-  // the gain. With every channel in scope it has no anchor (each channel's function can take any
-  // part of it, a direction or level function each a whole), and the library fitted G there.
-  bool FitsGain() const { return channel >= 0; }
+  // The common gain is fitted with a one-channel function, which the channels outside it anchor,
+  // and with an additive function common to all, which is the same on every channel at a sample
+  // where their light is not. With each channel its own function it has no anchor (each can take
+  // any part of it), nor with a common multiplicative one (a constant function is a gain).
+  bool FitsGain() const { return channel >= 0 || (common && form == SignatureForm::kAdditive); }
 };
 
 // Fitted coefficients of a trial (its functions' and the common gain when fitted).
@@ -316,7 +330,7 @@ NormalEquations Accumulations(const Prepared& p, const Trial& t, const std::vect
     const int fold = folds[k];
     for (int i = 0; i < 4; ++i) {
       if (!d.use[4 * k + i]) continue;
-      const double m = t.FitsGain() ? d.model[k][i] - d.reference_V : 0.0, e = r[4 * k + i];
+      const double m = t.FitsGain() ? Light(d, t.variable, k, i) : 0.0, e = r[4 * k + i];
       n.g[fold] += m * m;
       n.h[fold] += m * e;
       if (!t.InScope(i)) continue;
@@ -437,7 +451,7 @@ void DesignOf(const Prepared& p, const Trial& t, const Signature* fit, size_t k,
   if (direction) shared = Row(p, additive, fit, k, 0);
   for (int i = 0; i < 4; ++i) {
     if (!d.use[4 * k + i]) continue;
-    if (gain >= 0) B(i, col(gain)) += d.model[k][i] - d.reference_V;
+    if (gain >= 0) B(i, col(gain)) += Light(d, t.variable, k, i);
     if (!t.InScope(i)) continue;
     SparseRow row = direction ? shared : Row(p, t, fit, k, i);
     if (direction && t.form == SignatureForm::kMultiplicative)
@@ -583,7 +597,7 @@ double Value(const Prepared& p, const Signature& s, size_t k, int i) {
 // The signature's value at entry (k, i) as the forward model adds it: the common gain's
 // scale (m - V_0) plus its function (0 off its channels).
 double FullValue(const Prepared& p, const Signature& s, size_t k, int i) {
-  return s.scale * (p.d->model[k][i] - p.d->reference_V) + Value(p, s, k, i);
+  return s.scale * Light(*p.d, s.variable, k, i) + Value(p, s, k, i);
 }
 
 // The signature's values at every entry: scale (m - V_0) plus its function on its channels, each
@@ -744,7 +758,8 @@ std::string Words(const Signature& s, const Prepared& p) {
     double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0, lo = 1e300, hi = -1e300;
     for (size_t k = 0; k < p.N; ++k) {
       if (!d.use[4 * k + i]) continue;
-      const double x = d.model[k][i], y = x + s.scale * (x - d.reference_V) + Value(p, s, k, i);
+      const double x = d.model[k][i],
+                   y = x + s.scale * Light(d, s.variable, k, i) + Value(p, s, k, i);
       sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
@@ -842,6 +857,17 @@ EmpiricalParams EmpiricalEffect(const std::vector<Signature>& signatures) {
   return e;
 }
 
+SensorConfig WithSignatures(const SensorConfig& model, const std::vector<Signature>& signatures) {
+  SensorConfig c = model;
+  c.electronics.empirical = EmpiricalEffect(signatures);
+  if (std::none_of(signatures.begin(), signatures.end(),
+                   [](const Signature& g) { return ReadsTheModel(g.variable); })) {
+    c.irradiance.G_V *= 1 + c.electronics.empirical.scale;
+    c.electronics.empirical.scale = 0;
+  }
+  return c;
+}
+
 const char* BlocksName(ValidationBlocks b) {
   switch (b) {
     case ValidationBlocks::kLines:
@@ -853,6 +879,19 @@ const char* BlocksName(ValidationBlocks b) {
   }
   return "";
 }
+
+namespace {
+
+// Removes signature s from the residuals r: its values, projected when the directions are solved.
+void Subtract(const Prepared& p, const Signature& s, std::vector<double>& r) {
+  const SignatureData& d = *p.d;
+  const std::vector<Channels> projected = p.Projected() ? Values(p, s) : std::vector<Channels>();
+  for (size_t k = 0; k < p.N; ++k)
+    for (int i = 0; i < 4; ++i)
+      if (d.use[4 * k + i]) r[4 * k + i] -= p.Projected() ? projected[k][i] : FullValue(p, s, k, i);
+}
+
+}  // namespace
 
 std::vector<Signature> FindSignatures(const SignatureData& d) {
   std::vector<Signature> out;
@@ -925,22 +964,17 @@ std::vector<Signature> FindSignatures(const SignatureData& d) {
     interleaved -= s.gain_interleaved;
     s.chi2_dof_held_out_after_interleaved = interleaved / dof;
     s.held_out_removed_interleaved = share(s.gain_interleaved);
-    // What it leaves (its values, projected when the directions are solved) and its size (its
-    // function's values, as the forward model's empirical effect gives them).
-    const std::vector<Channels> projected = p.Projected() ? Values(p, s) : std::vector<Channels>();
+    // What it leaves, and its size (its function's values, as the forward model's empirical
+    // effect gives them).
+    Subtract(p, s, r);
     double ss = 0, n = 0, ss_channel[4] = {0, 0, 0, 0}, n_channel[4] = {0, 0, 0, 0};
     for (size_t k = 0; k < p.N; ++k)
       for (int i = 0; i < 4; ++i) {
         if (!d.use[4 * k + i]) continue;
-        if (p.Projected())
-          r[4 * k + i] -= projected[k][i];
-        else
-          r[4 * k + i] -= s.scale * (d.model[k][i] - d.reference_V);
         if (std::find(s.channels.begin(), s.channels.end(), i) == s.channels.end()) continue;
         const double v = Value(p, s, k, i);
         ss += v * v, ++n;
         ss_channel[i] += v * v, ++n_channel[i];
-        if (!p.Projected()) r[4 * k + i] -= v;
       }
     s.size_V = n > 0 ? std::sqrt(ss / n) : 0;
     for (int i = 0; i < 4; ++i)

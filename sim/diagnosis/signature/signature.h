@@ -18,10 +18,13 @@
 // f is a cubic B-spline (models/empirical.h, CubicBsplineBasis: the forward model evaluates the
 // same) with nb coefficients on uniform knots over the range of x (direction: the
 // tensor product of two, nb per axis), fitted by least squares with a light second-difference
-// penalty; a one-channel f together with one common relative gain a (r_ki += a m_ki on every
-// entry: the G the library fitted was pulled by the mismatch itself, so a dead channel would
-// otherwise read as every channel's fault; with every channel in scope the gain has no anchor
-// and is not fitted). The complexity and the winner (variable, form, scope) are chosen by K-fold
+// penalty; a one-channel f, or an additive f common to all channels, together with one common
+// relative gain a (r_ki += a L_ki on every entry, L_ki = G dm_ki/dG the light's part of the model,
+// SignatureData::light -- 0 on a saturated entry -- or m_ki - V_0 for a function of a modelled
+// signal: the G the library fitted was pulled by the mismatch itself, so a dead channel would
+// otherwise read as every channel's fault, and a glint beside saturation as each channel's own;
+// with each channel its own f, or a common multiplicative one, the gain has no anchor and is not
+// fitted). The complexity and the winner (variable, form, scope) are chosen by K-fold
 // cross-validation, never by the in-sample chi^2, on held-out blocks that are whole regions of the
 // recording (ValidationBlocks, chosen from its shape): whole scan lines or passes dealt round-robin
 // when the samples form such runs, else contiguous tiles of the direction field (bands along a
@@ -82,6 +85,9 @@ struct SignatureData {
   // V_0: the inverted output's reference [V] (0 without one); a multiplicative form and the
   // common gain scale m - V_0, the part of the model that follows the light.
   double reference_V = 0;
+  // Per sample, the model's change for a relative change of the light, G dm/dG [V] (the common
+  // gain's column: on a saturated entry 0, on a dark offset's part 0); empty: m - V_0.
+  std::vector<Channels> light;
   // Degrees of freedom of the model's fit (used entries less its parameters): the held-out
   // figures' denominator, as the report's chi^2/dof; 0: the used entries.
   double dof = 0;
@@ -106,9 +112,9 @@ struct Signature {
   double lo = 0, hi = 0;              // range of x (direction: alpha_x's tan)
   double lo2 = 0, hi2 = 0;            // direction: alpha_y's tan
   std::vector<Eigen::VectorXd> coef;  // per function (one when common)
-  // The common relative gain fitted with a one-channel function on every used entry, in its
-  // channel or not: the residual model is scale * m_ki + f(x_ki) (the baseline's G was fitted
-  // against the mismatch); 0 for a signature on every channel.
+  // The common relative gain fitted with a one-channel or a common additive function on every
+  // used entry, in its channel or not: the residual model is scale * L_ki + f(x_ki) (the
+  // baseline's G was fitted against the mismatch); 0 for each channel's own functions.
   double scale = 0;
   // Held-out figures on the report's scale: chi^2 / dof before and after (a second signature's
   // before is the first's after) and the share of the model's excess chi^2 over its dof that it
@@ -158,6 +164,15 @@ std::vector<Channels> SignatureValues(const Signature& s, const SignatureData& d
 // where the model alone solved them).
 std::vector<Channels> DescribedValues(const std::vector<Signature>& signatures,
                                       const SignatureData& data);
+
+// `model` with the signatures in it: their functions as its empirical effect and their common
+// gain as its G, G (1 + scale) -- the light's change, as the search fitted it (SignatureData::
+// light), not a term after saturation. When one of them is a function of a modelled signal
+// (level, other_channel, rate: a change of G would move its x) the gain stays the empirical
+// effect's `scale` term, m - V_0 after the model, as that one's search fitted it.
+// (A direction or time function's gain beside such a one is then applied the same way, exact
+// where the model is linear in G.)
+SensorConfig WithSignatures(const SensorConfig& model, const std::vector<Signature>& signatures);
 
 // The signatures (one or two, best first) as the forward model's empirical effect, switched on
 // (models/empirical.h): what diagnose writes into fitted.toml.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <numbers>
 #include <random>
 
 #include "models/optics.h"
@@ -143,6 +144,63 @@ TEST(Honesty, DecisiveLibraryEffectIsFoundAndTheRemainderDescribed) {
   ASSERT_FALSE(d.signatures.empty()) << d.verdict;
   EXPECT_EQ(d.signatures[0].variable, "direction") << d.signatures[0].text;
   EXPECT_EQ(d.signatures[0].channels, "ABCD") << d.signatures[0].text;
+}
+
+// Materiality against what the description leaves (issue 35, item 3). The paper's in-orbit case
+// (saturation at 1.2 V, 8 % crosstalk; scenarios/diagnosis/orbit.toml, 930 samples) with a glint
+// added to the recorded values: 15 mV on every channel within ~1.5 deg of one direction of the
+// pass. The glint dominates what saturation leaves, so crosstalk removes under a tenth of the
+// mismatch and the selection sets it aside while effects that bend to the glint are named; beside
+// the description of what each model leaves, crosstalk earns its place and they do not. Without
+// crosstalk planted, the same glint adds nothing to saturation.
+void AddGlint(Recording& r, double amp_V, double at_x_deg, double at_y_deg, double width_deg) {
+  const double ux = std::tan(at_x_deg * std::numbers::pi / 180),
+               uy = std::tan(at_y_deg * std::numbers::pi / 180),
+               w = std::tan(width_deg * std::numbers::pi / 180);
+  for (size_t k = 0; k < r.signals.size(); ++k) {
+    const Eigen::Vector3d& s = r.sun[k];
+    const double du = s.x() / s.z() - ux, dv = s.y() / s.z() - uy;
+    for (double& v : r.signals[k]) v += amp_V * std::exp(-(du * du + dv * dv) / (2 * w * w));
+  }
+}
+
+TEST(Honesty, CrosstalkBesideADominantGlintIsFoundAndTheGlintDescribed) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.2;
+  Recording r = Record(truth);
+  AddGlint(r, 0.015, -4, -6, 1.5);
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("crosstalk beside a glint: %s\n", d.verdict.c_str());
+  EXPECT_FALSE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  EXPECT_EQ(d.effects[1].name, "crosstalk");
+  EXPECT_GT(d.effects[1].described_gain, 10) << d.verdict;
+  EXPECT_LT(d.effects[1].mismatch_removed, 0.1) << d.verdict;  // immaterial to the selection
+  ExpectRecovered(d.effects[0], truth);
+  ExpectRecovered(d.effects[1], truth);
+  EXPECT_TRUE(d.partial.empty()) << d.verdict;
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  EXPECT_EQ(d.signatures[0].variable, "direction") << d.signatures[0].text;
+  EXPECT_EQ(d.signatures[0].channels, "ABCD") << d.signatures[0].text;
+  EXPECT_TRUE(d.signatures[0].common) << d.signatures[0].text;
+}
+
+TEST(Honesty, AGlintBesideSaturationAloneAddsNoLibraryEffect) {
+  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
+  Scenario truth = ConcealEffects(nominal, {"saturation"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.2;
+  Recording r = Record(truth);
+  AddGlint(r, 0.015, -4, -6, 1.5);
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("saturation beside a glint: %s\n", d.verdict.c_str());
+  EXPECT_FALSE(d.explained) << d.verdict;
+  ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  ExpectRecovered(d.effects[0], truth);
+  ASSERT_FALSE(d.signatures.empty()) << d.verdict;
+  EXPECT_EQ(d.signatures[0].variable, "direction") << d.signatures[0].text;
 }
 
 // What is not explained is still modelled: fitted.toml carries the signatures as its empirical

@@ -84,8 +84,14 @@ void ExpectFound(const std::vector<Signature>& sigs, SignatureVariable v,
   for (size_t k = 0; k < d.y.size(); ++k)
     for (int i : s.channels) ss += std::pow(d.y[k][i] - d.model[k][i], 2), ++n;
   EXPECT_LE(s.size_V, 1.05 * std::sqrt(ss / n)) << s.text;
-  if (s.channels.size() > 1) {
+  // Each channel its own function: no common gain (any channel's function could take it). A
+  // common additive function anchors one (its value is the same on every channel at a sample, the
+  // light is not): fitted, and near 0 on these recordings, whose G is right.
+  if (s.channels.size() > 1 && !s.common) {
     EXPECT_EQ(s.scale, 0.0) << s.text;
+  }
+  if (s.common) {
+    EXPECT_LT(std::abs(s.scale), 1e-3) << s.text;
   }
   std::printf("%s\n", s.text.c_str());
 }
