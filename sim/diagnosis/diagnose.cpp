@@ -510,23 +510,24 @@ DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
   return set.score;
 }
 
-// Materiality against what the description leaves (docs/diagnosis_signatures.md, "Beside the
-// description"). The selection sets a candidate aside when it removes under material_fraction
-// of the current mismatch, and names whatever removes most; where a cause outside the library
-// dominates, the effects that bend to absorb part of it are named (partial: they remove little of
-// the mismatch) and a real library effect beside it is set aside (crosstalk beside a glint).
-// So, from the decisive effects' model (`found`, refitted alone: Restricted), effects are added
-// again one at a time as the selection adds them, but scored with the description of what each
-// model leaves: its own signatures found on its residuals, the described score (DescribedTotal:
-// held-out chi^2 plus ln M per parameter, the signatures' included) compared like with like. The
-// candidates: the named effects not found and those the selection set aside as immaterial (and
-// plausible), the kPolicy.beside_candidates best by the gain a Gauss-Newton step from the model
-// predicts; the one whose described score falls most, by more than the significance, is added.
-// One that only bent to the dominant cause gains nothing once a description holds that cause.
-// A named effect so added is marked (AddedEffect::described_gain); a candidate set aside is put
-// into the final model, fitted there from its value beside the description. Returns whether the
-// final model changed; `decisive` receives the last model's described score (that of the
-// decisive effects and those added).
+// Materiality against what the description leaves (docs/diagnosis_signatures.md, "Materiality
+// beside the description"). The selection sets a candidate aside when it removes under
+// material_fraction of the current mismatch, and names whatever removes most; where a cause
+// outside the library dominates, the effects that bend to absorb part of it are named (partial:
+// they remove little of the mismatch) and a real library effect beside it is set aside (crosstalk
+// beside a glint). So, from the decisive effects' model (`found`, refitted alone: Restricted),
+// effects are added again one at a time as the selection
+// adds them, but scored with the description of what each model leaves: its own signatures found
+// on its residuals, the described score (DescribedTotal: held-out chi^2 plus ln M per parameter,
+// the signatures' included) compared like with like. The candidates: the named effects not found
+// and those the selection set aside as immaterial (and plausible), the kPolicy.beside_candidates
+// best by the gain a Gauss-Newton step from the model predicts; the one whose described score
+// falls most is added, by more than the significance and the signature search's own spread
+// (25 + 2 sqrt(M)). One that only bent to the dominant cause gains nothing once a description
+// holds that cause. An effect so added is marked (AddedEffect::described_gain); if any is, the
+// final model becomes the decisive effects and those added, and the named effects left out are
+// set aside as not needed beside the description. Returns whether the final model changed;
+// `decisive` receives the last model's described score.
 bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bool>& found,
                               double baseline_excess, DescribedScore& decisive) {
   std::optional<State> u = Restricted(ctx, s, found);
@@ -579,7 +580,12 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
     if (tried.size() > size_t(kPolicy.beside_candidates)) tried.resize(kPolicy.beside_candidates);
     std::optional<State> best;
     DescribedScore best_score;
-    double best_gain = ctx.opt->significance_bic;
+    // Above the significance and the spread of the signature search's own choice among near-equal
+    // descriptions (kPolicy.min_gain_*: the best of its few hundred trials on noise alone stays
+    // under it), which the two described scores each carry.
+    double best_gain =
+        std::max(ctx.opt->significance_bic,
+                 kPolicy.min_gain_base + kPolicy.min_gain_per_root_entry * std::sqrt(M));
     const Candidate* best_e = nullptr;
     for (const Tried& c : tried) {
       ctx.Say("beside the description: " + std::string(c.e->name), s.d.y.size());
@@ -714,8 +720,12 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   in.final_described = final_set.score;
   in.nominal_described = nominal_set.score;
   Classification c = Classify(in);
-  if (c.tier == Tier::kFound && final_set.score.any) {
-    // Materiality beside the description: what earns its place there is found too.
+  if (c.tier == Tier::kFound && final_set.score.any && !s.d.truthless) {
+    // Materiality beside the description: what earns its place there beside the decisive
+    // effects is found too. Not from the nominal model when none is decisive (an inverted output
+    // without its wiring row, which no description models, had saturation and crosstalk earn
+    // places), nor without attitude (a glint beside saturation and crosstalk had gain_mismatch
+    // earn one): docs/diagnosis_signatures.md.
     const double baseline_excess = std::max(0.0, (out.baseline.chi2_dof - 1) * out.baseline.dof);
     DescribedScore decisive;
     if (EarnBesideTheDescription(ctx, s, c.found, baseline_excess, decisive)) {

@@ -58,7 +58,7 @@ struct DiagnosisPolicy {
   // Beside the description (diagnose.cpp, EarnBesideTheDescription): each step tries at most this
   // many candidates (the named effects not found, those set aside as immaterial), the best by the
   // gain a Gauss-Newton step predicts, each with its own signatures found on what it leaves.
-  int beside_candidates = 3;
+  int beside_candidates = 4;
 
   // --- Classification and words (report/) ---
   // A named effect that removes at least this share of the mismatch is found, whatever a free
