@@ -43,6 +43,31 @@ TEST(Classify, EffectsAfterADecisiveOneAreFoundWhenTheyBeatItsDescription) {
   EXPECT_EQ(c.found, (std::vector<bool>{true, false}));
 }
 
+// An effect found beside the description (crosstalk beside a dominating glint: 0.5 % of the
+// mismatch, described_gain > 0) is found as a decisive one is, although the decisive effect's
+// model and its own description score better than the final's; without the mark it is partial.
+TEST(Classify, AnEffectEarnedBesideTheDescriptionIsFound) {
+  ClassifyInputs in;
+  in.entries = kM;
+  in.mismatch_removed = {0.986, 0.005};
+  in.earned = {false, true};
+  in.final_described = {true, 5.0e4, 1 + 1 + 1 + 144};
+  in.decisive_described = {true, 4.0e4, 1 + 1 + 36};
+  Classification c = Classify(in);
+  EXPECT_EQ(c.tier, Tier::kFound);
+  EXPECT_EQ(c.found, (std::vector<bool>{true, true}));
+  in.earned = {false, false};
+  c = Classify(in);
+  EXPECT_EQ(c.found, (std::vector<bool>{true, false}));
+  // Earned without a decisive effect: found, and the tier is found.
+  in.mismatch_removed = {0.3};
+  in.earned = {true};
+  in.decisive_described = {};
+  c = Classify(in);
+  EXPECT_EQ(c.tier, Tier::kFound);
+  EXPECT_EQ(c.found, (std::vector<bool>{true}));
+}
+
 // Partial fits (30 % and 20 %) that a description of the nominal residual models better, like with
 // like and after the parameter margin: the description replaces them.
 TEST(Classify, DescriptionReplacesPartialFitsItBeats) {
