@@ -438,6 +438,14 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
   const Fitted f = FitAndAssess(q);
   if (!(f.chi2 < t.cur.chi2)) return false;
   const size_t n = t.cur.v.size();
+  // An effect's parameter the description can stand in for (a common additive function's constant
+  // part and the dark offsets) has no value of its own in the joint fit: it wanders along the
+  // shared direction (on a saturated ground path with a glint, sigma x 3e5, the offsets to -0.36 V
+  // and U_sat from 1.35 to 0.99 V). Such a fit is not kept. G is not checked: a multiplicative
+  // description shares it by design (on the PSD turntable twin its sigma grew x 2.6e4 beside the
+  // lamp's drift while the effects' fell).
+  for (size_t j = 1; j < n; ++j)
+    if (!(f.sigma[j] <= kPolicy.joint_sigma_ratio * t.cur.sigma[j])) return false;
   t.cur.v.assign(f.v.begin(), f.v.begin() + long(n));
   t.cur.sigma.assign(f.sigma.begin(), f.sigma.begin() + long(n));
   if (f.cov.rows() >= long(n)) t.cur.cov = f.cov.topLeftCorner(long(n), long(n));

@@ -55,6 +55,10 @@ struct DiagnosisPolicy {
   // for signatures of at most joint_max_coefficients coefficients.
   int joint_rounds = 3;
   int joint_max_coefficients = 40;
+  // ... and not kept when an effect's parameter's sigma there exceeds this many times its own: the
+  // description stands in for it (a degenerate direction the joint fit wanders along; G, which a
+  // multiplicative description shares by design, is not checked).
+  double joint_sigma_ratio = 10;
   // Beside the description (diagnose.cpp, EarnBesideTheDescription): each step tries at most this
   // many candidates (the named effects not found, those set aside as immaterial), the best by the
   // gain a Gauss-Newton step predicts, each with its own signatures found on what it leaves.

@@ -203,6 +203,34 @@ TEST(Honesty, AGlintBesideSaturationAloneAddsNoLibraryEffect) {
   EXPECT_EQ(d.signatures[0].variable, "direction") << d.signatures[0].text;
 }
 
+// The library and a description fitted together must not trade along a direction they share. The
+// paper's ground path (scenarios/horyu4_saturated.toml: 5 deg about X, -20..20 deg about Y) with
+// saturation at 1.35 V and a 10 mV glint within 3 deg of (8, -5.3) deg: a common additive function
+// of the direction and the dark offsets the selection named beside saturation share their constant
+// part, and fitted jointly they wandered along it (offsets -0.36 V, U_sat 0.99 V, the library
+// alone 363 mV off). Such a joint fit is not kept (kPolicy.joint_sigma_ratio).
+TEST(Honesty, AJointFitDoesNotTradeAnEffectForTheDescription) {
+  // (its crosstalk 0, as the truth's: the file's 10 % would be a second difference to find)
+  Scenario nominal = LoadScenario(QUADSUN_SOURCE_DIR "/scenarios/horyu4_saturated.toml",
+                                  {"effects.saturation.enabled=false"});
+  nominal.sensor.electronics.saturation.crosstalk_k = 0;
+  Scenario truth = ConcealEffects(nominal, {"saturation"});
+  truth.sensor.electronics.saturation.U_sat_V = 1.35;
+  Recording r = Record(truth);
+  AddGlint(r, 0.010, 8, -5.3, 3);
+  const Diagnosis d = Diagnose(nominal, r, {});
+  std::printf("saturation and a glint on the ground path: %s\n", d.verdict.c_str());
+  ASSERT_FALSE(d.effects.empty()) << d.verdict;
+  EXPECT_EQ(d.effects[0].name, "saturation");
+  ExpectRecovered(d.effects[0], truth);
+  EXPECT_LT(d.final.rms_V, d.baseline.rms_V) << d.verdict;
+  for (const AddedEffect& e : d.partial)
+    for (const FittedParameter& p : e.params)
+      if (p.key.find("dark_offset") != std::string::npos) {
+        EXPECT_LT(std::abs(p.value), 0.02) << p.key << "; " << d.verdict;
+      }
+}
+
 // What is not explained is still modelled: fitted.toml carries the signatures as its empirical
 // effect, and the forward model run from that file (read back, noise and ADC off) at the
 // recording's sun vectors fits the recording to the noise, where the same model without them does
