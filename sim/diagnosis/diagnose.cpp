@@ -535,25 +535,26 @@ DescribedScore DecisiveDescribed(const Context& ctx, const State& s,
 // holds that cause. An effect so added is marked (AddedEffect::described_gain); if any is, the
 // final model becomes the decisive effects and those added, and the named effects left out are
 // set aside as not needed beside the description. Returns whether the final model changed;
-// `decisive` receives the last model's described score.
+// `described` then holds the final model's signatures (found on it).
 bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bool>& found,
-                              double baseline_excess, DescribedScore& decisive) {
+                              double baseline_excess, SignatureSet& described) {
   std::optional<State> u = Restricted(ctx, s, found);
   if (!u) return false;
   const double M = double(s.d.M);
-  auto described = [&](State& t) {
-    std::vector<Channels> m = ModelValues(t.p, t.cur.v);
-    return Find(ctx, t, m, t.Directions(), t.p.Build(t.cur.v), t.cur.quality.dof).score;
+  auto describe = [&](const State& t) {
+    const std::vector<Channels> m = ModelValues(t.p, t.cur.v);
+    return Find(ctx, t, m, t.Directions(), t.p.Build(t.cur.v), t.cur.quality.dof);
   };
+  auto is_found = [&](size_t i) { return i < found.size() && found[i]; };
   ctx.Say("beside the description: the decisive effects", s.d.y.size());
-  decisive = described(*u);
-  if (!decisive.any) return false;
+  SignatureSet decisive = describe(*u);
+  if (!decisive.score.any) return false;
   std::vector<AddedEffect> earned;
   for (;;) {
     // The candidates, each from u's values and its own fitted ones.
     struct Tried {
       const Candidate* e;
-      std::vector<double> own;  // its parameters' values where it was fitted
+      Problem q;  // u's model with it, from its parameters' values where it was fitted
       double predicted = 0;
     };
     std::vector<Tried> tried;
@@ -567,13 +568,13 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
       Problem q = MakeProblem(u->d, u->base, v[0], act, v, ctx.Nominal());
       q.nuisance = u->cur.nuisance;
       const double gain =
-          u->cur.chi2 - PredictedChi2(q, &q.nuisance) - double(e->params.size()) * std::log(M);
-      if (gain > ctx.opt->significance_bic) tried.push_back({e, std::move(own), gain});
+          u->cur.chi2 - PredictedChi2(q, nullptr) - double(e->params.size()) * std::log(M);
+      if (gain > ctx.opt->significance_bic) tried.push_back({e, std::move(q), gain});
     };
     size_t o = 1;
     for (size_t i = 0; i < s.active.size(); ++i) {
       const size_t np = s.active[i]->params.size();
-      if (!(i < found.size() && found[i]) && !s.active[i]->alternatives)
+      if (!is_found(i) && !s.active[i]->alternatives)
         consider(s.active[i], {s.cur.v.begin() + long(o), s.cur.v.begin() + long(o + np)});
       o += np;
     }
@@ -587,7 +588,7 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
                      [](const Tried& a, const Tried& b) { return a.predicted > b.predicted; });
     if (tried.size() > size_t(kPolicy.beside_candidates)) tried.resize(kPolicy.beside_candidates);
     std::optional<State> best;
-    DescribedScore best_score;
+    SignatureSet best_set;
     // Above the significance and the spread of the signature search's own choice among near-equal
     // descriptions (kPolicy.min_gain_*: the best of its few hundred trials on noise alone stays
     // under it), which the two described scores each carry.
@@ -595,22 +596,18 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
         std::max(ctx.opt->significance_bic,
                  kPolicy.min_gain_base + kPolicy.min_gain_per_root_entry * std::sqrt(M));
     const Candidate* best_e = nullptr;
-    for (const Tried& c : tried) {
+    for (Tried& c : tried) {
       ctx.Say("beside the description: " + std::string(c.e->name), s.d.y.size());
+      Fitted f = FitAndAssess(c.q);
+      if (!f.summary.Converged() || !Implausible(ctx, c.q, f, u->cur.v.size(), *c.e).empty())
+        continue;
       State t = *u;
       t.active.push_back(c.e);
-      std::vector<double> v = u->cur.v;
-      v.insert(v.end(), c.own.begin(), c.own.end());
-      Problem q = MakeProblem(t.d, t.base, v[0], t.active, v, ctx.Nominal());
-      q.nuisance = u->cur.nuisance;
-      Fitted f = FitAndAssess(q);
-      if (!f.summary.Converged() || !Implausible(ctx, q, f, u->cur.v.size(), *c.e).empty())
-        continue;
-      t.Adopt(std::move(q), std::move(f));
-      const DescribedScore sc = described(t);
-      const double gain = DescribedTotal(decisive, M) - DescribedTotal(sc, M);
-      if (sc.any && gain > best_gain)
-        best_gain = gain, best = std::move(t), best_score = sc, best_e = c.e;
+      t.Adopt(std::move(c.q), std::move(f));
+      SignatureSet set = describe(t);
+      const double gain = DescribedTotal(decisive.score, M) - DescribedTotal(set.score, M);
+      if (set.score.any && gain > best_gain)
+        best_gain = gain, best = std::move(t), best_set = std::move(set), best_e = c.e;
     }
     if (!best) break;
     AddedEffect e = MakeAdded(*best_e, best->p, best->cur, u->cur.v.size(), *u,
@@ -619,14 +616,14 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
     NoteFit(*best, "the fit that named " + e.name + " beside the description", best->cur.summary);
     earned.push_back(std::move(e));
     u = std::move(best);
-    decisive = best_score;
+    decisive = std::move(best_set);
   }
   if (earned.empty()) return false;
   // The final model is the decisive effects' and those earned; the named effects that did not earn
   // their place are set aside with their described score.
   std::vector<AddedEffect> effects;
   for (size_t i = 0; i < s.active.size(); ++i)
-    if (i < found.size() && found[i]) effects.push_back(s.effects[i]);
+    if (is_found(i)) effects.push_back(s.effects[i]);
   for (AddedEffect& e : earned) {
     std::erase_if(u->rejected, [&](const RejectedCandidate& r) { return r.name == e.name; });
     for (const std::string& x : FindCandidate(e.name)->excludes) u->excluded.push_back(x);
@@ -634,9 +631,8 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
   }
   for (size_t i = 0; i < s.active.size(); ++i) {
     const AddedEffect& a = s.effects[i];
-    if ((i < found.size() && found[i]) ||
-        std::any_of(effects.begin(), effects.end(),
-                    [&](const AddedEffect& e) { return e.name == a.name; }))
+    if (is_found(i) || std::any_of(effects.begin(), effects.end(),
+                                   [&](const AddedEffect& e) { return e.name == a.name; }))
       continue;
     u->rejected.push_back({a.name,
                            "is not needed beside the description of what is left (it removes " +
@@ -645,6 +641,7 @@ bool EarnBesideTheDescription(const Context& ctx, State& s, const std::vector<bo
   }
   u->effects = std::move(effects);
   s = std::move(*u);
+  described = std::move(decisive);
   return true;
 }
 
@@ -720,10 +717,15 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
   }
   ClassifyInputs in;
   in.fits = fits;
-  for (const AddedEffect& e : out.effects) {
-    in.mismatch_removed.push_back(e.mismatch_removed);
-    in.earned.push_back(e.described_gain > 0);
-  }
+  auto named = [&] {  // the classification's inputs per named effect
+    in.mismatch_removed.clear();
+    in.earned.clear();
+    for (const AddedEffect& e : out.effects) {
+      in.mismatch_removed.push_back(e.mismatch_removed);
+      in.earned.push_back(e.described_gain > 0);
+    }
+  };
+  named();
   in.entries = double(s.d.M);
   in.final_described = final_set.score;
   in.nominal_described = nominal_set.score;
@@ -735,18 +737,11 @@ Diagnosis Diagnose(const Scenario& nominal, const Recording& rec, const Diagnosi
     // places), nor without attitude (a glint beside saturation and crosstalk had gain_mismatch
     // earn one): docs/diagnosis_signatures.md.
     const double baseline_excess = std::max(0.0, (out.baseline.chi2_dof - 1) * out.baseline.dof);
-    DescribedScore decisive;
-    if (EarnBesideTheDescription(ctx, s, c.found, baseline_excess, decisive)) {
+    if (EarnBesideTheDescription(ctx, s, c.found, baseline_excess, final_set)) {
       model = Finish(ctx, s, out);
-      final_set = Find(ctx, s, model, s.Directions(), s.p.Build(s.cur.v), out.final.dof);
       if (RefitWithDescription(ctx, s, final_set, model)) model = Finish(ctx, s, out);
       in.final_described = final_set.score;
-    }
-    in.mismatch_removed.clear();
-    in.earned.clear();
-    for (const AddedEffect& e : out.effects) {
-      in.mismatch_removed.push_back(e.mismatch_removed);
-      in.earned.push_back(e.described_gain > 0);
+      named();
     }
     c = Classify(in);
     if (std::find(c.found.begin(), c.found.end(), false) != c.found.end()) {

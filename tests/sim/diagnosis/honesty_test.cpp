@@ -164,15 +164,23 @@ void AddGlint(Recording& r, double amp_V, double at_x_deg, double at_y_deg, doub
   }
 }
 
-TEST(Honesty, CrosstalkBesideADominantGlintIsFoundAndTheGlintDescribed) {
+// The orbit case with `planted` concealed (saturation at 1.2 V) and the glint above, diagnosed;
+// `truth` receives the true model.
+Diagnosis OrbitBesideAGlint(const char* planted, Scenario& truth) {
   const Scenario nominal = LoadScenario(kScen + "orbit.toml");
-  Scenario truth = ConcealEffects(nominal, {"crosstalk"});
+  truth = ConcealEffects(nominal, {planted});
   truth.sensor.electronics.saturation.U_sat_V = 1.2;
   Recording r = Record(truth);
   AddGlint(r, 0.015, -4, -6, 1.5);
   const Diagnosis d = Diagnose(nominal, r, {});
-  std::printf("crosstalk beside a glint: %s\n", d.verdict.c_str());
+  std::printf("%s beside a glint: %s\n", planted, d.verdict.c_str());
   EXPECT_FALSE(d.explained) << d.verdict;
+  return d;
+}
+
+TEST(Honesty, CrosstalkBesideADominantGlintIsFoundAndTheGlintDescribed) {
+  Scenario truth;
+  const Diagnosis d = OrbitBesideAGlint("crosstalk", truth);
   ASSERT_EQ(d.effects.size(), 2u) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "saturation");
   EXPECT_EQ(d.effects[1].name, "crosstalk");
@@ -188,14 +196,8 @@ TEST(Honesty, CrosstalkBesideADominantGlintIsFoundAndTheGlintDescribed) {
 }
 
 TEST(Honesty, AGlintBesideSaturationAloneAddsNoLibraryEffect) {
-  const Scenario nominal = LoadScenario(kScen + "orbit.toml");
-  Scenario truth = ConcealEffects(nominal, {"saturation"});
-  truth.sensor.electronics.saturation.U_sat_V = 1.2;
-  Recording r = Record(truth);
-  AddGlint(r, 0.015, -4, -6, 1.5);
-  const Diagnosis d = Diagnose(nominal, r, {});
-  std::printf("saturation beside a glint: %s\n", d.verdict.c_str());
-  EXPECT_FALSE(d.explained) << d.verdict;
+  Scenario truth;
+  const Diagnosis d = OrbitBesideAGlint("saturation", truth);
   ASSERT_EQ(d.effects.size(), 1u) << d.verdict;
   EXPECT_EQ(d.effects[0].name, "saturation");
   ExpectRecovered(d.effects[0], truth);
