@@ -303,6 +303,28 @@ std::string CostSection(const Diagnosis& d) {
     m << "| " << c.stage << " | " << (c.samples ? std::to_string(c.samples) : "") << " |\n";
   return m.str();
 }
+
+// A named effect's line of report.md's effects list: its physics, its share, how it was found and
+// what it is ambiguous with.
+std::string EffectLine(const AddedEffect& e) {
+  std::ostringstream m;
+  m << "- **" << e.name << "**: " << e.explanation << "; removes " << F(100 * e.mismatch_removed, 3)
+    << " % of the nominal model's mismatch.";
+  if (e.described_gain > 0)
+    m << " Found beside the description of what is left: with it the described score (held-out "
+         "chi^2 plus ln M per parameter, each model with its own signatures) falls by "
+      << F(e.described_gain, 3) << ".";
+  if (!e.ambiguous_with.empty()) {
+    m << " Ambiguous: ";
+    for (size_t k = 0; k < e.ambiguous_with.size(); ++k)
+      m << (k ? ", " : "") << e.ambiguous_with[k];
+    m << " explain(s) the data almost as well (BIC within the ambiguity margin); the data "
+         "cannot tell them apart, so both are named.";
+  }
+  m << "\n";
+  return m.str();
+}
+
 }  // namespace
 
 std::string DiagnosisCostSummary(const Diagnosis& d, size_t slowest) {
@@ -375,22 +397,7 @@ std::string DiagnosisMarkdown(const Diagnosis& d, const ReportFigures& figures) 
          "the directions included, fitted again: the directions absorb most of its effect, and "
          "there the fit's curvature overstates what the data fix.";
   m << "\n\n";
-  for (const AddedEffect& e : named) {
-    m << "- **" << e.name << "**: " << e.explanation << "; removes "
-      << F(100 * e.mismatch_removed, 3) << " % of the nominal model's mismatch.";
-    if (e.described_gain > 0)
-      m << " Found beside the description of what is left: with it the described score (held-out "
-           "chi^2 plus ln M per parameter, each model with its own signatures) falls by "
-        << F(e.described_gain, 3) << ".";
-    if (!e.ambiguous_with.empty()) {
-      m << " Ambiguous: ";
-      for (size_t k = 0; k < e.ambiguous_with.size(); ++k)
-        m << (k ? ", " : "") << e.ambiguous_with[k];
-      m << " explain(s) the data almost as well (BIC within the ambiguity margin); the data "
-           "cannot tell them apart, so both are named.";
-    }
-    m << "\n";
-  }
+  for (const AddedEffect& e : named) m << EffectLine(e);
   if (!d.rejected.empty()) {
     m << "\nBest library fits, rejected (the data favour them, but they cannot be the cause):\n\n";
     for (const RejectedCandidate& r : d.rejected)
