@@ -126,7 +126,15 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
     lm.parameters.maxfev = options.max_evaluations;
     lm.parameters.ftol = options.ftol;
     lm.parameters.xtol = options.xtol;
-    out.summary.termination = Termination(lm.minimize(x));
+    // Eigen's minimize(), step by step: the relative tolerance each step is judged by is the
+    // larger of ftol and chi2_tolerance over the chi^2 it starts from.
+    Eigen::LevenbergMarquardtSpace::Status status = lm.minimizeInit(x);
+    if (status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters) do {
+        const double chi2 = lm.fnorm * lm.fnorm;
+        lm.parameters.ftol = std::max(options.ftol, chi2 > 0 ? options.chi2_tolerance / chi2 : 0.0);
+        status = lm.minimizeOneStep(x);
+      } while (status == Eigen::LevenbergMarquardtSpace::Running);
+    out.summary.termination = Termination(status);
     out.summary.iterations = static_cast<int>(lm.iter);
     out.summary.evaluations = static_cast<int>(lm.nfev);
     out.summary.jacobians = static_cast<int>(lm.njev);
@@ -233,6 +241,12 @@ int ProfileSigma(const Problem& p, FitOutcome& f, int j, int continuations,
     for (double side : {-1.0, 1.0}) {
       Problem held = StartedAt(p, f);
       held.v0[j] = held.lo[j] = held.hi[j] = std::clamp(f.v[j] + side * s, p.lo[j], p.hi[j]);
+      // The others start where the covariance puts them with j held there (the Gauss-Newton
+      // prediction along the valley).
+      for (int i = 0; i < p.n(); ++i)
+        if (i != j && f.cov(j, j) > 0)
+          held.v0[i] = std::clamp(f.v[i] + f.cov(i, j) / f.cov(j, j) * (held.v0[j] - f.v[j]),
+                                  p.lo[i], p.hi[i]);
       rise += 0.5 * (FitContinued(held, continuations, options).chi2 - f.chi2);
       ++fits;
     }

@@ -22,8 +22,15 @@
 namespace quadsun::diagnosis {
 
 struct FitOptions {
-  int max_evaluations = 60;     // residual evaluations (Jacobians not counted)
-  double ftol = 1e-9;           // relative reduction of chi^2 under which it stops
+  int max_evaluations = 60;  // residual evaluations (Jacobians not counted)
+  double ftol = 1e-9;        // relative reduction of chi^2 under which it stops
+  // ... or the reduction of chi^2 itself, whichever is larger: each step is judged at the relative
+  // tolerance max(ftol, chi2_tolerance / chi^2), chi^2 where the step starts. 1e-3 in chi^2 is
+  // 0.03 sigma in any parameter, far under every decision margin (delta BIC 10); with ftol alone
+  // the fits crawled along valleys for gains of 1e-5 (the 60 000-sample spin without attitude:
+  // an angular_response2 fit on every sample run to its bound took 18.9 s, the whole diagnosis
+  // 64.5 s; with the absolute tolerance 44.1 s, the same verdict).
+  double chi2_tolerance = 1e-3;
   double xtol = 1e-9;           // relative step under which it stops
   double jacobian_step = 1e-6;  // forward difference, in scaled parameters
   // Truthless, every column re-solves the directions, whose convergence error a step of 1e-6
