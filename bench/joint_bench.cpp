@@ -66,6 +66,8 @@ Setup& Get(size_t n) {
   return it->second;
 }
 
+// Fit minimising by variable projection (each evaluation solves every direction), then its
+// covariance from the profiled Jacobian.
 void BM_VarPro(benchmark::State& state) {
   const Setup& s = Get(size_t(state.range(0)));
   double chi2 = 0;
@@ -83,6 +85,17 @@ void BM_Joint(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Joint)->Arg(6000)->Arg(60000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Fit started by the joint solve (FitMinimizer::kJointFirst), finished by variable projection, then
+// the same covariance as BM_VarPro's.
+void BM_Fit(benchmark::State& state) {
+  const Setup& s = Get(size_t(state.range(0)));
+  double chi2 = 0;
+  for (auto _ : state) chi2 = Fit(s.p, {.minimizer = FitMinimizer::kJointFirst}).chi2;
+  state.counters["chi2_per_dof"] = chi2 / s.p.Dof();
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Fit)->Arg(6000)->Arg(60000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

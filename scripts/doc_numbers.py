@@ -341,14 +341,18 @@ STREAM_COMMAND = [
 
 # docs/diagnosis_truthless.md: the truthless fit as one Ceres problem against variable projection.
 JOINT_SPEED = [
-    ("variable projection (`Fit`), 6000 samples", "joint_bench", "BM_VarPro/6000/real_time",
-     "fit", None),
-    ("joint problem, Schur elimination (`SolveJointly`), 6000 samples", "joint_bench",
+    ("`Fit` by variable projection, with its covariance, 6000 samples", "joint_bench",
+     "BM_VarPro/6000/real_time", "fit", None),
+    ("the joint problem alone (`SolveJointly`), 6000 samples", "joint_bench",
      "BM_Joint/6000/real_time", "fit", "BM_VarPro/6000/real_time"),
-    ("variable projection (`Fit`), 60 000 samples", "joint_bench", "BM_VarPro/60000/real_time",
-     "fit", None),
-    ("joint problem, Schur elimination (`SolveJointly`), 60 000 samples", "joint_bench",
+    ("`Fit` started by the joint solve (`kJointFirst`), 6000 samples",
+     "joint_bench", "BM_Fit/6000/real_time", "fit", "BM_VarPro/6000/real_time"),
+    ("`Fit` by variable projection, with its covariance, 60 000 samples", "joint_bench",
+     "BM_VarPro/60000/real_time", "fit", None),
+    ("the joint problem alone (`SolveJointly`), 60 000 samples", "joint_bench",
      "BM_Joint/60000/real_time", "fit", "BM_VarPro/60000/real_time"),
+    ("`Fit` started by the joint solve (`kJointFirst`), 60 000 samples",
+     "joint_bench", "BM_Fit/60000/real_time", "fit", "BM_VarPro/60000/real_time"),
 ]
 
 

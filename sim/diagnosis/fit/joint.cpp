@@ -11,14 +11,15 @@ namespace quadsun::diagnosis {
 namespace {
 
 using Block4 = Eigen::Matrix<double, 4, 1>;
+using Block4x3 = Eigen::Matrix<double, 4, 3>;
 
 // Every sample's residuals and Jacobian blocks at the current point, computed together before
 // Ceres evaluates the residual blocks (which copy theirs from here).
 class Batch : public ceres::EvaluationCallback {
  public:
   Batch(const Problem& p, const JointOptions& o, const std::vector<size_t>& samples,
-        std::vector<Eigen::Vector2d>& q, Eigen::VectorXd& x)
-      : p_(p), o_(o), samples_(samples), q_(q), x_(x) {
+        std::vector<Eigen::Vector3d>& q, Eigen::VectorXd& x)
+      : p_(p), o_(o), samples_(samples), q_(q), x_(x), np_(p.NuisancePerSample()) {
     const size_t m = samples.size();
     r_.resize(m);
     dq_.resize(m);
@@ -33,7 +34,7 @@ class Batch : public ceres::EvaluationCallback {
     }
     if (!jacobians || have_jacobians_) return;
     std::vector<Block4> moved(samples_.size());
-    for (int c = 0; c < 2; ++c) {  // d r_k / d q_k: every sample's direction moved at once
+    for (int c = 0; c < np_; ++c) {  // d r_k / d q_k: every sample's nuisance moved at once
       Residuals(x_, c + 1, o_.direction_step, moved);
       for (size_t j = 0; j < samples_.size(); ++j)
         dq_[j].col(c) = (moved[j] - r_[j]) / o_.direction_step;
@@ -49,7 +50,7 @@ class Batch : public ceres::EvaluationCallback {
   }
 
   const Block4& R(size_t j) const { return r_[j]; }
-  const Eigen::Matrix<double, 4, 2>& Dq(size_t j) const { return dq_[j]; }
+  const Block4x3& Dq(size_t j) const { return dq_[j]; }
   const Eigen::Matrix<double, 4, Eigen::Dynamic>& Dx(size_t j) const { return dx_[j]; }
 
  private:
@@ -68,9 +69,10 @@ class Batch : public ceres::EvaluationCallback {
       std::vector<Conditions> at(m);
       std::vector<Channels> V(m);
       for (size_t a = 0; a < m; ++a) {
-        Eigen::Vector2d q = q_[j0 + a];
+        Eigen::Vector3d q = q_[j0 + a];
         if (moved) q[moved - 1] += h;
         sun[a] = SunFromTan(q[0], q[1]);
+        if (np_ == 3) scale[a] = q[2];
         at[a] = d.at[samples_[j0 + a]];
       }
       NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), m, V.data());
@@ -85,10 +87,11 @@ class Batch : public ceres::EvaluationCallback {
   const Problem& p_;
   const JointOptions& o_;
   const std::vector<size_t>& samples_;
-  std::vector<Eigen::Vector2d>& q_;  // the parameter blocks Ceres moves
+  std::vector<Eigen::Vector3d>& q_;  // the parameter blocks Ceres moves (the first np_ of each)
   Eigen::VectorXd& x_;
+  const int np_;  // nuisance per sample: direction, and the scale with a fitted intensity
   std::vector<Block4> r_;
-  std::vector<Eigen::Matrix<double, 4, 2>> dq_;
+  std::vector<Block4x3> dq_;
   std::vector<Eigen::Matrix<double, 4, Eigen::Dynamic>> dx_;
   bool have_values_ = false, have_jacobians_ = false;
 };
@@ -96,9 +99,9 @@ class Batch : public ceres::EvaluationCallback {
 // Sample j's residual block: 4 residuals over (q_j, x), copied from the batch.
 class SampleCost : public ceres::CostFunction {
  public:
-  SampleCost(const Batch& batch, size_t j, int n) : batch_(batch), j_(j) {
+  SampleCost(const Batch& batch, size_t j, int np, int n) : batch_(batch), j_(j), np_(np) {
     set_num_residuals(4);
-    mutable_parameter_block_sizes()->push_back(2);
+    mutable_parameter_block_sizes()->push_back(np);
     mutable_parameter_block_sizes()->push_back(n);
   }
   bool Evaluate(double const* const* /*parameters: the batch's point*/, double* residuals,
@@ -107,8 +110,9 @@ class SampleCost : public ceres::CostFunction {
     r = batch_.R(j_);
     if (jacobians) {
       if (jacobians[0]) {
-        Eigen::Map<Eigen::Matrix<double, 4, 2, Eigen::RowMajor>> dq(jacobians[0]);
-        dq = batch_.Dq(j_);
+        Eigen::Map<Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>> dq(jacobians[0], 4,
+                                                                                 np_);
+        dq = batch_.Dq(j_).leftCols(np_);
       }
       if (jacobians[1]) {
         const auto& D = batch_.Dx(j_);
@@ -123,6 +127,22 @@ class SampleCost : public ceres::CostFunction {
  private:
   const Batch& batch_;
   size_t j_;
+  int np_;
+};
+
+// Stops the solve when a successful step gains less than `chi2_tolerance` in chi^2 (twice
+// Ceres's cost): the absolute tolerance of Fit (FitOptions::chi2_tolerance).
+class AbsoluteTolerance : public ceres::IterationCallback {
+ public:
+  explicit AbsoluteTolerance(double chi2_tolerance) : tol_(chi2_tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration > 0 && s.step_is_successful && 2 * s.cost_change < tol_)
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double tol_;
 };
 
 }  // namespace
@@ -130,22 +150,22 @@ class SampleCost : public ceres::CostFunction {
 JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuisance& q0,
                          const JointOptions& o) {
   const Data& d = *p.d;
-  if (!d.truthless || d.intensity || d.Placed() > 0)
-    throw std::invalid_argument(
-        "SolveJointly: a truthless problem without fitted intensity or placed coarse samples");
+  if (!d.truthless || d.Placed() > 0)
+    throw std::invalid_argument("SolveJointly: a truthless problem without placed coarse samples");
   if (q0.size() != d.y.size() || x0.size() != p.n())
     throw std::invalid_argument(
         "SolveJointly: one start direction per sample, one x per parameter");
-  // The samples with a used entry: one direction block each.
+  // The samples with a used entry: one nuisance block each.
   std::vector<size_t> samples;
   for (size_t k = 0; k < d.y.size(); ++k)
     if (d.use[4 * k] || d.use[4 * k + 1] || d.use[4 * k + 2] || d.use[4 * k + 3])
       samples.push_back(k);
-  std::vector<Eigen::Vector2d> q(samples.size());
+  const int np = p.NuisancePerSample();
+  std::vector<Eigen::Vector3d> q(samples.size());
   for (size_t j = 0; j < samples.size(); ++j) {
     const Eigen::Vector3d& s = q0[samples[j]];
     q[j] = {std::clamp(s[0], -d.tan_bound, d.tan_bound),
-            std::clamp(s[1], -d.tan_bound, d.tan_bound)};
+            std::clamp(s[1], -d.tan_bound, d.tan_bound), np == 3 ? s[2] : 1.0};
   }
   Eigen::VectorXd x = x0;
 
@@ -156,7 +176,7 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   ceres::Problem problem(po);
   auto order = std::make_shared<ceres::ParameterBlockOrdering>();
   for (size_t j = 0; j < samples.size(); ++j) {
-    problem.AddResidualBlock(new SampleCost(batch, j, p.n()), nullptr, q[j].data(), x.data());
+    problem.AddResidualBlock(new SampleCost(batch, j, np, p.n()), nullptr, q[j].data(), x.data());
     order->AddElementToGroup(q[j].data(), 0);  // eliminated first: the Schur complement's E
     if (std::isfinite(d.tan_bound))
       for (int c = 0; c < 2; ++c) {
@@ -165,7 +185,15 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
       }
   }
   order->AddElementToGroup(x.data(), 1);
+  std::vector<int> held;  // lo = hi: a parameter held (ProfileSigma's sides)
+  for (int i = 0; i < p.n(); ++i)
+    if (p.lo[i] == p.hi[i]) held.push_back(i);
+  if (held.size() == size_t(p.n()))
+    problem.SetParameterBlockConstant(x.data());
+  else if (!held.empty())
+    problem.SetManifold(x.data(), new ceres::SubsetManifold(p.n(), held));
   for (int i = 0; i < p.n(); ++i) {  // v = v0 + scale x within [lo, hi]
+    if (p.lo[i] == p.hi[i]) continue;
     if (std::isfinite(p.lo[i]))
       problem.SetParameterLowerBound(x.data(), i, (p.lo[i] - p.v0[i]) / p.scale[i]);
     if (std::isfinite(p.hi[i]))
@@ -179,7 +207,12 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   so.function_tolerance = o.function_tolerance;
   so.parameter_tolerance = o.parameter_tolerance;
   so.gradient_tolerance = 1e-14;
-  so.num_threads = std::max(1, d.threads);
+  // The reduced system is accumulated on one thread: Ceres's parallel Schur elimination adds the
+  // blocks' contributions in the order the threads reach them, which would make the result depend
+  // on the thread count. The forward model, which is the cost, runs on d.threads (Batch).
+  so.num_threads = 1;
+  AbsoluteTolerance absolute(o.chi2_tolerance);
+  if (o.chi2_tolerance > 0) so.callbacks.push_back(&absolute);
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
@@ -189,10 +222,15 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   out.x = x;
   out.v = p.Natural(x);
   out.directions = q0;
-  for (size_t j = 0; j < samples.size(); ++j) out.directions[samples[j]] = {q[j][0], q[j][1], 1.0};
+  for (size_t j = 0; j < samples.size(); ++j)
+    out.directions[samples[j]] = {q[j][0], q[j][1], np == 3 ? q[j][2] : q0[samples[j]][2]};
   out.chi2 = 2 * summary.final_cost;  // Ceres's cost is half the sum of squares
   out.iterations = static_cast<int>(summary.iterations.size());
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.evaluations = summary.num_residual_evaluations;
+  out.jacobians = summary.num_jacobian_evaluations;
+  out.converged = summary.termination_type == ceres::CONVERGENCE ||
+                  summary.termination_type == ceres::USER_SUCCESS;
+  out.iteration_limit = summary.termination_type == ceres::NO_CONVERGENCE;
   out.report = summary.BriefReport();
   return out;
 }

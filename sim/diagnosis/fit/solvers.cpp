@@ -7,6 +7,8 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <utility>
 
+#include "sim/diagnosis/fit/joint.h"
+
 namespace quadsun::diagnosis {
 namespace {
 
@@ -121,7 +123,38 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   LmFunctor f{
       .p = &p, .o = &options, .warm = &out.nuisance, .m_values = static_cast<int>(p.Values())};
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
-  {  // the solver (its M x n Jacobian and QR) freed before the covariance's Jacobian is made
+  if (options.minimizer == FitMinimizer::kJointFirst && p.d->truthless && p.d->Placed() == 0 &&
+      p.n() > 0 && p.Values() > size_t(p.n())) {
+    // The joint problem first: parameters and directions in one trust-region solve, which moves
+    // them together from a start far from the minimum at 3 + p forward evaluations per Jacobian.
+    // Variable projection then finishes from there (below): along a parameter the directions
+    // nearly absorb, the joint steps, damped in the directions too, shrink before the minimum (on
+    // 20 000 samples of one pass with a detector's dx free the joint solve stopped 0.4 in chi^2
+    // above it, the profile's sides then fitting better than the fit), where the projected
+    // problem's Jacobian is the profiled chi^2's own. A solve that fails numerically leaves the
+    // start as it was.
+    JointOptions jo;
+    jo.max_iterations = options.max_evaluations;
+    jo.function_tolerance = options.ftol;
+    jo.chi2_tolerance = options.chi2_tolerance;
+    // From every direction solved under the start's parameters: started from directions solved
+    // under other parameters (a profile's side, a parameter moved by its sigma), the joint solve
+    // could stop far from the minimum, its trust region shrunk (on 20 000 samples of one pass with
+    // dx held 0.16 mm off, at chi^2 2.8e6 for 4e4).
+    {
+      Eigen::VectorXd r0;
+      p.Residuals(x, out.nuisance, r0, &out.nuisance);
+    }
+    JointResult j = SolveJointly(p, x, out.nuisance, jo);
+    if (j.converged || j.iteration_limit) {
+      x = j.x;
+      out.nuisance = std::move(j.directions);
+      out.summary.iterations = j.iterations;
+      out.summary.evaluations = j.evaluations;
+      out.summary.jacobians = j.jacobians;
+    }
+  }
+  {  // the solver (its M x n Jacobian and QR) freed before the covariance's Jacobian
     Eigen::LevenbergMarquardt<LmFunctor> lm(f);
     lm.parameters.maxfev = options.max_evaluations;
     lm.parameters.ftol = options.ftol;
@@ -135,9 +168,9 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
         status = lm.minimizeOneStep(x);
       } while (status == Eigen::LevenbergMarquardtSpace::Running);
     out.summary.termination = Termination(status);
-    out.summary.iterations = static_cast<int>(lm.iter);
-    out.summary.evaluations = static_cast<int>(lm.nfev);
-    out.summary.jacobians = static_cast<int>(lm.njev);
+    out.summary.iterations += static_cast<int>(lm.iter);
+    out.summary.evaluations += static_cast<int>(lm.nfev);
+    out.summary.jacobians += static_cast<int>(lm.njev);
   }
   Eigen::VectorXd r;
   p.Residuals(x, out.nuisance, r, &out.nuisance, &out.summary.unconverged_directions);

@@ -7,8 +7,10 @@
 //    unsupported/Eigen/NonLinearOptimization), forward-difference Jacobian in scaled parameters
 //    (truthless: each column with the directions solved again at the stepped point, the
 //    derivative of the profiled chi^2 the fit minimises; the LM's last evaluation reused at the
-//    point it accepts); covariance sigma^2 (J^T J)^-1 from the SVD of J, scaled by
-//    max(1, chi^2/dof).
+//    point it accepts); optionally (FitMinimizer::kJointFirst) started by Ceres over the
+//    parameters and every sample's direction jointly (joint.h). The
+//    covariance either way sigma^2 (J^T J)^-1 from the SVD of the profiled J at the minimum,
+//    scaled by max(1, chi^2/dof).
 //  - SolveSampleDirections: damped Gauss-Newton for each sample's nuisance (u, v[, a]) in truthless
 //    mode, run inside every residual evaluation (variable projection), samples batched.
 #include <Eigen/Core>
@@ -21,7 +23,21 @@
 
 namespace quadsun::diagnosis {
 
+// How Fit minimises a truthless problem.
+enum class FitMinimizer {
+  // Each evaluation solves every sample's direction (the diagnosis's).
+  kVariableProjection,
+  // The joint problem (SolveJointly, sim/diagnosis/fit/joint.h) first where it states the problem
+  // (no coarse samples placed on direction paths), then variable projection from where it stops:
+  // about two thirds of the time per fit (build/bench/joint_bench), but not the diagnosis's: on
+  // a gross misfit it can lead a fit into another minimum (a spin with channel C dead at 0.9 V
+  // without attitude: the best model 68.1 mV instead of 46.6 mV, and the description no longer
+  // on channel C; docs/diagnosis_truthless.md, "The joint problem").
+  kJointFirst,
+};
+
 struct FitOptions {
+  FitMinimizer minimizer = FitMinimizer::kVariableProjection;
   int max_evaluations = 60;  // residual evaluations (Jacobians not counted)
   double ftol = 1e-9;        // relative reduction of chi^2 under which it stops
   // ... or the reduction of chi^2 itself, whichever is larger: each step is judged at the relative

@@ -67,7 +67,8 @@ TEST(JointProblem, NoiseFreeDataGiveTheTruthAndEveryDirection) {
 TEST(JointProblem, ReachesTheMinimumOfTheVariableProjectionFit) {
   const Data d = TruthlessData(0.002, 7);
   const Problem p = GainsProblem(d);
-  const FitOutcome f = Fit(p);
+  // Variable projection to full precision.
+  const FitOutcome f = Fit(p, {.chi2_tolerance = 0});
   ASSERT_TRUE(f.summary.Converged()) << f.summary.Describe();
   const JointResult j = SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance);
   EXPECT_TRUE(j.converged) << j.report;
@@ -88,12 +89,73 @@ TEST(JointProblem, ReachesTheMinimumOfTheVariableProjectionFit) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(j.v[1 + i], g[i], 4 * f.sigma[1 + i]) << i;
 }
 
+// A fitted intensity: each sample's signals scaled by its own a_k (a third component of its
+// block). G and the scales share one degree of freedom (G a_k is what the data fix), so G is not
+// compared; the gains, the chi^2 and every sample's G a_k are.
+TEST(JointProblem, WithAFittedIntensityReachesTheVariableProjectionMinimum) {
+  Data d = TruthlessData(0.002, 0);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> a(0.85, 1.15);
+  std::normal_distribution<double> n(0.0, d.sigma);
+  std::vector<double> scale;
+  for (Channels& y : d.y) {
+    scale.push_back(a(rng));
+    for (double& v : y) v = scale.back() * v + n(rng);
+  }
+  d.intensity = true;
+  Problem p = GainsProblem(d);
+  for (Eigen::Vector3d& q : p.nuisance) q[2] = 1.0;
+  const FitOutcome f = Fit(p, {.chi2_tolerance = 0});
+  ASSERT_TRUE(f.summary.Converged()) << f.summary.Describe();
+  const JointResult j = SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance);
+  EXPECT_TRUE(j.converged) << j.report;
+  EXPECT_NEAR(j.chi2, f.chi2, 1e-4 * f.chi2) << j.report;
+  // The noise's chi^2: one residual per sample is left (4 entries, 3 nuisances).
+  EXPECT_LT(j.chi2, 2.0 * d.y.size()) << j.report;
+  for (int i = 1; i < p.n(); ++i) EXPECT_NEAR(j.v[i], f.v[i], 0.01 * f.sigma[i]) << p.keys[i];
+  const auto& g = Truth().electronics.gain_mismatch.gains;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(j.v[1 + i], g[i], 4 * f.sigma[1 + i]) << i;
+  // Each sample's G a_k: the variable projection's to a hundredth of its uncertainty, and the truth
+  // within 5 of it, the uncertainty G sigma_a from the sample's own block, sigma^2 (E_k^T E_k)^-1
+  // (E_k its 4 x 3 Jacobian in volts: the directions and the scale are fitted together).
+  const std::vector<DirectionJacobian> E = DirectionJacobians(d, p.Build(j.v), j.directions);
+  double worst_solver = 0, worst_truth = 0;
+  for (size_t k = 0; k < d.y.size(); ++k) {
+    const Eigen::Matrix3d cov = d.sigma * d.sigma * (E[k].transpose() * E[k]).inverse();
+    const double sd = j.v[0] * std::sqrt(cov(2, 2));
+    const double joint = j.v[0] * j.directions[k][2];
+    worst_solver = std::max(worst_solver, std::abs(joint - f.v[0] * f.nuisance[k][2]) / sd);
+    worst_truth = std::max(worst_truth, std::abs(joint - 1.96 * scale[k]) / sd);
+  }
+  EXPECT_LT(worst_solver, 0.01);
+  EXPECT_LT(worst_truth, 5.0);
+}
+
+// Fit started by the joint problem (FitMinimizer::kJointFirst) against Fit by variable projection: the same minimum and the same covariance (both from the profiled Jacobian
+// at it), and a result that does not depend on the thread count.
+TEST(JointProblem, FitWithTheJointMinimiserAgreesWithVariableProjection) {
+  Data d = TruthlessData(0.002, 5);
+  const Problem p = GainsProblem(d);
+  const FitOutcome var = Fit(p);
+  const FitOutcome joint = Fit(p, {.minimizer = FitMinimizer::kJointFirst});
+  ASSERT_TRUE(var.summary.Converged()) << var.summary.Describe();
+  ASSERT_TRUE(joint.summary.Converged()) << joint.summary.Describe();
+  // Both stop within FitOptions::chi2_tolerance (1e-3) of the minimum.
+  EXPECT_NEAR(joint.chi2, var.chi2, 3e-3);
+  for (int i = 0; i < p.n(); ++i) {
+    EXPECT_NEAR(joint.v[i], var.v[i], 0.1 * var.sigma[i]) << p.keys[i];
+    EXPECT_NEAR(joint.sigma[i], var.sigma[i], 0.01 * var.sigma[i]) << p.keys[i];
+  }
+  d.threads = 2;
+  const FitOutcome two = Fit(p, {.minimizer = FitMinimizer::kJointFirst});
+  EXPECT_EQ(two.chi2, joint.chi2);
+  EXPECT_EQ(two.v, joint.v);
+  EXPECT_EQ(two.sigma, joint.sigma);
+}
+
 TEST(JointProblem, RefusesWhatItDoesNotStateYet) {
   Data d = TruthlessData(0.002, 0);
   Problem p = GainsProblem(d);
-  d.intensity = true;  // a fitted scale per sample
-  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
-  d.intensity = false;
   d.truthless = false;  // truth mode has no direction blocks: Fit is the solver there
   EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
   d.truthless = true;
