@@ -448,6 +448,7 @@ bool FitJointly(const Context& ctx, State& t, const std::vector<Signature>& sigs
     if (!(f.sigma[j] <= kPolicy.joint_sigma_ratio * t.cur.sigma[j])) return false;
   t.cur.v.assign(f.v.begin(), f.v.begin() + long(n));
   t.cur.sigma.assign(f.sigma.begin(), f.sigma.begin() + long(n));
+  t.cur.profiled_column_norms.clear();  // they were the last fit's, at its values
   if (f.cov.rows() >= long(n)) t.cur.cov = f.cov.topLeftCorner(long(n), long(n));
   t.cur.summary = f.summary;
   model = ModelValues(t.p, t.cur.v);

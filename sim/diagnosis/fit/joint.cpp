@@ -69,11 +69,15 @@ class Batch : public ceres::EvaluationCallback {
       std::vector<Conditions> at(m);
       std::vector<Channels> V(m);
       for (size_t a = 0; a < m; ++a) {
+        at[a] = d.at[samples_[j0 + a]];
+        if (np_ == 0) {  // truth mode: the recording's sun vectors
+          sun[a] = d.sun[samples_[j0 + a]];
+          continue;
+        }
         Eigen::Vector3d q = q_[j0 + a];
         if (moved) q[moved - 1] += h;
         sun[a] = SunFromTan(q[0], q[1]);
         if (np_ == 3) scale[a] = q[2];
-        at[a] = d.at[samples_[j0 + a]];
       }
       NoiselessSignalsMany(c, sun.data(), scale.data(), at.data(), m, V.data());
       for (size_t a = 0; a < m; ++a) {
@@ -96,12 +100,13 @@ class Batch : public ceres::EvaluationCallback {
   bool have_values_ = false, have_jacobians_ = false;
 };
 
-// Sample j's residual block: 4 residuals over (q_j, x), copied from the batch.
+// Sample j's residual block: 4 residuals over (q_j, x) -- over x alone in truth mode (np = 0) --
+// copied from the batch.
 class SampleCost : public ceres::CostFunction {
  public:
   SampleCost(const Batch& batch, size_t j, int np, int n) : batch_(batch), j_(j), np_(np) {
     set_num_residuals(4);
-    mutable_parameter_block_sizes()->push_back(np);
+    if (np > 0) mutable_parameter_block_sizes()->push_back(np);
     mutable_parameter_block_sizes()->push_back(n);
   }
   bool Evaluate(double const* const* /*parameters: the batch's point*/, double* residuals,
@@ -109,14 +114,15 @@ class SampleCost : public ceres::CostFunction {
     Eigen::Map<Block4> r(residuals);
     r = batch_.R(j_);
     if (jacobians) {
-      if (jacobians[0]) {
+      const int xb = np_ > 0 ? 1 : 0;  // the x block's index
+      if (np_ > 0 && jacobians[0]) {
         Eigen::Map<Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>> dq(jacobians[0], 4,
                                                                                  np_);
         dq = batch_.Dq(j_).leftCols(np_);
       }
-      if (jacobians[1]) {
+      if (jacobians[xb]) {
         const auto& D = batch_.Dx(j_);
-        Eigen::Map<Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>> dx(jacobians[1], 4,
+        Eigen::Map<Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>> dx(jacobians[xb], 4,
                                                                                  D.cols());
         dx = D;
       }
@@ -150,11 +156,11 @@ class AbsoluteTolerance : public ceres::IterationCallback {
 JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuisance& q0,
                          const JointOptions& o) {
   const Data& d = *p.d;
-  if (!d.truthless || d.Placed() > 0)
-    throw std::invalid_argument("SolveJointly: a truthless problem without placed coarse samples");
-  if (q0.size() != d.y.size() || x0.size() != p.n())
+  if (d.Placed() > 0)
+    throw std::invalid_argument("SolveJointly: a problem without placed coarse samples");
+  if ((d.truthless && q0.size() != d.y.size()) || x0.size() != p.n())
     throw std::invalid_argument(
-        "SolveJointly: one start direction per sample, one x per parameter");
+        "SolveJointly: one start direction per sample (truthless), one x per parameter");
   // The samples with a used entry: one nuisance block each.
   std::vector<size_t> samples;
   for (size_t k = 0; k < d.y.size(); ++k)
@@ -163,6 +169,7 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   const int np = p.NuisancePerSample();
   std::vector<Eigen::Vector3d> q(samples.size());
   for (size_t j = 0; j < samples.size(); ++j) {
+    if (np == 0) break;  // truth mode: no direction blocks
     const Eigen::Vector3d& s = q0[samples[j]];
     q[j] = {std::clamp(s[0], -d.tan_bound, d.tan_bound),
             std::clamp(s[1], -d.tan_bound, d.tan_bound), np == 3 ? s[2] : 1.0};
@@ -176,6 +183,10 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   ceres::Problem problem(po);
   auto order = std::make_shared<ceres::ParameterBlockOrdering>();
   for (size_t j = 0; j < samples.size(); ++j) {
+    if (np == 0) {  // truth mode: the residuals of x alone
+      problem.AddResidualBlock(new SampleCost(batch, j, np, p.n()), nullptr, x.data());
+      continue;
+    }
     problem.AddResidualBlock(new SampleCost(batch, j, np, p.n()), nullptr, q[j].data(), x.data());
     order->AddElementToGroup(q[j].data(), 0);  // eliminated first: the Schur complement's E
     if (std::isfinite(d.tan_bound))
@@ -201,8 +212,12 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   }
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.linear_solver_ordering = order;
+  if (np > 0) {
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.linear_solver_ordering = order;
+  } else {  // truth mode, nothing to eliminate: a QR of the 4 n x p Jacobian
+    so.linear_solver_type = ceres::DENSE_QR;
+  }
   so.max_num_iterations = o.max_iterations;
   so.function_tolerance = o.function_tolerance;
   so.parameter_tolerance = o.parameter_tolerance;
@@ -222,7 +237,7 @@ JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuis
   out.x = x;
   out.v = p.Natural(x);
   out.directions = q0;
-  for (size_t j = 0; j < samples.size(); ++j)
+  for (size_t j = 0; j < samples.size() && np > 0; ++j)
     out.directions[samples[j]] = {q[j][0], q[j][1], np == 3 ? q[j][2] : q0[samples[j]][2]};
   out.chi2 = 2 * summary.final_cost;  // Ceres's cost is half the sum of squares
   out.iterations = static_cast<int>(summary.iterations.size());

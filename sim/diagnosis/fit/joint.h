@@ -1,9 +1,10 @@
 #pragma once
 // The truthless fit stated once, as one least-squares problem solved by Ceres with the sample
 // directions eliminated by the Schur complement (docs/diagnosis_truthless.md, "The joint
-// problem"). The part of the truthless estimator it states: a Problem (sim/diagnosis/fit/problem.h)
-// whose samples fix their own directions -- no coarse samples placed on direction paths -- with or
-// without a fitted intensity. Fit (sim/diagnosis/fit/solvers.h) minimises by variable projection,
+// problem"). The part of the estimator it states: a Problem (sim/diagnosis/fit/problem.h) whose
+// samples fix their own directions -- no coarse samples placed on direction paths -- with or
+// without a fitted intensity, and truth mode (the recording's sun vectors: no direction blocks,
+// the residuals of x alone, solved by a dense QR). Fit (sim/diagnosis/fit/solvers.h) minimises by variable projection,
 // and with FitMinimizer::kJointFirst starts with this solve and finishes by variable projection;
 // the two are checked against each other (tests/sim/diagnosis/fit/joint_test.cpp).
 //
@@ -62,10 +63,10 @@ struct JointResult {
   std::string report;                  // Ceres's one-line summary
 };
 
-// Minimises chi^2 of p over its parameters and every sample's nuisance jointly, from x0 and the
-// nuisances q0 (one per sample, e.g. StartDirection's or a previous fit's). p must be truthless
-// without placed coarse samples (throws std::invalid_argument otherwise: the coarse samples'
-// direction paths are not stated here yet).
+// Minimises chi^2 of p over its parameters and (truthless) every sample's nuisance jointly, from
+// x0 and the nuisances q0 (truthless: one per sample, e.g. StartDirection's or a previous fit's;
+// ignored in truth mode). p must have no placed coarse samples (throws std::invalid_argument
+// otherwise: the coarse samples' direction paths are not stated here yet).
 JointResult SolveJointly(const Problem& p, const Eigen::VectorXd& x0, const Nuisance& q0,
                          const JointOptions& options = {});
 

@@ -123,8 +123,8 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
   LmFunctor f{
       .p = &p, .o = &options, .warm = &out.nuisance, .m_values = static_cast<int>(p.Values())};
   Eigen::VectorXd x = Eigen::VectorXd::Zero(p.n());
-  if (options.minimizer == FitMinimizer::kJointFirst && p.d->truthless && p.d->Placed() == 0 &&
-      p.n() > 0 && p.Values() > size_t(p.n())) {
+  if (options.minimizer == FitMinimizer::kJointFirst && p.d->Placed() == 0 && p.n() > 0 &&
+      p.Values() > size_t(p.n())) {
     // The joint problem first: parameters and directions in one trust-region solve, which moves
     // them together from a start far from the minimum at 3 + p forward evaluations per Jacobian.
     // Variable projection then finishes from there (below): along a parameter the directions
@@ -184,6 +184,9 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
     Eigen::MatrixXd J;
     ForwardJacobian(p, x, options, out.nuisance, r, J, true);  // r, directions at x
     r.resize(0);
+    if (p.d->truthless)
+      for (int j = 0; j < p.n(); ++j)
+        out.profiled_column_norms.push_back(J.col(j).head(4 * Eigen::Index(p.d->y.size())).norm());
     Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(J);
     return Eigen::MatrixXd(qr.matrixQR()
                                .topRows(std::min<Eigen::Index>(J.rows(), p.n()))
@@ -245,7 +248,14 @@ std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
   Nuisance warm = f.nuisance;
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  ForwardJacobian(p, x, options, warm, r, J);
+  const Eigen::Index rows = 4 * Eigen::Index(p.d->y.size());
+  // |J_j|: the fit's own, from the Jacobian its covariance was taken from, when it has them.
+  std::vector<double> profiled = f.profiled_column_norms;
+  if (profiled.size() != size_t(p.n())) {
+    ForwardJacobian(p, x, options, warm, r, J);
+    profiled.clear();
+    for (int j = 0; j < p.n(); ++j) profiled.push_back(J.col(j).head(rows).norm());
+  }
   // Held: the same model in truth mode at the solved directions (scale 1 without an intensity).
   Data held = *p.d;
   held.truthless = false;
@@ -256,10 +266,9 @@ std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
   Eigen::MatrixXd H;
   Eigen::VectorXd rh;
   ForwardJacobian(ph, x, options, warm, rh, H);
-  const Eigen::Index rows = 4 * Eigen::Index(p.d->y.size());
   for (int j = 0; j < p.n(); ++j) {
     const double h = H.col(j).head(rows).norm();
-    if (h > 0) out[j] = std::max(0.0, 1 - J.col(j).head(rows).norm() / h);
+    if (h > 0) out[j] = std::max(0.0, 1 - profiled[j] / h);
   }
   return out;
 }

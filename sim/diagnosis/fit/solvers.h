@@ -84,6 +84,9 @@ struct FitOutcome {
   Nuisance nuisance;    // truthless: the solved directions (the next fit's warm start)
   Eigen::MatrixXd cov;  // natural units
   FitSummary summary;
+  // Truthless: |J_j| over the samples' entries of the Jacobian the covariance is taken from (each
+  // column with the directions solved again), for AbsorbedFractions; empty in truth mode.
+  std::vector<double> profiled_column_norms;
 };
 
 // Minimises chi^2 from p.v0 (and, truthless, p.nuisance as the warm start of the directions).
@@ -100,7 +103,8 @@ double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& optio
 
 // Truthless: how much of each parameter's effect the directions absorb, per parameter
 // 1 - |J_j| / |H_j| over the samples' entries: J_j the fit's column at f (every direction solved
-// again), H_j the column with every direction held at its solution. A detector's dx seen only
+// again; f.profiled_column_norms when f has them, computed again otherwise), H_j the column with
+// every direction held at its solution. A detector's dx seen only
 // through cos theta (a pass along y) absorbs 0.99; G none.
 std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
                                       const FitOptions& options = {});

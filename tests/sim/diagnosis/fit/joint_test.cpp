@@ -153,14 +153,35 @@ TEST(JointProblem, FitWithTheJointMinimiserAgreesWithVariableProjection) {
   EXPECT_EQ(two.sigma, joint.sigma);
 }
 
+// Truth mode, the same problem without direction blocks, against Fit's MINPACK fit of it.
+TEST(JointProblem, TruthModeReachesTheMinimumOfTheFit) {
+  Data d = TruthlessData(0.002, 3);
+  d.truthless = false;  // the grid's sun vectors known
+  const Problem p = GainsProblem(d);
+  const FitOutcome f = Fit(p, {.chi2_tolerance = 0});
+  ASSERT_TRUE(f.summary.Converged()) << f.summary.Describe();
+  const JointResult j = SolveJointly(p, Eigen::VectorXd::Zero(p.n()), {});
+  EXPECT_TRUE(j.converged) << j.report;
+  EXPECT_NEAR(j.chi2, f.chi2, 1e-6 * f.chi2) << j.report;
+  for (int i = 0; i < p.n(); ++i) EXPECT_NEAR(j.v[i], f.v[i], 0.01 * f.sigma[i]) << p.keys[i];
+  // 484 entries, 4 parameters: the noise's chi^2.
+  EXPECT_NEAR(j.chi2 / p.Dof(), 1.0, 4 * std::sqrt(2.0 / p.Dof())) << j.report;
+}
+
 TEST(JointProblem, RefusesWhatItDoesNotStateYet) {
   Data d = TruthlessData(0.002, 0);
   Problem p = GainsProblem(d);
-  d.truthless = false;  // truth mode has no direction blocks: Fit is the solver there
-  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
-  d.truthless = true;
   EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n() + 1), p.nuisance),
                std::invalid_argument);
+  // A coarse sample placed on its pass's path: its prior is a function of the pass's fine
+  // directions, not stated here.
+  d.coarse.assign(d.y.size(), 0);
+  d.coarse[0] = 1;
+  Data::Pass pass;
+  pass.coarse = {0};
+  for (size_t k = 1; k < d.y.size(); ++k) pass.fine.push_back(k);
+  d.passes = {pass};
+  EXPECT_THROW(SolveJointly(p, Eigen::VectorXd::Zero(p.n()), p.nuisance), std::invalid_argument);
 }
 
 }  // namespace
