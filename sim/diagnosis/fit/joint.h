@@ -1,12 +1,13 @@
 #pragma once
-// The truthless fit stated once, as one least-squares problem solved by Ceres with the sample
+// The diagnosis's fit stated once, as one least-squares problem solved by Ceres with the sample
 // directions eliminated by the Schur complement (docs/diagnosis_truthless.md, "The joint
 // problem"). The part of the estimator it states: a Problem (sim/diagnosis/fit/problem.h) whose
 // samples fix their own directions -- no coarse samples placed on direction paths -- with or
 // without a fitted intensity, and truth mode (the recording's sun vectors: no direction blocks,
-// the residuals of x alone, solved by a dense QR). Fit (sim/diagnosis/fit/solvers.h) minimises by variable projection,
-// and with FitMinimizer::kJointFirst starts with this solve and finishes by variable projection;
-// the two are checked against each other (tests/sim/diagnosis/fit/joint_test.cpp).
+// the residuals of x alone, solved by a dense QR). Fit (sim/diagnosis/fit/solvers.h) minimises
+// by variable projection, and with FitMinimizer::kJointFirst starts with this solve and finishes
+// by variable projection; the two are checked against each other
+// (tests/sim/diagnosis/fit/joint_test.cpp).
 //
 // Unknowns, in two kinds of parameter blocks:
 //   q_k = (u_k, v_k) = (tan alpha_x, tan alpha_y) of sample k, one block per sample that has a used

@@ -141,7 +141,7 @@ FitOutcome Fit(const Problem& p, const FitOptions& options) {
     // under other parameters (a profile's side, a parameter moved by its sigma), the joint solve
     // could stop far from the minimum, its trust region shrunk (on 20 000 samples of one pass with
     // dx held 0.16 mm off, at chi^2 2.8e6 for 4e4).
-    {
+    if (p.d->truthless) {
       Eigen::VectorXd r0;
       p.Residuals(x, out.nuisance, r0, &out.nuisance);
     }

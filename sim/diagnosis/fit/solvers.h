@@ -23,9 +23,10 @@
 
 namespace quadsun::diagnosis {
 
-// How Fit minimises a truthless problem.
+// How Fit minimises.
 enum class FitMinimizer {
-  // Each evaluation solves every sample's direction (the diagnosis's).
+  // Eigen's MINPACK Levenberg-Marquardt, each evaluation (truthless) solving every sample's
+  // direction: the diagnosis's.
   kVariableProjection,
   // The joint problem (SolveJointly, sim/diagnosis/fit/joint.h) first where it states the problem
   // (no coarse samples placed on direction paths), then variable projection from where it stops:
@@ -104,8 +105,8 @@ double PredictedChi2(const Problem& p, Nuisance* solved, const FitOptions& optio
 // Truthless: how much of each parameter's effect the directions absorb, per parameter
 // 1 - |J_j| / |H_j| over the samples' entries: J_j the fit's column at f (every direction solved
 // again; f.profiled_column_norms when f has them, computed again otherwise), H_j the column with
-// every direction held at its solution. A detector's dx seen only
-// through cos theta (a pass along y) absorbs 0.99; G none.
+// every direction held at its solution. A detector's dx seen only through cos theta (a pass
+// along y) absorbs 0.99; G none.
 std::vector<double> AbsorbedFractions(const Problem& p, const FitOutcome& f,
                                       const FitOptions& options = {});
 

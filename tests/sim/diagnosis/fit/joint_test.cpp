@@ -131,8 +131,9 @@ TEST(JointProblem, WithAFittedIntensityReachesTheVariableProjectionMinimum) {
   EXPECT_LT(worst_truth, 5.0);
 }
 
-// Fit started by the joint problem (FitMinimizer::kJointFirst) against Fit by variable projection: the same minimum and the same covariance (both from the profiled Jacobian
-// at it), and a result that does not depend on the thread count.
+// Fit started by the joint problem (FitMinimizer::kJointFirst) against Fit by variable
+// projection: the same minimum and the same covariance (both from the profiled Jacobian at it),
+// and a result that does not depend on the thread count.
 TEST(JointProblem, FitWithTheJointMinimiserAgreesWithVariableProjection) {
   Data d = TruthlessData(0.002, 5);
   const Problem p = GainsProblem(d);
